@@ -1,0 +1,356 @@
+//! modelDescription.xml, GUID, documentation and parameter-set files, all
+//! generated from a model's variable table.
+
+use crate::bytes::fnv1a64;
+use crate::logging::CATEGORIES;
+use crate::model::FmuModel;
+use crate::units;
+use crate::variables::{Access, Causality, Initial, Variability, Variable};
+use model_description as md;
+use std::collections::BTreeSet;
+
+/// Check the table: unique names and value references, known units, valid
+/// dependencies, and causality/variability/initial combinations that the
+/// FMI 2.0 standard allows.
+pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
+    let mut names = BTreeSet::new();
+    let mut vrs = BTreeSet::new();
+    for v in vars {
+        if !names.insert(v.name) {
+            return Err(format!("duplicate name '{}'", v.name));
+        }
+        if !vrs.insert(v.value_reference) {
+            return Err(format!("duplicate value reference {} ('{}')", v.value_reference, v.name));
+        }
+        if v.description.is_empty() {
+            return Err(format!("'{}' has no description", v.name));
+        }
+        match (&v.access, v.unit) {
+            (Access::Real { .. }, None) => return Err(format!("Real '{}' has no unit", v.name)),
+            (Access::Real { .. }, Some(u)) => {
+                let spec = units::lookup(u).ok_or_else(|| format!("'{}': unknown unit '{u}'", v.name))?;
+                if let Some(d) = v.display_unit {
+                    if !spec.display.iter().any(|&(n, _)| n == d) {
+                        return Err(format!("'{}': unit '{u}' has no display unit '{d}'", v.name));
+                    }
+                }
+            }
+            (_, Some(_)) => return Err(format!("'{}': only Real variables have units", v.name)),
+            _ => {}
+        }
+        let settable = match v.access {
+            Access::Real { set, .. } => set.is_some(),
+            Access::Integer { set, .. } => set.is_some(),
+            Access::Boolean { set, .. } => set.is_some(),
+        };
+        match v.causality {
+            Causality::Parameter | Causality::Input if !settable => {
+                return Err(format!("'{}' is a {:?} without a setter", v.name, v.causality));
+            }
+            Causality::Output | Causality::CalculatedParameter if settable => {
+                return Err(format!("'{}' is a {:?} with a setter", v.name, v.causality));
+            }
+            _ => {}
+        }
+        let ok = match (v.causality, v.variability, v.initial) {
+            (Causality::Parameter, Variability::Fixed | Variability::Tunable, None | Some(Initial::Exact)) => true,
+            (Causality::CalculatedParameter, Variability::Fixed | Variability::Tunable,
+             None | Some(Initial::Calculated) | Some(Initial::Approx)) => true,
+            (Causality::Input, Variability::Discrete | Variability::Continuous, None) => true,
+            (Causality::Output, Variability::Discrete | Variability::Continuous, _) => true,
+            (Causality::Local, _, _) => true,
+            _ => false,
+        };
+        if !ok {
+            return Err(format!(
+                "'{}': causality {:?} with variability {:?} and initial {:?} is not allowed by FMI 2.0",
+                v.name, v.causality, v.variability, v.initial
+            ));
+        }
+        if let Some(deps) = v.depends_on {
+            if v.causality != Causality::Output {
+                return Err(format!("'{}': only outputs declare dependencies", v.name));
+            }
+            for d in deps {
+                match vars.iter().find(|x| x.name == *d) {
+                    Some(x) if x.causality == Causality::Input => {}
+                    _ => return Err(format!("'{}' depends on '{d}', which is not an input", v.name)),
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M) -> md::VariableKind {
+    let start = v.has_start();
+    match v.access {
+        Access::Real { get, .. } => md::VariableKind::Real(md::RealVariable {
+            unit: v.unit.map(str::to_string),
+            display_unit: v.display_unit.map(str::to_string),
+            min: v.min,
+            max: v.max,
+            start: start.then(|| get(defaults)),
+            ..Default::default()
+        }),
+        Access::Integer { get, .. } => md::VariableKind::Integer(md::IntegerVariable {
+            min: v.min.map(|x| x as i32),
+            max: v.max.map(|x| x as i32),
+            start: start.then(|| get(defaults)),
+            ..Default::default()
+        }),
+        Access::Boolean { get, .. } => md::VariableKind::Boolean(md::BooleanVariable {
+            start: start.then(|| get(defaults)),
+            ..Default::default()
+        }),
+    }
+}
+
+/// The description of the model, with the given GUID.
+pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::FmiModelDescription {
+    let defaults = M::default();
+    let index_of = |name: &str| vars.iter().position(|v| v.name == name).map(|i| i as u32 + 1);
+    let used_units: BTreeSet<&str> = vars.iter().filter_map(|v| v.unit).collect();
+    let unit_definitions = md::UnitDefinitions {
+        units: units::CATALOGUE
+            .iter()
+            .filter(|u| used_units.contains(u.name))
+            .map(units::to_unit)
+            .collect(),
+    };
+    let model_variables = md::ModelVariables {
+        variables: vars
+            .iter()
+            .map(|v| md::ScalarVariable {
+                name: v.name.to_string(),
+                value_reference: v.value_reference,
+                description: Some(v.description.to_string()),
+                causality: Some(v.causality),
+                variability: Some(v.variability),
+                initial: v.initial,
+                can_handle_multiple_set_per_time_instant: None,
+                kind: start_of(v, &defaults),
+            })
+            .collect(),
+    };
+    let outputs: Vec<md::Unknown> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| md::Unknown {
+            index: i as u32 + 1,
+            dependencies: v.depends_on.map(|d| d.iter().filter_map(|n| index_of(n)).collect()),
+            dependencies_kind: v.depends_on.map(|d| d.iter().map(|_| md::DependencyKind::Dependent).collect()),
+        })
+        .collect();
+    // Initial unknowns: outputs that are not exact, and calculated parameters
+    // (FMI 2.0 section 2.2.8); they may depend on every known.
+    let initial_unknowns: Vec<md::Unknown> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            (v.causality == Causality::Output && v.initial != Some(Initial::Exact))
+                || v.causality == Causality::CalculatedParameter
+        })
+        .map(|(i, _)| md::Unknown { index: i as u32 + 1, dependencies: None, dependencies_kind: None })
+        .collect();
+    let experiment = M::default_experiment();
+    md::FmiModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: M::MODEL_NAME.into(),
+        guid: guid.into(),
+        description: Some(M::DESCRIPTION.into()),
+        generation_tool: Some(format!("fmi-export {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: M::MODEL_IDENTIFIER.into(),
+            needs_execution_tool: Some(false),
+            can_handle_variable_communication_step_size: Some(true),
+            can_interpolate_inputs: Some(false),
+            max_output_derivative_order: Some(0),
+            can_run_asynchronuously: Some(false),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_not_use_memory_management_functions: Some(true),
+            can_get_and_set_fmu_state: Some(true),
+            can_serialize_fmu_state: Some(true),
+            provides_directional_derivative: Some(false),
+        }),
+        unit_definitions: Some(unit_definitions),
+        log_categories: Some(md::LogCategories {
+            categories: CATEGORIES
+                .iter()
+                .map(|&(name, d)| md::Category { name: name.into(), description: Some(d.into()) })
+                .collect(),
+        }),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(experiment.start_time),
+            stop_time: Some(experiment.stop_time),
+            tolerance: None,
+            step_size: Some(experiment.step_size),
+        }),
+        model_variables,
+        model_structure: md::ModelStructure {
+            outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
+            derivatives: None,
+            initial_unknowns: (!initial_unknowns.is_empty()).then_some(md::Unknowns { unknowns: initial_unknowns }),
+        },
+        ..Default::default()
+    }
+}
+
+/// The GUID is a hash of the description written without it, so it changes
+/// whenever anything in the description does; then the final XML.
+pub fn guid_and_xml<M: FmuModel>(vars: &[Variable<M>]) -> (String, String) {
+    let unsigned = model_description(vars, "")
+        .to_xml()
+        .unwrap_or_else(|e| panic!("{}: cannot write modelDescription: {e}", M::MODEL_IDENTIFIER));
+    let a = fnv1a64(unsigned.as_bytes());
+    let b = fnv1a64(format!("{}{unsigned}", M::MODEL_IDENTIFIER).as_bytes());
+    let guid = format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    );
+    let xml = model_description(vars, &guid)
+        .to_xml()
+        .unwrap_or_else(|e| panic!("{}: cannot write modelDescription: {e}", M::MODEL_IDENTIFIER));
+    (guid, xml)
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(|v| v.to_string()).unwrap_or_default()
+}
+
+/// documentation/index.html: the model, every variable with its unit, and
+/// the units.
+pub fn documentation_html<M: FmuModel>() -> String {
+    let info = M::info();
+    let defaults = M::default();
+    let mut rows = String::new();
+    for v in info.variables() {
+        let start = if v.has_start() {
+            match v.access {
+                Access::Real { get, .. } => get(&defaults).to_string(),
+                Access::Integer { get, .. } => get(&defaults).to_string(),
+                Access::Boolean { get, .. } => get(&defaults).to_string(),
+            }
+        } else {
+            String::new()
+        };
+        rows += &format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            html_escape(v.name),
+            v.value_reference,
+            v.causality,
+            v.variability,
+            v.base_type().name(),
+            v.unit.unwrap_or(""),
+            v.display_unit.unwrap_or(""),
+            start,
+            opt(v.min),
+            opt(v.max),
+            html_escape(v.description)
+        );
+    }
+    let mut unit_rows = String::new();
+    let used: BTreeSet<&str> = info.variables().iter().filter_map(|v| v.unit).collect();
+    for u in units::CATALOGUE.iter().filter(|u| used.contains(u.name)) {
+        let display: Vec<String> = u.display.iter().map(|(n, f)| format!("{n} (= {f} &times; {})", u.name)).collect();
+        unit_rows += &format!(
+            "<tr><td><code>{}</code></td><td>kg^{} m^{} s^{} rad^{}</td><td>{}</td></tr>\n",
+            u.name, u.kg, u.m, u.s, u.rad, display.join(", ")
+        );
+    }
+    let sets: Vec<String> = M::parameter_sets()
+        .iter()
+        .map(|p| format!("<li><code>resources/parameter-sets/{}.json</code>: {}</li>", p.name, html_escape(p.description)))
+        .collect();
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{name}</title>
+<style>body{{font-family:sans-serif;max-width:70em;margin:auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px}}</style>
+</head><body>
+<h1>{name} ({id})</h1>
+<p>{desc}</p>
+<p>FMI 2.0 co-simulation, GUID <code>{guid}</code>. Binaries: <code>binaries/linux64/{id}.so</code>
+(a build on Windows gives <code>binaries/win64/{id}.dll</code>, on macOS <code>binaries/darwin64/{id}.dylib</code>).</p>
+{doc}
+<h2>Parameter sets</h2>
+<p>Load one with fmpy: <code>fmpy.simulate_fmu(fmu, start_values=json.load(open(path)))</code>.</p>
+<ul>{sets}</ul>
+<h2>Variables</h2>
+<table><tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>display unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>
+{rows}</table>
+<h2>Units</h2>
+<table><tr><th>unit</th><th>SI base</th><th>display units</th></tr>
+{unit_rows}</table>
+</body></html>
+"#,
+        name = html_escape(M::MODEL_NAME),
+        id = M::MODEL_IDENTIFIER,
+        desc = html_escape(M::DESCRIPTION),
+        guid = info.guid,
+        doc = M::DOCUMENTATION_HTML,
+        sets = sets.join("\n"),
+    )
+}
+
+fn json_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out += "\\\"",
+            '\\' => out += "\\\\",
+            c if (c as u32) < 0x20 => out += &format!("\\u{:04x}", c as u32),
+            c => out.push(c),
+        }
+    }
+    out + "\""
+}
+
+/// A parameter set as a JSON object {name: value}, exact to the last bit.
+pub fn parameter_set_json(set: &crate::model::ParameterSet) -> String {
+    let body: Vec<String> = set
+        .values
+        .iter()
+        .map(|(name, value)| format!("  {}: {:?}", json_string(name), value))
+        .collect();
+    format!("{{\n{}\n}}\n", body.join(",\n"))
+}
+
+/// The describe tool of an FMU crate: `<bin> DIR` writes modelDescription.xml,
+/// documentation/index.html and resources/parameter-sets/*.json into DIR and
+/// prints the modelIdentifier.
+pub fn main<M: FmuModel>() {
+    let Some(dir) = std::env::args_os().nth(1).map(std::path::PathBuf::from) else {
+        eprintln!("usage: describe OUTPUT_DIR");
+        std::process::exit(2);
+    };
+    if let Err(e) = write_files::<M>(&dir) {
+        eprintln!("cannot write the description of {} to {}: {e}", M::MODEL_IDENTIFIER, dir.display());
+        std::process::exit(1);
+    }
+    println!("{}", M::MODEL_IDENTIFIER);
+}
+
+pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir.join("documentation"))?;
+    std::fs::write(dir.join("modelDescription.xml"), &M::info().xml)?;
+    std::fs::write(dir.join("documentation/index.html"), documentation_html::<M>())?;
+    let sets = M::parameter_sets();
+    if !sets.is_empty() {
+        std::fs::create_dir_all(dir.join("resources/parameter-sets"))?;
+        for set in &sets {
+            std::fs::write(dir.join(format!("resources/parameter-sets/{}.json", set.name)), parameter_set_json(set))?;
+        }
+    }
+    Ok(())
+}

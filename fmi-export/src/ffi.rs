@@ -1,0 +1,587 @@
+//! The thin unsafe layer: each function checks its pointers, turns them into
+//! slices and calls the safe [`Instance`] method, inside `catch_unwind` so a
+//! panic becomes fmi2Fatal instead of crossing the C boundary.
+//! [`export_fmu!`](crate::export_fmu) wraps these in `#[no_mangle] extern "C"` symbols.
+
+use crate::instance::{CallResult, Instance};
+use crate::logging::Logger;
+use crate::model::FmuModel;
+use crate::snapshot::Snapshot;
+use crate::state_machine::Function;
+use crate::types::*;
+use std::ffi::{CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Run `f` on the instance behind `c`.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M`
+/// and not yet freed.
+unsafe fn with_instance<M: FmuModel>(
+    c: fmi2Component,
+    function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi2Status {
+    if c.is_null() {
+        return Status::Error.to_c();
+    }
+    let raw = c as *mut Instance<M>;
+    // SAFETY: per the contract, c is a live instance of this model type;
+    // the magic and tag reject pointers of other FMUs of this exporter.
+    if !unsafe { &*raw }.has_valid_magic() {
+        return Status::Error.to_c();
+    }
+    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *raw })));
+    match result {
+        Ok(Ok(())) => Status::Ok.to_c(),
+        Ok(Err(status)) => status.to_c(),
+        Err(payload) => {
+            let msg = format!("{function}: internal error (panic: {})", panic_message(&*payload));
+            // Best effort: the instance may be inconsistent, so it becomes fatal.
+            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { &mut *raw }.fail(Status::Fatal, &msg)));
+            Status::Fatal.to_c()
+        }
+    }
+}
+
+/// A slice from a C array, or an error naming the argument when it is NULL
+/// while `n > 0`.
+///
+/// # Safety
+/// When not NULL, `p` must point to `n` valid elements.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// # Safety
+/// As [`slice`], for writing.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+fn null_argument<M: FmuModel>(inst: &mut Instance<M>, function: &str, arg: &str) -> CallResult {
+    Err(inst.fail(Status::Error, &format!("{function}: argument '{arg}' is NULL")))
+}
+
+pub fn get_types_platform() -> fmi2String {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> fmi2String {
+    c"2.0".as_ptr()
+}
+
+/// fmi2Instantiate: NULL for a wrong GUID, a wrong fmuType, a NULL name or
+/// NULL callbacks/logger (logged where a logger exists).
+///
+/// # Safety
+/// Non-NULL string arguments must be NUL-terminated; `functions`, when not
+/// NULL, must point to a valid fmi2CallbackFunctions.
+pub unsafe fn instantiate<M: FmuModel>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return ptr::null_mut();
+        }
+        // SAFETY: checked non-NULL; the master owns the struct.
+        let functions = unsafe { *functions };
+        if functions.logger.is_none() {
+            return ptr::null_mut();
+        }
+        let logger = Logger::new(&functions, logging_on != FMI2_FALSE);
+        let unnamed = CString::new(M::MODEL_IDENTIFIER).unwrap_or_default();
+        if instance_name.is_null() {
+            logger.log(&unnamed, Status::Error, "fmi2Instantiate: instanceName is NULL");
+            return ptr::null_mut();
+        }
+        // SAFETY: checked non-NULL, NUL-terminated per the contract.
+        let name = unsafe { CStr::from_ptr(instance_name) }.to_owned();
+        if fmu_type != FMI2_CO_SIMULATION {
+            logger.log(
+                &name,
+                Status::Error,
+                &format!("fmi2Instantiate: fmuType {fmu_type} is not supported: {} is a co-simulation FMU only", M::MODEL_IDENTIFIER),
+            );
+            return ptr::null_mut();
+        }
+        let expected = &M::info().guid;
+        let given = if fmu_guid.is_null() {
+            None
+        } else {
+            // SAFETY: checked non-NULL, NUL-terminated per the contract.
+            Some(unsafe { CStr::from_ptr(fmu_guid) }.to_string_lossy().into_owned())
+        };
+        if given.as_deref() != Some(expected.as_str()) {
+            logger.log(
+                &name,
+                Status::Error,
+                &format!("fmi2Instantiate: GUID {given:?} does not match this binary's {expected}: the modelDescription.xml is from another build"),
+            );
+            return ptr::null_mut();
+        }
+        let instance = Instance::<M>::new(name, logger);
+        instance.log_event("fmi2Instantiate");
+        Box::into_raw(Box::new(instance)) as fmi2Component
+    }));
+    result.unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// `c` must be NULL or a live instance from [`instantiate`] for `M`; it is
+/// invalid afterwards.
+pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let raw = c as *mut Instance<M>;
+    // SAFETY: per the contract.
+    if !unsafe { &*raw }.has_valid_magic() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: created by Box::into_raw in instantiate; freed once.
+        drop(unsafe { Box::from_raw(raw) });
+    }));
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `categories` must point to `n` strings when `n > 0`.
+pub unsafe fn set_debug_logging<M: FmuModel>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            let Some(cats) = slice(categories, n) else { return null_argument(inst, F, "categories") };
+            let mut names = Vec::with_capacity(n);
+            for &p in cats {
+                if p.is_null() {
+                    return null_argument(inst, F, "categories[i]");
+                }
+                names.push(CStr::from_ptr(p).to_string_lossy().into_owned());
+            }
+            inst.set_debug_logging(logging_on != FMI2_FALSE, &names)
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn setup_experiment<M: FmuModel>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: fmi2Boolean,
+    stop_time: f64,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != FMI2_FALSE).then_some(tolerance),
+                start_time,
+                (stop_time_defined != FMI2_FALSE).then_some(stop_time),
+            )
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn enter_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn terminate<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2Terminate", |i| i.terminate()) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn reset<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2Reset", |i| i.reset()) }
+}
+
+/// Shared by the typed getters: check both arrays, then call `get`.
+///
+/// # Safety
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
+unsafe fn get_values<M: FmuModel, T>(
+    c: fmi2Component,
+    f: &'static str,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
+    get: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> CallResult,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, f, |inst| {
+            let Some(vrs) = slice(vr, n) else { return null_argument(inst, f, "vr") };
+            let Some(out) = slice_mut(value, n) else { return null_argument(inst, f, "value") };
+            get(inst, vrs, out)
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_values`].
+unsafe fn set_values<M: FmuModel, T>(
+    c: fmi2Component,
+    f: &'static str,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+    set: impl FnOnce(&mut Instance<M>, &[u32], &[T]) -> CallResult,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, f, |inst| {
+            let Some(vrs) = slice(vr, n) else { return null_argument(inst, f, "vr") };
+            let Some(values) = slice(value, n) else { return null_argument(inst, f, "value") };
+            set(inst, vrs, values)
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn get_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut f64) -> fmi2Status {
+    unsafe { get_values::<M, f64>(c, "fmi2GetReal", vr, n, value, |i, v, out| i.get_real(v, out)) }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn get_integer<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Integer) -> fmi2Status {
+    unsafe { get_values::<M, i32>(c, "fmi2GetInteger", vr, n, value, |i, v, out| i.get_integer(v, out)) }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn get_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Boolean) -> fmi2Status {
+    unsafe {
+        get_values::<M, fmi2Boolean>(c, "fmi2GetBoolean", vr, n, value, |i, v, out| {
+            let mut bools = vec![false; v.len()];
+            i.get_boolean(v, &mut bools)?;
+            for (o, b) in out.iter_mut().zip(bools) {
+                *o = if b { FMI2_TRUE } else { FMI2_FALSE };
+            }
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn get_string<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2String) -> fmi2Status {
+    unsafe { get_values::<M, fmi2String>(c, "fmi2GetString", vr, n, value, |i, v, _| i.get_or_set_string("fmi2GetString", false, v)) }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn set_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const f64) -> fmi2Status {
+    unsafe { set_values::<M, f64>(c, "fmi2SetReal", vr, n, value, |i, v, x| i.set_real(v, x)) }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn set_integer<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Integer) -> fmi2Status {
+    unsafe { set_values::<M, i32>(c, "fmi2SetInteger", vr, n, value, |i, v, x| i.set_integer(v, x)) }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn set_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status {
+    unsafe {
+        set_values::<M, fmi2Boolean>(c, "fmi2SetBoolean", vr, n, value, |i, v, x| {
+            let bools: Vec<bool> = x.iter().map(|&b| b != FMI2_FALSE).collect();
+            i.set_boolean(v, &bools)
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_values`].
+pub unsafe fn set_string<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status {
+    unsafe { set_values::<M, fmi2String>(c, "fmi2SetString", vr, n, value, |i, v, _| i.get_or_set_string("fmi2SetString", true, v)) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `state` must be NULL or point to an
+/// fmi2FMUstate that is NULL or was returned by this FMU.
+pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            inst.begin(Function::FmuState, F)?;
+            if state.is_null() {
+                return null_argument(inst, F, "FMUstate");
+            }
+            let snapshot = Snapshot::of(inst);
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
+            } else {
+                *snapshot_ptr(inst, F, *state)? = snapshot;
+            }
+            Ok(())
+        })
+    }
+}
+
+/// Borrow a snapshot handed back by the master, checking its tag.
+///
+/// # Safety
+/// `state` must be NULL or an fmi2FMUstate returned by this FMU and not freed.
+unsafe fn snapshot_ptr<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: fmi2FMUstate) -> CallResult<*mut Snapshot<M>> {
+    if state.is_null() {
+        return Err(inst.fail(Status::Error, &format!("{f}: FMUstate is NULL")));
+    }
+    let snapshot = state as *mut Snapshot<M>;
+    if !unsafe { &*snapshot }.has_valid_magic() {
+        return Err(inst.fail(Status::Error, &format!("{f}: not an FMU state of {}", M::MODEL_IDENTIFIER)));
+    }
+    Ok(snapshot)
+}
+
+/// # Safety
+/// As [`snapshot_ptr`].
+unsafe fn snapshot_ref<'a, M: FmuModel>(inst: &mut Instance<M>, f: &str, state: fmi2FMUstate) -> CallResult<&'a Snapshot<M>> {
+    Ok(unsafe { &*snapshot_ptr(inst, f, state)? })
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`].
+pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            inst.begin(Function::FmuState, F)?;
+            let snapshot = snapshot_ref(inst, F, state)?;
+            snapshot.restore_into(inst);
+            inst.log_event(F);
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `state` NULL or pointing to an fmi2FMUstate
+/// that is NULL or from this FMU; it is NULL afterwards.
+pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            inst.begin(Function::FmuState, F)?;
+            if state.is_null() || (*state).is_null() {
+                return Ok(());
+            }
+            drop(Box::from_raw(snapshot_ptr(inst, F, *state)?));
+            *state = ptr::null_mut();
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`]; `size` NULL
+/// or writable.
+pub unsafe fn serialized_fmu_state_size<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            inst.begin(Function::FmuState, F)?;
+            let snapshot = snapshot_ref(inst, F, state)?;
+            if size.is_null() {
+                return null_argument(inst, F, "size");
+            }
+            *size = snapshot.serialize().len();
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`]; `bytes`
+/// writable for `size` bytes.
+pub unsafe fn serialize_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            inst.begin(Function::FmuState, F)?;
+            let serialized = snapshot_ref(inst, F, state)?.serialize();
+            if serialized.len() > size {
+                return Err(inst.fail(Status::Error, &format!("{F}: buffer of {size} bytes, {} needed", serialized.len())));
+            }
+            let Some(out) = slice_mut(bytes as *mut u8, serialized.len()) else { return null_argument(inst, F, "serializedState") };
+            out.copy_from_slice(&serialized);
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `bytes` readable for `size` bytes; `state`
+/// as for [`get_fmu_state`].
+pub unsafe fn deserialize_fmu_state<M: FmuModel>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            inst.begin(Function::FmuState, F)?;
+            let Some(input) = slice(bytes as *const u8, size) else { return null_argument(inst, F, "serializedState") };
+            if state.is_null() {
+                return null_argument(inst, F, "FMUstate");
+            }
+            let snapshot = match Snapshot::deserialize(input, inst.model()) {
+                Ok(s) => s,
+                Err(e) => return Err(inst.fail(Status::Error, &format!("{F}: rejected: {e}"))),
+            };
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
+            } else {
+                *snapshot_ptr(inst, F, *state)? = snapshot;
+            }
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn get_directional_derivative<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::GetDirectionalDerivative, F, "providesDirectionalDerivative is false")) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn set_real_input_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::SetRealInputDerivatives, F, "canInterpolateInputs is false")) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn get_real_output_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::GetRealOutputDerivatives, F, "maxOutputDerivativeOrder is 0")) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn do_step<M: FmuModel>(c: fmi2Component, t: f64, h: f64, _no_set_prior: fmi2Boolean) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2DoStep", |i| i.do_step(t, h)) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn cancel_step<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2CancelStep";
+    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::CancelStep, F, "fmi2DoStep never returns fmi2Pending")) }
+}
+
+/// fmi2Get*Status. `write` stores the answer; `None` means the kind is not
+/// available here (fmi2Discard, as the standard says).
+///
+/// # Safety
+/// `c` as for [`free_instance`]; `value` NULL or writable.
+unsafe fn get_status<M: FmuModel, T>(
+    c: fmi2Component,
+    f: &'static str,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&mut Instance<M>, fmi2StatusKind) -> Option<T>,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, f, |inst| {
+            inst.begin(Function::GetStatus, f)?;
+            if value.is_null() {
+                return null_argument(inst, f, "value");
+            }
+            if !(FMI2_DO_STEP_STATUS..=FMI2_TERMINATED).contains(&kind) {
+                return Err(inst.fail(Status::Error, &format!("{f}: unknown fmi2StatusKind {kind}")));
+            }
+            match answer(inst, kind) {
+                Some(v) => {
+                    *value = v;
+                    Ok(())
+                }
+                None => Err(inst.fail(
+                    Status::Discard,
+                    &format!("{f}: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)"),
+                )),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_status`].
+pub unsafe fn get_status_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    unsafe { get_status::<M, fmi2Status>(c, "fmi2GetStatus", kind, value, |_, _| None) }
+}
+
+/// # Safety
+/// As [`get_status`].
+pub unsafe fn get_real_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut f64) -> fmi2Status {
+    unsafe {
+        get_status::<M, f64>(c, "fmi2GetRealStatus", kind, value, |i, k| {
+            (k == FMI2_LAST_SUCCESSFUL_TIME).then(|| i.time())
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_status`].
+pub unsafe fn get_integer_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+    unsafe { get_status::<M, fmi2Integer>(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
+}
+
+/// # Safety
+/// As [`get_status`].
+pub unsafe fn get_boolean_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+    // The slave never asks to terminate the simulation.
+    unsafe { get_status::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |_, k| (k == FMI2_TERMINATED).then_some(FMI2_FALSE)) }
+}
+
+/// # Safety
+/// As [`get_status`].
+pub unsafe fn get_string_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+    unsafe { get_status::<M, fmi2String>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
+}

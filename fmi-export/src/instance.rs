@@ -1,0 +1,414 @@
+//! One FMU instance and the safe implementation of every API call: the call
+//! sequence, argument checks, status escalation and value dispatch. The
+//! `extern "C"` shims in `ffi` only convert pointers and call these.
+
+use crate::info::ModelInfo;
+use crate::logging::Logger;
+use crate::model::FmuModel;
+use crate::state_machine::{Function, MachineState};
+use crate::types::Status;
+use crate::variables::{Access, SetPhase, Variable};
+use std::ffi::CString;
+
+/// Written first in every instance so a foreign pointer is recognised.
+pub const INSTANCE_MAGIC: u64 = 0x4655_4d49_4e53_5432; // "FUMINST2"
+
+/// A call's outcome: `Err` carries the status to return after escalation.
+pub type CallResult<T = ()> = Result<T, Status>;
+
+#[repr(C)]
+pub struct Instance<M: FmuModel> {
+    magic: u64,
+    /// Which model type this is, so another FMU's instance is not misread.
+    tag: u64,
+    pub(crate) info: &'static ModelInfo<M>,
+    pub(crate) name: CString,
+    pub(crate) logger: Logger,
+    pub(crate) state: MachineState,
+    pub(crate) model: M,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+}
+
+/// A per-model tag: a hash of the modelIdentifier.
+pub fn model_tag<M: FmuModel>() -> u64 {
+    crate::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
+}
+
+/// Relative tolerance for matching the master's communication point.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+impl<M: FmuModel> Instance<M> {
+    pub fn new(name: CString, logger: Logger) -> Self {
+        Instance {
+            magic: INSTANCE_MAGIC,
+            tag: model_tag::<M>(),
+            info: M::info(),
+            name,
+            logger,
+            state: MachineState::Instantiated,
+            model: M::default(),
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+        }
+    }
+
+    pub fn has_valid_magic(&self) -> bool {
+        self.magic == INSTANCE_MAGIC && self.tag == model_tag::<M>()
+    }
+
+    pub fn state(&self) -> MachineState {
+        self.state
+    }
+
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Log and escalate: an fmi2Error puts the instance into the error state,
+    /// an fmi2Fatal into the fatal state; nothing ever de-escalates here.
+    pub fn fail(&mut self, status: Status, message: &str) -> Status {
+        self.logger.log(&self.name, status, message);
+        match status {
+            Status::Fatal => self.state = MachineState::Fatal,
+            Status::Error if self.state != MachineState::Fatal => self.state = MachineState::Error,
+            _ => {}
+        }
+        status
+    }
+
+    pub fn log_event(&self, message: &str) {
+        self.logger.log(&self.name, Status::Ok, message);
+    }
+
+    /// Check the call sequence; the error names the function.
+    pub fn begin(&mut self, function: Function, name: &str) -> CallResult {
+        if function.allows(self.state) {
+            Ok(())
+        } else {
+            let msg = format!("{name}: illegal call sequence (instance is in state {:?})", self.state);
+            // fail() leaves a fatal instance fatal.
+            Err(self.fail(Status::Error, &msg))
+        }
+    }
+
+    fn error<T>(&mut self, message: String) -> CallResult<T> {
+        Err(self.fail(Status::Error, &message))
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
+        self.begin(Function::SetDebugLogging, "fmi2SetDebugLogging")?;
+        match self.logger.set_debug_logging(on, categories) {
+            Ok(()) => Ok(()),
+            Err(e) => self.error(format!("fmi2SetDebugLogging: {e}")),
+        }
+    }
+
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> CallResult {
+        const F: &str = "fmi2SetupExperiment";
+        self.begin(Function::SetupExperiment, F)?;
+        if !start.is_finite() {
+            return self.error(format!("{F}: start time {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !stop.is_finite() || stop < start {
+                return self.error(format!("{F}: stop time {stop} must be finite and not before the start time {start}"));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return self.error(format!("{F}: tolerance {tol} must be positive"));
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        self.stop_time = stop;
+        self.log_event(&format!("{F}: start {start}, stop {stop:?}"));
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        self.begin(Function::EnterInitializationMode, "fmi2EnterInitializationMode")?;
+        self.state = MachineState::InitializationMode;
+        self.model.update_initial_unknowns();
+        self.log_event("fmi2EnterInitializationMode");
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        const F: &str = "fmi2ExitInitializationMode";
+        self.begin(Function::ExitInitializationMode, F)?;
+        let mut candidate = self.model.clone();
+        match candidate.exit_initialization(self.start_time) {
+            Ok(()) => {
+                self.model = candidate;
+                self.state = MachineState::StepComplete;
+                self.log_event(F);
+                Ok(())
+            }
+            Err(e) => self.error(format!("{F}: {e}")),
+        }
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.begin(Function::Terminate, "fmi2Terminate")?;
+        self.state = MachineState::Terminated;
+        self.log_event("fmi2Terminate");
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> CallResult {
+        self.begin(Function::Reset, "fmi2Reset")?;
+        self.model = M::default();
+        self.state = MachineState::Instantiated;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.log_event("fmi2Reset");
+        Ok(())
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        const F: &str = "fmi2DoStep";
+        self.begin(Function::DoStep, F)?;
+        if !(h.is_finite() && h > 0.0) {
+            return self.error(format!("{F}: communication step size {h} must be positive and finite"));
+        }
+        let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if !t.is_finite() || (t - self.time).abs() > tol {
+            return self.error(format!(
+                "{F}: communication point {t} does not match the instance's time {}",
+                self.time
+            ));
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return self.error(format!("{F}: step to {} passes the stop time {stop}", t + h));
+            }
+        }
+        match self.model.do_step(t, h) {
+            Ok(()) => {
+                self.time = t + h;
+                Ok(())
+            }
+            Err(e) => self.error(format!("{F}: at t = {t}: {e}")),
+        }
+    }
+
+    fn phase(&self) -> SetPhase {
+        match self.state {
+            MachineState::Instantiated => SetPhase::BeforeInitialization,
+            MachineState::InitializationMode => SetPhase::Initialization,
+            _ => SetPhase::Stepping,
+        }
+    }
+
+    /// Find a variable, or an error naming the value reference.
+    fn lookup(&mut self, f: &str, vr: u32) -> CallResult<&'static Variable<M>> {
+        match self.info.variable(vr) {
+            Some(v) => Ok(v),
+            None => self.error(format!("{f}: unknown value reference {vr}")),
+        }
+    }
+
+    fn wrong_type<T>(&mut self, f: &str, var: &Variable<M>, wanted: &str) -> CallResult<T> {
+        self.error(format!(
+            "{f}: variable '{}' (value reference {}) is {}, not {wanted}",
+            var.name,
+            var.value_reference,
+            var.base_type().name()
+        ))
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        const F: &str = "fmi2GetReal";
+        self.begin(Function::GetValues, F)?;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = self.lookup(F, vr)?;
+            match var.access {
+                Access::Real { get, .. } => out[i] = get(&self.model),
+                _ => return self.wrong_type(F, var, "Real"),
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        const F: &str = "fmi2GetInteger";
+        self.begin(Function::GetValues, F)?;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = self.lookup(F, vr)?;
+            match var.access {
+                Access::Integer { get, .. } => out[i] = get(&self.model),
+                _ => return self.wrong_type(F, var, "Integer"),
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
+        const F: &str = "fmi2GetBoolean";
+        self.begin(Function::GetValues, F)?;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = self.lookup(F, vr)?;
+            match var.access {
+                Access::Boolean { get, .. } => out[i] = get(&self.model),
+                _ => return self.wrong_type(F, var, "Boolean"),
+            }
+        }
+        Ok(())
+    }
+
+    /// No model declares String variables: every reference is unknown or of
+    /// another type.
+    pub fn get_or_set_string(&mut self, f: &str, set: bool, vrs: &[u32]) -> CallResult {
+        self.begin(if set { Function::SetValues } else { Function::GetValues }, f)?;
+        for &vr in vrs {
+            let var = self.lookup(f, vr)?;
+            return self.wrong_type(f, var, "String");
+        }
+        Ok(())
+    }
+
+    /// Check that `var` may be written now; the error names it.
+    fn check_settable(&mut self, f: &str, var: &'static Variable<M>) -> CallResult {
+        let phase = self.phase();
+        if var.settable(phase) {
+            return Ok(());
+        }
+        let why = match (var.causality, phase) {
+            (crate::variables::Causality::Output, _) => "it is an output".to_string(),
+            (crate::variables::Causality::CalculatedParameter, _) => "it is a calculated parameter".to_string(),
+            (_, SetPhase::Stepping) => format!(
+                "it is a {:?} {:?} variable and may only be set before initialization ends",
+                var.variability, var.causality
+            )
+            .to_lowercase(),
+            _ => "it is not settable".to_string(),
+        };
+        self.error(format!("{f}: cannot set '{}' (value reference {}): {why}", var.name, var.value_reference))
+    }
+
+    /// Validate every value first, then write them all: a rejected call
+    /// changes nothing.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        const F: &str = "fmi2SetReal";
+        self.begin(Function::SetValues, F)?;
+        let mut setters = Vec::with_capacity(vrs.len());
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = self.lookup(F, vr)?;
+            let Access::Real { set, .. } = var.access else {
+                return self.wrong_type(F, var, "Real");
+            };
+            self.check_settable(F, var)?;
+            let Some(set) = set else {
+                return self.error(format!("{F}: '{}' is read-only", var.name));
+            };
+            if !value.is_finite() {
+                return self.error(format!(
+                    "{F}: '{}' = {value} rejected: values must be finite (kept {})",
+                    var.name,
+                    self.current_real(var)
+                ));
+            }
+            if var.min.is_some_and(|min| value < min) || var.max.is_some_and(|max| value > max) {
+                return self.error(format!(
+                    "{F}: '{}' = {value} is outside its range [{}, {}] (kept {})",
+                    var.name,
+                    var.min.unwrap_or(f64::NEG_INFINITY),
+                    var.max.unwrap_or(f64::INFINITY),
+                    self.current_real(var)
+                ));
+            }
+            setters.push((set, value));
+        }
+        for (set, value) in setters {
+            set(&mut self.model, value);
+        }
+        self.after_set();
+        Ok(())
+    }
+
+    fn current_real(&self, var: &Variable<M>) -> f64 {
+        match var.access {
+            Access::Real { get, .. } => get(&self.model),
+            _ => f64::NAN,
+        }
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        const F: &str = "fmi2SetInteger";
+        self.begin(Function::SetValues, F)?;
+        let mut setters = Vec::with_capacity(vrs.len());
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = self.lookup(F, vr)?;
+            let Access::Integer { set, .. } = var.access else {
+                return self.wrong_type(F, var, "Integer");
+            };
+            self.check_settable(F, var)?;
+            let Some(set) = set else {
+                return self.error(format!("{F}: '{}' is read-only", var.name));
+            };
+            let v = value as f64;
+            if var.min.is_some_and(|min| v < min) || var.max.is_some_and(|max| v > max) {
+                return self.error(format!(
+                    "{F}: '{}' = {value} is outside its range [{}, {}]",
+                    var.name,
+                    var.min.unwrap_or(f64::NEG_INFINITY),
+                    var.max.unwrap_or(f64::INFINITY)
+                ));
+            }
+            setters.push((set, value));
+        }
+        for (set, value) in setters {
+            set(&mut self.model, value);
+        }
+        self.after_set();
+        Ok(())
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
+        const F: &str = "fmi2SetBoolean";
+        self.begin(Function::SetValues, F)?;
+        let mut setters = Vec::with_capacity(vrs.len());
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = self.lookup(F, vr)?;
+            let Access::Boolean { set, .. } = var.access else {
+                return self.wrong_type(F, var, "Boolean");
+            };
+            self.check_settable(F, var)?;
+            let Some(set) = set else {
+                return self.error(format!("{F}: '{}' is read-only", var.name));
+            };
+            setters.push((set, value));
+        }
+        for (set, value) in setters {
+            set(&mut self.model, value);
+        }
+        self.after_set();
+        Ok(())
+    }
+
+    fn after_set(&mut self) {
+        if self.state == MachineState::InitializationMode {
+            self.model.update_initial_unknowns();
+        }
+    }
+
+    /// A capability this FMU does not declare: fmi2Error with a message.
+    pub fn unsupported(&mut self, function: Function, name: &str, what: &str) -> CallResult {
+        self.begin(function, name)?;
+        self.error(format!("{name}: not supported ({what})"))
+    }
+
+    pub fn last_successful_time(&mut self) -> CallResult<f64> {
+        self.begin(Function::GetStatus, "fmi2GetRealStatus")?;
+        Ok(self.time)
+    }
+}

@@ -1,0 +1,87 @@
+//! A tiny model for the export layer's own tests: dx/dt = -a x + u, exact
+//! exponential step, with a gain output y = x and a Boolean and an Integer.
+
+use crate::*;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decay {
+    pub a: f64,
+    pub x0: f64,
+    pub x: f64,
+    pub u: f64,
+    pub n: i32,
+    pub flag: bool,
+    pub tunable_gain: f64,
+}
+
+impl Default for Decay {
+    fn default() -> Self {
+        Decay { a: 1.0, x0: 2.0, x: 2.0, u: 0.0, n: 3, flag: false, tunable_gain: 1.0 }
+    }
+}
+
+impl FmuModel for Decay {
+    const MODEL_IDENTIFIER: &'static str = "Decay";
+    const MODEL_NAME: &'static str = "Decay test model";
+    const DESCRIPTION: &'static str = "dx/dt = -a x + u";
+
+    fn variable_table() -> Vec<Variable<Self>> {
+        let mut t = Table::<Self>::default();
+        t.parameter("a", 0, "1/s", "decay rate", |m| m.a, |m, v| m.a = v).range(Some(0.0), None);
+        t.parameter("x0", 1, "m", "initial state", |m| m.x0, |m, v| m.x0 = v);
+        t.input("u", 2, "m/s", "input", |m| m.u, |m, v| m.u = v);
+        t.output("x", 3, "m", "state", &[], |m| m.x);
+        t.output("y", 4, "m", "gain times state", &["u"], |m| m.tunable_gain * m.x);
+        t.tunable("gain", 5, "1", "tunable gain", |m| m.tunable_gain, |m, v| m.tunable_gain = v);
+        t.integer_parameter("n", 6, "an integer parameter", |m| m.n, |m, v| m.n = v).range(Some(1.0), Some(100.0));
+        t.boolean_parameter("flag", 7, "a boolean parameter; true makes do_step panic", |m| m.flag, |m, v| m.flag = v);
+        t.into_vec()
+    }
+
+    model_info!(Decay);
+
+    fn update_initial_unknowns(&mut self) {
+        self.x = self.x0;
+    }
+
+    fn exit_initialization(&mut self, _start: f64) -> Result<(), ModelError> {
+        if self.x0 < 0.0 {
+            return Err(ModelError(format!("x0 = {} must not be negative", self.x0)));
+        }
+        self.x = self.x0;
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
+        if self.flag {
+            panic!("deliberate panic for the test");
+        }
+        let next = if self.a > 0.0 {
+            let e = (-self.a * h).exp();
+            self.x * e + self.u / self.a * (1.0 - e)
+        } else {
+            self.x + self.u * h
+        };
+        if next > 1e6 {
+            return Err(ModelError("x passed 1e6".into()));
+        }
+        self.x = next;
+        Ok(())
+    }
+
+    fn save_state(&self, out: &mut StateWriter) {
+        out.f64s(&[self.a, self.x0, self.x, self.u, self.tunable_gain]);
+        out.i32(self.n);
+        out.bool(self.flag);
+    }
+
+    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
+        let v = input.f64s_exact(5)?;
+        (self.a, self.x0, self.x, self.u, self.tunable_gain) = (v[0], v[1], v[2], v[3], v[4]);
+        self.n = input.i32()?;
+        self.flag = input.bool()?;
+        Ok(())
+    }
+}
+
+export_fmu!(Decay);

@@ -1,0 +1,96 @@
+//! The SI units our models use, with their base-unit exponents and display
+//! units, so a model names a unit and the UnitDefinitions follow.
+
+use model_description::{BaseUnit, DisplayUnit, Unit};
+
+/// A unit: name, exponents of (kg, m, s, rad), and display units (name, factor).
+pub struct UnitSpec {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub rad: i32,
+    pub display: &'static [(&'static str, f64)],
+}
+
+const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+
+/// Every unit a model may name. Angles are rad, shown in deg.
+pub const CATALOGUE: &[UnitSpec] = &[
+    UnitSpec { name: "1", kg: 0, m: 0, s: 0, rad: 0, display: &[] },
+    UnitSpec { name: "s", kg: 0, m: 0, s: 1, rad: 0, display: &[] },
+    UnitSpec { name: "m", kg: 0, m: 1, s: 0, rad: 0, display: &[] },
+    UnitSpec { name: "m/s", kg: 0, m: 1, s: -1, rad: 0, display: &[("km/h", 3.6)] },
+    UnitSpec { name: "m/s2", kg: 0, m: 1, s: -2, rad: 0, display: &[] },
+    UnitSpec { name: "1/m", kg: 0, m: -1, s: 0, rad: 0, display: &[] },
+    UnitSpec { name: "1/m2", kg: 0, m: -2, s: 0, rad: 0, display: &[] },
+    UnitSpec { name: "1/s", kg: 0, m: 0, s: -1, rad: 0, display: &[] },
+    UnitSpec { name: "1/s2", kg: 0, m: 0, s: -2, rad: 0, display: &[] },
+    UnitSpec { name: "rad", kg: 0, m: 0, s: 0, rad: 1, display: &[("deg", DEG_PER_RAD)] },
+    UnitSpec { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1, display: &[("deg/s", DEG_PER_RAD)] },
+    UnitSpec { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1, display: &[("deg/s2", DEG_PER_RAD)] },
+    UnitSpec { name: "1/(m.s)", kg: 0, m: -1, s: -1, rad: 0, display: &[] },
+    UnitSpec { name: "s/m", kg: 0, m: -1, s: 1, rad: 0, display: &[] },
+    UnitSpec { name: "1/m2/s", kg: 0, m: -2, s: -1, rad: 0, display: &[] },
+    UnitSpec { name: "s2/m2", kg: 0, m: -2, s: 2, rad: 0, display: &[] },
+];
+
+pub fn lookup(name: &str) -> Option<&'static UnitSpec> {
+    CATALOGUE.iter().find(|u| u.name == name)
+}
+
+/// The display unit a tool should show by default (deg for angles).
+pub fn default_display_unit(unit: &str) -> Option<&'static str> {
+    match unit {
+        "rad" => Some("deg"),
+        "rad/s" => Some("deg/s"),
+        "rad/s2" => Some("deg/s2"),
+        _ => None,
+    }
+}
+
+/// The model-description form of a unit.
+pub fn to_unit(spec: &UnitSpec) -> Unit {
+    let nz = |e: i32| if e == 0 { None } else { Some(e) };
+    let exps = [spec.kg, spec.m, spec.s, spec.rad];
+    Unit {
+        name: spec.name.to_string(),
+        base_unit: Some(BaseUnit {
+            kg: nz(spec.kg),
+            m: nz(spec.m),
+            s: nz(spec.s),
+            rad: nz(spec.rad),
+            // A dimensionless "1" still needs a BaseUnit, with factor 1.
+            factor: if exps.iter().all(|&e| e == 0) { Some(1.0) } else { None },
+            ..Default::default()
+        }),
+        display_units: spec
+            .display
+            .iter()
+            .map(|&(name, factor)| DisplayUnit { name: name.to_string(), factor: Some(factor), offset: None })
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_display_units_exist() {
+        for (i, a) in CATALOGUE.iter().enumerate() {
+            for b in &CATALOGUE[i + 1..] {
+                assert_ne!(a.name, b.name);
+            }
+            if let Some(d) = default_display_unit(a.name) {
+                assert!(a.display.iter().any(|&(n, _)| n == d), "{} lacks {}", a.name, d);
+            }
+        }
+    }
+
+    #[test]
+    fn deg_factor_converts_a_right_angle() {
+        let rad = lookup("rad").unwrap();
+        assert!((rad.display[0].1 * std::f64::consts::FRAC_PI_2 - 90.0).abs() < 1e-12);
+    }
+}

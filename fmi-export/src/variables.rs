@@ -1,0 +1,216 @@
+//! A model's variable table: the one source of truth from which the
+//! modelDescription.xml, the value-reference dispatch and the docs are made.
+
+pub use model_description::{Causality, Initial, Variability};
+
+/// How a variable's value is read from and written to the model.
+pub enum Access<M> {
+    Real { get: fn(&M) -> f64, set: Option<fn(&mut M, f64)> },
+    Integer { get: fn(&M) -> i32, set: Option<fn(&mut M, i32)> },
+    Boolean { get: fn(&M) -> bool, set: Option<fn(&mut M, bool)> },
+}
+
+/// The FMI base type of a variable, for messages and for the XML element name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl BaseType {
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+}
+
+/// One ScalarVariable. The start value written to the XML is read from
+/// `M::default()` through `access`, so it cannot drift from the code.
+pub struct Variable<M> {
+    pub name: &'static str,
+    pub value_reference: u32,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None` writes no `initial` attribute (the standard's default applies).
+    pub initial: Option<Initial>,
+    /// A unit name from [`crate::units::CATALOGUE`] (Real only).
+    pub unit: Option<&'static str>,
+    pub display_unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// For outputs: the inputs (by name) this output depends on directly.
+    /// `Some(&[])` declares no direct feedthrough; `None` leaves it unspecified.
+    pub depends_on: Option<&'static [&'static str]>,
+    pub access: Access<M>,
+}
+
+impl<M> Variable<M> {
+    pub fn base_type(&self) -> BaseType {
+        match self.access {
+            Access::Real { .. } => BaseType::Real,
+            Access::Integer { .. } => BaseType::Integer,
+            Access::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+
+    /// Whether the XML carries a start value (FMI 2.0 section 2.2.7, table of
+    /// causality/variability/initial).
+    pub fn has_start(&self) -> bool {
+        match self.causality {
+            Causality::Parameter | Causality::Input => true,
+            _ => matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx)),
+        }
+    }
+
+    /// May fmi2SetXXX write this variable in the given phase?
+    pub fn settable(&self, phase: SetPhase) -> bool {
+        if self.variability == Variability::Constant {
+            return false;
+        }
+        let start_settable = matches!(self.causality, Causality::Parameter | Causality::Input)
+            || matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx));
+        match phase {
+            SetPhase::BeforeInitialization | SetPhase::Initialization => {
+                start_settable && self.causality != Causality::Output
+            }
+            SetPhase::Stepping => {
+                self.causality == Causality::Input
+                    || (self.causality == Causality::Parameter
+                        && self.variability == Variability::Tunable)
+            }
+        }
+    }
+}
+
+/// The phases that decide which variables fmi2SetXXX may write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetPhase {
+    BeforeInitialization,
+    Initialization,
+    Stepping,
+}
+
+/// Builds a variable table one line per variable; the receiver fixes the
+/// model type, so the accessor closures need no annotations.
+pub struct Table<M> {
+    vars: Vec<Variable<M>>,
+}
+
+impl<M> Default for Table<M> {
+    fn default() -> Self {
+        Table { vars: Vec::new() }
+    }
+}
+
+impl<M> Table<M> {
+    pub fn into_vec(self) -> Vec<Variable<M>> {
+        self.vars
+    }
+
+    pub fn push(&mut self, v: Variable<M>) -> &mut Variable<M> {
+        self.vars.push(v);
+        self.vars.last_mut().unwrap()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn real(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
+            causality: Causality, variability: Variability, initial: Option<Initial>,
+            get: fn(&M) -> f64, set: Option<fn(&mut M, f64)>) -> &mut Variable<M> {
+        self.push(Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality,
+            variability,
+            initial,
+            unit: Some(unit),
+            display_unit: crate::units::default_display_unit(unit),
+            min: None,
+            max: None,
+            depends_on: None,
+            access: Access::Real { get, set },
+        })
+    }
+
+    /// A fixed Real parameter (set before initialization ends).
+    pub fn parameter(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
+                     get: fn(&M) -> f64, set: fn(&mut M, f64)) -> &mut Variable<M> {
+        self.real(name, vr, unit, description, Causality::Parameter, Variability::Fixed, None, get, Some(set))
+    }
+
+    /// A tunable Real parameter (may also change between steps).
+    pub fn tunable(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
+                   get: fn(&M) -> f64, set: fn(&mut M, f64)) -> &mut Variable<M> {
+        self.real(name, vr, unit, description, Causality::Parameter, Variability::Tunable, None, get, Some(set))
+    }
+
+    /// A continuous Real input.
+    pub fn input(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
+                 get: fn(&M) -> f64, set: fn(&mut M, f64)) -> &mut Variable<M> {
+        self.real(name, vr, unit, description, Causality::Input, Variability::Continuous, None, get, Some(set))
+    }
+
+    /// A continuous Real output computed by the model (initial = calculated),
+    /// depending directly on the named inputs.
+    pub fn output(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
+                  depends_on: &'static [&'static str], get: fn(&M) -> f64) -> &mut Variable<M> {
+        let v = self.real(name, vr, unit, description, Causality::Output, Variability::Continuous,
+                          Some(Initial::Calculated), get, None);
+        v.depends_on = Some(depends_on);
+        v
+    }
+
+    /// A fixed Integer parameter.
+    pub fn integer_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
+                             get: fn(&M) -> i32, set: fn(&mut M, i32)) -> &mut Variable<M> {
+        self.push(Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            depends_on: None,
+            access: Access::Integer { get, set: Some(set) },
+        })
+    }
+
+    /// A fixed Boolean parameter.
+    pub fn boolean_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
+                             get: fn(&M) -> bool, set: fn(&mut M, bool)) -> &mut Variable<M> {
+        self.push(Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            depends_on: None,
+            access: Access::Boolean { get, set: Some(set) },
+        })
+    }
+}
+
+impl<M> Variable<M> {
+    /// Restrict the admissible range (checked on every set, written to the XML).
+    pub fn range(&mut self, min: Option<f64>, max: Option<f64>) -> &mut Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+}

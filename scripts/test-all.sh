@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# All tests: Python venv, build the FMU(s), Rust tests, Python tests.
+# Usage: bash scripts/test-all.sh   (from anywhere)
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+echo "== test-all: python venv"
+bash scripts/venv.sh
+
+echo "== test-all: build FMUs (cargo run --release -p packaging)"
+cargo run --release -p packaging
+
+echo "== test-all: Rust tests (cargo test --workspace --release)"
+cargo test --workspace --release
+
+echo "== test-all: Python tests (pytest tests)"
+rc=0
+.venv/bin/python -m pytest tests -q || rc=$?
+if [ "$rc" -eq 5 ]; then
+    echo "test-all: pytest collected no tests; that is a failure" >&2
+    exit 1
+fi
+if [ "$rc" -ne 0 ]; then
+    echo "test-all: pytest failed (exit code $rc)" >&2
+    exit "$rc"
+fi
+echo "== test-all: all tests passed"

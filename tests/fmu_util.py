@@ -1,0 +1,151 @@
+"""Helpers shared by the plant FMU tests: an FMU2Slave wrapper with name-based access,
+a message capture, and a fixed-step master loop.
+
+About the logger: fmpy formats the FMU's printf-style messages in a native proxy that
+keeps ONE global pointer to the Python logger (fmpy/logging/logging.c: s_logger, set by
+addLoggerProxy). A logger passed to simulate_fmu(logger=...) is a temporary whose
+callback object dies with the FMU object, leaving that global pointer dangling. So the
+tests install one module-level logger for the whole session, and never pass logger= to
+simulate_fmu: simulate_fmu's default callbacks go through the same proxy and so land
+here too.
+"""
+
+import ctypes
+import itertools
+import math
+
+import numpy as np
+from fmpy import calloc, free
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.logging import addLoggerProxy
+
+from reference_model import OUTPUTS, piecewise
+
+# ---------------------------------------------------------------------------
+# Session-wide log capture
+# ---------------------------------------------------------------------------
+
+LOG = []  # (instance_name, status, category, message)
+
+
+def _log_message(env, instance_name, status, category, message):
+    def dec(b):
+        return b.decode("utf-8", errors="replace") if b else ""
+
+    LOG.append((dec(instance_name), int(status), dec(category), dec(message)))
+
+
+_LOGGER_FN = fmi2CallbackLoggerTYPE(_log_message)
+CALLBACKS = fmi2CallbackFunctions()
+CALLBACKS.logger = _LOGGER_FN
+CALLBACKS.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+CALLBACKS.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+addLoggerProxy(ctypes.byref(CALLBACKS))  # now the global proxy target is _LOGGER_FN, forever
+
+
+def messages_of(instance_name):
+    return [(s, c, m) for (n, s, c, m) in LOG if n == instance_name]
+
+
+_counter = itertools.count()
+
+# ---------------------------------------------------------------------------
+# FMU2Slave wrapper
+# ---------------------------------------------------------------------------
+
+
+class Plant:
+    """One instance of the plant FMU, driven directly through fmpy.fmi2.FMU2Slave."""
+
+    def __init__(self, unzipdir, model_description, logging_on=False, name=None):
+        md = model_description
+        self.md = md
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.name = name or f"plant{next(_counter)}"
+        self.fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        self.fmu.instantiate(callbacks=CALLBACKS, loggingOn=logging_on)
+        self.freed = False
+
+    # values by name
+    def set(self, **values):
+        names = list(values)
+        self.fmu.setReal([self.vr[n] for n in names], [float(values[n]) for n in names])
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def get1(self, name):
+        return self.get(name)[0]
+
+    def outputs(self):
+        return self.get(*OUTPUTS)
+
+    def init(self, start_values=None, t0=0.0, stop_time=None):
+        self.fmu.setupExperiment(startTime=t0, stopTime=stop_time)
+        if start_values:
+            self.set(**start_values)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def messages(self):
+        return messages_of(self.name)
+
+    def free(self):
+        if not self.freed:
+            self.freed = True
+            self.fmu.freeInstance()
+
+
+def comm_points(t_start, t_end, h):
+    n = int(round((t_end - t_start) / h))
+    assert abs(t_start + n * h - t_end) < 1e-9 * max(1.0, abs(t_end)), "t_end is not on the step grid"
+    return [t_start + i * h for i in range(n + 1)]
+
+
+def run_loop(plant, schedule, t_start, t_end, h, record=True):
+    """Fixed-step master loop (the same time arithmetic as fmpy.simulate_fmu: t_i = t_start + i*h,
+    step size t_{i+1} - t_i). Before each step delta_e is set to the schedule's value at t_i.
+
+    Returns (times, outputs array (n+1, 8)) including the starting point."""
+    ts = comm_points(t_start, t_end, h)
+    rows = [plant.outputs()] if record else []
+    for t, t_next in zip(ts[:-1], ts[1:]):
+        plant.set(delta_e=piecewise(schedule, t))
+        plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_next - t)
+        if record:
+            rows.append(plant.outputs())
+    return np.array(ts), np.array(rows)
+
+
+def input_signal(schedule, t_end):
+    """A structured array for simulate_fmu(input=...) that fmpy turns into a piecewise-constant
+    delta_e: fmpy interpolates continuous inputs linearly and, at a repeated time stamp,
+    takes the value after the event. So every switch gets two rows (old value, new value)."""
+    rows = []
+    u_prev = schedule[0][1]
+    rows.append((0.0 if schedule[0][0] > 0 else schedule[0][0], u_prev))
+    for ts, u in schedule[1:]:
+        rows.append((ts, u_prev))
+        rows.append((ts, u))
+        u_prev = u
+    rows.append((max(t_end, rows[-1][0] + 1.0), u_prev))
+    return np.array(rows, dtype=[("time", np.double), ("delta_e", np.double)])
+
+
+DOUBLET_DEG = 5.0
+
+
+def doublet(amplitude=math.radians(DOUBLET_DEG), t_on=1.0, width=2.0):
+    """+amplitude from t_on for width seconds, then -amplitude for width seconds, then 0."""
+    return [(0.0, 0.0), (t_on, amplitude), (t_on + width, -amplitude), (t_on + 2 * width, 0.0)]
