@@ -17,8 +17,9 @@ import fmu_util  # noqa: E402  (installs the session-wide FMU logger)
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = REPO_ROOT / "target" / "fmu"
-PLANT_FMU = FMU_DIR / "AuvDepthPlant.fmu"
-PARAMETER_SETS = FMU_DIR / "parameter-sets" / "AuvDepthPlant"
+# AUV_PLANT_FMU / AUV_PLANT_PARAMETER_SETS point the tests at another build (e.g. a debug one)
+PLANT_FMU = Path(os.environ.get("AUV_PLANT_FMU", FMU_DIR / "AuvDepthPlant.fmu"))
+PARAMETER_SETS = Path(os.environ.get("AUV_PLANT_PARAMETER_SETS", FMU_DIR / "parameter-sets" / "AuvDepthPlant"))
 
 BUILD_HINT = "build it first with `cargo run --release -p packaging` (or run `bash scripts/test-all.sh`)"
 

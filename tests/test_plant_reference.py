@@ -116,7 +116,7 @@ def test_default_start_values_equal_the_python_derivation(plant_md):
 
 
 def test_default_start_values_equal_the_spec_quoted_values(plant_md):
-    starts = {v.name: float(v.start) for v in plant_md.modelVariables}
+    starts = {v.name: float(v.start) for v in plant_md.modelVariables if v.start is not None}
     for name, printed in ref.SPEC_QUOTED.items():
         assert within_printed_precision(starts[name], printed), f"{name}: start {starts[name]!r}, spec {printed}"
 
@@ -126,7 +126,7 @@ def test_values_after_instantiation_equal_the_start_values(new_plant, plant_md):
     p = new_plant()
     names = ref.PARAMETERS
     got = p.get(*names)
-    starts = {v.name: float(v.start) for v in plant_md.modelVariables}
+    starts = {v.name: float(v.start) for v in plant_md.modelVariables if v.start is not None}
     for name, value in zip(names, got):
         assert value == starts[name], f"{name}: getReal {value!r}, start {starts[name]!r}"
 

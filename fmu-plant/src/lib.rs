@@ -1,0 +1,199 @@
+//! AuvDepthPlant: the AUV depth dynamics of eq. (1) as an FMI 2.0
+//! co-simulation FMU. Physics only; the FMI layer is `fmi-export`.
+
+pub mod coefficients;
+pub mod dynamics;
+
+use coefficients::{Coefficients, Vehicle};
+
+use dynamics::State;
+use fmi_export::{
+    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, StateReader, StateWriter,
+    Table, Variable,
+};
+
+/// The plant: coefficients, limits, initial conditions, state and input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AuvDepthPlant {
+    pub k: Coefficients,
+    /// Physical limit of the depth plane, rad: the input is clamped to it.
+    pub delta_max: f64,
+    /// Initial conditions (parameters v_0, alpha_0, ...).
+    pub initial: State,
+    pub state: State,
+    /// The commanded deflection (input), rad, before clamping.
+    pub delta_e: f64,
+}
+
+impl Default for AuvDepthPlant {
+    fn default() -> Self {
+        AuvDepthPlant {
+            k: Vehicle::FORWARD_PLANE.coefficients(),
+            delta_max: 30f64.to_radians(),
+            initial: State::AT_REST_30,
+            state: State::AT_REST_30,
+            delta_e: 0.0,
+        }
+    }
+}
+
+impl AuvDepthPlant {
+    /// The deflection actually applied: the input clamped to +-delta_max.
+    pub fn applied_deflection(&self) -> f64 {
+        self.delta_e.clamp(-self.delta_max, self.delta_max)
+    }
+}
+
+type Getter = fn(&AuvDepthPlant) -> f64;
+type Setter = fn(&mut AuvDepthPlant, f64);
+
+/// (name, getter, setter) of each coefficient, in the paper's order.
+macro_rules! coefficient_table {
+    ($($k:ident),* $(,)?) => {
+        const COEFFICIENTS: &[(&str, Getter, Setter)] = &[
+            $((stringify!($k), |m| m.k.$k, |m, v| m.k.$k = v)),*
+        ];
+    };
+}
+coefficient_table!(
+    k11, k14, k18, k21, k22, k231, k232, k24, k25, k26, k27, k28, k29, k301, k302, k31, k32, k34, k35, k36, k37,
+    k38, k39
+);
+
+/// Unit and role of each coefficient in eq. (1) (v in m/s, angles in rad).
+fn coefficient_doc(name: &str) -> (&'static str, &'static str) {
+    match name {
+        "k11" => ("1/m", "k11: drag, dv/dt term k11 v^2 (eq. 1)"),
+        "k14" => ("m/s2", "k14: weight along the path, dv/dt term k14 sin(Theta) (eq. 1)"),
+        "k18" => ("m/s2", "k18: thrust, dv/dt term k18 cos(alpha) (eq. 1)"),
+        "k21" => ("1/m", "k21: lift slope, dalpha/dt term k21 v alpha (eq. 1)"),
+        "k22" => ("1", "k22: pitch-rate coupling, dalpha/dt term k22 omega_z1 (eq. 1)"),
+        "k231" => ("m/s2", "k231: dalpha/dt term k231 alpha cos(alpha)/v (eq. 1)"),
+        "k232" => ("m/s2", "k232: thrust normal component, dalpha/dt term k232 sin(alpha)/v (eq. 1)"),
+        "k24" => ("m/s2", "k24: dalpha/dt term k24 alpha sin(Theta)/v (eq. 1)"),
+        "k25" => ("m/s2", "k25: weight normal to the path, dalpha/dt term k25 cos(Theta)/v (eq. 1)"),
+        "k26" => ("m/s2", "k26: dalpha/dt term k26 cos(theta)/v (eq. 1)"),
+        "k27" => ("m/s2", "k27: dalpha/dt term k27 sin(theta)/v (eq. 1)"),
+        "k28" => ("m/s2", "k28: constant normal force (disturbance), dalpha/dt term k28/v (eq. 1)"),
+        "k29" => ("1/m", "k29: plane force, dalpha/dt term k29 v delta_e (eq. 1); g(x) of eq. (2)"),
+        "k301" => ("1/s2", "k301: domega_z1/dt term k301 sin(alpha) (eq. 1)"),
+        "k302" => ("1/s2", "k302: domega_z1/dt term k302 alpha cos(alpha) (eq. 1)"),
+        "k31" => ("1/m2", "k31: static pitch moment, domega_z1/dt term k31 v^2 alpha (eq. 1)"),
+        "k32" => ("1/m", "k32: pitch damping, domega_z1/dt term k32 v omega_z1 (eq. 1)"),
+        "k34" => ("1/s2", "k34: domega_z1/dt term k34 alpha sin(Theta) (eq. 1)"),
+        "k35" => ("1/s2", "k35: domega_z1/dt term k35 cos(Theta) (eq. 1)"),
+        "k36" => ("1/s2", "k36: domega_z1/dt term k36 cos(theta) (eq. 1)"),
+        "k37" => ("1/s2", "k37: metacentric restoring moment, domega_z1/dt term k37 sin(theta) (eq. 1)"),
+        "k38" => ("1/s2", "k38: constant pitch moment (disturbance), domega_z1/dt term k38 (eq. 1)"),
+        "k39" => ("1/m2", "k39: plane moment, domega_z1/dt term k39 v^2 delta_e (eq. 1)"),
+        _ => ("1", "coefficient of eq. (1)"),
+    }
+}
+
+/// Value references: input 1, outputs 2-9, coefficients 10-32, delta_max 33,
+/// initial conditions 34-39.
+const FIRST_COEFFICIENT_VR: u32 = 10;
+
+fn coefficient_set(name: &'static str, description: &'static str, vehicle: Vehicle) -> ParameterSet {
+    let plant = AuvDepthPlant { k: vehicle.coefficients(), ..AuvDepthPlant::default() };
+    ParameterSet { name, description, values: COEFFICIENTS.iter().map(|(n, get, _)| (*n, get(&plant))).collect() }
+}
+
+impl FmuModel for AuvDepthPlant {
+    const MODEL_IDENTIFIER: &'static str = "AuvDepthPlant";
+    const MODEL_NAME: &'static str = "AUV depth dynamics";
+    const DESCRIPTION: &'static str = "Depth-plane dynamics of an autonomous underwater vehicle, eq. (1) of \
+        'Adaptive Depth Control for AUVs Based on Feedforward Neural Networks', with all 23 coefficients as \
+        parameters; defaults for a 6.6 m torpedo-shaped vehicle with a forward depth plane.";
+    const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");
+
+    fn variable_table() -> Vec<Variable<Self>> {
+        let mut t = Table::<Self>::default();
+        t.input("delta_e", 1, "rad", "Depth-plane deflection command delta_e; clamped to +-delta_max",
+                |m| m.delta_e, |m, v| m.delta_e = v);
+        t.output("v", 2, "m/s", "Speed v", &[], |m| m.state.v);
+        t.output("alpha", 3, "rad", "Angle of attack alpha", &[], |m| m.state.alpha);
+        t.output("omega_z1", 4, "rad/s", "Pitch rate omega_z1", &[], |m| m.state.omega_z1);
+        t.output("theta", 5, "rad", "Pitch angle theta", &[], |m| m.state.theta);
+        t.output("y_e", 6, "m", "Depth y_e (positive down)", &[], |m| m.state.y_e);
+        t.output("x_e", 7, "m", "Distance travelled along X_e", &[], |m| m.state.x_e);
+        t.output("dy_e", 8, "m/s", "Depth rate dy_e/dt = v sin(Theta)", &[], |m| m.state.depth_rate());
+        t.output("Theta", 9, "rad", "Path angle Theta = theta - alpha", &[], |m| m.state.path_angle());
+        for (i, &(name, get, set)) in COEFFICIENTS.iter().enumerate() {
+            let (unit, description) = coefficient_doc(name);
+            t.parameter(name, FIRST_COEFFICIENT_VR + i as u32, unit, description, get, set);
+        }
+        t.parameter("delta_max", 33, "rad", "Depth-plane deflection limit", |m| m.delta_max, |m, v| m.delta_max = v)
+            .range(Some(0.0), Some(std::f64::consts::FRAC_PI_2));
+        t.parameter("v_0", 34, "m/s", "Initial speed v(0); must be positive (eq. 1 divides by v)",
+                    |m| m.initial.v, |m, v| m.initial.v = v);
+        t.parameter("alpha_0", 35, "rad", "Initial angle of attack alpha(0)", |m| m.initial.alpha, |m, v| m.initial.alpha = v);
+        t.parameter("omega_z1_0", 36, "rad/s", "Initial pitch rate omega_z1(0)", |m| m.initial.omega_z1, |m, v| m.initial.omega_z1 = v);
+        t.parameter("theta_0", 37, "rad", "Initial pitch theta(0)", |m| m.initial.theta, |m, v| m.initial.theta = v);
+        t.parameter("y_e_0", 38, "m", "Initial depth y_e(0)", |m| m.initial.y_e, |m, v| m.initial.y_e = v);
+        t.parameter("x_e_0", 39, "m", "Initial distance x_e(0)", |m| m.initial.x_e, |m, v| m.initial.x_e = v);
+        t.into_vec()
+    }
+
+    model_info!(AuvDepthPlant);
+
+    fn default_experiment() -> Experiment {
+        Experiment { start_time: 0.0, stop_time: 60.0, step_size: 0.01 }
+    }
+
+    fn parameter_sets() -> Vec<ParameterSet> {
+        vec![
+            coefficient_set("forward-plane", "The default: forward depth plane, C_Yd = +0.4 (minimum phase).",
+                            Vehicle::FORWARD_PLANE),
+            coefficient_set("stern-plane", "Stern depth plane, C_Yd = -0.4: non-minimum phase (zero at +6.44 rad/s \
+                at 30 m/s); the paper's controller loops instead of diving with it.", Vehicle::STERN_PLANE),
+        ]
+    }
+
+    fn update_initial_unknowns(&mut self) {
+        self.state = self.initial;
+    }
+
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
+        if !(self.initial.v > 0.0) {
+            return Err(ModelError(format!(
+                "v_0 = {} m/s rejected: the speed must be positive because eq. (1) divides by v",
+                self.initial.v
+            )));
+        }
+        self.state = self.initial;
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
+        let next = dynamics::integrate(&self.k, &self.state, self.applied_deflection(), h).map_err(ModelError)?;
+        self.state = next;
+        Ok(())
+    }
+
+    fn save_state(&self, out: &mut StateWriter) {
+        let k: Vec<f64> = COEFFICIENTS.iter().map(|(_, get, _)| get(self)).collect();
+        out.f64s(&k);
+        out.f64(self.delta_max);
+        out.f64s(&self.initial.to_array());
+        out.f64s(&self.state.to_array());
+        out.f64(self.delta_e);
+    }
+
+    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
+        let k = input.f64s_exact(COEFFICIENTS.len())?;
+        for ((_, _, set), value) in COEFFICIENTS.iter().zip(k) {
+            set(self, value);
+        }
+        self.delta_max = input.f64()?;
+        let six = |r: &mut StateReader| -> Result<[f64; 6], DecodeError> {
+            Ok(r.f64s_exact(6)?.try_into().unwrap())
+        };
+        self.initial = State::from_array(six(input)?);
+        self.state = State::from_array(six(input)?);
+        self.delta_e = input.f64()?;
+        Ok(())
+    }
+}
+
+export_fmu!(AuvDepthPlant);
