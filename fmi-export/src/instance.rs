@@ -137,6 +137,7 @@ impl<M: FmuModel> Instance<M> {
         self.begin(Function::EnterInitializationMode, "fmi2EnterInitializationMode")?;
         self.state = MachineState::InitializationMode;
         self.model.update_initial_unknowns();
+        self.model.update_outputs();
         self.log_event("fmi2EnterInitializationMode");
         Ok(())
     }
@@ -148,6 +149,7 @@ impl<M: FmuModel> Instance<M> {
         match candidate.exit_initialization(self.start_time) {
             Ok(()) => {
                 self.model = candidate;
+                self.model.update_outputs();
                 self.state = MachineState::StepComplete;
                 self.log_event(F);
                 Ok(())
@@ -194,6 +196,7 @@ impl<M: FmuModel> Instance<M> {
         }
         match self.model.do_step(t, h) {
             Ok(()) => {
+                self.model.update_outputs();
                 self.time = t + h;
                 Ok(())
             }
@@ -399,6 +402,7 @@ impl<M: FmuModel> Instance<M> {
         if self.state == MachineState::InitializationMode {
             self.model.update_initial_unknowns();
         }
+        self.model.update_outputs();
     }
 
     /// A capability this FMU does not declare: fmi2Error with a message.
@@ -407,8 +411,4 @@ impl<M: FmuModel> Instance<M> {
         self.error(format!("{name}: not supported ({what})"))
     }
 
-    pub fn last_successful_time(&mut self) -> CallResult<f64> {
-        self.begin(Function::GetStatus, "fmi2GetRealStatus")?;
-        Ok(self.time)
-    }
 }

@@ -61,6 +61,11 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// Initialization Mode and after every set in it).
     fn update_initial_unknowns(&mut self) {}
 
+    /// Recompute outputs that depend directly on inputs or states (called
+    /// after every set, on entering and leaving Initialization Mode and
+    /// after every step), so getters only read.
+    fn update_outputs(&mut self) {}
+
     /// fmi2ExitInitializationMode: validate the parameters and fix the
     /// initial state. An error leaves the instance in the error state.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;

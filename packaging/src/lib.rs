@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The FMU crates of the workspace, packed in this order.
-pub const FMU_CRATES: &[&str] = &["fmu-plant"];
+pub const FMU_CRATES: &[&str] = &["fmu-plant", "fmu-controller"];
 
 /// The FMI 2.0 platform folder and shared-library name for the build host
 /// (standard section 2.4: binaries/linux64/<id>.so, win64/<id>.dll,
@@ -122,7 +122,10 @@ pub fn pack(root: &Path, krate: &str) -> Result<PathBuf, String> {
     fs::create_dir_all(&bin_dir).map_err(|e| e.to_string())?;
     fs::copy(&lib, bin_dir.join(format!("{id}.{fmu_ext}"))).map_err(|e| format!("{}: {e}", lib.display()))?;
     let fmu = target.join("fmu").join(format!("{id}.fmu"));
-    zip_dir(&staging, &fmu)?;
+    // Write beside and rename, so a reader never sees a half-written archive.
+    let partial = fmu.with_extension("fmu.partial");
+    zip_dir(&staging, &partial)?;
+    fs::rename(&partial, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
     // The parameter sets also go beside the .fmu, for users to load.
     let sets = staging.join("resources").join("parameter-sets");
     if sets.is_dir() {

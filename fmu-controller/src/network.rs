@@ -1,0 +1,116 @@
+//! The three-layer feedforward network of eq. (3): Y_hat = W_ho s(W_ih x_a).
+
+use nalgebra::{Const, DVector, Dyn, OMatrix, SVector};
+
+/// Number of NN inputs: 7 signals and the bias -1 (spec erratum 9).
+pub const N_INPUTS: usize = 8;
+pub type InputVector = SVector<f64, N_INPUTS>;
+/// W_ih: p rows (hidden neurons), one column per NN input.
+pub type InputWeights = OMatrix<f64, Dyn, Const<N_INPUTS>>;
+
+/// The sigmoid s(z) = 1 / (1 + exp(-z)) of section 3.
+pub fn sigmoid(z: f64) -> f64 {
+    1.0 / (1.0 + (-z).exp())
+}
+
+/// Its derivative s'(z) = s(z) (1 - s(z)), the diagonal of s' in eq. (9).
+pub fn sigmoid_derivative(z: f64) -> f64 {
+    let s = sigmoid(z);
+    s * (1.0 - s)
+}
+
+/// The network's weights: W_ih (p x (n+1)) and W_ho (1 x p, stored as a
+/// p-vector).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Network {
+    pub w_ih: InputWeights,
+    pub w_ho: DVector<f64>,
+}
+
+/// One forward pass: hidden pre-activations z = W_ih x_a, s(z), s'(z) and
+/// the output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Forward {
+    pub z: DVector<f64>,
+    pub s: DVector<f64>,
+    pub s_prime: DVector<f64>,
+    pub y_hat: f64,
+}
+
+impl Network {
+    /// All weights 0, as in the paper's case study.
+    pub fn zeros(hidden: usize) -> Self {
+        Network { w_ih: InputWeights::zeros_generic(Dyn(hidden), Const::<N_INPUTS>), w_ho: DVector::zeros(hidden) }
+    }
+
+    pub fn hidden(&self) -> usize {
+        self.w_ho.len()
+    }
+
+    pub fn forward(&self, x_a: &InputVector) -> Forward {
+        let z = &self.w_ih * x_a;
+        let s = z.map(sigmoid);
+        let s_prime = s.map(|s| s * (1.0 - s));
+        let y_hat = self.w_ho.dot(&s);
+        Forward { z, s, s_prime, y_hat }
+    }
+
+    /// Frobenius norms ||W_ih||_F, ||W_ho||_F.
+    pub fn norms(&self) -> (f64, f64) {
+        (self.w_ih.norm(), self.w_ho.norm())
+    }
+
+    /// From W_ih in column-major order and W_ho.
+    pub fn from_parts(hidden: usize, w_ih_column_major: &[f64], w_ho: &[f64]) -> Self {
+        Network {
+            w_ih: InputWeights::from_column_slice_generic(Dyn(hidden), Const::<N_INPUTS>, w_ih_column_major),
+            w_ho: DVector::from_column_slice(w_ho),
+        }
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.w_ih.iter().chain(self.w_ho.iter()).all(|x| x.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sigmoid_derivative_matches_finite_differences() {
+        for z in [-8.0, -2.0, -0.5, 0.0, 0.3, 1.0, 4.0, 10.0] {
+            let h = 1e-5;
+            let fd = (sigmoid(z + h) - sigmoid(z - h)) / (2.0 * h);
+            assert!((sigmoid_derivative(z) - fd).abs() < 1e-9, "z = {z}: {} vs {fd}", sigmoid_derivative(z));
+        }
+        assert_eq!(sigmoid(0.0), 0.5);
+        assert_eq!(sigmoid_derivative(0.0), 0.25);
+    }
+
+    #[test]
+    fn forward_pass_is_w_ho_times_sigmoid_of_w_ih_x() {
+        let mut n = Network::zeros(2);
+        n.w_ih[(0, 0)] = 1.0;
+        n.w_ih[(1, 7)] = -2.0;
+        n.w_ho[0] = 3.0;
+        n.w_ho[1] = -1.0;
+        let mut x = InputVector::zeros();
+        x[0] = 0.5;
+        x[7] = -1.0;
+        let f = n.forward(&x);
+        let want = 3.0 * sigmoid(0.5) - sigmoid(2.0);
+        assert!((f.y_hat - want).abs() < 1e-15);
+        assert_eq!(f.z.as_slice(), &[0.5, 2.0]);
+        assert!((f.s_prime[1] - sigmoid_derivative(2.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn zero_weights_give_zero_output_and_half_activations() {
+        let n = Network::zeros(10);
+        let f = n.forward(&InputVector::from_element(0.7));
+        assert_eq!(f.y_hat, 0.0);
+        assert!(f.s.iter().all(|&s| s == 0.5));
+        assert_eq!(n.norms(), (0.0, 0.0));
+    }
+}
