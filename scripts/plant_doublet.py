@@ -77,8 +77,8 @@ def plot(result, path, title):
     ax[3].plot(t, result["v"], color="C3")
     ax[3].set_ylabel("v [m/s]")
     ax[3].set_xlabel("time [s]")
-    span = np.ptp(result["v"])
-    if span < 1e-3:  # a nearly constant speed: keep the axis readable
+    ax[3].ticklabel_format(axis="y", useOffset=False)
+    if np.ptp(result["v"]) < 1e-2:  # a nearly constant speed: keep the axis readable
         mid = float(np.mean(result["v"]))
         ax[3].set_ylim(mid - 0.01, mid + 0.01)
     for a in ax:

@@ -26,7 +26,7 @@ BUILD_HINT = "build it first with `cargo run --release -p packaging` (or run `ba
 
 def _require(path, what):
     if not path.is_file():
-        pytest.fail(f"{what} not found at {path}: {BUILD_HINT}", pytrace=False)
+        pytest.fail(f"{what} is missing ({path}): {BUILD_HINT}", pytrace=False)
     return path
 
 

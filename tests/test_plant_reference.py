@@ -12,7 +12,7 @@ from fmpy import simulate_fmu
 from fmpy.simulation import Input
 
 import reference_model as ref
-from fmu_util import Plant, doublet, input_signal, run_loop
+from fmu_util import doublet, input_signal, run_loop
 from reference_model import K_NAMES, OUTPUTS, STATES
 
 # Largest admissible deviation from the tight-tolerance reference at communication points.
@@ -46,7 +46,7 @@ def assert_matches_reference(times, got, expected, context):
                 i = int(np.argmax(err[:, j]))
                 lines.append(
                     f"{name}: max |FMU - reference| = {err[i, j]:.3e} > {TOL[name]:.0e} at t = {times[i]:g} "
-                    f"(FMU {got[i][j]!r}, reference {expected[i][j]!r})"
+                    f"(FMU {float(got[i][j])!r}, reference {float(expected[i][j])!r})"
                 )
         pytest.fail(f"{context}:\n" + "\n".join(lines))
 
@@ -121,9 +121,12 @@ def test_default_start_values_equal_the_spec_quoted_values(plant_md):
         assert within_printed_precision(starts[name], printed), f"{name}: start {starts[name]!r}, spec {printed}"
 
 
-def test_values_after_instantiation_equal_the_start_values(new_plant, plant_md):
-    """What the instance actually uses (getReal before initialization) is the model description's start."""
+def test_values_in_initialization_mode_equal_the_start_values(new_plant, plant_md):
+    """What the instance actually uses is the model description's start (FMI 2.0 allows
+    fmi2GetReal from initialization mode on, not right after fmi2Instantiate)."""
     p = new_plant()
+    p.fmu.setupExperiment(startTime=0.0)
+    p.fmu.enterInitializationMode()
     names = ref.PARAMETERS
     got = p.get(*names)
     starts = {v.name: float(v.start) for v in plant_md.modelVariables if v.start is not None}

@@ -29,10 +29,11 @@ fn category_for(status: Status) -> &'static str {
 pub struct Logger {
     callback: fmi2CallbackLogger,
     environment: fmi2ComponentEnvironment,
-    debug_logging: bool,
     /// Bit i set: CATEGORIES[i] enabled.
     enabled: u32,
 }
+
+const ALL_CATEGORIES: u32 = (1 << CATEGORIES.len()) - 1;
 
 // SAFETY: the environment pointer is opaque to us and only handed back to the
 // master's own callback; the master decides where instances live.
@@ -43,21 +44,24 @@ impl Logger {
         Logger {
             callback: functions.logger,
             environment: functions.component_environment,
-            debug_logging: logging_on,
-            enabled: (1 << CATEGORIES.len()) - 1,
+            enabled: if logging_on { ALL_CATEGORIES } else { 0 },
         }
     }
 
     /// A logger that drops everything (tests, and instances without callbacks).
     pub fn silent() -> Self {
-        Logger { callback: None, environment: std::ptr::null_mut(), debug_logging: false, enabled: 0 }
+        Logger { callback: None, environment: std::ptr::null_mut(), enabled: 0 }
     }
 
-    /// fmi2SetDebugLogging. An unknown category name is an error naming it.
+    /// fmi2SetDebugLogging (FMI 2.0 section 2.1.5): with no categories `on`
+    /// switches all of them; `on` with categories outputs only those;
+    /// off with categories switches those off. An unknown name is an error.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
         let mut mask = 0u32;
         for name in categories {
             match CATEGORIES.iter().position(|(c, _)| c == name) {
+                // logAll stands for every category.
+                Some(_) if name == "logAll" => mask |= ALL_CATEGORIES,
                 Some(i) => mask |= 1 << i,
                 None => {
                     let known: Vec<&str> = CATEGORIES.iter().map(|(c, _)| *c).collect();
@@ -65,11 +69,10 @@ impl Logger {
                 }
             }
         }
-        self.debug_logging = on;
         if categories.is_empty() {
-            self.enabled = (1 << CATEGORIES.len()) - 1;
+            self.enabled = if on { ALL_CATEGORIES } else { 0 };
         } else if on {
-            self.enabled |= mask;
+            self.enabled = mask;
         } else {
             self.enabled &= !mask;
         }
@@ -78,7 +81,7 @@ impl Logger {
 
     fn enabled(&self, category: &str) -> bool {
         let bit = |name: &str| CATEGORIES.iter().position(|(c, _)| *c == name).map(|i| self.enabled & (1 << i) != 0);
-        self.debug_logging && (bit(category).unwrap_or(false) || bit("logAll").unwrap_or(false))
+        bit(category).unwrap_or(false)
     }
 
     /// Whether a message of this status would reach the master.
@@ -125,7 +128,10 @@ mod tests {
         assert!(l.would_log(Status::Ok));
         l.set_debug_logging(false, &["logEvents".into()]).unwrap();
         assert!(!l.would_log(Status::Ok));
+        assert!(l.would_log(Status::Warning), "other categories keep their setting");
         assert!(l.would_log(Status::Fatal));
+        l.set_debug_logging(false, &[]).unwrap();
+        assert!(!l.would_log(Status::Warning));
     }
 
     #[test]
@@ -133,7 +139,7 @@ mod tests {
         let mut l = Logger::silent();
         l.set_debug_logging(true, &["logStatusWarning".into()]).unwrap();
         assert!(l.would_log(Status::Warning));
-        assert!(!l.would_log(Status::Ok));
+        assert!(!l.would_log(Status::Ok), "only the named category is switched on");
         l.set_debug_logging(true, &["logAll".into()]).unwrap();
         assert!(l.would_log(Status::Ok));
     }

@@ -238,9 +238,11 @@ impl FmuModel for NnDepthController {
     /// sigmoid); the substep bound keeps each increment small whatever step
     /// the master takes, and the projection keeps k_hat in range exactly.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
-        if !(self.sensors.v > 0.0) {
-            return Err(ModelError(format!("input v = {} m/s: the law divides by v^2, v must be positive", self.sensors.v)));
-        }
+        // Without forward speed the plane has no authority and g_hat = 0:
+        // the law then commands 0 and the estimates are held (a master that
+        // starts its connections at 0, as fmpy's SSP runner does, sees this
+        // on the first step).
+        let adapt = self.sensors.v > 0.0;
         let n = ((h / MAX_ADAPTATION_STEP) * (1.0 - 1e-12)).ceil().max(1.0);
         if n > 1e9 {
             return Err(ModelError(format!("step {h} s is too long (more than 1e9 adaptation substeps)")));
@@ -251,8 +253,10 @@ impl FmuModel for NnDepthController {
         for _ in 0..n as u64 {
             let (y, dy, ddy) = reference.output(self.y_cmd, self.tau_ref);
             let ev = law::evaluate(&self.gains, &self.scales, &self.sensors, &ReferenceSignal { y, dy, ddy }, &adaptive);
-            let rates = law::rates(&self.gains, &ev, &adaptive);
-            law::euler_step(&mut adaptive, &rates, sub, &self.gains);
+            if adapt {
+                let rates = law::rates(&self.gains, &ev, &adaptive);
+                law::euler_step(&mut adaptive, &rates, sub, &self.gains);
+            }
             reference = reference.advance(self.y_cmd, self.tau_ref, sub);
         }
         if !adaptive.network.is_finite() || !adaptive.b_hat.iter().all(|b| b.is_finite()) {

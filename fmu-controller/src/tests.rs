@@ -106,8 +106,14 @@ fn one_long_step_stays_finite_and_close_to_many_short_ones() {
 }
 
 #[test]
-fn zero_speed_input_fails_the_step_with_a_message() {
+fn zero_speed_commands_nothing_and_holds_the_estimates() {
     let mut c = initialized();
     c.sensors.v = 0.0;
-    assert!(c.do_step(0.0, 0.01).unwrap_err().0.contains("v"));
+    c.sensors.y_e = -20.0;
+    c.update_outputs();
+    assert_eq!(c.eval.delta_e, 0.0);
+    let before = c.adaptive.clone();
+    c.do_step(0.0, 0.01).unwrap();
+    assert_eq!(c.adaptive, before);
+    assert!(c.reference.y > 0.0, "the prefilter still runs");
 }
