@@ -31,6 +31,19 @@ pub struct Instance<M: FmuModel> {
     pub(crate) stop_time: Option<f64>,
 }
 
+/// `Err("[min, max]")` when `value` lies outside the variable's range.
+fn check_range<M>(var: &Variable<M>, value: f64) -> Result<(), String> {
+    if var.min.is_some_and(|min| value < min) || var.max.is_some_and(|max| value > max) {
+        Err(format!(
+            "[{}, {}]",
+            var.min.unwrap_or(f64::NEG_INFINITY),
+            var.max.unwrap_or(f64::INFINITY)
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// A per-model tag: a hash of the modelIdentifier.
 pub fn model_tag<M: FmuModel>() -> u64 {
     crate::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
@@ -229,43 +242,40 @@ impl<M: FmuModel> Instance<M> {
         ))
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        const F: &str = "fmi2GetReal";
-        self.begin(Function::GetValues, F)?;
-        for (i, &vr) in vrs.iter().enumerate() {
-            let var = self.lookup(F, vr)?;
-            match var.access {
-                Access::Real { get, .. } => out[i] = get(&self.model),
-                _ => return self.wrong_type(F, var, "Real"),
+    /// Shared by the typed getters: `getter` picks the accessor of type T,
+    /// `None` for a variable of another type.
+    fn get_values<T>(&mut self, f: &str, wanted: &str, vrs: &[u32], out: &mut [T],
+                     getter: fn(&Access<M>) -> Option<fn(&M) -> T>) -> CallResult {
+        self.begin(Function::GetValues, f)?;
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let var = self.lookup(f, vr)?;
+            match getter(&var.access) {
+                Some(get) => *slot = get(&self.model),
+                None => return self.wrong_type(f, var, wanted),
             }
         }
         Ok(())
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        self.get_values("fmi2GetReal", "Real", vrs, out, |a| match a {
+            Access::Real { get, .. } => Some(*get),
+            _ => None,
+        })
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
-        const F: &str = "fmi2GetInteger";
-        self.begin(Function::GetValues, F)?;
-        for (i, &vr) in vrs.iter().enumerate() {
-            let var = self.lookup(F, vr)?;
-            match var.access {
-                Access::Integer { get, .. } => out[i] = get(&self.model),
-                _ => return self.wrong_type(F, var, "Integer"),
-            }
-        }
-        Ok(())
+        self.get_values("fmi2GetInteger", "Integer", vrs, out, |a| match a {
+            Access::Integer { get, .. } => Some(*get),
+            _ => None,
+        })
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        const F: &str = "fmi2GetBoolean";
-        self.begin(Function::GetValues, F)?;
-        for (i, &vr) in vrs.iter().enumerate() {
-            let var = self.lookup(F, vr)?;
-            match var.access {
-                Access::Boolean { get, .. } => out[i] = get(&self.model),
-                _ => return self.wrong_type(F, var, "Boolean"),
-            }
-        }
-        Ok(())
+        self.get_values("fmi2GetBoolean", "Boolean", vrs, out, |a| match a {
+            Access::Boolean { get, .. } => Some(*get),
+            _ => None,
+        })
     }
 
     /// No model declares String variables: every reference is unknown or of
@@ -298,104 +308,70 @@ impl<M: FmuModel> Instance<M> {
         self.error(format!("{f}: cannot set '{}' (value reference {}): {why}", var.name, var.value_reference))
     }
 
-    /// Validate every value first, then write them all: a rejected call
-    /// changes nothing.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        const F: &str = "fmi2SetReal";
-        self.begin(Function::SetValues, F)?;
-        let mut setters = Vec::with_capacity(vrs.len());
+    /// Shared by the typed setters. Validate every value first, then write
+    /// them all: a rejected call changes nothing. `setter` picks the setter of
+    /// type T (`None`: another type; `Some(None)`: read-only); `check` returns
+    /// why a value is not acceptable.
+    fn set_values<T: Copy>(&mut self, f: &str, wanted: &str, vrs: &[u32], values: &[T],
+                           setter: fn(&Access<M>) -> Option<Option<fn(&mut M, T)>>,
+                           check: fn(&M, &Variable<M>, T) -> Result<(), String>) -> CallResult {
+        self.begin(Function::SetValues, f)?;
+        let mut writes = Vec::with_capacity(vrs.len());
         for (&vr, &value) in vrs.iter().zip(values) {
-            let var = self.lookup(F, vr)?;
-            let Access::Real { set, .. } = var.access else {
-                return self.wrong_type(F, var, "Real");
+            let var = self.lookup(f, vr)?;
+            let Some(set) = setter(&var.access) else {
+                return self.wrong_type(f, var, wanted);
             };
-            self.check_settable(F, var)?;
+            self.check_settable(f, var)?;
             let Some(set) = set else {
-                return self.error(format!("{F}: '{}' is read-only", var.name));
+                return self.error(format!("{f}: '{}' is read-only", var.name));
             };
-            if !value.is_finite() {
-                return self.error(format!(
-                    "{F}: '{}' = {value} rejected: values must be finite (kept {})",
-                    var.name,
-                    self.current_real(var)
-                ));
+            if let Err(why) = check(&self.model, var, value) {
+                return self.error(format!("{f}: '{}' = {why}", var.name));
             }
-            if var.min.is_some_and(|min| value < min) || var.max.is_some_and(|max| value > max) {
-                return self.error(format!(
-                    "{F}: '{}' = {value} is outside its range [{}, {}] (kept {})",
-                    var.name,
-                    var.min.unwrap_or(f64::NEG_INFINITY),
-                    var.max.unwrap_or(f64::INFINITY),
-                    self.current_real(var)
-                ));
-            }
-            setters.push((set, value));
+            writes.push((set, value));
         }
-        for (set, value) in setters {
+        for (set, value) in writes {
             set(&mut self.model, value);
         }
         self.after_set();
         Ok(())
     }
 
-    fn current_real(&self, var: &Variable<M>) -> f64 {
-        match var.access {
-            Access::Real { get, .. } => get(&self.model),
-            _ => f64::NAN,
-        }
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.set_values("fmi2SetReal", "Real", vrs, values,
+            |a| match a {
+                Access::Real { set, .. } => Some(*set),
+                _ => None,
+            },
+            |model, var, value| {
+                let kept = match var.access {
+                    Access::Real { get, .. } => get(model),
+                    _ => f64::NAN,
+                };
+                if !value.is_finite() {
+                    return Err(format!("{value} rejected: values must be finite (kept {kept})"));
+                }
+                check_range(var, value).map_err(|range| format!("{value} is outside its range {range} (kept {kept})"))
+            })
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
-        const F: &str = "fmi2SetInteger";
-        self.begin(Function::SetValues, F)?;
-        let mut setters = Vec::with_capacity(vrs.len());
-        for (&vr, &value) in vrs.iter().zip(values) {
-            let var = self.lookup(F, vr)?;
-            let Access::Integer { set, .. } = var.access else {
-                return self.wrong_type(F, var, "Integer");
-            };
-            self.check_settable(F, var)?;
-            let Some(set) = set else {
-                return self.error(format!("{F}: '{}' is read-only", var.name));
-            };
-            let v = value as f64;
-            if var.min.is_some_and(|min| v < min) || var.max.is_some_and(|max| v > max) {
-                return self.error(format!(
-                    "{F}: '{}' = {value} is outside its range [{}, {}]",
-                    var.name,
-                    var.min.unwrap_or(f64::NEG_INFINITY),
-                    var.max.unwrap_or(f64::INFINITY)
-                ));
-            }
-            setters.push((set, value));
-        }
-        for (set, value) in setters {
-            set(&mut self.model, value);
-        }
-        self.after_set();
-        Ok(())
+        self.set_values("fmi2SetInteger", "Integer", vrs, values,
+            |a| match a {
+                Access::Integer { set, .. } => Some(*set),
+                _ => None,
+            },
+            |_, var, value| check_range(var, value as f64).map_err(|range| format!("{value} is outside its range {range}")))
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
-        const F: &str = "fmi2SetBoolean";
-        self.begin(Function::SetValues, F)?;
-        let mut setters = Vec::with_capacity(vrs.len());
-        for (&vr, &value) in vrs.iter().zip(values) {
-            let var = self.lookup(F, vr)?;
-            let Access::Boolean { set, .. } = var.access else {
-                return self.wrong_type(F, var, "Boolean");
-            };
-            self.check_settable(F, var)?;
-            let Some(set) = set else {
-                return self.error(format!("{F}: '{}' is read-only", var.name));
-            };
-            setters.push((set, value));
-        }
-        for (set, value) in setters {
-            set(&mut self.model, value);
-        }
-        self.after_set();
-        Ok(())
+        self.set_values("fmi2SetBoolean", "Boolean", vrs, values,
+            |a| match a {
+                Access::Boolean { set, .. } => Some(*set),
+                _ => None,
+            },
+            |_, _, _| Ok(()))
     }
 
     fn after_set(&mut self) {

@@ -167,9 +167,8 @@ impl<M> Table<M> {
         v
     }
 
-    /// A fixed Integer parameter.
-    pub fn integer_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
-                             get: fn(&M) -> i32, set: fn(&mut M, i32)) -> &mut Variable<M> {
+    /// A fixed parameter of a non-Real type (no unit).
+    fn fixed_parameter(&mut self, name: &'static str, vr: u32, description: &'static str, access: Access<M>) -> &mut Variable<M> {
         self.push(Variable {
             name,
             value_reference: vr,
@@ -182,27 +181,20 @@ impl<M> Table<M> {
             min: None,
             max: None,
             depends_on: None,
-            access: Access::Integer { get, set: Some(set) },
+            access,
         })
+    }
+
+    /// A fixed Integer parameter.
+    pub fn integer_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
+                             get: fn(&M) -> i32, set: fn(&mut M, i32)) -> &mut Variable<M> {
+        self.fixed_parameter(name, vr, description, Access::Integer { get, set: Some(set) })
     }
 
     /// A fixed Boolean parameter.
     pub fn boolean_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
                              get: fn(&M) -> bool, set: fn(&mut M, bool)) -> &mut Variable<M> {
-        self.push(Variable {
-            name,
-            value_reference: vr,
-            description,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            initial: None,
-            unit: None,
-            display_unit: None,
-            min: None,
-            max: None,
-            depends_on: None,
-            access: Access::Boolean { get, set: Some(set) },
-        })
+        self.fixed_parameter(name, vr, description, Access::Boolean { get, set: Some(set) })
     }
 }
 

@@ -43,7 +43,8 @@ pub struct NnDepthController {
     pub eval: Evaluation,
 }
 
-fn default_gains() -> Gains {
+/// The case study's gains (section 5) with the spec's defaults for what it leaves open.
+pub(crate) fn default_gains() -> Gains {
     Gains {
         gamma_ho: 5.0,
         gamma_ih: 0.2,

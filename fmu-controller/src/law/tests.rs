@@ -1,23 +1,11 @@
 use super::*;
 use crate::reference::Reference;
 
-const K29: f64 = -0.0147102;
+const K29: f64 = crate::K29_NOMINAL;
 const SCALES: [f64; 7] = [10.0, 5.0, 0.5, 0.2, 30.0, 5.0, 1.0];
 
 fn gains() -> Gains {
-    Gains {
-        gamma_ho: 5.0,
-        gamma_ih: 0.2,
-        gamma_k: 0.05,
-        gamma_w: 0.01,
-        lambda: 4.0,
-        big_lambda: 1.0,
-        epsilon: 0.3,
-        delta_max: 30f64.to_radians(),
-        k_min: 5.0 * K29,
-        k_max: 0.05 * K29,
-        known_terms: false,
-    }
+    crate::default_gains()
 }
 
 fn level(y_e: f64, dy_e: f64) -> Sensors {
