@@ -26,6 +26,10 @@ pub struct Gains {
     /// Projection bounds of k_hat (erratum 6); same sign, k_min < k_max.
     pub k_min: f64,
     pub k_max: f64,
+    /// sigma-modification (leakage): each law gets a term -sigma Gamma W that
+    /// pulls the estimate back to 0, bounding it without persistent
+    /// excitation. 0: the paper's laws.
+    pub sigma: f64,
     /// Compute the known part Lambda S + lambda de/dt - d2y_em/dt2 of Y (7)
     /// explicitly and let the NN approximate only f(x). Off: the paper's law.
     pub known_terms: bool,
@@ -144,14 +148,18 @@ pub fn rates(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive) -> Rates {
     let f = &ev.forward;
     let sd = ev.s_delta;
     // (16): dW_ho^T/dt = Gamma_ho (s - s' W_ih x_a) S_Delta (erratum 3).
-    let w_ho = (&f.s - f.s_prime.component_mul(&f.z)) * (gains.gamma_ho * sd);
+    let net = &adaptive.network;
+    let w_ho = (&f.s - f.s_prime.component_mul(&f.z)) * (gains.gamma_ho * sd) - &net.w_ho * (gains.sigma * gains.gamma_ho);
     // (17): dW_ih^T/dt = Gamma_ih x_a S_Delta W_ho s'  =>  dW_ih = Gamma_ih S_Delta (W_ho s')^T x_a^T.
-    let w_ho_s = adaptive.network.w_ho.component_mul(&f.s_prime);
-    let w_ih = &w_ho_s * ev.x_a.transpose() * (gains.gamma_ih * sd);
+    let w_ho_s = net.w_ho.component_mul(&f.s_prime);
+    let w_ih = &w_ho_s * ev.x_a.transpose() * (gains.gamma_ih * sd) - &net.w_ih * (gains.sigma * gains.gamma_ih);
     // (18) with the applied deflection (errata 5 and 11).
     let k_hat = gains.gamma_k * sd * ev.g_factor * ev.delta_e;
     // (19): db_hat/dt = Gamma_w |S_Delta| w.
-    let b_hat = ev.w.map(|w| gains.gamma_w * sd.abs() * w);
+    let mut b_hat = ev.w.map(|w| gains.gamma_w * sd.abs() * w);
+    for (rate, b) in b_hat.iter_mut().zip(&adaptive.b_hat) {
+        *rate -= gains.sigma * gains.gamma_w * b;
+    }
     Rates { w_ih, w_ho, k_hat, b_hat }
 }
 

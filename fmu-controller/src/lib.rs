@@ -56,6 +56,7 @@ pub(crate) fn default_gains() -> Gains {
         delta_max: 30f64.to_radians(),
         k_min: 5.0 * K29_NOMINAL,
         k_max: 0.05 * K29_NOMINAL,
+        sigma: 0.0,
         known_terms: false,
     }
 }
@@ -109,7 +110,7 @@ impl NnDepthController {
         if !(g.big_lambda > 0.0) {
             return Err(format!("Lambda = {} rejected: it must be positive (eq. 6)", g.big_lambda));
         }
-        for (name, value) in [("Gamma_ho", g.gamma_ho), ("Gamma_ih", g.gamma_ih), ("Gamma_k", g.gamma_k), ("Gamma_w", g.gamma_w)] {
+        for (name, value) in [("Gamma_ho", g.gamma_ho), ("Gamma_ih", g.gamma_ih), ("Gamma_k", g.gamma_k), ("Gamma_w", g.gamma_w), ("sigma", g.sigma)] {
             if value < 0.0 {
                 return Err(format!("{name} = {value} rejected: adaptation gains must not be negative"));
             }
@@ -203,6 +204,9 @@ impl FmuModel for NnDepthController {
         t.parameter("scale_v", 47, "m/s", "Scale of NN input v", |m| m.scales[4], |m, v| m.scales[4] = v);
         t.parameter("scale_dy_ref", 48, "m/s", "Scale of NN input dy_em/dt", |m| m.scales[5], |m, v| m.scales[5] = v);
         t.parameter("scale_ddy_ref", 49, "m/s2", "Scale of NN input d2y_em/dt2", |m| m.scales[6], |m, v| m.scales[6] = v);
+        t.parameter("sigma", 51, "1", "sigma-modification (leakage) of eqs. (16), (17), (19): adds -sigma Gamma W to each law (0: the paper's laws)",
+                    |m| m.gains.sigma, |m, v| m.gains.sigma = v)
+            .range(Some(0.0), None);
         t.boolean_parameter("known_terms", 50, "Compute the known part Lambda S + lambda de/dt - d2y_em/dt2 of Y (7) explicitly, the NN learns f(x) only (false: the paper's law)",
                             |m| m.gains.known_terms, |m, v| m.gains.known_terms = v);
         t.into_vec()
@@ -270,7 +274,7 @@ impl FmuModel for NnDepthController {
 
     fn save_state(&self, out: &mut StateWriter) {
         let g = &self.gains;
-        out.f64s(&[g.gamma_ho, g.gamma_ih, g.gamma_k, g.gamma_w, g.lambda, g.big_lambda, g.epsilon, g.delta_max, g.k_min, g.k_max]);
+        out.f64s(&[g.gamma_ho, g.gamma_ih, g.gamma_k, g.gamma_w, g.lambda, g.big_lambda, g.epsilon, g.delta_max, g.k_min, g.k_max, g.sigma]);
         out.bool(g.known_terms);
         out.i32(self.hidden);
         out.f64(self.tau_ref);
@@ -287,11 +291,11 @@ impl FmuModel for NnDepthController {
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        let g = input.f64s_exact(10)?;
+        let g = input.f64s_exact(11)?;
         let known_terms = input.bool()?;
         self.gains = Gains {
             gamma_ho: g[0], gamma_ih: g[1], gamma_k: g[2], gamma_w: g[3], lambda: g[4], big_lambda: g[5],
-            epsilon: g[6], delta_max: g[7], k_min: g[8], k_max: g[9], known_terms,
+            epsilon: g[6], delta_max: g[7], k_min: g[8], k_max: g[9], sigma: g[10], known_terms,
         };
         self.hidden = input.i32()?;
         self.tau_ref = input.f64()?;

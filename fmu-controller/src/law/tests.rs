@@ -137,6 +137,31 @@ fn projection_keeps_k_hat_in_range_with_its_sign() {
 }
 
 #[test]
+fn sigma_modification_pulls_every_estimate_towards_zero() {
+    let a = some_weights();
+    let sigma = 0.3;
+    // Inside the boundary layer only the leakage acts: rate = -sigma Gamma W.
+    let g = Gains { sigma, ..gains() };
+    let ev = evaluate(&g, &SCALES, &level(10.0, 2.1), &REF, &a);
+    assert_eq!(ev.s_delta, 0.0);
+    let r = rates(&g, &ev, &a);
+    for j in 0..3 {
+        assert!((r.w_ho[j] + sigma * g.gamma_ho * a.network.w_ho[j]).abs() < 1e-15);
+        for i in 0..8 {
+            assert!((r.w_ih[(j, i)] + sigma * g.gamma_ih * a.network.w_ih[(j, i)]).abs() < 1e-15);
+        }
+    }
+    for i in 0..4 {
+        assert!((r.b_hat[i] + sigma * g.gamma_w * a.b_hat[i]).abs() < 1e-15);
+    }
+    // Outside it, the paper's rate plus the same leakage.
+    let paper = rates(&gains(), &evaluate(&gains(), &SCALES, &level(12.0, 3.0), &REF, &a), &a);
+    let leaky = rates(&g, &evaluate(&g, &SCALES, &level(12.0, 3.0), &REF, &a), &a);
+    assert!((leaky.w_ho[1] - (paper.w_ho[1] - sigma * g.gamma_ho * a.network.w_ho[1])).abs() < 1e-12);
+    assert_eq!(leaky.k_hat, paper.k_hat, "k_hat has its projection instead");
+}
+
+#[test]
 fn known_terms_add_lambda_s_plus_lambda_de_minus_reference_acceleration() {
     let a = some_weights();
     let paper = evaluate(&gains(), &SCALES, &level(12.0, 3.0), &REF, &a);
