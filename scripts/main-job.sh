@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main job: build the FMU(s) and run the case study, writing results to out/.
+# The main job: build the FMUs, run the plant's open-loop doublet and the closed-loop case study
+# (the headline result: out/case_study.csv, fig4_depth.png, fig5_delta_e.png, adaptation.png).
 # Usage: bash scripts/main-job.sh   (from anywhere; results in <repo>/out)
 set -euo pipefail
 
@@ -14,5 +15,8 @@ cargo run --release -p packaging
 
 echo "== main-job: plant doublet response"
 .venv/bin/python scripts/plant_doublet.py --out out
+
+echo "== main-job: closed-loop case study (paper section 5; Gauss-Seidel, h = 10 ms, 60 s)"
+.venv/bin/python scripts/case_study.py --out out
 
 echo "== main-job: done; results in $ROOT/out"

@@ -1,4 +1,4 @@
-"""Fixtures for the plant FMU tests.
+"""Fixtures for the plant and closed-loop FMU tests.
 
 The FMU is built by `cargo run --release -p packaging` (scripts/test-all.sh does that first).
 """
@@ -20,6 +20,9 @@ FMU_DIR = REPO_ROOT / "target" / "fmu"
 # AUV_PLANT_FMU / AUV_PLANT_PARAMETER_SETS point the tests at another build (e.g. a debug one)
 PLANT_FMU = Path(os.environ.get("AUV_PLANT_FMU", FMU_DIR / "AuvDepthPlant.fmu"))
 PARAMETER_SETS = Path(os.environ.get("AUV_PLANT_PARAMETER_SETS", FMU_DIR / "parameter-sets" / "AuvDepthPlant"))
+# AUV_CONTROLLER_FMU likewise for the controller
+CONTROLLER_FMU = Path(os.environ.get("AUV_CONTROLLER_FMU", FMU_DIR / "NnDepthController.fmu"))
+SCRIPTS_DIR = REPO_ROOT / "scripts"
 
 BUILD_HINT = "build it first with `cargo run --release -p packaging` (or run `bash scripts/test-all.sh`)"
 
@@ -96,9 +99,91 @@ def new_plant(plant_dir, plant_md):
             pass
 
 
+@pytest.fixture(scope="session")
+def controller_fmu():
+    """Path (str) of the built NN controller FMU; fails clearly when it has not been built."""
+    return str(_require(CONTROLLER_FMU, "The controller FMU"))
+
+
+@pytest.fixture(scope="session")
+def controller_md(controller_fmu):
+    from fmpy import read_model_description
+
+    return read_model_description(controller_fmu, validate=False)
+
+
+@pytest.fixture(scope="session")
+def cosim():
+    """The master module scripts/cosim.py (Slave, open_loop, closed_loop, ...)."""
+    if str(SCRIPTS_DIR) not in sys.path:
+        sys.path.insert(0, str(SCRIPTS_DIR))
+    import cosim as module
+
+    return module
+
+
+@pytest.fixture(scope="session")
+def closed_loop_run(cosim, plant_fmu, controller_fmu):
+    """Cached closed-loop simulations: closed_loop_run(step=..., master=..., stop_time=...,
+    plant_start=..., controller_start=...) runs scripts/cosim.py's closed_loop once per distinct
+    argument set per session and returns its dict of arrays (do not modify them)."""
+    cache = {}
+
+    def run(step=0.01, master="gauss-seidel", stop_time=60.0, plant_start=None, controller_start=None):
+        key = (float(step), master, float(stop_time),
+               tuple(sorted((plant_start or {}).items())), tuple(sorted((controller_start or {}).items())))
+        if key not in cache:
+            cache[key] = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop_time, step=step, master=master,
+                                           plant_start=plant_start, controller_start=controller_start)
+        return cache[key]
+
+    return run
+
+
 def pytest_report_header(config):
     state = "present" if PLANT_FMU.is_file() else "MISSING"
     return f"plant FMU: {PLANT_FMU} ({state})"
 
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+# ---------------------------------------------------------------------------
+# The controller FMU (appended for tests/test_controller_*.py and tests/test_system_ssp_container.py)
+# ---------------------------------------------------------------------------
+
+import itertools  # noqa: E402
+
+# (controller_fmu and controller_md are defined above)
+_controller_names = itertools.count()
+
+
+@pytest.fixture(scope="session")
+def controller_dir(controller_fmu, tmp_path_factory):
+    """The controller FMU extracted once per session."""
+    from fmpy import extract
+
+    target = tmp_path_factory.mktemp("NnDepthController")
+    extract(controller_fmu, unzipdir=str(target))
+    yield str(target)
+    shutil.rmtree(target, ignore_errors=True)
+
+
+@pytest.fixture
+def new_controller(controller_dir, controller_md):
+    """Factory of FMU2Slave-backed controller instances (fmu_util.Plant is a generic name-based
+    wrapper apart from its outputs(); the typed calls go through .fmu), freed after the test."""
+    made = []
+
+    def make(logging_on=False, name=None):
+        c = fmu_util.Plant(controller_dir, controller_md, logging_on=logging_on,
+                           name=name or f"controller{next(_controller_names)}")
+        made.append(c)
+        return c
+
+    yield make
+    for c in made:
+        try:
+            c.free()
+        except Exception:
+            pass

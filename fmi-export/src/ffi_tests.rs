@@ -748,7 +748,13 @@ mod fatal {
         let bytes = h.serialize(state);
         h.clear();
 
-        h.expect_status(h.step(0.0, 0.1), FATAL, "panic");
+        let status = h.step(0.0, 0.1);
+        let message = h.last();
+        h.expect_status(status, FATAL, "fmi2DoStep");
+        // The layer reports a panic (not only the model's own text, which
+        // happens to contain the word) and passes its payload on.
+        assert!(message.contains("deliberate panic for the test"), "{message}");
+        assert!(message.replace("deliberate panic for the test", "").contains("panic"), "{message}");
 
         let mut still_working = Vec::new();
         for (name, call) in every_function(state, bytes) {
@@ -1789,7 +1795,7 @@ mod many_instances {
     fn instances_stepping_concurrently_in_four_threads() {
         // All four threads hold live instances at the same time and step in lockstep.
         let barrier = std::sync::Barrier::new(4);
-        let results: Vec<Vec<[u64; 2]>> = std::thread::scope(|scope| {
+        let results: Vec<Vec<(fmi2Status, fmi2Status, [u64; 2])>> = std::thread::scope(|scope| {
             let handles: Vec<_> = (0..4)
                 .map(|k| {
                     let barrier = &barrier;
@@ -1798,13 +1804,16 @@ mod many_instances {
                         let h = Harness::new();
                         h.expect_ok(h.set_reals(&[VR_A, VR_X0, VR_GAIN, VR_U], &[a, x0, gain, u]));
                         h.init();
+                        // Nothing in the loop may panic: a thread that left it
+                        // early would leave the others waiting at the barrier.
                         let mut t = 0.0;
                         let mut out = Vec::new();
                         for _ in 0..50 {
                             barrier.wait();
-                            h.expect_ok(h.step(t, 0.05));
+                            let status = h.step(t, 0.05);
                             t += 0.05;
-                            out.push(h.output_bits());
+                            let (get_status, xy) = h.get_reals(&[VR_X, VR_Y]);
+                            out.push((status, get_status, [xy[0].to_bits(), xy[1].to_bits()]));
                         }
                         out
                     })
@@ -1813,8 +1822,10 @@ mod many_instances {
             handles.into_iter().map(|h| h.join().unwrap()).collect()
         });
         for (k, r) in results.iter().enumerate() {
+            assert!(r.iter().all(|&(s, g, _)| s == OK && g == OK), "thread {k}: statuses {r:?}");
+            let outputs: Vec<[u64; 2]> = r.iter().map(|&(_, _, xy)| xy).collect();
             let (a, x0, gain, u) = params(k);
-            assert_eq!(r, &run_instance(a, x0, gain, u, 0.05, 50), "thread {k}");
+            assert_eq!(outputs, run_instance(a, x0, gain, u, 0.05, 50), "thread {k}");
         }
     }
 }

@@ -33,6 +33,7 @@ impl<M: FmuModel> ModelInfo<M> {
         &self.variables
     }
 
+    #[inline]
     pub fn variable(&self, vr: u32) -> Option<&Variable<M>> {
         match self.by_vr.get(vr as usize) {
             Some(&i) if i > 0 => Some(&self.variables[i as usize - 1]),

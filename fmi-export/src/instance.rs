@@ -209,7 +209,6 @@ impl<M: FmuModel> Instance<M> {
         }
         match self.model.do_step(t, h) {
             Ok(()) => {
-                self.model.update_outputs();
                 self.time = t + h;
                 Ok(())
             }
@@ -226,11 +225,17 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Find a variable, or an error naming the value reference.
+    #[inline]
     fn lookup(&mut self, f: &str, vr: u32) -> CallResult<&'static Variable<M>> {
         match self.info.variable(vr) {
             Some(v) => Ok(v),
-            None => self.error(format!("{f}: unknown value reference {vr}")),
+            None => self.unknown_reference(f, vr),
         }
+    }
+
+    #[cold]
+    fn unknown_reference<T>(&mut self, f: &str, vr: u32) -> CallResult<T> {
+        self.error(format!("{f}: unknown value reference {vr}"))
     }
 
     fn wrong_type<T>(&mut self, f: &str, var: &Variable<M>, wanted: &str) -> CallResult<T> {
@@ -245,7 +250,7 @@ impl<M: FmuModel> Instance<M> {
     /// Shared by the typed getters: `getter` picks the accessor of type T,
     /// `None` for a variable of another type.
     fn get_values<T>(&mut self, f: &str, wanted: &str, vrs: &[u32], out: &mut [T],
-                     getter: fn(&Access<M>) -> Option<fn(&M) -> T>) -> CallResult {
+                     getter: impl Fn(&Access<M>) -> Option<fn(&M) -> T>) -> CallResult {
         self.begin(Function::GetValues, f)?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let var = self.lookup(f, vr)?;
@@ -313,8 +318,8 @@ impl<M: FmuModel> Instance<M> {
     /// type T (`None`: another type; `Some(None)`: read-only); `check` returns
     /// why a value is not acceptable.
     fn set_values<T: Copy>(&mut self, f: &str, wanted: &str, vrs: &[u32], values: &[T],
-                           setter: fn(&Access<M>) -> Option<Option<fn(&mut M, T)>>,
-                           check: fn(&M, &Variable<M>, T) -> Result<(), String>) -> CallResult {
+                           setter: impl Fn(&Access<M>) -> Option<Option<fn(&mut M, T)>>,
+                           check: impl Fn(&M, &Variable<M>, T) -> Result<(), String>) -> CallResult {
         self.begin(Function::SetValues, f)?;
         let mut writes = Vec::with_capacity(vrs.len());
         for (&vr, &value) in vrs.iter().zip(values) {

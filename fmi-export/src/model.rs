@@ -62,16 +62,16 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     fn update_initial_unknowns(&mut self) {}
 
     /// Recompute outputs that depend directly on inputs or states (called
-    /// after every set, on entering and leaving Initialization Mode and
-    /// after every step), so getters only read.
+    /// after every set and on entering and leaving Initialization Mode;
+    /// `do_step` leaves them current itself), so getters only read.
     fn update_outputs(&mut self) {}
 
     /// fmi2ExitInitializationMode: validate the parameters and fix the
     /// initial state. An error leaves the instance in the error state.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
 
-    /// Advance from `t` by `h > 0` with the inputs held. On error the model's
-    /// state must be left as it was.
+    /// Advance from `t` by `h > 0` with the inputs held, leaving the outputs
+    /// current. On error the model's state must be left as it was.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
     /// Write everything needed to continue bit for bit.

@@ -1,7 +1,7 @@
 //! The NN adaptive control law, eqs. (13)-(19), with the spec's errata fixed.
 //! Pure functions of the sensors, the reference and the adaptive state.
 
-use crate::network::{Forward, InputVector, InputWeights, Network};
+use crate::network::{Forward, InputVector, Network};
 use nalgebra::DVector;
 
 /// Gains and limits of the law (the FMU's parameters).
@@ -61,6 +61,19 @@ pub struct Adaptive {
     pub b_hat: [f64; 4],
 }
 
+impl Adaptive {
+    /// Overwrite with `other`, reusing the buffers when the sizes match.
+    pub fn copy_from(&mut self, other: &Adaptive) {
+        self.network.copy_from(&other.network);
+        self.k_hat = other.k_hat;
+        self.b_hat = other.b_hat;
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.network.is_finite() && self.k_hat.is_finite() && self.b_hat.iter().sum::<f64>().is_finite()
+    }
+}
+
 /// sat(h) of section 4.
 pub fn sat(h: f64) -> f64 {
     h.clamp(-1.0, 1.0)
@@ -83,6 +96,9 @@ pub struct Evaluation {
     /// The NN input x_a = (x / scales, -1) (erratum 9).
     pub x_a: InputVector,
     pub forward: Forward,
+    /// ||W_ih||_F and ||W_ho||_F.
+    pub norm_w_ih: f64,
+    pub norm_w_ho: f64,
     /// w of eq. (12): (1, |x_a|, |W_ho|_F |x_a|, |W_ih|_F |x_a|).
     pub w: [f64; 4],
     /// The estimate of Y (7) used in (14).
@@ -107,60 +123,118 @@ pub fn nn_input(sensors: &Sensors, reference: &ReferenceSignal, e: f64, de: f64,
     x_a
 }
 
+impl Evaluation {
+    /// An evaluation buffer for a network of `hidden` neurons.
+    pub fn new(hidden: usize) -> Self {
+        Evaluation {
+            e: 0.0, de: 0.0, s: 0.0, s_delta: 0.0, x_a: InputVector::zeros(), forward: Forward::zeros(hidden),
+            norm_w_ih: 0.0, norm_w_ho: 0.0, w: [0.0; 4], y_hat: 0.0, u_c: 0.0, g_factor: 0.0,
+            delta_command: 0.0, delta_e: 0.0,
+        }
+    }
+}
+
 /// Evaluate the control law (13)-(15) for the current signals and estimates.
 pub fn evaluate(gains: &Gains, scales: &[f64; 7], sensors: &Sensors, reference: &ReferenceSignal, adaptive: &Adaptive) -> Evaluation {
+    let mut out = Evaluation::new(adaptive.network.hidden());
+    evaluate_into(gains, scales, sensors, reference, adaptive, &mut out);
+    out
+}
+
+/// [`evaluate`] into an existing buffer (no allocation once sized).
+pub fn evaluate_into(gains: &Gains, scales: &[f64; 7], sensors: &Sensors, reference: &ReferenceSignal, adaptive: &Adaptive, out: &mut Evaluation) {
     let e = sensors.y_e - reference.y;
     let de = sensors.dy_e - reference.dy;
     let s = de + gains.lambda * e;
-    let s_delta = s_delta(s, gains.epsilon);
-    let x_a = nn_input(sensors, reference, e, de, scales);
-    let forward = adaptive.network.forward(&x_a);
+    out.e = e;
+    out.de = de;
+    out.s = s;
+    out.s_delta = s_delta(s, gains.epsilon);
+    out.x_a = nn_input(sensors, reference, e, de, scales);
+    adaptive.network.forward_into(&out.x_a, &mut out.forward);
     let (norm_ih, norm_ho) = adaptive.network.norms();
-    let norm_xa = x_a.norm();
-    let w = [1.0, norm_xa, norm_ho * norm_xa, norm_ih * norm_xa];
-    let y_hat = if gains.known_terms {
-        forward.y_hat + gains.big_lambda * s + gains.lambda * de - reference.ddy
+    out.norm_w_ih = norm_ih;
+    out.norm_w_ho = norm_ho;
+    let norm_xa = out.x_a.norm();
+    out.w = [1.0, norm_xa, norm_ho * norm_xa, norm_ih * norm_xa];
+    out.y_hat = if gains.known_terms {
+        out.forward.y_hat + gains.big_lambda * s + gains.lambda * de - reference.ddy
     } else {
-        forward.y_hat
+        out.forward.y_hat
     };
-    let b_w: f64 = adaptive.b_hat.iter().zip(&w).map(|(b, w)| b * w).sum();
-    let u_c = -sat(s / gains.epsilon) * b_w;
+    let b_w: f64 = adaptive.b_hat.iter().zip(&out.w).map(|(b, w)| b * w).sum();
+    out.u_c = -sat(s / gains.epsilon) * b_w;
     // Theta from the depth rate: alpha is not measured.
     let path_angle = if sensors.v > 0.0 { (sensors.dy_e / sensors.v).clamp(-1.0, 1.0).asin() } else { 0.0 };
-    let g_factor = -sensors.v * sensors.v * path_angle.cos();
-    let g_hat = adaptive.k_hat * g_factor;
+    out.g_factor = -sensors.v * sensors.v * path_angle.cos();
+    let g_hat = adaptive.k_hat * out.g_factor;
     // g_hat is kept away from 0 by the projection of k_hat; v = 0 is the only way left.
-    let delta_command = if g_hat != 0.0 { (-y_hat + u_c) / g_hat } else { 0.0 };
-    let delta_e = delta_command.clamp(-gains.delta_max, gains.delta_max);
-    Evaluation { e, de, s, s_delta, x_a, forward, w, y_hat, u_c, g_factor, delta_command, delta_e }
+    out.delta_command = if g_hat != 0.0 { (-out.y_hat + out.u_c) / g_hat } else { 0.0 };
+    out.delta_e = out.delta_command.clamp(-gains.delta_max, gains.delta_max);
 }
 
 /// Time derivatives of the adaptive state, eqs. (16)-(19) as corrected.
+/// dW_ih of (17) is rank one plus the leakage, and is kept in that form:
+/// dW_ih(j, i) = w_ih_row[j] w_ih_column[i] - w_ih_leak W_ih(j, i).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rates {
-    pub w_ih: InputWeights,
+    pub w_ih_row: DVector<f64>,
+    pub w_ih_column: InputVector,
+    pub w_ih_leak: f64,
     pub w_ho: DVector<f64>,
     pub k_hat: f64,
     pub b_hat: [f64; 4],
 }
 
+impl Rates {
+    pub fn zeros(hidden: usize) -> Self {
+        Rates {
+            w_ih_row: DVector::zeros(hidden),
+            w_ih_column: InputVector::zeros(),
+            w_ih_leak: 0.0,
+            w_ho: DVector::zeros(hidden),
+            k_hat: 0.0,
+            b_hat: [0.0; 4],
+        }
+    }
+
+    /// Element (j, i) of dW_ih/dt for the network `current`.
+    pub fn w_ih(&self, j: usize, i: usize, current: &Network) -> f64 {
+        self.w_ih_row[j] * self.w_ih_column[i] - self.w_ih_leak * current.w_ih[(j, i)]
+    }
+}
+
 pub fn rates(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive) -> Rates {
+    let mut out = Rates::zeros(adaptive.network.hidden());
+    rates_into(gains, ev, adaptive, &mut out);
+    out
+}
+
+/// [`rates`] into an existing buffer (no allocation once sized).
+pub fn rates_into(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive, out: &mut Rates) {
+    let p = adaptive.network.hidden();
+    if out.w_ho.len() != p {
+        *out = Rates::zeros(p);
+    }
     let f = &ev.forward;
     let sd = ev.s_delta;
-    // (16): dW_ho^T/dt = Gamma_ho (s - s' W_ih x_a) S_Delta (erratum 3).
     let net = &adaptive.network;
-    let w_ho = (&f.s - f.s_prime.component_mul(&f.z)) * (gains.gamma_ho * sd) - &net.w_ho * (gains.sigma * gains.gamma_ho);
-    // (17): dW_ih^T/dt = Gamma_ih x_a S_Delta W_ho s'  =>  dW_ih = Gamma_ih S_Delta (W_ho s')^T x_a^T.
-    let w_ho_s = net.w_ho.component_mul(&f.s_prime);
-    let w_ih = &w_ho_s * ev.x_a.transpose() * (gains.gamma_ih * sd) - &net.w_ih * (gains.sigma * gains.gamma_ih);
-    // (18) with the applied deflection (errata 5 and 11).
-    let k_hat = gains.gamma_k * sd * ev.g_factor * ev.delta_e;
-    // (19): db_hat/dt = Gamma_w |S_Delta| w.
-    let mut b_hat = ev.w.map(|w| gains.gamma_w * sd.abs() * w);
-    for (rate, b) in b_hat.iter_mut().zip(&adaptive.b_hat) {
-        *rate -= gains.sigma * gains.gamma_w * b;
+    let leak_ho = gains.sigma * gains.gamma_ho;
+    for j in 0..p {
+        // (16): dW_ho^T/dt = Gamma_ho (s - s' W_ih x_a) S_Delta (erratum 3).
+        out.w_ho[j] = gains.gamma_ho * (f.s[j] - f.s_prime[j] * f.z[j]) * sd - leak_ho * net.w_ho[j];
+        // (17): dW_ih^T/dt = Gamma_ih x_a S_Delta W_ho s': row factor W_ho[j] s'[j] ...
+        out.w_ih_row[j] = net.w_ho[j] * f.s_prime[j];
     }
-    Rates { w_ih, w_ho, k_hat, b_hat }
+    // ... and column factor Gamma_ih S_Delta x_a.
+    out.w_ih_column = ev.x_a * (gains.gamma_ih * sd);
+    out.w_ih_leak = gains.sigma * gains.gamma_ih;
+    // (18) with the applied deflection (errata 5 and 11).
+    out.k_hat = gains.gamma_k * sd * ev.g_factor * ev.delta_e;
+    // (19): db_hat/dt = Gamma_w |S_Delta| w.
+    for i in 0..4 {
+        out.b_hat[i] = gains.gamma_w * (sd.abs() * ev.w[i] - gains.sigma * adaptive.b_hat[i]);
+    }
 }
 
 /// Project k_hat onto [k_min, k_max] (erratum 6), so g_hat keeps its sign.
@@ -170,8 +244,19 @@ pub fn project_k(k: f64, gains: &Gains) -> f64 {
 
 /// One explicit Euler step of the adaptation with the inputs held.
 pub fn euler_step(adaptive: &mut Adaptive, r: &Rates, h: f64, gains: &Gains) {
-    adaptive.network.w_ih += &r.w_ih * h;
-    adaptive.network.w_ho += &r.w_ho * h;
+    // W_ih += h (row column^T - leak W_ih), one pass over contiguous columns.
+    let p = adaptive.network.hidden();
+    let keep = 1.0 - h * r.w_ih_leak;
+    let columns = adaptive.network.w_ih.as_mut_slice().chunks_exact_mut(p);
+    for (column, &c) in columns.zip(r.w_ih_column.iter()) {
+        let hc = h * c;
+        for (w, row) in column.iter_mut().zip(r.w_ih_row.as_slice()) {
+            *w = keep * *w + hc * row;
+        }
+    }
+    for (w, r) in adaptive.network.w_ho.as_mut_slice().iter_mut().zip(r.w_ho.as_slice()) {
+        *w += h * r;
+    }
     adaptive.k_hat = project_k(adaptive.k_hat + h * r.k_hat, gains);
     for i in 0..4 {
         adaptive.b_hat[i] += h * r.b_hat[i];

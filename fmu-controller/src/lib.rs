@@ -10,7 +10,7 @@ use fmi_export::{
     export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, StateReader, StateWriter, Table,
     Variable,
 };
-use law::{Adaptive, Evaluation, Gains, ReferenceSignal, Sensors};
+use law::{Adaptive, Evaluation, Gains, Rates, ReferenceSignal, Sensors};
 use network::{Network, N_INPUTS};
 use reference::Reference;
 
@@ -41,6 +41,21 @@ pub struct NnDepthController {
     pub adaptive: Adaptive,
     /// The law evaluated at the current inputs and states (outputs read it).
     pub eval: Evaluation,
+    scratch: Scratch,
+}
+
+/// Buffers reused by `do_step` so that it does not allocate. They carry no
+/// state: every comparison treats them as equal.
+#[derive(Debug, Clone)]
+struct Scratch {
+    rates: Rates,
+    backup: Adaptive,
+}
+
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Scratch) -> bool {
+        true
+    }
 }
 
 /// The case study's gains (section 5) with the spec's defaults for what it leaves open.
@@ -78,6 +93,7 @@ impl Default for NnDepthController {
             sensors,
             y_cmd: 50.0,
             reference,
+            scratch: Scratch { rates: Rates::zeros(10), backup: adaptive.clone() },
             adaptive,
         };
         c.update_outputs();
@@ -91,9 +107,6 @@ impl NnDepthController {
         ReferenceSignal { y, dy, ddy }
     }
 
-    fn evaluate(&self) -> Evaluation {
-        law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive)
-    }
 
     /// Parameter checks of fmi2ExitInitializationMode, each with a clear message.
     pub fn validate(&self) -> Result<(), String> {
@@ -172,8 +185,8 @@ impl FmuModel for NnDepthController {
         t.output("Y_hat", 16, "m/s2", "Estimate of Y(x) of eq. (7) used in eq. (14)", ALL_INPUTS, |m| m.eval.y_hat);
         t.output("u_c", 17, "m/s2", "Compensation term u_c of eq. (15)", ALL_INPUTS, |m| m.eval.u_c);
         t.output("k_hat", 18, "1/m", "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max]", &[], |m| m.adaptive.k_hat);
-        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat", &[], |m| m.adaptive.network.norms().0);
-        t.output("norm_W_ho", 20, "m/s2", "Frobenius norm of W_ho_hat", &[], |m| m.adaptive.network.norms().1);
+        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat", &[], |m| m.eval.norm_w_ih);
+        t.output("norm_W_ho", 20, "m/s2", "Frobenius norm of W_ho_hat", &[], |m| m.eval.norm_w_ho);
         t.output("b_hat_1", 21, "1", "b_hat_1 of eq. (19)", &[], |m| m.adaptive.b_hat[0]);
         t.output("b_hat_2", 22, "1", "b_hat_2 of eq. (19)", &[], |m| m.adaptive.b_hat[1]);
         t.output("b_hat_3", 23, "1", "b_hat_3 of eq. (19)", &[], |m| m.adaptive.b_hat[2]);
@@ -224,7 +237,8 @@ impl FmuModel for NnDepthController {
     }
 
     fn update_outputs(&mut self) {
-        self.eval = self.evaluate();
+        let reference = self.reference_signal();
+        law::evaluate_into(&self.gains, &self.scales, &self.sensors, &reference, &self.adaptive, &mut self.eval);
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
@@ -253,22 +267,32 @@ impl FmuModel for NnDepthController {
             return Err(ModelError(format!("step {h} s is too long (more than 1e9 adaptation substeps)")));
         }
         let sub = h / n;
-        let mut adaptive = self.adaptive.clone();
-        let mut reference = self.reference;
-        for _ in 0..n as u64 {
-            let (y, dy, ddy) = reference.output(self.y_cmd, self.tau_ref);
-            let ev = law::evaluate(&self.gains, &self.scales, &self.sensors, &ReferenceSignal { y, dy, ddy }, &adaptive);
-            if adapt {
-                let rates = law::rates(&self.gains, &ev, &adaptive);
-                law::euler_step(&mut adaptive, &rates, sub, &self.gains);
+        debug_assert_eq!(
+            self.eval,
+            law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive),
+            "do_step needs self.eval current: call update_outputs after changing inputs or states"
+        );
+        self.scratch.backup.copy_from(&self.adaptive);
+        let reference_at_start = self.reference;
+        for k in 0..n as u64 {
+            if k > 0 {
+                // The first substep uses self.eval, which update_outputs keeps
+                // current for these inputs and states.
+                self.update_outputs();
             }
-            reference = reference.advance(self.y_cmd, self.tau_ref, sub);
+            if adapt {
+                law::rates_into(&self.gains, &self.eval, &self.adaptive, &mut self.scratch.rates);
+                law::euler_step(&mut self.adaptive, &self.scratch.rates, sub, &self.gains);
+            }
+            self.reference = self.reference.advance(self.y_cmd, self.tau_ref, sub);
         }
-        if !adaptive.network.is_finite() || !adaptive.b_hat.iter().all(|b| b.is_finite()) {
+        if !self.adaptive.is_finite() {
+            self.adaptive.copy_from(&self.scratch.backup);
+            self.reference = reference_at_start;
+            self.update_outputs();
             return Err(ModelError("the adaptation diverged (non-finite weights)".into()));
         }
-        self.adaptive = adaptive;
-        self.reference = reference;
+        self.update_outputs();
         Ok(())
     }
 

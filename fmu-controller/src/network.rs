@@ -37,6 +37,12 @@ pub struct Forward {
     pub y_hat: f64,
 }
 
+impl Forward {
+    pub fn zeros(hidden: usize) -> Self {
+        Forward { z: DVector::zeros(hidden), s: DVector::zeros(hidden), s_prime: DVector::zeros(hidden), y_hat: 0.0 }
+    }
+}
+
 impl Network {
     /// All weights 0, as in the paper's case study.
     pub fn zeros(hidden: usize) -> Self {
@@ -48,16 +54,36 @@ impl Network {
     }
 
     pub fn forward(&self, x_a: &InputVector) -> Forward {
-        let z = &self.w_ih * x_a;
-        let s = z.map(sigmoid);
-        let s_prime = s.map(|s| s * (1.0 - s));
-        let y_hat = self.w_ho.dot(&s);
-        Forward { z, s, s_prime, y_hat }
+        let mut out = Forward::zeros(self.hidden());
+        self.forward_into(x_a, &mut out);
+        out
+    }
+
+    /// The forward pass into `out`'s buffers (no allocation once sized).
+    pub fn forward_into(&self, x_a: &InputVector, out: &mut Forward) {
+        if out.z.len() != self.hidden() {
+            *out = Forward::zeros(self.hidden());
+        }
+        // z = W_ih x_a, column by column over contiguous memory.
+        let p = self.hidden();
+        let z = out.z.as_mut_slice();
+        z.fill(0.0);
+        for (column, &x) in self.w_ih.as_slice().chunks_exact(p).zip(x_a.iter()) {
+            for (z, w) in z.iter_mut().zip(column) {
+                *z += w * x;
+            }
+        }
+        for ((z, s), s_prime) in z.iter().zip(out.s.as_mut_slice()).zip(out.s_prime.as_mut_slice()) {
+            *s = sigmoid(*z);
+            *s_prime = *s * (1.0 - *s);
+        }
+        out.y_hat = self.w_ho.dot(&out.s);
     }
 
     /// Frobenius norms ||W_ih||_F, ||W_ho||_F.
     pub fn norms(&self) -> (f64, f64) {
-        (self.w_ih.norm(), self.w_ho.norm())
+        let squares = |w: &[f64]| w.iter().map(|x| x * x).sum::<f64>().sqrt();
+        (squares(self.w_ih.as_slice()), squares(self.w_ho.as_slice()))
     }
 
     /// From W_ih in column-major order and W_ho.
@@ -68,8 +94,20 @@ impl Network {
         }
     }
 
+    /// Whether every weight is finite (a NaN or infinity anywhere makes the
+    /// sum non-finite; a plain sum is much cheaper than testing each).
     pub fn is_finite(&self) -> bool {
-        self.w_ih.iter().chain(self.w_ho.iter()).all(|x| x.is_finite())
+        (self.w_ih.as_slice().iter().sum::<f64>() + self.w_ho.as_slice().iter().sum::<f64>()).is_finite()
+    }
+
+    /// Overwrite with `other`'s weights, reusing the buffers when the sizes match.
+    pub fn copy_from(&mut self, other: &Network) {
+        if self.hidden() == other.hidden() {
+            self.w_ih.as_mut_slice().copy_from_slice(other.w_ih.as_slice());
+            self.w_ho.as_mut_slice().copy_from_slice(other.w_ho.as_slice());
+        } else {
+            *self = other.clone();
+        }
     }
 }
 

@@ -59,6 +59,7 @@ fn save_and_load_restore_everything_bit_for_bit() {
     let mut c = initialized();
     c.sensors.y_e = 3.0;
     c.sensors.dy_e = 1.0;
+    c.update_outputs();
     for i in 0..50 {
         c.do_step(i as f64 * 0.01, 0.01).unwrap();
     }
@@ -89,6 +90,7 @@ fn one_long_step_stays_finite_and_close_to_many_short_ones() {
     let run = |h: f64, n: usize| {
         let mut c = initialized();
         c.sensors.dy_e = 0.5;
+        c.update_outputs();
         for i in 0..n {
             c.do_step(i as f64 * h, h).unwrap();
         }

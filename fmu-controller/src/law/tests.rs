@@ -98,7 +98,7 @@ fn adaptation_laws_have_the_corrected_signs() {
         for i in 0..8 {
             // (17) transposed.
             let want = g.gamma_ih * ev.x_a[i] * ev.s_delta * a.network.w_ho[j] * f.s_prime[j];
-            assert!((r.w_ih[(j, i)] - want).abs() < 1e-12);
+            assert!((r.w_ih(j, i, &a.network) - want).abs() < 1e-12);
         }
     }
     // (19): b_hat never decreases.
@@ -110,7 +110,8 @@ fn adaptation_laws_have_the_corrected_signs() {
     let ev_in = evaluate(&g, &SCALES, &level(10.0, 2.1), &REF, &a);
     assert_eq!(ev_in.s_delta, 0.0);
     let r_in = rates(&g, &ev_in, &a);
-    assert!(r_in.w_ho.iter().chain(r_in.w_ih.iter()).all(|&x| x == 0.0));
+    assert!(r_in.w_ho.iter().all(|&x| x == 0.0));
+    assert!((0..3).all(|j| (0..8).all(|i| r_in.w_ih(j, i, &a.network) == 0.0)));
     assert_eq!((r_in.k_hat, r_in.b_hat), (0.0, [0.0; 4]));
 }
 
@@ -119,6 +120,28 @@ fn zero_weights_start_from_pure_compensation() {
     let ev = evaluate(&gains(), &SCALES, &level(12.0, 3.0), &REF, &adaptive(10));
     assert_eq!(ev.forward.y_hat, 0.0);
     assert_eq!(ev.delta_e, 0.0, "b_hat = 0 and W = 0 give no command at first");
+}
+
+#[test]
+fn euler_step_adds_h_times_every_rate() {
+    let g = Gains { sigma: 0.2, ..gains() };
+    let a = some_weights();
+    let ev = evaluate(&g, &SCALES, &level(12.0, 3.0), &REF, &a);
+    let r = rates(&g, &ev, &a);
+    let mut next = a.clone();
+    let h = 0.01;
+    euler_step(&mut next, &r, h, &g);
+    for j in 0..3 {
+        assert!((next.network.w_ho[j] - (a.network.w_ho[j] + h * r.w_ho[j])).abs() < 1e-15);
+        for i in 0..8 {
+            let want = a.network.w_ih[(j, i)] + h * r.w_ih(j, i, &a.network);
+            assert!((next.network.w_ih[(j, i)] - want).abs() < 1e-15, "({j}, {i})");
+        }
+    }
+    for i in 0..4 {
+        assert!((next.b_hat[i] - (a.b_hat[i] + h * r.b_hat[i])).abs() < 1e-15);
+    }
+    assert!((next.k_hat - project_k(a.k_hat + h * r.k_hat, &g)).abs() < 1e-18);
 }
 
 #[test]
@@ -148,7 +171,7 @@ fn sigma_modification_pulls_every_estimate_towards_zero() {
     for j in 0..3 {
         assert!((r.w_ho[j] + sigma * g.gamma_ho * a.network.w_ho[j]).abs() < 1e-15);
         for i in 0..8 {
-            assert!((r.w_ih[(j, i)] + sigma * g.gamma_ih * a.network.w_ih[(j, i)]).abs() < 1e-15);
+            assert!((r.w_ih(j, i, &a.network) + sigma * g.gamma_ih * a.network.w_ih[(j, i)]).abs() < 1e-15);
         }
     }
     for i in 0..4 {

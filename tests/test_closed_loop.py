@@ -1,0 +1,269 @@
+"""Closed loop: the depth plant FMU and the NN controller FMU co-simulated by scripts/cosim.py
+(closed_loop), the paper's case study (section 5) and the spec's acceptance figures (section 3).
+
+Each configuration is simulated once per session (the closed_loop_run fixture caches the runs).
+"""
+
+import csv
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+Y_CMD = 50.0
+DELTA_MAX = math.radians(30.0)
+SETTLED = 0.1  # m: |y_e - 50| over 50-60 s (the spec's settling criterion)
+NOT_SETTLED = 1.0  # m: what the documented failures miss 50 m by, at least
+SETTLING_WINDOW = (50.0, 60.0)
+
+# configurations that must settle (spec section 3)
+SETTLING = [("gauss-seidel", 0.001), ("gauss-seidel", 0.01), ("gauss-seidel", 0.05),
+            ("jacobi", 0.001), ("jacobi", 0.01)]
+IDS = [f"{m}-{h * 1000:g}ms" for m, h in SETTLING]
+
+CASE_STUDY = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "case_study.py")
+
+
+def window(r, t0, t1):
+    t = r["time"]
+    return (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+
+
+def settling_error(r):
+    m = window(r, *SETTLING_WINDOW)
+    assert m.sum() > 0 and r["time"][-1] >= SETTLING_WINDOW[1] - 1e-9
+    return float(np.max(np.abs(r["plant.y_e"][m] - Y_CMD)))
+
+
+def at(r, when):
+    i = int(np.argmin(np.abs(r["time"] - when)))
+    assert abs(r["time"][i] - when) < 1e-9, f"{when} s is not a communication point"
+    return float(r["plant.y_e"][i])
+
+
+def start_of(md, name):
+    for v in md.modelVariables:
+        if v.name == name:
+            return float(v.start)
+    raise KeyError(name)
+
+
+@pytest.fixture(scope="module", params=SETTLING, ids=IDS)
+def settling_run(request, closed_loop_run):
+    master, h = request.param
+    return master, h, closed_loop_run(step=h, master=master)
+
+
+@pytest.fixture(scope="module")
+def gs10(closed_loop_run):
+    return closed_loop_run(step=0.01, master="gauss-seidel")
+
+
+@pytest.fixture(scope="module")
+def jacobi10(closed_loop_run):
+    return closed_loop_run(step=0.01, master="jacobi")
+
+
+@pytest.fixture(scope="module")
+def jacobi50(closed_loop_run):
+    return closed_loop_run(step=0.05, master="jacobi")
+
+
+@pytest.fixture(scope="module")
+def stern(closed_loop_run, stern_plane):
+    return closed_loop_run(step=0.01, master="gauss-seidel", plant_start=stern_plane)
+
+
+# ---------------------------------------------------------------------------
+# The master itself
+# ---------------------------------------------------------------------------
+
+
+def test_records_every_output_at_every_communication_point(gs10, plant_md, controller_md):
+    plant_out = [v.name for v in plant_md.modelVariables if v.causality == "output"]
+    ctrl_out = [v.name for v in controller_md.modelVariables if v.causality == "output"]
+    expected = {"time"} | {"plant." + n for n in plant_out} | {"controller." + n for n in ctrl_out}
+    assert set(gs10) == expected
+    t = gs10["time"]
+    assert len(t) == 6001
+    assert t[0] == 0.0 and t[-1] == 60.0
+    # t_i = start + i*h exactly (no accumulated rounding)
+    assert np.array_equal(t[:-1], np.arange(6000) * 0.01)
+    for name, values in gs10.items():
+        assert values.shape == t.shape, name
+
+
+def test_progress_is_reported_from_0_to_1(cosim, plant_fmu, controller_fmu):
+    seen = []
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=1.0, step=0.1, progress=seen.append)
+    assert len(r["time"]) == 11
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and len(seen) == 11
+    assert all(b > a for a, b in zip(seen, seen[1:]))
+
+
+def test_stop_time_off_the_step_grid_is_rejected(cosim, plant_fmu, controller_fmu):
+    with pytest.raises(ValueError):
+        cosim.closed_loop(plant_fmu, controller_fmu, stop_time=1.005, step=0.01)
+    with pytest.raises(ValueError):
+        cosim.closed_loop(plant_fmu, controller_fmu, stop_time=1.0, step=0.01, master="newton")
+
+
+def test_prefilter_starts_at_the_plants_initial_depth(cosim, plant_fmu, controller_fmu):
+    """Initialization exchange: the controller sees the plant's y_e(0) before it leaves
+    initialization, so its reference starts at rest there (not at its own start value 0)."""
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=2.0, step=0.01, plant_start={"y_e_0": 10.0})
+    t = r["time"]
+    assert r["plant.y_e"][0] == 10.0
+    assert r["controller.y_ref"][0] == pytest.approx(10.0, abs=1e-12)
+    assert r["controller.dy_ref"][0] == pytest.approx(0.0, abs=1e-12)
+    expected = 10.0 + 40.0 * (1.0 - (1.0 + t / 5.0) * np.exp(-t / 5.0))
+    assert np.max(np.abs(r["controller.y_ref"] - expected)) <= 1e-6
+
+
+def test_jacobi_feeds_the_controller_the_previous_sensors(jacobi10, gs10):
+    """Jacobi: the controller's output at t_i was computed from the plant's outputs at t_i-1;
+    Gauss-Seidel: from those at t_i."""
+    e_j, y_j, ref_j = jacobi10["controller.e"], jacobi10["plant.y_e"], jacobi10["controller.y_ref"]
+    assert np.max(np.abs(e_j[1:] - (y_j[:-1] - ref_j[1:]))) <= 1e-9
+    assert np.max(np.abs(gs10["controller.e"] - (gs10["plant.y_e"] - gs10["controller.y_ref"]))) <= 1e-9
+    assert not np.array_equal(jacobi10["plant.y_e"], gs10["plant.y_e"])
+
+
+# ---------------------------------------------------------------------------
+# Acceptance (spec section 3)
+# ---------------------------------------------------------------------------
+
+
+def test_settles_at_50m(settling_run):
+    master, h, r = settling_run
+    err = settling_error(r)
+    assert err <= SETTLED, f"{master} h={h}: max |y_e - 50| over 50-60 s = {err:.4f} m"
+
+
+def test_pitch_stays_below_45deg(settling_run):
+    master, h, r = settling_run
+    theta = math.degrees(float(np.max(np.abs(r["plant.theta"]))))
+    assert theta < 45.0, f"{master} h={h}: max |theta| = {theta:.2f} deg"
+
+
+def test_every_recorded_output_is_finite(settling_run):
+    master, h, r = settling_run
+    bad = [name for name, values in r.items() if not np.all(np.isfinite(values))]
+    assert not bad, f"{master} h={h}: non-finite values in {bad}"
+
+
+def test_delta_e_within_30deg(settling_run):
+    master, h, r = settling_run
+    d = r["controller.delta_e"]
+    assert float(np.max(np.abs(d))) <= DELTA_MAX * (1 + 1e-12), f"{master} h={h}: max |delta_e| {np.degrees(np.abs(d).max())} deg"
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_spec_acceptance_points_at_10ms(master, gs10, jacobi10):
+    r = gs10 if master == "gauss-seidel" else jacobi10
+    assert at(r, 10.0) == pytest.approx(29.7, abs=1.0)
+    assert at(r, 30.0) == pytest.approx(49.1, abs=1.0)
+
+
+def test_delta_e_saturates_early(gs10):
+    """Spec: 'delta_e saturating at 30 deg early on'."""
+    early = window(gs10, 0.0, 5.0)
+    assert float(np.max(np.abs(gs10["controller.delta_e"][early]))) == pytest.approx(DELTA_MAX, rel=1e-9)
+
+
+# ---------------------------------------------------------------------------
+# Documented limitations
+# ---------------------------------------------------------------------------
+
+
+def test_jacobi_at_50ms_does_not_settle(jacobi50):
+    """Documented: with a one-step delay (Jacobi) at h = 50 ms the loop does not reach 50 m:
+    max |y_e - 50| over 50-60 s exceeds 1 m."""
+    err = settling_error(jacobi50)
+    assert err > NOT_SETTLED, f"Jacobi 50 ms settled (max |y_e - 50| over 50-60 s = {err:.4f} m)"
+
+
+def test_stern_plane_loops_instead_of_diving_to_50m(stern):
+    """Documented: with the stern-plane parameter set the vehicle loops (theta passes 90 deg)
+    instead of diving to 50 m (it misses 50 m by more than 1 m over 50-60 s)."""
+    theta = math.degrees(float(np.max(np.abs(stern["plant.theta"]))))
+    assert theta > 90.0, f"max |theta| = {theta:.2f} deg"
+    err = settling_error(stern)
+    assert err > NOT_SETTLED, f"stern plane settled (max |y_e - 50| over 50-60 s = {err:.4f} m)"
+
+
+# ---------------------------------------------------------------------------
+# The controller's diagnostic outputs (Gauss-Seidel, 10 ms: its sensors are the recorded plant outputs)
+# ---------------------------------------------------------------------------
+
+
+def test_e_is_depth_minus_reference(gs10):
+    e = gs10["controller.e"]
+    assert np.max(np.abs(e - (gs10["plant.y_e"] - gs10["controller.y_ref"]))) <= 1e-9
+
+
+def test_sliding_surface(gs10, controller_md):
+    lam = start_of(controller_md, "lambda")
+    assert lam == 4.0
+    s = (gs10["plant.dy_e"] - gs10["controller.dy_ref"]) + lam * gs10["controller.e"]
+    assert np.max(np.abs(gs10["controller.S"] - s)) <= 1e-9
+
+
+def test_k_hat_stays_within_its_bounds_and_negative(gs10, controller_md):
+    k_min, k_max = start_of(controller_md, "k_min"), start_of(controller_md, "k_max")
+    assert k_min < k_max < 0.0
+    k = gs10["controller.k_hat"]
+    assert np.all(k >= k_min) and np.all(k <= k_max), f"k_hat in [{k.min()}, {k.max()}], bounds [{k_min}, {k_max}]"
+    assert np.all(k < 0.0)
+
+
+def test_reference_is_the_critically_damped_prefilter(gs10, controller_md):
+    tau = start_of(controller_md, "tau_ref")
+    assert tau == 5.0
+    t = gs10["time"]
+    assert gs10["plant.y_e"][0] == 0.0
+    expected = Y_CMD * (1.0 - (1.0 + t / tau) * np.exp(-t / tau))
+    assert np.max(np.abs(gs10["controller.y_ref"] - expected)) <= 1e-6
+
+
+# ---------------------------------------------------------------------------
+# The case-study script
+# ---------------------------------------------------------------------------
+
+
+def test_case_study_script_end_to_end(tmp_path, plant_fmu, controller_fmu):
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, CASE_STUDY, "--stop-time", "5", "--out", str(out),
+         "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "rise time" in proc.stdout and "max |theta|" in proc.stdout
+    assert "100 %" in proc.stderr  # the progress bar ran to the end
+    with open(out / "case_study.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    assert header[0] == "time"
+    assert {"plant.y_e", "plant.theta", "controller.delta_e", "controller.y_ref", "controller.k_hat"} <= set(header)
+    assert len(rows) == 1 + 501
+    assert float(rows[-1][0]) == 5.0
+    assert all(np.isfinite([float(x) for x in rows[-1]]))
+    for name in ("fig4_depth.png", "fig5_delta_e.png", "adaptation.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
+
+
+def test_case_study_script_fails_when_the_simulation_raises(tmp_path, plant_fmu, controller_fmu):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"no_such_parameter": 1.0}')
+    proc = subprocess.run(
+        [sys.executable, CASE_STUDY, "--stop-time", "1", "--out", str(tmp_path / "out"),
+         "--plant-parameters", str(bad), "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode != 0
+    assert "simulation failed" in proc.stderr
