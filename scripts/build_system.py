@@ -312,7 +312,6 @@ def container_model_description(plant_md, ctrl_md):
     [(container variable, component name, component variable)] in value-reference order."""
     from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 
-    comp_md = {PLANT: plant_md, CONTROLLER: ctrl_md}
     comp_vars = {PLANT: _variables(plant_md), CONTROLLER: _variables(ctrl_md)}
 
     def copy_of(comp, name, new_name, causality):
@@ -369,7 +368,7 @@ def container_model_description(plant_md, ctrl_md):
             deps = inputs if v.name in CONTAINER_FEEDTHROUGH else []
             md.outputs.append(Unknown(variable=v, dependencies=list(deps), dependenciesKind=["dependent"] * len(deps)))
             md.initialUnknowns.append(Unknown(variable=v))
-    return md, mapped, comp_md
+    return md, mapped
 
 
 def _drop_self_archive(src, dst):
@@ -399,7 +398,7 @@ def build_container_fmu(plant_fmu, controller_fmu, out_path):
     pv, cv = _variables(plant_md), _variables(ctrl_md)
     _check_connection_types(pv, cv)
 
-    md, mapped, _ = container_model_description(plant_md, ctrl_md)
+    md, mapped = container_model_description(plant_md, ctrl_md)
     # write_configuration takes each component's resource folder name from the file stem
     plant = Component(name=PLANT, filename=plant_fmu, modelDescription=plant_md)
     controller = Component(name=CONTROLLER, filename=controller_fmu, modelDescription=ctrl_md)

@@ -2,6 +2,8 @@
 simulate_ssp) and the container FMU (fmpy.container_fmu, run with simulate_fmu)."""
 
 import importlib.util
+import io
+import json
 import math
 import subprocess
 import sys
@@ -75,8 +77,6 @@ def test_ssp_archive_layout(built):
         names = set(zf.namelist())
         assert {"SystemStructure.ssd", "resources/AuvDepthPlant.fmu", "resources/NnDepthController.fmu"} <= names
         for fmu in ("resources/AuvDepthPlant.fmu", "resources/NnDepthController.fmu"):
-            import io
-
             with zipfile.ZipFile(io.BytesIO(zf.read(fmu))) as inner:
                 assert "modelDescription.xml" in inner.namelist(), f"{fmu} is not an FMU"
 
@@ -221,8 +221,6 @@ def test_container_model_description(built):
 
 
 def test_container_configuration_labels_connections_float64(built):
-    import json
-
     with zipfile.ZipFile(built["fmu"]) as zf:
         config = json.loads(zf.read("resources/container.json"))
     assert [c["name"] for c in config["components"]] == ["plant", "controller"]

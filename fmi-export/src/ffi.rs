@@ -3,15 +3,26 @@
 //! panic becomes fmi2Fatal instead of crossing the C boundary.
 //! [`export_fmu!`](crate::export_fmu) wraps these in `#[no_mangle] extern "C"` symbols.
 
-use crate::instance::{CallResult, Instance};
+use crate::instance::{model_tag, CallResult, Instance, INSTANCE_MAGIC};
 use crate::logging::Logger;
 use crate::model::FmuModel;
-use crate::snapshot::Snapshot;
+use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
 use crate::state_machine::Function;
 use crate::types::*;
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
+
+/// Whether the object behind `p` starts with `magic` and `tag` (the first
+/// two fields of the `#[repr(C)]` Instance and Snapshot).
+///
+/// # Safety
+/// `p` must be non-NULL and point to at least 16 readable, 8-byte aligned bytes.
+unsafe fn header_matches(p: *const std::ffi::c_void, magic: u64, tag: u64) -> bool {
+    let words = p as *const u64;
+    // SAFETY: per the contract.
+    unsafe { ptr::read(words) == magic && ptr::read(words.add(1)) == tag }
+}
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
@@ -35,9 +46,10 @@ unsafe fn with_instance<M: FmuModel>(
         return Status::Error.to_c();
     }
     let raw = c as *mut Instance<M>;
-    // SAFETY: per the contract, c is a live instance of this model type;
-    // the magic and tag reject pointers of other FMUs of this exporter.
-    if !unsafe { &*raw }.has_valid_magic() {
+    // SAFETY: per the contract c points to an instance; reading its first
+    // two words (magic, tag) rejects instances of other FMUs of this
+    // exporter before any reference to an Instance<M> is made.
+    if !unsafe { header_matches(c, INSTANCE_MAGIC, model_tag::<M>()) } {
         return Status::Error.to_c();
     }
     let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *raw })));
@@ -162,8 +174,8 @@ pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
         return;
     }
     let raw = c as *mut Instance<M>;
-    // SAFETY: per the contract.
-    if !unsafe { &*raw }.has_valid_magic() {
+    // SAFETY: per the contract; see with_instance.
+    if !unsafe { header_matches(c, INSTANCE_MAGIC, model_tag::<M>()) } {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -374,7 +386,8 @@ unsafe fn snapshot_ptr<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: fmi2
         return Err(inst.fail(Status::Error, &format!("{f}: FMUstate is NULL")));
     }
     let snapshot = state as *mut Snapshot<M>;
-    if !unsafe { &*snapshot }.has_valid_magic() {
+    // SAFETY: per the contract; the header is read before any reference is made.
+    if !unsafe { header_matches(state, SNAPSHOT_MAGIC, model_tag::<M>()) } {
         return Err(inst.fail(Status::Error, &format!("{f}: not an FMU state of {}", M::MODEL_IDENTIFIER)));
     }
     Ok(snapshot)
@@ -408,7 +421,7 @@ pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUs
     const F: &str = "fmi2FreeFMUstate";
     unsafe {
         with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
+            inst.begin(Function::FreeFmuState, F)?;
             if state.is_null() || (*state).is_null() {
                 return Ok(());
             }

@@ -757,7 +757,8 @@ mod fatal {
         assert!(message.replace("deliberate panic for the test", "").contains("panic"), "{message}");
 
         let mut still_working = Vec::new();
-        for (name, call) in every_function(state, bytes) {
+        // Freeing is the exception, tested below.
+        for (name, call) in every_function(state, bytes).into_iter().filter(|(n, _)| *n != "fmi2FreeFMUstate") {
             let status = call(h.c);
             if status != ERROR && status != FATAL {
                 still_working.push(format!("{name} -> {status}"));
@@ -767,8 +768,10 @@ mod fatal {
         // In particular Reset and SetFMUstate must not have revived the instance.
         assert!(h.get_reals(&[VR_X]).0 >= ERROR);
         assert!(h.reset() >= ERROR);
-        // FreeInstance works. (The snapshot cannot be freed through a fatal
-        // instance; it is leaked deliberately.)
+        // Freeing works: the snapshot (so nothing leaks) and the instance.
+        let mut state = state;
+        h.expect_ok(unsafe { fmi2FreeFMUstate(h.c, &mut state) });
+        assert!(state.is_null());
         h.free();
         assert!(h.c.is_null());
     }
@@ -1538,6 +1541,25 @@ mod fmu_state {
         let mut p = payload(sc, rig_time(), 0.0, None, &m, &[]);
         p.truncate(p.len() - 1);
         rig.expect_rejected(&envelope(SERIAL_FORMAT, guid, &p), "short model bytes");
+    }
+
+    #[test]
+    fn values_that_set_would_reject_are_rejected_despite_a_correct_checksum() {
+        let rig = Rig::new();
+        let guid = Decay::info().guid.as_bytes();
+        let sc = MachineState::StepComplete.bit();
+        let cases: [(&str, fn(&mut Decay)); 5] = [
+            ("NaN parameter", |m| m.a = f64::NAN),
+            ("parameter below its minimum", |m| m.a = -1.0),
+            ("integer outside its range", |m| m.n = 0),
+            ("infinite input", |m| m.u = f64::INFINITY),
+            ("NaN state behind an output", |m| m.x = f64::NAN),
+        ];
+        for (what, corrupt) in cases {
+            let mut m = rig_model(&rig);
+            corrupt(&mut m);
+            rig.expect_rejected(&envelope(SERIAL_FORMAT, guid, &payload(sc, rig_time(), 0.0, None, &m, &[])), what);
+        }
     }
 
     #[test]

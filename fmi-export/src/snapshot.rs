@@ -6,6 +6,27 @@ use crate::instance::{model_tag, Instance};
 use crate::model::FmuModel;
 use crate::state_machine::MachineState;
 
+/// A restored state must satisfy what fmi2SetXXX enforces: every settable
+/// Real finite, every settable value within its range; every Real output
+/// finite. A buffer with a valid checksum is still not trusted beyond that.
+fn check_values<M: FmuModel>(model: &M) -> Result<(), DecodeError> {
+    use crate::variables::Access;
+    for var in M::info().variables() {
+        let (value, settable) = match var.access {
+            Access::Real { get, set } => (get(model), set.is_some()),
+            Access::Integer { get, set } => (get(model) as f64, set.is_some()),
+            Access::Boolean { .. } => continue,
+        };
+        if !value.is_finite() {
+            return Err(DecodeError(format!("'{}' = {value} is not finite", var.name)));
+        }
+        if settable && (var.min.is_some_and(|m| value < m) || var.max.is_some_and(|m| value > m)) {
+            return Err(DecodeError(format!("'{}' = {value} is outside its range", var.name)));
+        }
+    }
+    Ok(())
+}
+
 /// Written first in every snapshot so a foreign pointer is recognised.
 pub const SNAPSHOT_MAGIC: u64 = 0x4655_534e_4150_5332; // "FUSNAPS2"
 
@@ -119,6 +140,7 @@ impl<M: FmuModel> Snapshot<M> {
         let mut mr = StateReader::new(model_bytes);
         model.load_state(&mut mr)?;
         mr.finish()?;
+        check_values(&model)?;
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             tag: model_tag::<M>(),

@@ -56,6 +56,7 @@ pub enum Function {
     GetValues,
     SetValues,
     FmuState,
+    FreeFmuState,
     GetDirectionalDerivative,
     SetRealInputDerivatives,
     GetRealOutputDerivatives,
@@ -77,6 +78,8 @@ impl Function {
             GetValues => INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR,
             SetValues => INSTANTIATED | INIT | STEP_COMPLETE,
             FmuState => ALIVE,
+            // Freeing memory is always allowed, so a fatal instance leaks nothing.
+            FreeFmuState => ALIVE | FATAL,
             GetDirectionalDerivative => INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR,
             SetRealInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
             GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR,
@@ -107,6 +110,7 @@ mod tests {
                 Function::Reset,
                 Function::GetValues,
                 Function::FmuState,
+                Function::FreeFmuState,
                 Function::GetDirectionalDerivative,
                 Function::GetRealOutputDerivatives
             ]
@@ -116,7 +120,7 @@ mod tests {
     #[test]
     fn fatal_state_allows_only_free() {
         let allowed: Vec<Function> = ALL.iter().copied().filter(|f| f.allows(S::Fatal)).collect();
-        assert_eq!(allowed, vec![Function::FreeInstance]);
+        assert_eq!(allowed, vec![Function::FreeInstance, Function::FreeFmuState]);
     }
 
     #[test]
@@ -136,11 +140,11 @@ mod tests {
         assert_eq!(MachineState::from_u8(3), None);
     }
 
-    const ALL: [Function; 16] = [
+    const ALL: [Function; 17] = [
         Function::SetDebugLogging, Function::FreeInstance, Function::SetupExperiment,
         Function::EnterInitializationMode, Function::ExitInitializationMode, Function::Terminate,
         Function::Reset, Function::GetValues, Function::SetValues,
-        Function::FmuState, Function::GetDirectionalDerivative, Function::SetRealInputDerivatives,
+        Function::FmuState, Function::FreeFmuState, Function::GetDirectionalDerivative, Function::SetRealInputDerivatives,
         Function::GetRealOutputDerivatives, Function::DoStep, Function::CancelStep, Function::GetStatus,
     ];
 }

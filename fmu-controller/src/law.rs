@@ -1,7 +1,7 @@
 //! The NN adaptive control law, eqs. (13)-(19), with the spec's errata fixed.
 //! Pure functions of the sensors, the reference and the adaptive state.
 
-use crate::network::{Forward, InputVector, Network};
+use crate::network::{Forward, InputVector, Network, N_INPUTS};
 use nalgebra::DVector;
 
 /// Gains and limits of the law (the FMU's parameters).
@@ -166,11 +166,14 @@ pub fn evaluate_into(gains: &Gains, scales: &[f64; 7], sensors: &Sensors, refere
     out.u_c = -sat(s / gains.epsilon) * b_w;
     // Theta from the depth rate: alpha is not measured.
     let path_angle = if sensors.v > 0.0 { (sensors.dy_e / sensors.v).clamp(-1.0, 1.0).asin() } else { 0.0 };
-    out.g_factor = -sensors.v * sensors.v * path_angle.cos();
+    // Without forward speed the plane has no authority: g = 0, no command.
+    out.g_factor = if sensors.v > 0.0 { -sensors.v * sensors.v * path_angle.cos() } else { 0.0 };
     let g_hat = adaptive.k_hat * out.g_factor;
     // g_hat is kept away from 0 by the projection of k_hat; v = 0 is the only way left.
     out.delta_command = if g_hat != 0.0 { (-out.y_hat + out.u_c) / g_hat } else { 0.0 };
-    out.delta_e = out.delta_command.clamp(-gains.delta_max, gains.delta_max);
+    // max/min rather than clamp: an invalid delta_max (rejected at
+    // initialization) must not panic while it is being set.
+    out.delta_e = out.delta_command.min(gains.delta_max).max(-gains.delta_max);
 }
 
 /// Time derivatives of the adaptive state, eqs. (16)-(19) as corrected.
@@ -200,7 +203,7 @@ impl Rates {
 
     /// Element (j, i) of dW_ih/dt for the network `current`.
     pub fn w_ih(&self, j: usize, i: usize, current: &Network) -> f64 {
-        self.w_ih_row[j] * self.w_ih_column[i] - self.w_ih_leak * current.w_ih[(j, i)]
+        self.w_ih_row[j] * self.w_ih_column[i] - self.w_ih_leak * current.w_ih(j, i)
     }
 }
 
@@ -244,14 +247,14 @@ pub fn project_k(k: f64, gains: &Gains) -> f64 {
 
 /// One explicit Euler step of the adaptation with the inputs held.
 pub fn euler_step(adaptive: &mut Adaptive, r: &Rates, h: f64, gains: &Gains) {
-    // W_ih += h (row column^T - leak W_ih), one pass over contiguous columns.
-    let p = adaptive.network.hidden();
+    // W_ih^T += h (column row^T - leak W_ih^T): per hidden neuron j a
+    // fixed-size update of its 8 input weights.
     let keep = 1.0 - h * r.w_ih_leak;
-    let columns = adaptive.network.w_ih.as_mut_slice().chunks_exact_mut(p);
-    for (column, &c) in columns.zip(r.w_ih_column.iter()) {
-        let hc = h * c;
-        for (w, row) in column.iter_mut().zip(r.w_ih_row.as_slice()) {
-            *w = keep * *w + hc * row;
+    let column = r.w_ih_column * h;
+    let columns = adaptive.network.w_ih_t.as_mut_slice().chunks_exact_mut(N_INPUTS);
+    for (weights, &row) in columns.zip(r.w_ih_row.iter()) {
+        for (w, c) in weights.iter_mut().zip(column.iter()) {
+            *w = keep * *w + row * c;
         }
     }
     for (w, r) in adaptive.network.w_ho.as_mut_slice().iter_mut().zip(r.w_ho.as_slice()) {

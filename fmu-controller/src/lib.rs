@@ -308,7 +308,7 @@ impl FmuModel for NnDepthController {
         out.f64s(&[s.y_e, s.dy_e, s.theta, s.omega_z1, s.v, self.y_cmd, self.reference.y, self.reference.dy]);
         let net = &self.adaptive.network;
         out.u32(net.hidden() as u32);
-        out.f64s(net.w_ih.as_slice());
+        out.f64s(net.w_ih_t.as_slice());
         out.f64s(net.w_ho.as_slice());
         out.f64(self.adaptive.k_hat);
         out.f64s(&self.adaptive.b_hat);

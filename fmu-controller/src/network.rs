@@ -5,8 +5,10 @@ use nalgebra::{Const, DVector, Dyn, OMatrix, SVector};
 /// Number of NN inputs: 7 signals and the bias -1 (spec erratum 9).
 pub const N_INPUTS: usize = 8;
 pub type InputVector = SVector<f64, N_INPUTS>;
-/// W_ih: p rows (hidden neurons), one column per NN input.
-pub type InputWeights = OMatrix<f64, Dyn, Const<N_INPUTS>>;
+/// W_ih transposed, the form eq. (17) is written in: one column of n+1 = 8
+/// input weights per hidden neuron, so each neuron's weights are contiguous
+/// and fixed-size.
+pub type InputWeightsT = OMatrix<f64, Const<N_INPUTS>, Dyn>;
 
 /// The sigmoid s(z) = 1 / (1 + exp(-z)) of section 3.
 pub fn sigmoid(z: f64) -> f64 {
@@ -19,11 +21,11 @@ pub fn sigmoid_derivative(z: f64) -> f64 {
     s * (1.0 - s)
 }
 
-/// The network's weights: W_ih (p x (n+1)) and W_ho (1 x p, stored as a
-/// p-vector).
+/// The network's weights: W_ih (p x (n+1), stored transposed) and W_ho
+/// (1 x p, stored as a p-vector).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Network {
-    pub w_ih: InputWeights,
+    pub w_ih_t: InputWeightsT,
     pub w_ho: DVector<f64>,
 }
 
@@ -46,11 +48,16 @@ impl Forward {
 impl Network {
     /// All weights 0, as in the paper's case study.
     pub fn zeros(hidden: usize) -> Self {
-        Network { w_ih: InputWeights::zeros_generic(Dyn(hidden), Const::<N_INPUTS>), w_ho: DVector::zeros(hidden) }
+        Network { w_ih_t: InputWeightsT::zeros_generic(Const::<N_INPUTS>, Dyn(hidden)), w_ho: DVector::zeros(hidden) }
     }
 
     pub fn hidden(&self) -> usize {
         self.w_ho.len()
+    }
+
+    /// W_ih(j, i): weight of input i into hidden neuron j.
+    pub fn w_ih(&self, j: usize, i: usize) -> f64 {
+        self.w_ih_t[(i, j)]
     }
 
     pub fn forward(&self, x_a: &InputVector) -> Forward {
@@ -64,18 +71,13 @@ impl Network {
         if out.z.len() != self.hidden() {
             *out = Forward::zeros(self.hidden());
         }
-        // z = W_ih x_a, column by column over contiguous memory.
-        let p = self.hidden();
-        let z = out.z.as_mut_slice();
-        z.fill(0.0);
-        for (column, &x) in self.w_ih.as_slice().chunks_exact(p).zip(x_a.iter()) {
-            for (z, w) in z.iter_mut().zip(column) {
-                *z += w * x;
-            }
-        }
-        for ((z, s), s_prime) in z.iter().zip(out.s.as_mut_slice()).zip(out.s_prime.as_mut_slice()) {
-            *s = sigmoid(*z);
-            *s_prime = *s * (1.0 - *s);
+        // z_j = (column j of W_ih^T) . x_a, a fixed-size dot product.
+        for j in 0..self.hidden() {
+            let z = self.w_ih_t.fixed_view::<N_INPUTS, 1>(0, j).dot(x_a);
+            let s = sigmoid(z);
+            out.z[j] = z;
+            out.s[j] = s;
+            out.s_prime[j] = s * (1.0 - s);
         }
         out.y_hat = self.w_ho.dot(&out.s);
     }
@@ -83,13 +85,13 @@ impl Network {
     /// Frobenius norms ||W_ih||_F, ||W_ho||_F.
     pub fn norms(&self) -> (f64, f64) {
         let squares = |w: &[f64]| w.iter().map(|x| x * x).sum::<f64>().sqrt();
-        (squares(self.w_ih.as_slice()), squares(self.w_ho.as_slice()))
+        (squares(self.w_ih_t.as_slice()), squares(self.w_ho.as_slice()))
     }
 
-    /// From W_ih in column-major order and W_ho.
-    pub fn from_parts(hidden: usize, w_ih_column_major: &[f64], w_ho: &[f64]) -> Self {
+    /// From W_ih in row-major order (= W_ih^T column-major) and W_ho.
+    pub fn from_parts(hidden: usize, w_ih_row_major: &[f64], w_ho: &[f64]) -> Self {
         Network {
-            w_ih: InputWeights::from_column_slice_generic(Dyn(hidden), Const::<N_INPUTS>, w_ih_column_major),
+            w_ih_t: InputWeightsT::from_column_slice_generic(Const::<N_INPUTS>, Dyn(hidden), w_ih_row_major),
             w_ho: DVector::from_column_slice(w_ho),
         }
     }
@@ -97,13 +99,13 @@ impl Network {
     /// Whether every weight is finite (a NaN or infinity anywhere makes the
     /// sum non-finite; a plain sum is much cheaper than testing each).
     pub fn is_finite(&self) -> bool {
-        (self.w_ih.as_slice().iter().sum::<f64>() + self.w_ho.as_slice().iter().sum::<f64>()).is_finite()
+        (self.w_ih_t.as_slice().iter().sum::<f64>() + self.w_ho.as_slice().iter().sum::<f64>()).is_finite()
     }
 
     /// Overwrite with `other`'s weights, reusing the buffers when the sizes match.
     pub fn copy_from(&mut self, other: &Network) {
         if self.hidden() == other.hidden() {
-            self.w_ih.as_mut_slice().copy_from_slice(other.w_ih.as_slice());
+            self.w_ih_t.as_mut_slice().copy_from_slice(other.w_ih_t.as_slice());
             self.w_ho.as_mut_slice().copy_from_slice(other.w_ho.as_slice());
         } else {
             *self = other.clone();
@@ -129,8 +131,8 @@ mod tests {
     #[test]
     fn forward_pass_is_w_ho_times_sigmoid_of_w_ih_x() {
         let mut n = Network::zeros(2);
-        n.w_ih[(0, 0)] = 1.0;
-        n.w_ih[(1, 7)] = -2.0;
+        n.w_ih_t[(0, 0)] = 1.0;
+        n.w_ih_t[(7, 1)] = -2.0;
         n.w_ho[0] = 3.0;
         n.w_ho[1] = -1.0;
         let mut x = InputVector::zeros();

@@ -49,9 +49,9 @@ fn invalid_parameters_are_rejected_with_a_message_naming_them() {
 fn network_size_follows_hidden_and_weights_start_at_zero() {
     let mut c = NnDepthController { hidden: 3, ..NnDepthController::default() };
     c.exit_initialization(0.0).unwrap();
-    assert_eq!(c.adaptive.network.w_ih.shape(), (3, 8));
+    assert_eq!(c.adaptive.network.w_ih_t.shape(), (8, 3));
     assert_eq!(c.adaptive.network.w_ho.len(), 3);
-    assert!(c.adaptive.network.w_ih.iter().all(|&w| w == 0.0));
+    assert!(c.adaptive.network.w_ih_t.iter().all(|&w| w == 0.0));
 }
 
 #[test]
@@ -105,6 +105,23 @@ fn one_long_step_stays_finite_and_close_to_many_short_ones() {
     let huge = run(1000.0, 1);
     assert!(huge.adaptive.network.is_finite() && huge.eval.delta_e.is_finite());
     assert!(huge.eval.delta_e.abs() <= huge.gains.delta_max);
+}
+
+#[test]
+fn a_negative_deflection_limit_is_rejected_at_initialization_not_by_a_panic() {
+    let mut c = NnDepthController::default();
+    c.gains.delta_max = -0.1;
+    c.update_outputs();
+    assert!(c.exit_initialization(0.0).unwrap_err().0.contains("delta_max"));
+}
+
+#[test]
+fn negative_speed_commands_nothing() {
+    let mut c = initialized();
+    c.sensors.v = -30.0;
+    c.sensors.y_e = -20.0;
+    c.update_outputs();
+    assert_eq!(c.eval.delta_e, 0.0);
 }
 
 #[test]

@@ -18,7 +18,7 @@ fn adaptive(hidden: usize) -> Adaptive {
 
 fn some_weights() -> Adaptive {
     let mut a = adaptive(3);
-    for (i, w) in a.network.w_ih.iter_mut().enumerate() {
+    for (i, w) in a.network.w_ih_t.iter_mut().enumerate() {
         *w = 0.1 * ((i as f64) * 0.7).sin();
     }
     a.network.w_ho = DVector::from_vec(vec![0.5, -0.3, 0.2]);
@@ -134,8 +134,8 @@ fn euler_step_adds_h_times_every_rate() {
     for j in 0..3 {
         assert!((next.network.w_ho[j] - (a.network.w_ho[j] + h * r.w_ho[j])).abs() < 1e-15);
         for i in 0..8 {
-            let want = a.network.w_ih[(j, i)] + h * r.w_ih(j, i, &a.network);
-            assert!((next.network.w_ih[(j, i)] - want).abs() < 1e-15, "({j}, {i})");
+            let want = a.network.w_ih(j, i) + h * r.w_ih(j, i, &a.network);
+            assert!((next.network.w_ih(j, i) - want).abs() < 1e-15, "({j}, {i})");
         }
     }
     for i in 0..4 {
@@ -171,7 +171,7 @@ fn sigma_modification_pulls_every_estimate_towards_zero() {
     for j in 0..3 {
         assert!((r.w_ho[j] + sigma * g.gamma_ho * a.network.w_ho[j]).abs() < 1e-15);
         for i in 0..8 {
-            assert!((r.w_ih(j, i, &a.network) + sigma * g.gamma_ih * a.network.w_ih[(j, i)]).abs() < 1e-15);
+            assert!((r.w_ih(j, i, &a.network) + sigma * g.gamma_ih * a.network.w_ih(j, i)).abs() < 1e-15);
         }
     }
     for i in 0..4 {
