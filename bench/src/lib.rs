@@ -2,5 +2,6 @@
 //! (the native harness), and the measurement helpers shared with the
 //! bare-Rust benchmarks of the model crates.
 
+pub mod bare;
 pub mod harness;
 pub mod measure;

@@ -9,6 +9,9 @@ pub struct ModelInfo<M: FmuModel> {
     variables: Vec<Variable<M>>,
     /// `by_vr[vr]` = index into `variables` + 1, 0 where no variable has `vr`.
     by_vr: Vec<u32>,
+    /// `real_getters[vr]`: the getter of the Real variable `vr` (the fast
+    /// path of fmi2GetReal); `None` for other types and unused references.
+    real_getters: Vec<Option<fn(&M) -> f64>>,
     pub guid: String,
     pub xml: String,
 }
@@ -25,8 +28,14 @@ impl<M: FmuModel> ModelInfo<M> {
         for (i, v) in variables.iter().enumerate() {
             by_vr[v.value_reference as usize] = i as u32 + 1;
         }
+        let mut real_getters = vec![None; max_vr + 1];
+        for v in &variables {
+            if let crate::variables::Access::Real { get, .. } = v.access {
+                real_getters[v.value_reference as usize] = Some(get);
+            }
+        }
         let (guid, xml) = describe::guid_and_xml::<M>(&variables);
-        ModelInfo { variables, by_vr, guid, xml }
+        ModelInfo { variables, by_vr, real_getters, guid, xml }
     }
 
     pub fn variables(&self) -> &[Variable<M>] {
@@ -39,6 +48,11 @@ impl<M: FmuModel> ModelInfo<M> {
             Some(&i) if i > 0 => Some(&self.variables[i as usize - 1]),
             _ => None,
         }
+    }
+
+    #[inline]
+    pub fn real_getter(&self, vr: u32) -> Option<fn(&M) -> f64> {
+        self.real_getters.get(vr as usize).copied().flatten()
     }
 
     pub fn by_name(&self, name: &str) -> Option<&Variable<M>> {

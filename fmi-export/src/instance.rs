@@ -263,6 +263,24 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        // Fast path: every reference a Real (what masters ask for each step).
+        if Function::GetValues.allows(self.state) {
+            let info = self.info;
+            let mut all = true;
+            for (slot, &vr) in out.iter_mut().zip(vrs) {
+                match info.real_getter(vr) {
+                    Some(get) => *slot = get(&self.model),
+                    None => {
+                        all = false;
+                        break;
+                    }
+                }
+            }
+            if all {
+                return Ok(());
+            }
+        }
+        // Otherwise the general path, which also reports what is wrong.
         self.get_values("fmi2GetReal", "Real", vrs, out, |a| match a {
             Access::Real { get, .. } => Some(*get),
             _ => None,
