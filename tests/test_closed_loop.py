@@ -195,6 +195,38 @@ def test_stern_plane_loops_instead_of_diving_to_50m(stern):
     assert err > NOT_SETTLED, f"stern plane settled (max |y_e - 50| over 50-60 s = {err:.4f} m)"
 
 
+def reversals_per_second(r, t0=50.0, t1=60.0):
+    d = r["controller.delta_e"][window(r, t0, t1)]
+    return float(np.sum(d[1:] * d[:-1] < 0)) / (t1 - t0)
+
+
+def test_papers_law_chatters_at_full_deflection(gs10):
+    """Documented: with the paper's law k_hat runs to k_max and, once S stays inside the boundary
+    layer, delta_e switches between the limits: over 50-60 s more than 90 % of the samples are at
+    +-delta_max and the sign reverses more than 20 times per second."""
+    d = gs10["controller.delta_e"][window(gs10, *SETTLING_WINDOW)]
+    at_limit = float(np.mean(np.abs(d) >= DELTA_MAX * (1 - 1e-9)))
+    assert at_limit > 0.9, f"{at_limit:.1%} at the limits"
+    assert reversals_per_second(gs10) > 20
+
+
+@pytest.fixture(scope="module")
+def known_terms10(closed_loop_run):
+    return closed_loop_run(step=0.01, controller_start={"known_terms": True})
+
+
+def test_known_terms_settles_without_chattering(known_terms10):
+    """Documented: with known_terms = true the loop settles, delta_e stays well inside its limits
+    after the first seconds and does not reverse sign over 50-60 s; theta stays below 10 deg."""
+    r = known_terms10
+    assert settling_error(r) <= SETTLED
+    assert reversals_per_second(r) == 0.0
+    late = window(r, 10.0, 60.0)
+    assert float(np.max(np.abs(r["controller.delta_e"][late]))) < math.radians(5.0)
+    assert math.degrees(float(np.max(np.abs(r["plant.theta"])))) < 10.0
+    assert at(r, 10.0) == pytest.approx(29.7, abs=1.0)
+
+
 # ---------------------------------------------------------------------------
 # The controller's diagnostic outputs (Gauss-Seidel, 10 ms: its sensors are the recorded plant outputs)
 # ---------------------------------------------------------------------------
