@@ -14,6 +14,8 @@ import ctypes
 import itertools
 import math
 
+from fmpy.fmi1 import FMICallException
+
 import numpy as np
 from fmpy import calloc, free
 from fmpy.fmi2 import (
@@ -149,3 +151,25 @@ DOUBLET_DEG = 5.0
 def doublet(amplitude=math.radians(DOUBLET_DEG), t_on=1.0, width=2.0):
     """+amplitude from t_on for width seconds, then -amplitude for width seconds, then 0."""
     return [(0.0, 0.0), (t_on, amplitude), (t_on + width, -amplitude), (t_on + 2 * width, 0.0)]
+
+
+def initialize_collecting(c, reals=None, integers=None, booleans=None):
+    """setupExperiment, set the start values, enter/exit initialization; returns (where, exception)
+    of the first call that raised, or (None, None)."""
+    c.fmu.setupExperiment(startTime=0.0)
+    reals, integers, booleans = reals or {}, integers or {}, booleans or {}
+    steps = [
+        ("setReal", lambda: c.set(**reals) if reals else None),
+        ("setInteger", lambda: c.fmu.setInteger([c.vr[n] for n in integers], [int(v) for v in integers.values()])
+         if integers else None),
+        ("setBoolean", lambda: c.fmu.setBoolean([c.vr[n] for n in booleans], [bool(v) for v in booleans.values()])
+         if booleans else None),
+        ("fmi2EnterInitializationMode", c.fmu.enterInitializationMode),
+        ("fmi2ExitInitializationMode", c.fmu.exitInitializationMode),
+    ]
+    for where, call in steps:
+        try:
+            call()
+        except FMICallException as e:
+            return where, e
+    return None, None

@@ -28,26 +28,6 @@ def mention(name):
     return re.compile(r"(?<![A-Za-z0-9_])" + re.escape(name) + r"(?![A-Za-z0-9_])")
 
 
-def initialize_collecting(c, reals=None, integers=None, booleans=None):
-    """setupExperiment, set the start values, enter/exit initialization; returns (where, exception)
-    of the first call that raised, or (None, None)."""
-    c.fmu.setupExperiment(startTime=0.0)
-    reals, integers, booleans = reals or {}, integers or {}, booleans or {}
-    steps = [
-        ("setReal", lambda: c.set(**reals) if reals else None),
-        ("setInteger", lambda: c.fmu.setInteger([c.vr[n] for n in integers], [int(v) for v in integers.values()])
-         if integers else None),
-        ("setBoolean", lambda: c.fmu.setBoolean([c.vr[n] for n in booleans], [bool(v) for v in booleans.values()])
-         if booleans else None),
-        ("fmi2EnterInitializationMode", c.fmu.enterInitializationMode),
-        ("fmi2ExitInitializationMode", c.fmu.exitInitializationMode),
-    ]
-    for where, call in steps:
-        try:
-            call()
-        except FMICallException as e:
-            return where, e
-    return None, None
 
 
 def error_messages(c):
@@ -100,7 +80,7 @@ INVALID_AT_EXIT = [
 @pytest.mark.parametrize("reals,integers,names", [c[1:] for c in INVALID_AT_EXIT], ids=[c[0] for c in INVALID_AT_EXIT])
 def test_invalid_parameter_is_rejected_at_exit_initialization(new_controller, reals, integers, names, logging_on):
     c = new_controller(logging_on=logging_on)
-    where, exc = initialize_collecting(c, reals, integers)
+    where, exc = fmu_util.initialize_collecting(c, reals, integers)
     assert exc is not None, f"{reals} {integers} was accepted through initialization"
     assert where == "fmi2ExitInitializationMode", f"rejected in {where} ({exc}), expected fmi2ExitInitializationMode"
     assert exc.status == fmi2Error, f"{where} returned status {exc.status}, expected fmi2Error"
@@ -114,10 +94,10 @@ def test_invalid_parameter_is_rejected_at_exit_initialization(new_controller, re
 
 def test_the_instance_works_after_reset_following_a_rejected_initialization(new_controller):
     c = new_controller()
-    where, _ = initialize_collecting(c, {"epsilon": 0.0})
+    where, _ = fmu_util.initialize_collecting(c, {"epsilon": 0.0})
     assert where == "fmi2ExitInitializationMode"
     c.fmu.reset()
-    where, exc = initialize_collecting(c)
+    where, exc = fmu_util.initialize_collecting(c)
     assert exc is None, f"{where}: {exc}"
     drive(c, 0.0, 0.1)
     assert c.get1("epsilon") == 0.3
@@ -128,7 +108,7 @@ def test_negative_adaptation_gain_is_rejected_at_set_real(new_controller, name):
     """min=0 in the model description: rejected by fmi2SetReal already, with a message naming it.
     (The check at fmi2ExitInitializationMode cannot be reached through the API then.)"""
     c = new_controller()
-    where, exc = initialize_collecting(c, {name: -0.1})
+    where, exc = fmu_util.initialize_collecting(c, {name: -0.1})
     assert where == "setReal", f"{name} = -0.1 rejected in {where}, expected setReal"
     assert exc.status == fmi2Error
     errors = error_messages(c)
@@ -138,7 +118,7 @@ def test_negative_adaptation_gain_is_rejected_at_set_real(new_controller, name):
 @pytest.mark.parametrize("name", GAMMAS)
 def test_zero_adaptation_gain_is_accepted(new_controller, name):
     c = new_controller()
-    where, exc = initialize_collecting(c, {name: 0.0})
+    where, exc = fmu_util.initialize_collecting(c, {name: 0.0})
     assert exc is None, f"{name} = 0 (its declared min) rejected in {where}: {exc}"
     assert c.get1(name) == 0.0
 
@@ -166,7 +146,7 @@ VALID = [
 @pytest.mark.parametrize("reals,integers", [c[1:] for c in VALID], ids=[c[0] for c in VALID])
 def test_valid_corner_values_are_accepted(new_controller, reals, integers):
     c = new_controller()
-    where, exc = initialize_collecting(c, reals, integers)
+    where, exc = fmu_util.initialize_collecting(c, reals, integers)
     assert exc is None, f"{reals} {integers} rejected in {where}: {exc}; log: {error_messages(c)}"
     drive(c, 0.0, 0.1)
     assert np.all(np.isfinite(c.get(*OUTPUTS)))
@@ -174,7 +154,7 @@ def test_valid_corner_values_are_accepted(new_controller, reals, integers):
 
 def test_known_terms_true_is_accepted(new_controller):
     c = new_controller()
-    where, exc = initialize_collecting(c, booleans={"known_terms": True})
+    where, exc = fmu_util.initialize_collecting(c, booleans={"known_terms": True})
     assert exc is None, f"{where}: {exc}"
     assert c.fmu.getBoolean([c.vr["known_terms"]]) == [True]
     drive(c, 0.0, 0.1)
@@ -206,7 +186,7 @@ def test_non_finite_input_is_rejected_at_set_real(new_controller, name, value):
 @pytest.mark.parametrize("name", REAL_PARAMETERS)
 def test_non_finite_parameter_is_rejected_at_set_real(new_controller, name, value):
     c = new_controller()
-    where, exc = initialize_collecting(c, {name: value})
+    where, exc = fmu_util.initialize_collecting(c, {name: value})
     assert where == "setReal", f"{name} = {value}: rejected in {where}, expected setReal"
     assert any(mention(name).search(m) for m in error_messages(c)), error_messages(c)
 

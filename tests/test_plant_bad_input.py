@@ -22,27 +22,13 @@ MENTIONS_V = re.compile(r"(?<![A-Za-z0-9])v(_0)?(?![A-Za-z0-9])")
 # ---------------------------------------------------------------------------
 
 
-def initialize_collecting(p, start_values):
-    """setupExperiment, set start values, enter/exit initialization; returns (where, exception)."""
-    p.fmu.setupExperiment(startTime=0.0)
-    steps = [
-        ("setReal", lambda: p.set(**start_values)),
-        ("fmi2EnterInitializationMode", p.fmu.enterInitializationMode),
-        ("fmi2ExitInitializationMode", p.fmu.exitInitializationMode),
-    ]
-    for where, call in steps:
-        try:
-            call()
-        except FMICallException as e:
-            return where, e
-    return None, None
 
 
 @pytest.mark.parametrize("logging_on", [False, True], ids=["loggingOff", "loggingOn"])
 @pytest.mark.parametrize("v0", [0.0, -1.0])
 def test_nonpositive_v0_is_rejected_at_initialization(new_plant, v0, logging_on):
     p = new_plant(logging_on=logging_on)
-    where, exc = initialize_collecting(p, {"v_0": v0})
+    where, exc = fmu_util.initialize_collecting(p, {"v_0": v0})
     assert exc is not None, f"v_0 = {v0} was accepted through initialization"
     assert exc.status == fmi2Error, f"{where} returned status {exc.status}, expected fmi2Error"
     msgs = p.messages()
@@ -87,7 +73,7 @@ def test_non_finite_delta_e_is_rejected(new_plant, value):
 @pytest.mark.parametrize("name", ["k29", "k11", "delta_max", "v_0", "alpha_0", "y_e_0"])
 def test_non_finite_parameter_is_rejected(new_plant, name, value):
     p = new_plant()
-    where, exc = initialize_collecting(p, {name: value})
+    where, exc = fmu_util.initialize_collecting(p, {name: value})
     assert exc is not None, f"{name} = {value} was accepted through initialization"
 
 
