@@ -58,5 +58,11 @@ done
 echo
 echo "## Closed loop through fmpy (Gauss-Seidel, 60 s)"
 echo
-.venv/bin/python scripts/bench_cosim.py
+native=""
+for h in 0.001 0.01 0.05; do
+    p=$(ns $harness --fmu-dir target/fmu/staging/fmu-plant --h $h)
+    c=$(ns $harness --fmu-dir target/fmu/staging/fmu-controller --h $h)
+    native="$native $h=$(python3 -c "print($p + $c)")"
+done
+.venv/bin/python scripts/bench_cosim.py $native
 } | tee out/bench.txt

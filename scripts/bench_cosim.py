@@ -1,6 +1,11 @@
 #!/usr/bin/env python3
 """Wall time per communication step of the closed loop run by fmpy, and the
-share of it spent inside the FMUs (in their fmi2* calls), at h = 1, 10, 50 ms."""
+share of it spent inside the FMUs, at h = 1, 10, 50 ms.
+
+Arguments `H=NS` (from scripts/bench.sh) give the native cost of both FMUs'
+fmi2DoStep + fmi2GetReal at step H, measured by the native harness: the FMUs'
+own share. The time inside fmpy's FMU2Slave methods (ctypes wrappers plus the
+FMUs' work) is measured here."""
 
 import os
 import sys
@@ -39,8 +44,9 @@ class Timed:
 
 
 def main():
-    print("| h | steps | wall per step | in fmpy + FMU calls | share |")
-    print("|---|---|---|---|---|")
+    native = {float(h): float(ns) for h, ns in (a.split("=") for a in sys.argv[1:])}
+    print("| h | steps | wall per step | in FMU2Slave calls (fmpy + FMUs) | in the FMUs' own code | FMU share |")
+    print("|---|---|---|---|---|---|")
     for h in (0.001, 0.01, 0.05):
         inside = [0.0]
         original = cosim.Slave.__init__
@@ -57,10 +63,15 @@ def main():
         finally:
             cosim.Slave.__init__ = original
         steps = round(60.0 / h)
-        print(f"| {h * 1000:g} ms | {steps} | {wall / steps * 1e6:.1f} us | {inside[0] / steps * 1e6:.1f} us | {inside[0] / wall:.0%} |")
+        per_step = wall / steps * 1e9
+        own = native.get(h)
+        own_text = f"{own / 1000:.2f} us" if own else "(run bench.sh)"
+        share = f"{own / per_step:.1%}" if own else ""
+        print(f"| {h * 1000:g} ms | {steps} | {per_step / 1000:.1f} us | {inside[0] / steps * 1e6:.1f} us "
+              f"({inside[0] / wall:.0%}) | {own_text} | {share} |")
     print()
-    print("'in fmpy + FMU calls' is the time inside FMU2Slave methods, i.e. fmpy's ctypes wrappers plus the")
-    print("FMU's own work; the FMU's own share is the native-harness figure above (a few microseconds per step).")
+    print("The FMUs' own code is both FMUs' fmi2DoStep + fmi2GetReal as timed by the native harness (the")
+    print("set calls, a few more per step, are not included); the rest of the step is Python and ctypes.")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,225 @@
+"""scripts/monte_carlo.py: the Monte Carlo robustness study on Dask (small sweeps, like CI's).
+
+Each sweep runs the command in a subprocess (its own LocalCluster, or --scheduler with a cluster
+this module starts); the CSV is checked against the study's definition: the draws, the ranges,
+and one settled and one unsettled row re-simulated here with scripts/cosim.py's closed_loop.
+"""
+
+import csv
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO_ROOT, SCRIPTS_DIR
+
+SCRIPT = SCRIPTS_DIR / "monte_carlo.py"
+SPREAD = 0.3
+SEED = 7
+NONZERO_K = ["k11", "k18", "k21", "k22", "k232", "k29", "k31", "k32", "k37", "k39"]
+DISTURBANCES = {"k28": (-0.5, 0.5), "k38": (-0.2, 0.2)}
+
+
+@pytest.fixture(scope="module")
+def mc():
+    if str(SCRIPTS_DIR) not in sys.path:
+        sys.path.insert(0, str(SCRIPTS_DIR))
+    import monte_carlo
+
+    return monte_carlo
+
+
+def run_study(out, *args, check=True):
+    cmd = [sys.executable, str(SCRIPT), "--spread", str(SPREAD), "--out", str(out), *map(str, args)]
+    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=300)
+    if check:
+        assert proc.returncode == 0, f"{cmd} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+    return proc
+
+
+def read_csv(path):
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def factor_columns():
+    return [f"factor_{k}" for k in NONZERO_K]
+
+
+@pytest.fixture(scope="module")
+def plant_defaults(plant_fmu):
+    from fmpy import read_model_description
+
+    return {v.name: float(v.start) for v in read_model_description(plant_fmu).modelVariables
+            if v.start is not None and v.type == "Real"}
+
+
+@pytest.fixture(scope="module")
+def sweep(plant_fmu, controller_fmu, tmp_path_factory):
+    """8 runs, 2 workers, seed 7 (the paper's law)."""
+    out = tmp_path_factory.mktemp("mc_sweep")
+    proc = run_study(out, "--runs", 8, "--workers", 2, "--seed", SEED)
+    return out, proc, read_csv(out / "runs.csv")
+
+
+def test_nonzero_coefficients_are_the_scaled_ones(mc, plant_fmu):
+    from fmpy import read_model_description
+
+    assert mc.scaled_coefficients(read_model_description(plant_fmu)) == NONZERO_K
+
+
+def test_sweep_writes_csv_figure_and_summary(sweep):
+    out, proc, rows = sweep
+    assert len(rows) == 8
+    assert [int(r["run"]) for r in rows] == list(range(8))
+    assert list(rows[0])[:1 + len(NONZERO_K) + 2] == ["run"] + factor_columns() + ["k28", "k38"]
+    png = out / "monte_carlo.png"
+    assert png.is_file() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    assert "pass rate:" in proc.stdout and "runs/s" in proc.stdout and "workers:        2" in proc.stdout
+    assert "monte carlo [" in proc.stderr  # the progress bar
+    assert all(r["error"] == "" for r in rows)
+
+
+def test_sweep_draws_are_in_range_and_from_the_seed(sweep, mc):
+    _, _, rows = sweep
+    factors, disturbances = mc.draw_runs(8, SPREAD, SEED, NONZERO_K)
+    for i, r in enumerate(rows):
+        f = [float(r[c]) for c in factor_columns()]
+        assert all(1 - SPREAD <= x <= 1 + SPREAD for x in f)
+        for name, (lo, hi) in DISTURBANCES.items():
+            assert lo <= float(r[name]) <= hi
+        assert f == list(factors[i])
+        assert [float(r["k28"]), float(r["k38"])] == list(disturbances[i])
+    # every factor really varies across the runs
+    assert all(len({r[c] for r in rows}) == 8 for c in factor_columns())
+
+
+def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, plant_defaults, row):
+    from case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+
+    start = dict(CASE_STUDY_PLANT)
+    for k in NONZERO_K:
+        start[k] = plant_defaults[k] * float(row[f"factor_{k}"])
+    start["k28"], start["k38"] = float(row["k28"]), float(row["k38"])
+    res = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=60.0, step=0.01, master="gauss-seidel",
+                            plant_start=start, controller_start=CASE_STUDY_CONTROLLER)
+    t, y = res["time"], res["plant.y_e"]
+    late = t >= 50.0 - 1e-9
+    max_err = float(np.max(np.abs(y[late] - 50.0)))
+    return {
+        "settled": max_err <= 0.1,
+        "final_error_m": float(y[-1] - 50.0),
+        "max_err_50_60_m": max_err,
+        "max_abs_theta_deg": float(np.max(np.abs(res["plant.theta"]))) * 180.0 / math.pi,
+        "max_abs_delta_e_deg": float(np.max(np.abs(res["controller.delta_e"]))) * 180.0 / math.pi,
+    }
+
+
+def test_rows_match_closed_loop_rerun(sweep, cosim, plant_fmu, controller_fmu, plant_defaults):
+    """The first settled and the first unsettled row (where the sweep has them), re-simulated in
+    this process with cosim.closed_loop from the CSV's factors: the same outcome, bit for bit."""
+    _, _, rows = sweep
+    picked = [next((r for r in rows if r["settled"] == flag), None) for flag in ("1", "0")]
+    picked = [r for r in picked if r is not None]
+    assert picked
+    for row in picked:
+        ref = _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, plant_defaults, row)
+        assert row["settled"] == ("1" if ref["settled"] else "0"), row["run"]
+        assert float(row["final_error_m"]) == ref["final_error_m"], row["run"]
+        assert float(row["max_err_50_60_m"]) == ref["max_err_50_60_m"], row["run"]
+        assert float(row["max_abs_theta_deg"]) == pytest.approx(ref["max_abs_theta_deg"], rel=1e-12, abs=0)
+        assert float(row["max_abs_delta_e_deg"]) == pytest.approx(ref["max_abs_delta_e_deg"], rel=1e-12, abs=0)
+
+
+def test_same_seed_one_worker_gives_identical_rows(sweep, tmp_path):
+    out, _, _ = sweep
+    run_study(tmp_path, "--runs", 8, "--workers", 1, "--seed", SEED, "--batch-size", 3)
+    assert (tmp_path / "runs.csv").read_text() == (out / "runs.csv").read_text()
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """An existing cluster (2 single-threaded worker processes) for --scheduler."""
+    from distributed import LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    try:
+        yield cluster.scheduler_address
+    finally:
+        cluster.close()
+
+
+def test_different_seed_on_existing_cluster_gives_different_factors(sweep, scheduler, tmp_path):
+    _, _, rows = sweep
+    proc = run_study(tmp_path, "--runs", 3, "--seed", SEED + 1, "--scheduler", scheduler)
+    assert f"scheduler {scheduler}" in proc.stdout
+    other = read_csv(tmp_path / "runs.csv")
+    assert len(other) == 3 and all(r["error"] == "" for r in other)
+    for a, b in zip(rows, other):
+        assert all(a[c] != b[c] for c in factor_columns() + ["k28", "k38"])
+
+
+def test_known_terms_settles_all(scheduler, tmp_path):
+    proc = run_study(tmp_path, "--runs", 8, "--seed", SEED, "--scheduler", scheduler,
+                     "--controller", "known_terms=true")
+    rows = read_csv(tmp_path / "runs.csv")
+    assert len(rows) == 8
+    assert all(r["settled"] == "1" and r["error"] == "" for r in rows), proc.stdout
+    assert "--controller known_terms=true" in proc.stdout
+    assert (tmp_path / "monte_carlo.png").is_file()
+
+
+def test_a_run_that_raises_is_recorded_and_the_study_completes(tmp_path):
+    proc = run_study(tmp_path, "--runs", 2, "--workers", 1, "--seed", SEED, "--plant", "v_0=-1")
+    rows = read_csv(tmp_path / "runs.csv")
+    assert len(rows) == 2
+    for r in rows:
+        assert r["settled"] == "0"
+        assert "v_0" in r["error"] and "rejected" in r["error"], r["error"]
+        assert math.isnan(float(r["final_error_m"]))
+    assert "0/2 settled" in proc.stdout
+    assert (tmp_path / "monte_carlo.png").is_file()
+
+
+def test_options_are_typed_by_the_model_description(mc, controller_md, plant_md):
+    opts = mc.parse_assignments(["known_terms=true", "sigma=0.1", "hidden=8", "y_cmd=40"], controller_md, "controller")
+    assert opts == {"known_terms": True, "sigma": 0.1, "hidden": 8, "y_cmd": 40.0}
+    assert type(opts["known_terms"]) is bool and type(opts["hidden"]) is int and type(opts["sigma"]) is float
+    assert mc.parse_assignments(["known_terms=False"], controller_md, "controller") == {"known_terms": False}
+    assert mc.parse_assignments(["v_0=25"], plant_md, "plant") == {"v_0": 25.0}
+    for bad in ("hidden=1.5", "known_terms=maybe", "nope=1", "delta_e=0.1", "sigma"):
+        with pytest.raises(ValueError):
+            mc.parse_assignments([bad], controller_md, "controller")
+
+
+@pytest.mark.parametrize("args", [["--controller", "hidden=1.5"], ["--plant", "k28=0.1"], ["--plant", "nope=1"],
+                                  ["--spread", "1.5"], ["--runs", "0"]])
+def test_bad_options_exit_2_before_starting_a_cluster(tmp_path, args):
+    proc = run_study(tmp_path, "--runs", 2, *args, check=False)
+    assert proc.returncode == 2, proc.stderr
+    assert "monte_carlo:" in proc.stderr
+    assert not (tmp_path / "runs.csv").exists()
+
+
+def test_reused_instances_recover_after_a_failed_run(mc, cosim, plant_fmu, controller_fmu):
+    """run_batch in this process: a run that fails in initialization, then a normal one on the same
+    (reset) instances: the second equals a fresh closed_loop, bit for bit."""
+    from case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+
+    good = dict(CASE_STUDY_PLANT, k22=0.8, k28=0.1)
+    bad = dict(good, v_0=-1.0)
+    try:
+        out = mc.run_batch([(0, bad), (1, good), (2, good)], "test-recover", plant_fmu, controller_fmu,
+                           CASE_STUDY_CONTROLLER, 50.0)
+    finally:
+        mc.free_all("test-recover")
+    assert [i for i, _ in out] == [0, 1, 2]
+    assert out[0][1]["settled"] is False and "fmi2ExitInitializationMode" in out[0][1]["error"]
+    ref = mc.run_outcome(cosim.closed_loop(plant_fmu, controller_fmu, plant_start=good,
+                                           controller_start=CASE_STUDY_CONTROLLER), 50.0)
+    for _, outcome in out[1:]:
+        assert outcome.pop("error") == ""
+        assert outcome.pop("cpu_s") > 0
+        assert outcome == ref
