@@ -15,6 +15,9 @@ cargo run --release -p packaging
 echo "== test-all: Rust tests (cargo test --workspace --release)"
 cargo test --workspace --release
 
+echo "== test-all: export layer and FMU hardening tests under valgrind (scripts/sanitize.sh)"
+bash scripts/sanitize.sh
+
 echo "== test-all: Python tests (pytest tests)"
 rc=0
 .venv/bin/python -m pytest tests -q || rc=$?

@@ -18,6 +18,9 @@ pub mod state_machine;
 pub mod types;
 pub mod units;
 pub mod variables;
+/// Shared code of the model crates' hardening tests (dev-dependency feature).
+#[cfg(feature = "test-support")]
+pub mod test_support;
 
 pub use bytes::{DecodeError, StateReader, StateWriter};
 pub use info::ModelInfo;

@@ -78,6 +78,8 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     fn save_state(&self, out: &mut StateWriter);
 
     /// Read what `save_state` wrote, into `self` (which is a clone of the
-    /// current model: on error the caller discards it).
+    /// current model: on error the caller discards it). The export layer
+    /// checks the settable variables afterwards as fmi2SetXXX would; the
+    /// model rejects internal states it could never have reached.
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError>;
 }

@@ -7,20 +7,21 @@ use crate::model::FmuModel;
 use crate::state_machine::MachineState;
 
 /// A restored state must satisfy what fmi2SetXXX enforces: every settable
-/// Real finite, every settable value within its range; every Real output
-/// finite. A buffer with a valid checksum is still not trusted beyond that.
+/// Real finite, every settable value within its range. (Outputs may be
+/// non-finite for extreme admissible inputs, and a state the FMU saved must
+/// restore; each model checks its own internal states in `load_state`.)
 fn check_values<M: FmuModel>(model: &M) -> Result<(), DecodeError> {
     use crate::variables::Access;
     for var in M::info().variables() {
-        let (value, settable) = match var.access {
-            Access::Real { get, set } => (get(model), set.is_some()),
-            Access::Integer { get, set } => (get(model) as f64, set.is_some()),
-            Access::Boolean { .. } => continue,
+        let value = match var.access {
+            Access::Real { get, set: Some(_) } => get(model),
+            Access::Integer { get, set: Some(_) } => get(model) as f64,
+            _ => continue,
         };
         if !value.is_finite() {
             return Err(DecodeError(format!("'{}' = {value} is not finite", var.name)));
         }
-        if settable && (var.min.is_some_and(|m| value < m) || var.max.is_some_and(|m| value > m)) {
+        if var.min.is_some_and(|m| value < m) || var.max.is_some_and(|m| value > m) {
             return Err(DecodeError(format!("'{}' = {value} is outside its range", var.name)));
         }
     }

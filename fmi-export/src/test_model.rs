@@ -80,6 +80,9 @@ impl FmuModel for Decay {
         (self.a, self.x0, self.x, self.u, self.tunable_gain) = (v[0], v[1], v[2], v[3], v[4]);
         self.n = input.i32()?;
         self.flag = input.bool()?;
+        if !self.x.is_finite() {
+            return Err(DecodeError(format!("state x = {} is not finite", self.x)));
+        }
         Ok(())
     }
 }

@@ -242,7 +242,9 @@ pub fn rates_into(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive, out: &mut
 
 /// Project k_hat onto [k_min, k_max] (erratum 6), so g_hat keeps its sign.
 pub fn project_k(k: f64, gains: &Gains) -> f64 {
-    k.clamp(gains.k_min, gains.k_max)
+    // max/min rather than clamp: bounds from an edited saved state (k_min >
+    // k_max) must not panic; initialization rejects such bounds anyway.
+    k.max(gains.k_min).min(gains.k_max)
 }
 
 /// One explicit Euler step of the adaptation with the inputs held.

@@ -25,6 +25,10 @@ pub const MAX_HIDDEN: i32 = 1000;
 /// length (see `do_step`).
 pub const MAX_ADAPTATION_STEP: f64 = 0.01;
 
+/// The most substeps one communication step may take (10,000 s), so an
+/// absurd step is refused at once instead of blocking the master.
+pub const MAX_SUBSTEPS: f64 = 1e6;
+
 /// Names of the NN inputs, for the scale parameters (erratum 9).
 pub const SCALE_NAMES: [&str; 7] = ["scale_e", "scale_de", "scale_theta", "scale_omega_z1", "scale_v", "scale_dy_ref", "scale_ddy_ref"];
 
@@ -263,13 +267,21 @@ impl FmuModel for NnDepthController {
         // on the first step).
         let adapt = self.sensors.v > 0.0;
         let n = ((h / MAX_ADAPTATION_STEP) * (1.0 - 1e-12)).ceil().max(1.0);
-        if n > 1e9 {
-            return Err(ModelError(format!("step {h} s is too long (more than 1e9 adaptation substeps)")));
+        if n > MAX_SUBSTEPS {
+            return Err(ModelError(format!(
+                "step {h} s is too long: more than {MAX_SUBSTEPS:e} adaptation substeps of {MAX_ADAPTATION_STEP} s (use steps up to {} s)",
+                MAX_SUBSTEPS * MAX_ADAPTATION_STEP
+            )));
         }
         let sub = h / n;
-        debug_assert_eq!(
-            self.eval,
-            law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive),
+        debug_assert!(
+            {
+                let fresh = law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive);
+                // Bitwise, so that NaN (from extreme but admissible inputs) compares equal to itself.
+                [(fresh.delta_e, self.eval.delta_e), (fresh.s_delta, self.eval.s_delta), (fresh.y_hat, self.eval.y_hat)]
+                    .iter()
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            },
             "do_step needs self.eval current: call update_outputs after changing inputs or states"
         );
         self.scratch.backup.copy_from(&self.adaptive);
@@ -338,6 +350,10 @@ impl FmuModel for NnDepthController {
         self.adaptive.network = Network::from_parts(p, &w_ih, &w_ho);
         self.adaptive.k_hat = input.f64()?;
         self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
+        // do_step never leaves non-finite estimates or reference behind.
+        if !self.adaptive.is_finite() || !(self.reference.y.is_finite() && self.reference.dy.is_finite()) {
+            return Err(DecodeError("non-finite adaptive state or reference".into()));
+        }
         self.update_outputs();
         Ok(())
     }

@@ -116,6 +116,14 @@ fn a_negative_deflection_limit_is_rejected_at_initialization_not_by_a_panic() {
 }
 
 #[test]
+fn an_absurdly_long_step_is_refused_at_once_and_changes_nothing() {
+    let mut c = initialized();
+    let before = c.clone();
+    assert!(c.do_step(0.0, 1e5).unwrap_err().0.contains("too long"));
+    assert_eq!(c, before);
+}
+
+#[test]
 fn negative_speed_commands_nothing() {
     let mut c = initialized();
     c.sensors.v = -30.0;

@@ -113,13 +113,21 @@ pub fn rk4_step(k: &Coefficients, x: &State, delta_e: f64, h: f64) -> State {
 /// 2e-9 m in y_e over 20 s, so results do not depend on the master's step.
 pub const MAX_INTERNAL_STEP: f64 = 0.01;
 
+/// The most substeps one communication step may take (10,000 s of
+/// simulated time), so that an absurd step is refused at once instead of
+/// blocking the master for minutes.
+pub const MAX_SUBSTEPS: f64 = 1e6;
+
 /// Integrate over `h` in the fewest equal RK4 substeps of at most
 /// [`MAX_INTERNAL_STEP`], with `delta_e` held.
 pub fn integrate(k: &Coefficients, x: &State, delta_e: f64, h: f64) -> Result<State, String> {
     // Round so that h = 0.1 gives 10 substeps, not 11 from 0.1/0.01 = 10.000000000000002.
     let n = ((h / MAX_INTERNAL_STEP) * (1.0 - 1e-12)).ceil().max(1.0);
-    if n > 1e9 {
-        return Err(format!("step {h} s is too long (more than 1e9 internal steps)"));
+    if n > MAX_SUBSTEPS {
+        return Err(format!(
+            "step {h} s is too long: more than {MAX_SUBSTEPS:e} internal steps of {MAX_INTERNAL_STEP} s (use steps up to {} s)",
+            MAX_SUBSTEPS * MAX_INTERNAL_STEP
+        ));
     }
     let sub = h / n;
     let mut s = *x;
@@ -241,6 +249,13 @@ mod tests {
         let (a, b) = (run(0.001), run(0.1));
         assert!((a - b).abs() < 1e-6, "{a} vs {b}");
         assert!(a.abs() > 1.0, "the doublet must move the depth: {a}");
+    }
+
+    #[test]
+    fn an_absurdly_long_step_is_refused_at_once() {
+        let err = integrate(&k(), &State::AT_REST_30, 0.0, 1e5).unwrap_err();
+        assert!(err.contains("too long") && err.contains("10000"), "{err}");
+        assert!(integrate(&k(), &State::AT_REST_30, 0.0, 100.0).is_ok());
     }
 
     #[test]

@@ -40,7 +40,8 @@ impl Default for AuvDepthPlant {
 impl AuvDepthPlant {
     /// The deflection actually applied: the input clamped to +-delta_max.
     pub fn applied_deflection(&self) -> f64 {
-        self.delta_e.clamp(-self.delta_max, self.delta_max)
+        // delta_max is range-checked on set and on restore; min/max cannot panic regardless.
+        self.delta_e.min(self.delta_max).max(-self.delta_max)
     }
 }
 
@@ -192,6 +193,10 @@ impl FmuModel for AuvDepthPlant {
         self.initial = State::from_array(six(input)?);
         self.state = State::from_array(six(input)?);
         self.delta_e = input.f64()?;
+        // The integrator never leaves a non-finite state behind.
+        if !self.state.is_finite() {
+            return Err(DecodeError("non-finite state of eq. (1)".into()));
+        }
         Ok(())
     }
 }
