@@ -68,10 +68,6 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    pub fn has_valid_magic(&self) -> bool {
-        self.magic == INSTANCE_MAGIC && self.tag == model_tag::<M>()
-    }
-
     pub fn state(&self) -> MachineState {
         self.state
     }

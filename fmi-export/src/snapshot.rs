@@ -61,10 +61,6 @@ impl<M: FmuModel> Snapshot<M> {
         }
     }
 
-    pub fn has_valid_magic(&self) -> bool {
-        self.magic == SNAPSHOT_MAGIC && self.tag == model_tag::<M>()
-    }
-
     pub fn restore_into(&self, instance: &mut Instance<M>) {
         instance.state = self.state;
         instance.model = self.model.clone();

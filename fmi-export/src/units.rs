@@ -29,10 +29,6 @@ pub const CATALOGUE: &[UnitSpec] = &[
     UnitSpec { name: "rad", kg: 0, m: 0, s: 0, rad: 1, display: &[("deg", DEG_PER_RAD)] },
     UnitSpec { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1, display: &[("deg/s", DEG_PER_RAD)] },
     UnitSpec { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1, display: &[("deg/s2", DEG_PER_RAD)] },
-    UnitSpec { name: "1/(m.s)", kg: 0, m: -1, s: -1, rad: 0, display: &[] },
-    UnitSpec { name: "s/m", kg: 0, m: -1, s: 1, rad: 0, display: &[] },
-    UnitSpec { name: "1/m2/s", kg: 0, m: -2, s: -1, rad: 0, display: &[] },
-    UnitSpec { name: "s2/m2", kg: 0, m: -2, s: 2, rad: 0, display: &[] },
 ];
 
 pub fn lookup(name: &str) -> Option<&'static UnitSpec> {
