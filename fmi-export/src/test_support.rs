@@ -2781,3 +2781,127 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
     }
     failures
 }
+
+
+// ---------------------------------------------------------------------------
+// The hardening tests' runners, shared by every FMU crate's tests/fmi_*.rs.
+// ---------------------------------------------------------------------------
+
+use proptest::prelude::any;
+use proptest::test_runner::{contextualize_config, Config, TestCaseError, TestError, TestRunner};
+
+/// proptest's configuration with `default_cases`; PROPTEST_* from the
+/// environment win. No failure files are written into the source tree.
+fn proptest_config(default_cases: u32) -> Config {
+    contextualize_config(Config { cases: default_cases, failure_persistence: None, ..Config::default() })
+}
+
+/// Random call sequences of `len` operations, `cases` of them, each checked
+/// by [`run_sequence`] against the reference model; the union of what they
+/// reached must cover the main states ([`Coverage::assert_meaningful`]).
+/// Needs [`CountingAlloc`] as the test binary's global allocator.
+pub fn random_call_sequences(name: &str, api: &Fmi2Api, p: &Profile, mix: Mix, cases: u32, len: std::ops::RangeInclusive<usize>) {
+    assert!(counting_installed(), "{name}: install CountingAlloc as #[global_allocator]");
+    warm_up(api, p);
+    let strategy = proptest::collection::vec((any::<u16>(), any::<u64>(), any::<u64>(), any::<u64>()), len);
+    let total = Mutex::new(Coverage::default());
+    let mut runner = TestRunner::new(proptest_config(cases));
+    let result = runner.run(&strategy, |ops| {
+        let cov = run_sequence(api, p, mix, &ops).map_err(TestCaseError::fail)?;
+        total.lock().unwrap().merge(&cov);
+        Ok(())
+    });
+    match result {
+        Ok(()) => total.lock().unwrap().assert_meaningful(),
+        Err(TestError::Fail(why, ops)) => panic!("{name}: {why}\nminimal failing input ({} ops): {ops:?}", ops.len()),
+        Err(e) => panic!("{name}: {e}"),
+    }
+}
+
+/// `cases` random [`state_round_trip`]s: a state taken at a random step,
+/// restored in memory and through its bytes, continues bit for bit; a
+/// corrupted copy is rejected.
+pub fn state_round_trips(api: &Fmi2Api, p: &Profile, cases: u32) {
+    let steps = p.good_steps.clone();
+    let mut runner = TestRunner::new(proptest_config(cases));
+    let strategy = (any::<usize>(), 1usize..150, any::<usize>(), 0..steps.len(), any::<usize>(), any::<u8>());
+    let result = runner.run(&strategy, |(seed, n, k, h, pos, xor)| {
+        state_round_trip(api, p, seed, n, k % (n + 1), steps[h], (pos, xor)).map_err(TestCaseError::fail)
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+/// Panic with up to 25 of a sweep's violations, if it found any.
+pub fn assert_no_violations(what: &str, failures: Vec<String>) {
+    if !failures.is_empty() {
+        let n = failures.len();
+        let shown: Vec<String> = failures.iter().take(25).map(|s| s.chars().take(300).collect()).collect();
+        panic!("{what}: {n} violations:\n  {}", shown.join("\n  "));
+    }
+}
+
+/// `threads` threads of `per_thread` instances, each thread interleaving its
+/// instances step by step, give bit-identical outputs to the same instances
+/// run one after another. Instance `i` starts with the values `start(p, i)`
+/// and gets `inputs(p, i, k)` before step `k`. Any state shared between
+/// instances (or a data race) shows up as a differing bit.
+pub fn parallel_matches_sequential(
+    api: &Fmi2Api,
+    p: &Profile,
+    (threads, per_thread, steps, h): (usize, usize, usize, f64),
+    start: impl Fn(&Profile, usize) -> Vec<(u32, f64)> + Sync,
+    inputs: impl Fn(&Profile, usize, usize) -> Vec<(u32, f64)> + Sync,
+) {
+    let begin = |i: usize| Sim::start(api, p, &start(p, i), h).unwrap_or_else(|e| panic!("instance {i}: {e}"));
+    let step = |sim: &mut Sim, i: usize, k: usize| {
+        sim.step(&inputs(p, i, k)).unwrap_or_else(|e| panic!("instance {i}, step {k}: {e}"))
+    };
+    let sequential: Vec<Vec<u64>> = (0..threads * per_thread)
+        .map(|i| {
+            let mut sim = begin(i);
+            for k in 0..steps {
+                step(&mut sim, i, k);
+            }
+            std::mem::take(&mut sim.record)
+        })
+        .collect();
+    assert!(sequential.windows(2).all(|w| w[0] != w[1]), "the instances must differ for the test to mean anything");
+
+    let barrier = std::sync::Barrier::new(threads);
+    let parallel: Vec<Vec<u64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|th| {
+                let (barrier, begin, step) = (&barrier, &begin, &step);
+                s.spawn(move || {
+                    let ids: Vec<usize> = (0..per_thread).map(|j| th * per_thread + j).collect();
+                    let mut sims: Vec<Sim> = ids.iter().map(|&i| begin(i)).collect();
+                    barrier.wait();
+                    for k in 0..steps {
+                        for (sim, &i) in sims.iter_mut().zip(&ids) {
+                            step(sim, i, k);
+                        }
+                    }
+                    sims.into_iter().map(|mut s| std::mem::take(&mut s.record)).collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("a thread panicked")).collect()
+    });
+
+    let outputs = p.outputs().len();
+    for (i, (a, b)) in sequential.iter().zip(&parallel).enumerate() {
+        if let Some(n) = a.iter().zip(b).position(|(x, y)| x != y) {
+            panic!(
+                "instance {i}: output {} at step {} differs: sequential {:e}, parallel {:e}",
+                n % outputs,
+                n / outputs,
+                f64::from_bits(a[n]),
+                f64::from_bits(b[n])
+            );
+        }
+        assert_eq!(a.len(), steps * outputs);
+        assert_eq!(a.len(), b.len());
+    }
+}

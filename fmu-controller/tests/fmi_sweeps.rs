@@ -16,20 +16,12 @@ fn api() -> ts::Fmi2Api {
     fmi_export::fmi2_api!(fmu_controller::__fmi2_exports)
 }
 
-fn report(what: &str, failures: Vec<String>) {
-    if !failures.is_empty() {
-        let n = failures.len();
-        let shown: Vec<String> = failures.iter().take(25).map(|s| s.chars().take(300).collect()).collect();
-        panic!("{what}: {n} violations:\n  {}", shown.join("\n  "));
-    }
-}
-
 #[test]
 fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
-    report("NnDepthController", ts::extreme_values_sweep(&api(), &Profile::of::<NnDepthController>()));
+    ts::assert_no_violations("NnDepthController", ts::extreme_values_sweep(&api(), &Profile::of::<NnDepthController>()));
 }
 
 #[test]
 fn hardening_edited_state_bytes_are_rejected_or_harmless() {
-    report("NnDepthController", ts::corrupted_state_sweep(&api(), &Profile::of::<NnDepthController>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]));
+    ts::assert_no_violations("NnDepthController", ts::corrupted_state_sweep(&api(), &Profile::of::<NnDepthController>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]));
 }
