@@ -5,7 +5,15 @@ use model_description::{Causality, FmiModelDescription, VariableKind};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::Path;
 
-type Instantiate = unsafe extern "C" fn(fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
+type Instantiate = unsafe extern "C" fn(
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
 type Free = unsafe extern "C" fn(fmi2Component);
 type Setup = unsafe extern "C" fn(fmi2Component, fmi2Boolean, f64, f64, fmi2Boolean, f64) -> fmi2Status;
 type Phase = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
@@ -33,7 +41,14 @@ pub struct Library {
 /// The benchmark's logger: prints errors (C-variadic callers pass the
 /// message as the one vararg after "%s", which arrives as this argument on
 /// the x86-64 and AArch64 Linux ABIs).
-unsafe extern "C" fn print_logger(_env: *mut c_void, name: fmi2String, status: fmi2Status, _cat: fmi2String, _fmt: fmi2String, msg: *const c_char) {
+unsafe extern "C" fn print_logger(
+    _env: *mut c_void,
+    name: fmi2String,
+    status: fmi2Status,
+    _cat: fmi2String,
+    _fmt: fmi2String,
+    msg: *const c_char,
+) {
     // SAFETY: the FMU passes NUL-terminated strings.
     let (name, msg) = unsafe { (CStr::from_ptr(name).to_string_lossy(), CStr::from_ptr(msg).to_string_lossy()) };
     eprintln!("[{name}] status {status}: {msg}");
@@ -42,7 +57,12 @@ unsafe extern "C" fn print_logger(_env: *mut c_void, name: fmi2String, status: f
 fn logger() -> fmi2CallbackLogger {
     type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
     // SAFETY: see print_logger.
-    Some(unsafe { std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>(print_logger) })
+    Some(unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(print_logger)
+    })
 }
 
 /// # Safety
@@ -107,7 +127,17 @@ impl Library {
         });
         let name = CString::new(name).unwrap();
         // SAFETY: valid strings and callbacks that outlive the instance.
-        let c = unsafe { (self.instantiate)(name.as_ptr(), FMI2_CO_SIMULATION, self.guid.as_ptr(), std::ptr::null(), &*functions, 0, 0) };
+        let c = unsafe {
+            (self.instantiate)(
+                name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                self.guid.as_ptr(),
+                std::ptr::null(),
+                &*functions,
+                0,
+                0,
+            )
+        };
         assert!(!c.is_null(), "fmi2Instantiate failed");
         // SAFETY: c is a live instance.
         unsafe {

@@ -58,10 +58,7 @@ impl<'a> StateReader<'a> {
 
     fn take(&mut self, n: usize) -> Result<&'a [u8], DecodeError> {
         if self.rest.len() < n {
-            return Err(DecodeError(format!(
-                "truncated: wanted {n} more bytes, {} left",
-                self.rest.len()
-            )));
+            return Err(DecodeError(format!("truncated: wanted {n} more bytes, {} left", self.rest.len())));
         }
         let (head, tail) = self.rest.split_at(n);
         self.rest = tail;

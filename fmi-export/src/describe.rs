@@ -54,8 +54,11 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
         }
         let ok = match (v.causality, v.variability, v.initial) {
             (Causality::Parameter, Variability::Fixed | Variability::Tunable, None | Some(Initial::Exact)) => true,
-            (Causality::CalculatedParameter, Variability::Fixed | Variability::Tunable,
-             None | Some(Initial::Calculated) | Some(Initial::Approx)) => true,
+            (
+                Causality::CalculatedParameter,
+                Variability::Fixed | Variability::Tunable,
+                None | Some(Initial::Calculated) | Some(Initial::Approx),
+            ) => true,
             (Causality::Input, Variability::Discrete | Variability::Continuous, None) => true,
             (Causality::Output, Variability::Discrete | Variability::Continuous, _) => true,
             (Causality::Local, _, _) => true,
@@ -99,10 +102,9 @@ fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M) -> md::VariableKind {
             start: start.then(|| get(defaults)),
             ..Default::default()
         }),
-        Access::Boolean { get, .. } => md::VariableKind::Boolean(md::BooleanVariable {
-            start: start.then(|| get(defaults)),
-            ..Default::default()
-        }),
+        Access::Boolean { get, .. } => {
+            md::VariableKind::Boolean(md::BooleanVariable { start: start.then(|| get(defaults)), ..Default::default() })
+        }
     }
 }
 
@@ -112,11 +114,7 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
     let index_of = |name: &str| vars.iter().position(|v| v.name == name).map(|i| i as u32 + 1);
     let used_units: BTreeSet<&str> = vars.iter().filter_map(|v| v.unit).collect();
     let unit_definitions = md::UnitDefinitions {
-        units: units::CATALOGUE
-            .iter()
-            .filter(|u| used_units.contains(u.name))
-            .map(units::to_unit)
-            .collect(),
+        units: units::CATALOGUE.iter().filter(|u| used_units.contains(u.name)).map(units::to_unit).collect(),
     };
     let model_variables = md::ModelVariables {
         variables: vars
@@ -266,12 +264,19 @@ pub fn documentation_html<M: FmuModel>() -> String {
         let display: Vec<String> = u.display.iter().map(|(n, f)| format!("{n} (= {f} &times; {})", u.name)).collect();
         unit_rows += &format!(
             "<tr><td><code>{}</code></td><td>kg^{} m^{} s^{} rad^{}</td><td>{}</td></tr>\n",
-            u.name, u.kg, u.m, u.s, u.rad, display.join(", ")
+            u.name,
+            u.kg,
+            u.m,
+            u.s,
+            u.rad,
+            display.join(", ")
         );
     }
     let sets: Vec<String> = M::parameter_sets()
         .iter()
-        .map(|p| format!("<li><code>resources/parameter-sets/{}.json</code>: {}</li>", p.name, html_escape(p.description)))
+        .map(|p| {
+            format!("<li><code>resources/parameter-sets/{}.json</code>: {}</li>", p.name, html_escape(p.description))
+        })
         .collect();
     format!(
         r#"<!DOCTYPE html>
@@ -318,11 +323,8 @@ fn json_string(s: &str) -> String {
 
 /// A parameter set as a JSON object {name: value}, exact to the last bit.
 pub fn parameter_set_json(set: &crate::model::ParameterSet) -> String {
-    let body: Vec<String> = set
-        .values
-        .iter()
-        .map(|(name, value)| format!("  {}: {:?}", json_string(name), value))
-        .collect();
+    let body: Vec<String> =
+        set.values.iter().map(|(name, value)| format!("  {}: {:?}", json_string(name), value)).collect();
     format!("{{\n{}\n}}\n", body.join(",\n"))
 }
 

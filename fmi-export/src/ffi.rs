@@ -140,7 +140,10 @@ pub unsafe fn instantiate<M: FmuModel>(
             logger.log(
                 &name,
                 Status::Error,
-                &format!("fmi2Instantiate: fmuType {fmu_type} is not supported: {} is a co-simulation FMU only", M::MODEL_IDENTIFIER),
+                &format!(
+                    "fmi2Instantiate: fmuType {fmu_type} is not supported: {} is a co-simulation FMU only",
+                    M::MODEL_IDENTIFIER
+                ),
             );
             return ptr::null_mut();
         }
@@ -295,19 +298,34 @@ unsafe fn set_values<M: FmuModel, T>(
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn get_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut f64) -> fmi2Status {
+pub unsafe fn get_real<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut f64,
+) -> fmi2Status {
     unsafe { get_values::<M, f64>(c, "fmi2GetReal", vr, n, value, |i, v, out| i.get_real(v, out)) }
 }
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn get_integer<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe { get_values::<M, i32>(c, "fmi2GetInteger", vr, n, value, |i, v, out| i.get_integer(v, out)) }
 }
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn get_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         get_values::<M, fmi2Boolean>(c, "fmi2GetBoolean", vr, n, value, |i, v, out| {
             let mut bools = vec![false; v.len()];
@@ -322,25 +340,49 @@ pub unsafe fn get_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueRef
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn get_string<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2String) -> fmi2Status {
-    unsafe { get_values::<M, fmi2String>(c, "fmi2GetString", vr, n, value, |i, v, _| i.get_or_set_string("fmi2GetString", false, v)) }
+pub unsafe fn get_string<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    unsafe {
+        get_values::<M, fmi2String>(c, "fmi2GetString", vr, n, value, |i, v, _| {
+            i.get_or_set_string("fmi2GetString", false, v)
+        })
+    }
 }
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn set_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const f64) -> fmi2Status {
+pub unsafe fn set_real<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const f64,
+) -> fmi2Status {
     unsafe { set_values::<M, f64>(c, "fmi2SetReal", vr, n, value, |i, v, x| i.set_real(v, x)) }
 }
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn set_integer<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe fn set_integer<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     unsafe { set_values::<M, i32>(c, "fmi2SetInteger", vr, n, value, |i, v, x| i.set_integer(v, x)) }
 }
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn set_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe fn set_boolean<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         set_values::<M, fmi2Boolean>(c, "fmi2SetBoolean", vr, n, value, |i, v, x| {
             let bools: Vec<bool> = x.iter().map(|&b| b != FMI2_FALSE).collect();
@@ -351,8 +393,17 @@ pub unsafe fn set_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueRef
 
 /// # Safety
 /// As [`get_values`].
-pub unsafe fn set_string<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status {
-    unsafe { set_values::<M, fmi2String>(c, "fmi2SetString", vr, n, value, |i, v, _| i.get_or_set_string("fmi2SetString", true, v)) }
+pub unsafe fn set_string<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        set_values::<M, fmi2String>(c, "fmi2SetString", vr, n, value, |i, v, _| {
+            i.get_or_set_string("fmi2SetString", true, v)
+        })
+    }
 }
 
 /// # Safety
@@ -381,7 +432,11 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
 ///
 /// # Safety
 /// `state` must be NULL or an fmi2FMUstate returned by this FMU and not freed.
-unsafe fn snapshot_ptr<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: fmi2FMUstate) -> CallResult<*mut Snapshot<M>> {
+unsafe fn snapshot_ptr<M: FmuModel>(
+    inst: &mut Instance<M>,
+    f: &str,
+    state: fmi2FMUstate,
+) -> CallResult<*mut Snapshot<M>> {
     if state.is_null() {
         return Err(inst.fail(Status::Error, &format!("{f}: FMUstate is NULL")));
     }
@@ -395,7 +450,11 @@ unsafe fn snapshot_ptr<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: fmi2
 
 /// # Safety
 /// As [`snapshot_ptr`].
-unsafe fn snapshot_ref<'a, M: FmuModel>(inst: &mut Instance<M>, f: &str, state: fmi2FMUstate) -> CallResult<&'a Snapshot<M>> {
+unsafe fn snapshot_ref<'a, M: FmuModel>(
+    inst: &mut Instance<M>,
+    f: &str,
+    state: fmi2FMUstate,
+) -> CallResult<&'a Snapshot<M>> {
     Ok(unsafe { &*snapshot_ptr(inst, f, state)? })
 }
 
@@ -435,7 +494,11 @@ pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUs
 /// # Safety
 /// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`]; `size` NULL
 /// or writable.
-pub unsafe fn serialized_fmu_state_size<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     const F: &str = "fmi2SerializedFMUstateSize";
     unsafe {
         with_instance::<M>(c, F, |inst| {
@@ -453,16 +516,25 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(c: fmi2Component, state: fm
 /// # Safety
 /// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`]; `bytes`
 /// writable for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize_fmu_state<M: FmuModel>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     const F: &str = "fmi2SerializeFMUstate";
     unsafe {
         with_instance::<M>(c, F, |inst| {
             inst.begin(Function::FmuState, F)?;
             let serialized = snapshot_ref(inst, F, state)?.serialize();
             if serialized.len() > size {
-                return Err(inst.fail(Status::Error, &format!("{F}: buffer of {size} bytes, {} needed", serialized.len())));
+                return Err(
+                    inst.fail(Status::Error, &format!("{F}: buffer of {size} bytes, {} needed", serialized.len()))
+                );
             }
-            let Some(out) = slice_mut(bytes as *mut u8, serialized.len()) else { return null_argument(inst, F, "serializedState") };
+            let Some(out) = slice_mut(bytes as *mut u8, serialized.len()) else {
+                return null_argument(inst, F, "serializedState");
+            };
             out.copy_from_slice(&serialized);
             Ok(())
         })
@@ -472,7 +544,12 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUs
 /// # Safety
 /// `c` as for [`free_instance`]; `bytes` readable for `size` bytes; `state`
 /// as for [`get_fmu_state`].
-pub unsafe fn deserialize_fmu_state<M: FmuModel>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize_fmu_state<M: FmuModel>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
         with_instance::<M>(c, F, |inst| {
@@ -499,21 +576,33 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(c: fmi2Component, bytes: *const
 /// `c` as for [`free_instance`].
 pub unsafe fn get_directional_derivative<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2GetDirectionalDerivative";
-    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::GetDirectionalDerivative, F, "providesDirectionalDerivative is false")) }
+    unsafe {
+        with_instance::<M>(c, F, |i| {
+            i.unsupported(Function::GetDirectionalDerivative, F, "providesDirectionalDerivative is false")
+        })
+    }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`].
 pub unsafe fn set_real_input_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2SetRealInputDerivatives";
-    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::SetRealInputDerivatives, F, "canInterpolateInputs is false")) }
+    unsafe {
+        with_instance::<M>(c, F, |i| {
+            i.unsupported(Function::SetRealInputDerivatives, F, "canInterpolateInputs is false")
+        })
+    }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`].
 pub unsafe fn get_real_output_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2GetRealOutputDerivatives";
-    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::GetRealOutputDerivatives, F, "maxOutputDerivativeOrder is 0")) }
+    unsafe {
+        with_instance::<M>(c, F, |i| {
+            i.unsupported(Function::GetRealOutputDerivatives, F, "maxOutputDerivativeOrder is 0")
+        })
+    }
 }
 
 /// # Safety
@@ -526,7 +615,9 @@ pub unsafe fn do_step<M: FmuModel>(c: fmi2Component, t: f64, h: f64, _no_set_pri
 /// `c` as for [`free_instance`].
 pub unsafe fn cancel_step<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2CancelStep";
-    unsafe { with_instance::<M>(c, F, |i| i.unsupported(Function::CancelStep, F, "fmi2DoStep never returns fmi2Pending")) }
+    unsafe {
+        with_instance::<M>(c, F, |i| i.unsupported(Function::CancelStep, F, "fmi2DoStep never returns fmi2Pending"))
+    }
 }
 
 /// fmi2Get*Status. `write` stores the answer; `None` means the kind is not
@@ -566,7 +657,11 @@ unsafe fn get_status<M: FmuModel, T>(
 
 /// # Safety
 /// As [`get_status`].
-pub unsafe fn get_status_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe fn get_status_status<M: FmuModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     unsafe { get_status::<M, fmi2Status>(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
@@ -582,19 +677,35 @@ pub unsafe fn get_real_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKin
 
 /// # Safety
 /// As [`get_status`].
-pub unsafe fn get_integer_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer_status<M: FmuModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe { get_status::<M, fmi2Integer>(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
 }
 
 /// # Safety
 /// As [`get_status`].
-pub unsafe fn get_boolean_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: FmuModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     // The slave never asks to terminate the simulation.
-    unsafe { get_status::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |_, k| (k == FMI2_TERMINATED).then_some(FMI2_FALSE)) }
+    unsafe {
+        get_status::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |_, k| {
+            (k == FMI2_TERMINATED).then_some(FMI2_FALSE)
+        })
+    }
 }
 
 /// # Safety
 /// As [`get_status`].
-pub unsafe fn get_string_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string_status<M: FmuModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe { get_status::<M, fmi2String>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }

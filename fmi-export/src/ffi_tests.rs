@@ -25,8 +25,16 @@ const VR_GAIN: u32 = 5;
 const VR_N: u32 = 6;
 const VR_FLAG: u32 = 7;
 /// (value reference, name) of every variable of `Decay`.
-const ALL_VARS: [(u32, &str); 8] =
-    [(VR_A, "a"), (VR_X0, "x0"), (VR_U, "u"), (VR_X, "x"), (VR_Y, "y"), (VR_GAIN, "gain"), (VR_N, "n"), (VR_FLAG, "flag")];
+const ALL_VARS: [(u32, &str); 8] = [
+    (VR_A, "a"),
+    (VR_X0, "x0"),
+    (VR_U, "u"),
+    (VR_X, "x"),
+    (VR_Y, "y"),
+    (VR_GAIN, "gain"),
+    (VR_N, "n"),
+    (VR_FLAG, "flag"),
+];
 
 const OK: fmi2Status = 0;
 const DISCARD: fmi2Status = 2;
@@ -52,7 +60,14 @@ pub struct Log(pub Mutex<Vec<Entry>>);
 /// this takes the one vararg the export layer passes (the message for "%s")
 /// as a fixed argument; on the x86-64 and AArch64 Linux ABIs a pointer vararg
 /// is passed exactly like that.
-unsafe extern "C" fn logger_fixed(env: fmi2ComponentEnvironment, _name: fmi2String, status: fmi2Status, cat: fmi2String, fmt: fmi2String, msg: *const c_char) {
+unsafe extern "C" fn logger_fixed(
+    env: fmi2ComponentEnvironment,
+    _name: fmi2String,
+    status: fmi2Status,
+    cat: fmi2String,
+    fmt: fmi2String,
+    msg: *const c_char,
+) {
     let log = unsafe { &*(env as *const Log) };
     let fmt = unsafe { CStr::from_ptr(fmt) }.to_string_lossy();
     assert_eq!(fmt, "%s", "messages must go through %s");
@@ -62,9 +77,15 @@ unsafe extern "C" fn logger_fixed(env: fmi2ComponentEnvironment, _name: fmi2Stri
 }
 
 pub fn test_logger() -> fmi2CallbackLogger {
-    type Fixed = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
+    type Fixed =
+        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
     // SAFETY: see logger_fixed.
-    Some(unsafe { std::mem::transmute::<Fixed, unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>(logger_fixed) })
+    Some(unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(logger_fixed)
+    })
 }
 
 fn callbacks(log: &Log) -> fmi2CallbackFunctions {
@@ -179,7 +200,9 @@ impl Harness {
     // --- the call sequence ------------------------------------------------
 
     pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
-        unsafe { fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as fmi2Boolean, stop.unwrap_or(0.0)) }
+        unsafe {
+            fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as fmi2Boolean, stop.unwrap_or(0.0))
+        }
     }
     pub fn enter(&self) -> fmi2Status {
         unsafe { fmi2EnterInitializationMode(self.c) }
@@ -381,7 +404,12 @@ mod instantiation {
 
     #[test]
     fn wrong_guid_is_rejected_and_logged() {
-        let h = Harness::instantiate(Some(c"inst"), FMI2_CO_SIMULATION, Some(c"{00000000-0000-0000-0000-000000000000}"), false);
+        let h = Harness::instantiate(
+            Some(c"inst"),
+            FMI2_CO_SIMULATION,
+            Some(c"{00000000-0000-0000-0000-000000000000}"),
+            false,
+        );
         assert!(h.c.is_null());
         assert!(h.logged("GUID"), "{:?}", h.messages());
         assert_eq!(h.entries().last().unwrap().status, ERROR);
@@ -422,7 +450,9 @@ mod instantiation {
     #[test]
     fn null_callbacks_pointer_is_rejected() {
         let g = guid();
-        let c = unsafe { fmi2Instantiate(c"inst".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), ptr::null(), ptr::null(), 0, 0) };
+        let c = unsafe {
+            fmi2Instantiate(c"inst".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), ptr::null(), ptr::null(), 0, 0)
+        };
         assert!(c.is_null());
     }
 
@@ -436,7 +466,8 @@ mod instantiation {
             step_finished: None,
             component_environment: ptr::null_mut(),
         };
-        let c = unsafe { fmi2Instantiate(c"inst".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), ptr::null(), &functions, 0, 1) };
+        let c =
+            unsafe { fmi2Instantiate(c"inst".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), ptr::null(), &functions, 0, 1) };
         assert!(c.is_null());
     }
 
@@ -444,7 +475,10 @@ mod instantiation {
     fn logging_on_logs_the_instantiation_event() {
         let h = Harness::with_logging(true);
         let e = h.entries();
-        assert!(e.iter().any(|e| e.status == OK && e.category == "logEvents" && e.message.contains("fmi2Instantiate")), "{e:?}");
+        assert!(
+            e.iter().any(|e| e.status == OK && e.category == "logEvents" && e.message.contains("fmi2Instantiate")),
+            "{e:?}"
+        );
     }
 }
 
@@ -483,7 +517,12 @@ mod call_sequence {
     /// Every case: (state to prepare, description, call, function name).
     fn illegal_cases() -> Vec<(Prepare, &'static str, Call, &'static str)> {
         vec![
-            (instantiated as Prepare, "DoStep before initialization", (|h: &Harness| h.step(0.0, 0.1)) as Call, "fmi2DoStep"),
+            (
+                instantiated as Prepare,
+                "DoStep before initialization",
+                (|h: &Harness| h.step(0.0, 0.1)) as Call,
+                "fmi2DoStep",
+            ),
             (in_init, "DoStep in initialization mode", |h| h.step(0.0, 0.1), "fmi2DoStep"),
             (terminated, "DoStep after Terminate", |h| h.step(0.0, 0.1), "fmi2DoStep"),
             (in_init, "SetupExperiment after EnterInitializationMode", |h| h.setup(0.0, None), "fmi2SetupExperiment"),
@@ -655,7 +694,10 @@ mod fatal {
     /// A call of every function that takes an instance (except FreeInstance),
     /// with valid arguments. `state` and `bytes` are a snapshot and its
     /// serialization (or NULL/empty).
-    pub(crate) fn every_function(state: fmi2FMUstate, bytes: Vec<u8>) -> Vec<(&'static str, Box<dyn Fn(fmi2Component) -> fmi2Status>)> {
+    pub(crate) fn every_function(
+        state: fmi2FMUstate,
+        bytes: Vec<u8>,
+    ) -> Vec<(&'static str, Box<dyn Fn(fmi2Component) -> fmi2Status>)> {
         let real_vr = [VR_U];
         let mut v: Vec<(&'static str, Box<dyn Fn(fmi2Component) -> fmi2Status>)> = Vec::new();
         unsafe {
@@ -665,76 +707,121 @@ mod fatal {
             v.push(("fmi2ExitInitializationMode", Box::new(|c| fmi2ExitInitializationMode(c))));
             v.push(("fmi2Terminate", Box::new(|c| fmi2Terminate(c))));
             v.push(("fmi2Reset", Box::new(|c| fmi2Reset(c))));
-            v.push(("fmi2GetReal", Box::new(move |c| {
-                let mut x = 0.0;
-                fmi2GetReal(c, real_vr.as_ptr(), 1, &mut x)
-            })));
-            v.push(("fmi2GetInteger", Box::new(|c| {
-                let mut x = 0;
-                fmi2GetInteger(c, &VR_N, 1, &mut x)
-            })));
-            v.push(("fmi2GetBoolean", Box::new(|c| {
-                let mut x = 0;
-                fmi2GetBoolean(c, &VR_FLAG, 1, &mut x)
-            })));
+            v.push((
+                "fmi2GetReal",
+                Box::new(move |c| {
+                    let mut x = 0.0;
+                    fmi2GetReal(c, real_vr.as_ptr(), 1, &mut x)
+                }),
+            ));
+            v.push((
+                "fmi2GetInteger",
+                Box::new(|c| {
+                    let mut x = 0;
+                    fmi2GetInteger(c, &VR_N, 1, &mut x)
+                }),
+            ));
+            v.push((
+                "fmi2GetBoolean",
+                Box::new(|c| {
+                    let mut x = 0;
+                    fmi2GetBoolean(c, &VR_FLAG, 1, &mut x)
+                }),
+            ));
             v.push(("fmi2GetString", Box::new(|c| fmi2GetString(c, ptr::null(), 0, ptr::null_mut()))));
             v.push(("fmi2SetReal", Box::new(|c| fmi2SetReal(c, &VR_U, 1, &0.5))));
             v.push(("fmi2SetInteger", Box::new(|c| fmi2SetInteger(c, &VR_N, 1, &5))));
             v.push(("fmi2SetBoolean", Box::new(|c| fmi2SetBoolean(c, &VR_FLAG, 1, &0))));
             v.push(("fmi2SetString", Box::new(|c| fmi2SetString(c, ptr::null(), 0, ptr::null()))));
-            v.push(("fmi2GetFMUstate", Box::new(|c| {
-                let mut s: fmi2FMUstate = ptr::null_mut();
-                // Leaks the snapshot if the call wrongly succeeds; the test then fails anyway.
-                fmi2GetFMUstate(c, &mut s)
-            })));
+            v.push((
+                "fmi2GetFMUstate",
+                Box::new(|c| {
+                    let mut s: fmi2FMUstate = ptr::null_mut();
+                    // Leaks the snapshot if the call wrongly succeeds; the test then fails anyway.
+                    fmi2GetFMUstate(c, &mut s)
+                }),
+            ));
             v.push(("fmi2SetFMUstate", Box::new(move |c| fmi2SetFMUstate(c, state))));
-            v.push(("fmi2FreeFMUstate", Box::new(|c| {
-                let mut s: fmi2FMUstate = ptr::null_mut();
-                fmi2FreeFMUstate(c, &mut s)
-            })));
-            v.push(("fmi2SerializedFMUstateSize", Box::new(move |c| {
-                let mut n = 0usize;
-                fmi2SerializedFMUstateSize(c, state, &mut n)
-            })));
-            v.push(("fmi2SerializeFMUstate", Box::new(move |c| {
-                let mut buf = [0 as fmi2Byte; 4096];
-                fmi2SerializeFMUstate(c, state, buf.as_mut_ptr(), buf.len())
-            })));
-            v.push(("fmi2DeSerializeFMUstate", Box::new(move |c| {
-                let mut s: fmi2FMUstate = ptr::null_mut();
-                fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
-            })));
-            v.push(("fmi2GetDirectionalDerivative", Box::new(|c| {
-                let (mut dz, dv) = (0.0, 1.0);
-                fmi2GetDirectionalDerivative(c, &VR_U, 1, &VR_Y, 1, &dv, &mut dz)
-            })));
+            v.push((
+                "fmi2FreeFMUstate",
+                Box::new(|c| {
+                    let mut s: fmi2FMUstate = ptr::null_mut();
+                    fmi2FreeFMUstate(c, &mut s)
+                }),
+            ));
+            v.push((
+                "fmi2SerializedFMUstateSize",
+                Box::new(move |c| {
+                    let mut n = 0usize;
+                    fmi2SerializedFMUstateSize(c, state, &mut n)
+                }),
+            ));
+            v.push((
+                "fmi2SerializeFMUstate",
+                Box::new(move |c| {
+                    let mut buf = [0 as fmi2Byte; 4096];
+                    fmi2SerializeFMUstate(c, state, buf.as_mut_ptr(), buf.len())
+                }),
+            ));
+            v.push((
+                "fmi2DeSerializeFMUstate",
+                Box::new(move |c| {
+                    let mut s: fmi2FMUstate = ptr::null_mut();
+                    fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
+                }),
+            ));
+            v.push((
+                "fmi2GetDirectionalDerivative",
+                Box::new(|c| {
+                    let (mut dz, dv) = (0.0, 1.0);
+                    fmi2GetDirectionalDerivative(c, &VR_U, 1, &VR_Y, 1, &dv, &mut dz)
+                }),
+            ));
             v.push(("fmi2SetRealInputDerivatives", Box::new(|c| fmi2SetRealInputDerivatives(c, &VR_U, 1, &1, &0.0))));
-            v.push(("fmi2GetRealOutputDerivatives", Box::new(|c| {
-                let mut d = 0.0;
-                fmi2GetRealOutputDerivatives(c, &VR_Y, 1, &1, &mut d)
-            })));
+            v.push((
+                "fmi2GetRealOutputDerivatives",
+                Box::new(|c| {
+                    let mut d = 0.0;
+                    fmi2GetRealOutputDerivatives(c, &VR_Y, 1, &1, &mut d)
+                }),
+            ));
             v.push(("fmi2DoStep", Box::new(|c| fmi2DoStep(c, 0.0, 0.1, 1))));
             v.push(("fmi2CancelStep", Box::new(|c| fmi2CancelStep(c))));
-            v.push(("fmi2GetStatus", Box::new(|c| {
-                let mut s = 0;
-                fmi2GetStatus(c, FMI2_DO_STEP_STATUS, &mut s)
-            })));
-            v.push(("fmi2GetRealStatus", Box::new(|c| {
-                let mut t = 0.0;
-                fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t)
-            })));
-            v.push(("fmi2GetIntegerStatus", Box::new(|c| {
-                let mut i = 0;
-                fmi2GetIntegerStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut i)
-            })));
-            v.push(("fmi2GetBooleanStatus", Box::new(|c| {
-                let mut b = 0;
-                fmi2GetBooleanStatus(c, FMI2_TERMINATED, &mut b)
-            })));
-            v.push(("fmi2GetStringStatus", Box::new(|c| {
-                let mut s: fmi2String = ptr::null();
-                fmi2GetStringStatus(c, FMI2_PENDING_STATUS, &mut s)
-            })));
+            v.push((
+                "fmi2GetStatus",
+                Box::new(|c| {
+                    let mut s = 0;
+                    fmi2GetStatus(c, FMI2_DO_STEP_STATUS, &mut s)
+                }),
+            ));
+            v.push((
+                "fmi2GetRealStatus",
+                Box::new(|c| {
+                    let mut t = 0.0;
+                    fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t)
+                }),
+            ));
+            v.push((
+                "fmi2GetIntegerStatus",
+                Box::new(|c| {
+                    let mut i = 0;
+                    fmi2GetIntegerStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut i)
+                }),
+            ));
+            v.push((
+                "fmi2GetBooleanStatus",
+                Box::new(|c| {
+                    let mut b = 0;
+                    fmi2GetBooleanStatus(c, FMI2_TERMINATED, &mut b)
+                }),
+            ));
+            v.push((
+                "fmi2GetStringStatus",
+                Box::new(|c| {
+                    let mut s: fmi2String = ptr::null();
+                    fmi2GetStringStatus(c, FMI2_PENDING_STATUS, &mut s)
+                }),
+            ));
         }
         v
     }
@@ -945,14 +1032,45 @@ mod values {
         for null_vr in [true, false] {
             let arg = if null_vr { "vr" } else { "value" };
             let cases: [(&str, fn(fmi2Component, bool) -> fmi2Status); 8] = [
-                ("fmi2GetReal", |c, nv| unsafe { let mut r = 0.0; fmi2GetReal(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { &mut r } else { ptr::null_mut() }) }),
-                ("fmi2GetInteger", |c, nv| unsafe { let mut r = 0; fmi2GetInteger(c, if nv { ptr::null() } else { &VR_N }, 1, if nv { &mut r } else { ptr::null_mut() }) }),
-                ("fmi2GetBoolean", |c, nv| unsafe { let mut r = 0; fmi2GetBoolean(c, if nv { ptr::null() } else { &VR_FLAG }, 1, if nv { &mut r } else { ptr::null_mut() }) }),
-                ("fmi2GetString", |c, nv| unsafe { let mut r: fmi2String = ptr::null(); fmi2GetString(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { &mut r } else { ptr::null_mut() }) }),
-                ("fmi2SetReal", |c, nv| unsafe { fmi2SetReal(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { &0.5 } else { ptr::null() }) }),
-                ("fmi2SetInteger", |c, nv| unsafe { fmi2SetInteger(c, if nv { ptr::null() } else { &VR_N }, 1, if nv { &5 } else { ptr::null() }) }),
-                ("fmi2SetBoolean", |c, nv| unsafe { fmi2SetBoolean(c, if nv { ptr::null() } else { &VR_FLAG }, 1, if nv { &1 } else { ptr::null() }) }),
-                ("fmi2SetString", |c, nv| unsafe { let t = [c"t".as_ptr()]; fmi2SetString(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { t.as_ptr() } else { ptr::null() }) }),
+                ("fmi2GetReal", |c, nv| unsafe {
+                    let mut r = 0.0;
+                    fmi2GetReal(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { &mut r } else { ptr::null_mut() })
+                }),
+                ("fmi2GetInteger", |c, nv| unsafe {
+                    let mut r = 0;
+                    fmi2GetInteger(
+                        c,
+                        if nv { ptr::null() } else { &VR_N },
+                        1,
+                        if nv { &mut r } else { ptr::null_mut() },
+                    )
+                }),
+                ("fmi2GetBoolean", |c, nv| unsafe {
+                    let mut r = 0;
+                    fmi2GetBoolean(
+                        c,
+                        if nv { ptr::null() } else { &VR_FLAG },
+                        1,
+                        if nv { &mut r } else { ptr::null_mut() },
+                    )
+                }),
+                ("fmi2GetString", |c, nv| unsafe {
+                    let mut r: fmi2String = ptr::null();
+                    fmi2GetString(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { &mut r } else { ptr::null_mut() })
+                }),
+                ("fmi2SetReal", |c, nv| unsafe {
+                    fmi2SetReal(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { &0.5 } else { ptr::null() })
+                }),
+                ("fmi2SetInteger", |c, nv| unsafe {
+                    fmi2SetInteger(c, if nv { ptr::null() } else { &VR_N }, 1, if nv { &5 } else { ptr::null() })
+                }),
+                ("fmi2SetBoolean", |c, nv| unsafe {
+                    fmi2SetBoolean(c, if nv { ptr::null() } else { &VR_FLAG }, 1, if nv { &1 } else { ptr::null() })
+                }),
+                ("fmi2SetString", |c, nv| unsafe {
+                    let t = [c"t".as_ptr()];
+                    fmi2SetString(c, if nv { ptr::null() } else { &VR_U }, 1, if nv { t.as_ptr() } else { ptr::null() })
+                }),
             ];
             for (name, call) in cases {
                 let h = Harness::ready();
@@ -1084,7 +1202,13 @@ mod non_finite {
     #[test]
     fn nan_and_infinities_are_rejected_naming_the_variable_and_keeping_the_value() {
         // (vr, name, value set first, set after initialization?)
-        let cases = [(VR_U, "u", 0.25, true), (VR_U, "u", 0.25, false), (VR_A, "a", 0.7, false), (VR_X0, "x0", 1.5, false), (VR_GAIN, "gain", 1.25, true)];
+        let cases = [
+            (VR_U, "u", 0.25, true),
+            (VR_U, "u", 0.25, false),
+            (VR_A, "a", 0.7, false),
+            (VR_X0, "x0", 1.5, false),
+            (VR_GAIN, "gain", 1.25, true),
+        ];
         for (vr, name, previous, after_init) in cases {
             for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 let h = if after_init { Harness::ready() } else { Harness::new() };
@@ -1297,7 +1421,10 @@ mod fmu_state {
         assert_eq!(h.serialize(s), bytes);
         // A too-small buffer is an error and is left alone.
         let mut small = vec![0x55u8; size - 1];
-        h.expect_error(unsafe { fmi2SerializeFMUstate(h.c, s, small.as_mut_ptr() as *mut fmi2Byte, small.len()) }, "needed");
+        h.expect_error(
+            unsafe { fmi2SerializeFMUstate(h.c, s, small.as_mut_ptr() as *mut fmi2Byte, small.len()) },
+            "needed",
+        );
         assert!(small.iter().all(|&b| b == 0x55));
         h.expect_error(unsafe { fmi2SerializedFMUstateSize(h.c, s, ptr::null_mut()) }, "size");
         h.expect_ok(h.free_state(&mut s));
@@ -1567,7 +1694,12 @@ mod fmu_state {
         let rig = Rig::new();
         let mut s = ptr::null_mut();
         rig.h.expect_error(unsafe { fmi2DeSerializeFMUstate(rig.h.c, ptr::null(), 10, &mut s) }, "NULL");
-        rig.h.expect_error(unsafe { fmi2DeSerializeFMUstate(rig.h.c, rig.good.as_ptr() as *const fmi2Byte, rig.good.len(), ptr::null_mut()) }, "NULL");
+        rig.h.expect_error(
+            unsafe {
+                fmi2DeSerializeFMUstate(rig.h.c, rig.good.as_ptr() as *const fmi2Byte, rig.good.len(), ptr::null_mut())
+            },
+            "NULL",
+        );
     }
 }
 
@@ -1668,12 +1800,21 @@ mod unsupported_and_status {
     fn unsupported_functions_are_errors_saying_so() {
         let h = Harness::ready();
         let (mut dz, dv) = (0.0, 1.0);
-        h.expect_error(unsafe { fmi2GetDirectionalDerivative(h.c, &VR_U, 1, &VR_Y, 1, &dv, &mut dz) }, "fmi2GetDirectionalDerivative: not supported");
+        h.expect_error(
+            unsafe { fmi2GetDirectionalDerivative(h.c, &VR_U, 1, &VR_Y, 1, &dv, &mut dz) },
+            "fmi2GetDirectionalDerivative: not supported",
+        );
         let h = Harness::ready();
-        h.expect_error(unsafe { fmi2SetRealInputDerivatives(h.c, &VR_U, 1, &1, &0.5) }, "fmi2SetRealInputDerivatives: not supported");
+        h.expect_error(
+            unsafe { fmi2SetRealInputDerivatives(h.c, &VR_U, 1, &1, &0.5) },
+            "fmi2SetRealInputDerivatives: not supported",
+        );
         let h = Harness::ready();
         let mut d = 0.0;
-        h.expect_error(unsafe { fmi2GetRealOutputDerivatives(h.c, &VR_Y, 1, &1, &mut d) }, "fmi2GetRealOutputDerivatives: not supported");
+        h.expect_error(
+            unsafe { fmi2GetRealOutputDerivatives(h.c, &VR_Y, 1, &1, &mut d) },
+            "fmi2GetRealOutputDerivatives: not supported",
+        );
     }
 
     #[test]
@@ -1923,7 +2064,8 @@ mod model_description_xml {
     #[test]
     fn every_real_has_a_defined_unit() {
         let md = parsed();
-        let units: Vec<String> = md.unit_definitions.as_ref().expect("<UnitDefinitions>").units.iter().map(|u| u.name.clone()).collect();
+        let units: Vec<String> =
+            md.unit_definitions.as_ref().expect("<UnitDefinitions>").units.iter().map(|u| u.name.clone()).collect();
         let mut reals = 0;
         for v in &md.model_variables.variables {
             if let VariableKind::Real(r) = &v.kind {
@@ -1939,7 +2081,8 @@ mod model_description_xml {
     fn start_values_are_the_defaults() {
         let md = parsed();
         let d = Decay::default();
-        let var = |n: &str| md.model_variables.variables.iter().find(|v| v.name == n).unwrap_or_else(|| panic!("no {n}"));
+        let var =
+            |n: &str| md.model_variables.variables.iter().find(|v| v.name == n).unwrap_or_else(|| panic!("no {n}"));
         let real_start = |n: &str| match &var(n).kind {
             VariableKind::Real(r) => r.start,
             k => panic!("{n} is {k:?}"),
@@ -1975,7 +2118,8 @@ mod model_description_xml {
     #[test]
     fn log_categories_and_capabilities() {
         let md = parsed();
-        let cats: Vec<String> = md.log_categories.as_ref().expect("<LogCategories>").categories.iter().map(|c| c.name.clone()).collect();
+        let cats: Vec<String> =
+            md.log_categories.as_ref().expect("<LogCategories>").categories.iter().map(|c| c.name.clone()).collect();
         for c in ["logEvents", "logStatusWarning", "logStatusError", "logAll"] {
             assert!(cats.contains(&c.to_string()), "{c} missing from {cats:?}");
         }

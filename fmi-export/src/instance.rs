@@ -34,11 +34,7 @@ pub struct Instance<M: FmuModel> {
 /// `Err("[min, max]")` when `value` lies outside the variable's range.
 fn check_range<M>(var: &Variable<M>, value: f64) -> Result<(), String> {
     if var.min.is_some_and(|min| value < min) || var.max.is_some_and(|max| value > max) {
-        Err(format!(
-            "[{}, {}]",
-            var.min.unwrap_or(f64::NEG_INFINITY),
-            var.max.unwrap_or(f64::INFINITY)
-        ))
+        Err(format!("[{}, {}]", var.min.unwrap_or(f64::NEG_INFINITY), var.max.unwrap_or(f64::INFINITY)))
     } else {
         Ok(())
     }
@@ -127,7 +123,8 @@ impl<M: FmuModel> Instance<M> {
         }
         if let Some(stop) = stop {
             if !stop.is_finite() || stop < start {
-                return self.error(format!("{F}: stop time {stop} must be finite and not before the start time {start}"));
+                return self
+                    .error(format!("{F}: stop time {stop} must be finite and not before the start time {start}"));
             }
         }
         if let Some(tol) = tolerance {
@@ -193,10 +190,8 @@ impl<M: FmuModel> Instance<M> {
         }
         let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
         if !t.is_finite() || (t - self.time).abs() > tol {
-            return self.error(format!(
-                "{F}: communication point {t} does not match the instance's time {}",
-                self.time
-            ));
+            return self
+                .error(format!("{F}: communication point {t} does not match the instance's time {}", self.time));
         }
         if let Some(stop) = self.stop_time {
             if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
@@ -245,8 +240,14 @@ impl<M: FmuModel> Instance<M> {
 
     /// Shared by the typed getters: `getter` picks the accessor of type T,
     /// `None` for a variable of another type.
-    fn get_values<T>(&mut self, f: &str, wanted: &str, vrs: &[u32], out: &mut [T],
-                     getter: impl Fn(&Access<M>) -> Option<fn(&M) -> T>) -> CallResult {
+    fn get_values<T>(
+        &mut self,
+        f: &str,
+        wanted: &str,
+        vrs: &[u32],
+        out: &mut [T],
+        getter: impl Fn(&Access<M>) -> Option<fn(&M) -> T>,
+    ) -> CallResult {
         self.begin(Function::GetValues, f)?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let var = self.lookup(f, vr)?;
@@ -331,9 +332,15 @@ impl<M: FmuModel> Instance<M> {
     /// them all: a rejected call changes nothing. `setter` picks the setter of
     /// type T (`None`: another type; `Some(None)`: read-only); `check` returns
     /// why a value is not acceptable.
-    fn set_values<T: Copy>(&mut self, f: &str, wanted: &str, vrs: &[u32], values: &[T],
-                           setter: impl Fn(&Access<M>) -> Option<Option<fn(&mut M, T)>>,
-                           check: impl Fn(&M, &Variable<M>, T) -> Result<(), String>) -> CallResult {
+    fn set_values<T: Copy>(
+        &mut self,
+        f: &str,
+        wanted: &str,
+        vrs: &[u32],
+        values: &[T],
+        setter: impl Fn(&Access<M>) -> Option<Option<fn(&mut M, T)>>,
+        check: impl Fn(&M, &Variable<M>, T) -> Result<(), String>,
+    ) -> CallResult {
         self.begin(Function::SetValues, f)?;
         let mut writes = Vec::with_capacity(vrs.len());
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -358,7 +365,11 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        self.set_values("fmi2SetReal", "Real", vrs, values,
+        self.set_values(
+            "fmi2SetReal",
+            "Real",
+            vrs,
+            values,
             |a| match a {
                 Access::Real { set, .. } => Some(*set),
                 _ => None,
@@ -372,25 +383,38 @@ impl<M: FmuModel> Instance<M> {
                     return Err(format!("{value} rejected: values must be finite (kept {kept})"));
                 }
                 check_range(var, value).map_err(|range| format!("{value} is outside its range {range} (kept {kept})"))
-            })
+            },
+        )
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
-        self.set_values("fmi2SetInteger", "Integer", vrs, values,
+        self.set_values(
+            "fmi2SetInteger",
+            "Integer",
+            vrs,
+            values,
             |a| match a {
                 Access::Integer { set, .. } => Some(*set),
                 _ => None,
             },
-            |_, var, value| check_range(var, value as f64).map_err(|range| format!("{value} is outside its range {range}")))
+            |_, var, value| {
+                check_range(var, value as f64).map_err(|range| format!("{value} is outside its range {range}"))
+            },
+        )
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
-        self.set_values("fmi2SetBoolean", "Boolean", vrs, values,
+        self.set_values(
+            "fmi2SetBoolean",
+            "Boolean",
+            vrs,
+            values,
             |a| match a {
                 Access::Boolean { set, .. } => Some(*set),
                 _ => None,
             },
-            |_, _, _| Ok(()))
+            |_, _, _| Ok(()),
+        )
     }
 
     fn after_set(&mut self) {
@@ -405,5 +429,4 @@ impl<M: FmuModel> Instance<M> {
         self.begin(function, name)?;
         self.error(format!("{name}: not supported ({what})"))
     }
-
 }

@@ -133,18 +133,38 @@ mod tests {
 
     #[test]
     fn state_bits_round_trip() {
-        for s in [S::Instantiated, S::InitializationMode, S::StepComplete, S::StepFailed,
-                  S::StepCanceled, S::Terminated, S::Error, S::Fatal] {
+        for s in [
+            S::Instantiated,
+            S::InitializationMode,
+            S::StepComplete,
+            S::StepFailed,
+            S::StepCanceled,
+            S::Terminated,
+            S::Error,
+            S::Fatal,
+        ] {
             assert_eq!(MachineState::from_u8(s.bit()), Some(s));
         }
         assert_eq!(MachineState::from_u8(3), None);
     }
 
     const ALL: [Function; 17] = [
-        Function::SetDebugLogging, Function::FreeInstance, Function::SetupExperiment,
-        Function::EnterInitializationMode, Function::ExitInitializationMode, Function::Terminate,
-        Function::Reset, Function::GetValues, Function::SetValues,
-        Function::FmuState, Function::FreeFmuState, Function::GetDirectionalDerivative, Function::SetRealInputDerivatives,
-        Function::GetRealOutputDerivatives, Function::DoStep, Function::CancelStep, Function::GetStatus,
+        Function::SetDebugLogging,
+        Function::FreeInstance,
+        Function::SetupExperiment,
+        Function::EnterInitializationMode,
+        Function::ExitInitializationMode,
+        Function::Terminate,
+        Function::Reset,
+        Function::GetValues,
+        Function::SetValues,
+        Function::FmuState,
+        Function::FreeFmuState,
+        Function::GetDirectionalDerivative,
+        Function::SetRealInputDerivatives,
+        Function::GetRealOutputDerivatives,
+        Function::DoStep,
+        Function::CancelStep,
+        Function::GetStatus,
     ];
 }

@@ -27,7 +27,13 @@
 // Test code: FMU states and components are opaque handles passed straight
 // to the FMU's C functions (never dereferenced here); logs and junk buffers
 // are boxed because the FMU holds their addresses.
-#![allow(clippy::missing_safety_doc, clippy::too_many_arguments, clippy::not_unsafe_ptr_arg_deref, clippy::vec_box, clippy::nonminimal_bool)]
+#![allow(
+    clippy::missing_safety_doc,
+    clippy::too_many_arguments,
+    clippy::not_unsafe_ptr_arg_deref,
+    clippy::vec_box,
+    clippy::nonminimal_bool
+)]
 
 use crate::types::*;
 use crate::variables::{Access, Causality, Initial, Variability};
@@ -58,25 +64,33 @@ pub struct Fmi2Api {
         fmi2Boolean,
     ) -> fmi2Component,
     pub free_instance: unsafe extern "C" fn(fmi2Component),
-    pub setup_experiment: unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status,
+    pub setup_experiment:
+        unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status,
     pub enter_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
     pub exit_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
     pub terminate: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
     pub reset: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
     pub get_real: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status,
-    pub get_integer: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> fmi2Status,
-    pub get_boolean: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Boolean) -> fmi2Status,
-    pub get_string: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> fmi2Status,
+    pub get_integer:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> fmi2Status,
+    pub get_boolean:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Boolean) -> fmi2Status,
+    pub get_string:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> fmi2Status,
     pub set_real: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> fmi2Status,
-    pub set_integer: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> fmi2Status,
-    pub set_boolean: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> fmi2Status,
-    pub set_string: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2String) -> fmi2Status,
+    pub set_integer:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> fmi2Status,
+    pub set_boolean:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> fmi2Status,
+    pub set_string:
+        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2String) -> fmi2Status,
     pub get_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
     pub set_fmu_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
     pub free_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
     pub serialized_fmu_state_size: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
     pub serialize_fmu_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
-    pub de_serialize_fmu_state: unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
+    pub de_serialize_fmu_state:
+        unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
     pub get_directional_derivative: unsafe extern "C" fn(
         fmi2Component,
         *const fmi2ValueReference,
@@ -86,10 +100,20 @@ pub struct Fmi2Api {
         *const fmi2Real,
         *mut fmi2Real,
     ) -> fmi2Status,
-    pub set_real_input_derivatives:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *const fmi2Real) -> fmi2Status,
-    pub get_real_output_derivatives:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *mut fmi2Real) -> fmi2Status,
+    pub set_real_input_derivatives: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Integer,
+        *const fmi2Real,
+    ) -> fmi2Status,
+    pub get_real_output_derivatives: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Integer,
+        *mut fmi2Real,
+    ) -> fmi2Status,
     pub do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
     pub cancel_step: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
     pub get_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status,
@@ -205,7 +229,8 @@ unsafe extern "C" fn logger_fixed(
         // SAFETY: the environment is the Log of `callbacks`, alive as long as the instance.
         let log = unsafe { &*(env as *const Log) };
         let mut problems = Vec::new();
-        let text = |p: *const c_char| (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
+        let text =
+            |p: *const c_char| (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
         if name.is_null() {
             problems.push("instanceName is NULL".to_string());
         }
@@ -243,12 +268,14 @@ unsafe extern "C" fn logger_fixed(
 }
 
 pub fn test_logger() -> fmi2CallbackLogger {
-    type Fixed = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
+    type Fixed =
+        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
     // SAFETY: see logger_fixed.
     Some(unsafe {
-        std::mem::transmute::<Fixed, unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>(
-            logger_fixed,
-        )
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(logger_fixed)
     })
 }
 
@@ -353,7 +380,15 @@ impl Fmu {
         let log = Box::<Log>::default();
         let functions = Box::new(callbacks(&log));
         let c = unsafe {
-            (api.instantiate)(c"instance".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), ptr::null(), &*functions, FMI2_FALSE, logging_on as fmi2Boolean)
+            (api.instantiate)(
+                c"instance".as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                ptr::null(),
+                &*functions,
+                FMI2_FALSE,
+                logging_on as fmi2Boolean,
+            )
         };
         if c.is_null() {
             return Err(format!("fmi2Instantiate returned NULL: {:?}", log.entries()));
@@ -371,7 +406,16 @@ impl Fmu {
     }
 
     pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
-        unsafe { (self.api.setup_experiment)(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as fmi2Boolean, stop.unwrap_or(0.0)) }
+        unsafe {
+            (self.api.setup_experiment)(
+                self.c,
+                FMI2_FALSE,
+                0.0,
+                start,
+                stop.is_some() as fmi2Boolean,
+                stop.unwrap_or(0.0),
+            )
+        }
     }
     pub fn enter(&self) -> fmi2Status {
         unsafe { (self.api.enter_initialization_mode)(self.c) }
@@ -413,7 +457,10 @@ impl Fmu {
         let mut size = 0usize;
         self.ok(unsafe { (self.api.serialized_fmu_state_size)(self.c, s, &mut size) }, "fmi2SerializedFMUstateSize")?;
         let mut buf = vec![0u8; size];
-        self.ok(unsafe { (self.api.serialize_fmu_state)(self.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) }, "fmi2SerializeFMUstate")?;
+        self.ok(
+            unsafe { (self.api.serialize_fmu_state)(self.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) },
+            "fmi2SerializeFMUstate",
+        )?;
         Ok(buf)
     }
     pub fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
@@ -519,7 +566,11 @@ impl Profile {
 
     /// Override the good range of the variable `name` (inputs, mostly).
     pub fn good(mut self, name: &str, lo: f64, hi: f64) -> Profile {
-        let v = self.vars.iter_mut().find(|v| v.name == name).unwrap_or_else(|| panic!("{}: no variable {name}", self.model));
+        let v = self
+            .vars
+            .iter_mut()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{}: no variable {name}", self.model));
         v.good = (lo, hi);
         self
     }
@@ -623,8 +674,12 @@ impl Call {
             Call::GetValues | Call::GetDirectionalDerivative => {
                 matches!(s, InitializationMode | StepComplete | StepFailed | StepCanceled | Terminated | Error)
             }
-            Call::SetValues | Call::SetRealInputDerivatives => matches!(s, Instantiated | InitializationMode | StepComplete),
-            Call::GetRealOutputDerivatives => matches!(s, StepComplete | StepFailed | StepCanceled | Terminated | Error),
+            Call::SetValues | Call::SetRealInputDerivatives => {
+                matches!(s, Instantiated | InitializationMode | StepComplete)
+            }
+            Call::GetRealOutputDerivatives => {
+                matches!(s, StepComplete | StepFailed | StepCanceled | Terminated | Error)
+            }
             Call::DoStep => s == StepComplete,
             // Only in StepInProgress, which never occurs.
             Call::CancelStep => false,
@@ -652,10 +707,13 @@ pub fn settable(v: &VarInfo, s: RefState) -> bool {
     }
     let initial = effective_initial(v);
     match s {
-        RefState::Instantiated => v.causality == Causality::Input || matches!(initial, Some(Initial::Exact | Initial::Approx)),
+        RefState::Instantiated => {
+            v.causality == Causality::Input || matches!(initial, Some(Initial::Exact | Initial::Approx))
+        }
         RefState::InitializationMode => v.causality == Causality::Input || initial == Some(Initial::Exact),
         RefState::StepComplete => {
-            v.causality == Causality::Input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+            v.causality == Causality::Input
+                || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
         }
         _ => false,
     }
@@ -847,7 +905,8 @@ impl Picker {
     }
 }
 
-const WILD_REALS: [f64; 12] = [0.0, -0.0, 1.0, -1.0, 1e6, -1e6, 1e300, -1e300, 5e-324, f64::MAX, f64::MIN, f64::MIN_POSITIVE];
+const WILD_REALS: [f64; 12] =
+    [0.0, -0.0, 1.0, -1.0, 1e6, -1e6, 1e300, -1e300, 5e-324, f64::MAX, f64::MIN, f64::MIN_POSITIVE];
 
 fn bad_reals(v: Option<&VarInfo>) -> Vec<f64> {
     let mut xs = vec![f64::NAN, -f64::NAN, f64::from_bits(0x7ff0_0000_0000_0001), f64::INFINITY, f64::NEG_INFINITY];
@@ -1162,7 +1221,9 @@ pub fn run_sequence(api: &Fmi2Api, p: &Profile, mix: Mix, ops: &[OpWords]) -> Re
 /// variable table, the logger's first use), so that the leak check of
 /// [`run_sequence`] sees only what a sequence leaves behind.
 pub fn warm_up(api: &Fmi2Api, p: &Profile) {
-    let ops: Vec<OpWords> = (0..64u16).map(|i| (i * 37, 0x9e37_79b9_7f4a_7c15u64.wrapping_mul(i as u64 + 1), i as u64, !(i as u64))).collect();
+    let ops: Vec<OpWords> = (0..64u16)
+        .map(|i| (i * 37, 0x9e37_79b9_7f4a_7c15u64.wrapping_mul(i as u64 + 1), i as u64, !(i as u64)))
+        .collect();
     let _ = run_sequence(api, p, Mix::All, &ops);
     let _ = run_sequence(api, p, Mix::MostlyValid, &ops);
 }
@@ -1254,7 +1315,13 @@ impl<'a> Driver<'a> {
     }
 
     /// Check and apply in one.
-    fn checked(&mut self, what: &str, expected: &[fmi2Status], got: fmi2Status, on_ok: impl FnOnce(&mut RefMeta)) -> bool {
+    fn checked(
+        &mut self,
+        what: &str,
+        expected: &[fmi2Status],
+        got: fmi2Status,
+        on_ok: impl FnOnce(&mut RefMeta),
+    ) -> bool {
         let fine = self.check(what, expected, got);
         self.apply(got, on_ok);
         fine && got == OK
@@ -1275,7 +1342,16 @@ impl<'a> Driver<'a> {
     }
 
     /// fmi2Instantiate; `guid_variant` 0 is the right GUID, `callbacks` 0 valid.
-    fn instantiate(&mut self, name: Option<&CStr>, kind: fmi2Type, resource: bool, guid_variant: usize, callbacks_variant: usize, visible: bool, logging_on: bool) {
+    fn instantiate(
+        &mut self,
+        name: Option<&CStr>,
+        kind: fmi2Type,
+        resource: bool,
+        guid_variant: usize,
+        callbacks_variant: usize,
+        visible: bool,
+        logging_on: bool,
+    ) {
         let right = self.p.guid.to_bytes();
         let guid: Option<Vec<u8>> = match guid_variant {
             0 => Some(right.to_vec()),
@@ -1346,14 +1422,26 @@ impl<'a> Driver<'a> {
             || stop.is_some_and(|s| !s.is_finite() || s < start);
         let exp = self.expect(Call::SetupExperiment, bad);
         let st = unsafe {
-            (self.api.setup_experiment)(self.c(), tol.is_some() as fmi2Boolean, tol.unwrap_or(garbage), start, stop.is_some() as fmi2Boolean, stop.unwrap_or(garbage))
+            (self.api.setup_experiment)(
+                self.c(),
+                tol.is_some() as fmi2Boolean,
+                tol.unwrap_or(garbage),
+                start,
+                stop.is_some() as fmi2Boolean,
+                stop.unwrap_or(garbage),
+            )
         };
-        self.checked(&format!("fmi2SetupExperiment(tol {tol:?}, start {start:e}, stop {stop:?}, undefined = {garbage})"), exp, st, |r| {
-            r.time = start;
-            r.start = start;
-            r.stop = stop;
-            r.setup_done = true;
-        });
+        self.checked(
+            &format!("fmi2SetupExperiment(tol {tol:?}, start {start:e}, stop {stop:?}, undefined = {garbage})"),
+            exp,
+            st,
+            |r| {
+                r.time = start;
+                r.start = start;
+                r.stop = stop;
+                r.setup_done = true;
+            },
+        );
     }
 
     fn setup_good(&mut self, pk: &mut Picker) {
@@ -1364,7 +1452,8 @@ impl<'a> Driver<'a> {
     }
 
     fn setup_random(&mut self, pk: &mut Picker) {
-        let tol = pk.one_of(&[None, Some(1e-6), Some(0.0), Some(-1.0), Some(f64::NAN), Some(f64::INFINITY), Some(1e-300)]);
+        let tol =
+            pk.one_of(&[None, Some(1e-6), Some(0.0), Some(-1.0), Some(f64::NAN), Some(f64::INFINITY), Some(1e-300)]);
         let start = pk.one_of(&[0.0, 1.0, -1e300, 1e300, f64::MAX, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
         let stop = pk.one_of(&[None, Some(-1.0), Some(0.0), Some(1.0), Some(f64::NAN), Some(f64::INFINITY)]).map(|d| {
             if d.is_finite() {
@@ -1594,7 +1683,10 @@ impl<'a> Driver<'a> {
                 (Api::Real, Values::Real(vec![if xs.is_empty() { v.start } else { pk.one_of(&xs) }]))
             }
             VarType::Integer => {
-                let xs: Vec<i32> = [0, -1, 1000, 1001, i32::MAX, i32::MIN].into_iter().filter(|x| integer_quality(v, *x) != Quality::Bad).collect();
+                let xs: Vec<i32> = [0, -1, 1000, 1001, i32::MAX, i32::MIN]
+                    .into_iter()
+                    .filter(|x| integer_quality(v, *x) != Quality::Bad)
+                    .collect();
                 (Api::Integer, Values::Integer(vec![if xs.is_empty() { v.start as i32 } else { pk.one_of(&xs) }]))
             }
             _ => (Api::Boolean, Values::Boolean(vec![pk.one_of(&[2, -1])])),
@@ -1648,7 +1740,9 @@ impl<'a> Driver<'a> {
         let tainted = self.slot.as_ref().is_some_and(|s| s.r.tainted);
         let bad = n > 0
             && (null_values
-                || vrs.as_ref().is_none_or(|vrs| vrs[..n].iter().any(|vr| self.p.var(*vr).is_none_or(|v| v.ty != api.ty()))));
+                || vrs
+                    .as_ref()
+                    .is_none_or(|vrs| vrs[..n].iter().any(|vr| self.p.var(*vr).is_none_or(|v| v.ty != api.ty()))));
         let exp = self.expect(Call::GetValues, bad);
         let vp = vrs.as_ref().map_or(ptr::null(), |v| v.as_ptr());
         let c = self.c();
@@ -1663,20 +1757,23 @@ impl<'a> Driver<'a> {
                     let s = (self.api.get_real)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
                     out = bits(&buf);
                     if s == OK && !tainted && buf[..n].iter().any(|x| !x.is_finite()) {
-                        problems.push(format!("non-finite values {:?} from a model that only saw good values", &buf[..n]));
+                        problems
+                            .push(format!("non-finite values {:?} from a model that only saw good values", &buf[..n]));
                     }
                     s
                 }
                 Api::Integer => {
                     let mut buf = vec![CANARY as i32; n + 1];
-                    let s = (self.api.get_integer)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
+                    let s =
+                        (self.api.get_integer)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
                     out = buf.iter().map(|x| *x as u32 as u64).collect();
                     out[n] = if buf[n] == CANARY as i32 { CANARY } else { 0 };
                     s
                 }
                 Api::Boolean => {
                     let mut buf = vec![CANARY as i32; n + 1];
-                    let s = (self.api.get_boolean)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
+                    let s =
+                        (self.api.get_boolean)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
                     if s == OK && buf[..n].iter().any(|b| *b != FMI2_TRUE && *b != FMI2_FALSE) {
                         problems.push(format!("fmi2Boolean values other than 0 and 1: {:?}", &buf[..n]));
                     }
@@ -1686,7 +1783,8 @@ impl<'a> Driver<'a> {
                 }
                 Api::String => {
                     let mut buf: Vec<fmi2String> = vec![CANARY as usize as fmi2String; n + 1];
-                    let s = (self.api.get_string)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
+                    let s =
+                        (self.api.get_string)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
                     out = buf.iter().map(|p| *p as usize as u64).collect();
                     s
                 }
@@ -1753,8 +1851,20 @@ impl<'a> Driver<'a> {
         let known = |s: &CString| crate::logging::CATEGORIES.iter().any(|(c, _)| c.as_bytes() == s.as_bytes());
         let bad = null_array || names.iter().any(|s| s.as_ref().is_none_or(|s| !known(s)));
         let exp = self.expect(Call::SetDebugLogging, bad);
-        let st = unsafe { (self.api.set_debug_logging)(self.c(), on as fmi2Boolean, n, if null_array { ptr::null() } else { ptrs.as_ptr() }) };
-        self.checked(&format!("fmi2SetDebugLogging({on}, {names:?}{})", if null_array { ", NULL array" } else { "" }), exp, st, |_| {});
+        let st = unsafe {
+            (self.api.set_debug_logging)(
+                self.c(),
+                on as fmi2Boolean,
+                n,
+                if null_array { ptr::null() } else { ptrs.as_ptr() },
+            )
+        };
+        self.checked(
+            &format!("fmi2SetDebugLogging({on}, {names:?}{})", if null_array { ", NULL array" } else { "" }),
+            exp,
+            st,
+            |_| {},
+        );
     }
 
     fn status(&mut self, pk: &mut Picker) {
@@ -1774,7 +1884,13 @@ impl<'a> Driver<'a> {
             EXPECT_DISCARD_OR_ERROR
         };
         let c = self.c();
-        let names = ["fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus"];
+        let names = [
+            "fmi2GetStatus",
+            "fmi2GetRealStatus",
+            "fmi2GetIntegerStatus",
+            "fmi2GetBooleanStatus",
+            "fmi2GetStringStatus",
+        ];
         let what = format!("{}(kind {kind}{})", names[f], if null { ", value NULL" } else { "" });
         let mut problem = None;
         let st = unsafe {
@@ -1791,7 +1907,10 @@ impl<'a> Driver<'a> {
                     let mut v = f64::NAN;
                     let s = (self.api.get_real_status)(c, kind, if null { ptr::null_mut() } else { &mut v });
                     if s == OK && kind == FMI2_LAST_SUCCESSFUL_TIME && v.to_bits() != r.time.to_bits() {
-                        problem = Some(format!("fmi2LastSuccessfulTime is {v:e}, the last communication point is {:e}", r.time));
+                        problem = Some(format!(
+                            "fmi2LastSuccessfulTime is {v:e}, the last communication point is {:e}",
+                            r.time
+                        ));
                     }
                     s
                 }
@@ -1831,9 +1950,15 @@ impl<'a> Driver<'a> {
         let c = self.c();
         let (name, st) = unsafe {
             match pk.pick(4) {
-                0 => ("fmi2GetDirectionalDerivative", (self.api.get_directional_derivative)(c, &vr, 1, &vr, 1, &dv, &mut dz)),
+                0 => (
+                    "fmi2GetDirectionalDerivative",
+                    (self.api.get_directional_derivative)(c, &vr, 1, &vr, 1, &dv, &mut dz),
+                ),
                 1 => ("fmi2SetRealInputDerivatives", (self.api.set_real_input_derivatives)(c, &vr, 1, &order, &dv)),
-                2 => ("fmi2GetRealOutputDerivatives", (self.api.get_real_output_derivatives)(c, &vr, 1, &order, &mut out)),
+                2 => (
+                    "fmi2GetRealOutputDerivatives",
+                    (self.api.get_real_output_derivatives)(c, &vr, 1, &order, &mut out),
+                ),
                 _ => ("fmi2CancelStep", (self.api.cancel_step)(c)),
             }
         };
@@ -1868,7 +1993,12 @@ impl<'a> Driver<'a> {
         let reals = self.reals_if_readable();
         let mut s: fmi2FMUstate = target.map_or(ptr::null_mut(), |i| self.snaps[i].ptr);
         let st = unsafe { (self.api.get_fmu_state)(self.c(), if null { ptr::null_mut() } else { &mut s }) };
-        let ok = self.checked(&format!("fmi2GetFMUstate(into {target:?}{})", if null { ", NULL" } else { "" }), exp, st, |_| {});
+        let ok = self.checked(
+            &format!("fmi2GetFMUstate(into {target:?}{})", if null { ", NULL" } else { "" }),
+            exp,
+            st,
+            |_| {},
+        );
         let meta = self.slot.as_ref().map(|s| s.r).unwrap();
         match (target, st == OK) {
             (None, _) if !s.is_null() => {
@@ -1970,14 +2100,27 @@ impl<'a> Driver<'a> {
     /// 3 NULL buffer), corrupt it (`corruption`), deserialize it (into: 0 new,
     /// 1 over an existing snapshot, 2 NULL FMUstate pointer, 3 NULL bytes).
     /// Returns the index of the deserialized snapshot.
-    fn serial(&mut self, src: usize, size_mode: usize, corruption: usize, into: usize, pk: &mut Picker) -> Option<usize> {
+    fn serial(
+        &mut self,
+        src: usize,
+        size_mode: usize,
+        corruption: usize,
+        into: usize,
+        pk: &mut Picker,
+    ) -> Option<usize> {
         let s = self.snaps[src].ptr;
         let c = self.c();
         let null_size = size_mode == 3 && pk.rare(1, 2);
         let mut size = usize::MAX;
-        let st = unsafe { (self.api.serialized_fmu_state_size)(c, s, if null_size { ptr::null_mut() } else { &mut size }) };
+        let st =
+            unsafe { (self.api.serialized_fmu_state_size)(c, s, if null_size { ptr::null_mut() } else { &mut size }) };
         let exp = self.expect(Call::FmuState, null_size);
-        if !self.checked(&format!("fmi2SerializedFMUstateSize(snapshot {src}{})", if null_size { ", NULL" } else { "" }), exp, st, |_| {}) {
+        if !self.checked(
+            &format!("fmi2SerializedFMUstateSize(snapshot {src}{})", if null_size { ", NULL" } else { "" }),
+            exp,
+            st,
+            |_| {},
+        ) {
             return None;
         }
         if size == 0 || size > 1 << 24 {
@@ -1991,10 +2134,18 @@ impl<'a> Driver<'a> {
         };
         let mut buf = vec![0xa5u8; len + 16];
         let st = unsafe {
-            (self.api.serialize_fmu_state)(c, s, if size_mode == 3 { ptr::null_mut() } else { buf.as_mut_ptr() as *mut fmi2Byte }, len)
+            (self.api.serialize_fmu_state)(
+                c,
+                s,
+                if size_mode == 3 { ptr::null_mut() } else { buf.as_mut_ptr() as *mut fmi2Byte },
+                len,
+            )
         };
         let exp = self.expect(Call::FmuState, size_mode >= 2);
-        let what = format!("fmi2SerializeFMUstate(snapshot {src}, {len} bytes for {size}{})", if size_mode == 3 { ", NULL buffer" } else { "" });
+        let what = format!(
+            "fmi2SerializeFMUstate(snapshot {src}, {len} bytes for {size}{})",
+            if size_mode == 3 { ", NULL buffer" } else { "" }
+        );
         let fine = self.checked(&what, exp, st, |_| {});
         if buf[size.min(len)..].iter().any(|b| *b != 0xa5) {
             self.fail(format!("{what}: wrote more than {} bytes", size.min(len)));
@@ -2017,7 +2168,10 @@ impl<'a> Driver<'a> {
                 name = "none".to_string();
                 let m = layout.meta(&buf, tainted, setup_done);
                 let o = self.snaps[src].meta;
-                if m.is_none_or(|m| (m.state, m.time.to_bits(), m.start.to_bits(), m.stop.map(f64::to_bits)) != (o.state, o.time.to_bits(), o.start.to_bits(), o.stop.map(f64::to_bits))) {
+                if m.is_none_or(|m| {
+                    (m.state, m.time.to_bits(), m.start.to_bits(), m.stop.map(f64::to_bits))
+                        != (o.state, o.time.to_bits(), o.start.to_bits(), o.stop.map(f64::to_bits))
+                }) {
                     self.fail(format!("the serialized state says {m:?}, the state was taken as {o:?}"));
                 }
                 expect = Some(m);
@@ -2103,8 +2257,12 @@ impl<'a> Driver<'a> {
                 if null_target { ptr::null_mut() } else { &mut out },
             )
         };
-        let what = format!("fmi2DeSerializeFMUstate({} bytes, corruption: {name}, into {target:?}{}{})", buf.len(),
-            if null_target { ", NULL FMUstate" } else { "" }, if null_bytes { ", NULL bytes" } else { "" });
+        let what = format!(
+            "fmi2DeSerializeFMUstate({} bytes, corruption: {name}, into {target:?}{}{})",
+            buf.len(),
+            if null_target { ", NULL FMUstate" } else { "" },
+            if null_bytes { ", NULL bytes" } else { "" }
+        );
         let ok = self.checked(&what, exp, st, |_| {});
         if corruption != 0 {
             if st == OK {
@@ -2442,7 +2600,8 @@ impl Sim {
 pub fn lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> {
     let variant = i % 4;
     let fmu = Fmu::new(api, &p.guid, variant == 3)?;
-    let inputs: Vec<&VarInfo> = p.vars.iter().filter(|v| v.causality == Causality::Input && v.ty == VarType::Real).collect();
+    let inputs: Vec<&VarInfo> =
+        p.vars.iter().filter(|v| v.causality == Causality::Input && v.ty == VarType::Real).collect();
     let vrs: Vec<u32> = inputs.iter().map(|v| v.vr).collect();
     let init = |fmu: &Fmu| -> Result<(), String> {
         fmu.ok(fmu.setup(0.0, Some(10.0)), "fmi2SetupExperiment")?;
@@ -2534,13 +2693,22 @@ pub fn memory_test(api: &Fmi2Api, p: &Profile, max_rss_growth: usize) {
     let growth = rss1.saturating_sub(rss0);
     eprintln!("{}: {cycles} cycles; RSS {rss0} -> {rss1} bytes (+{growth}); live blocks constant at {base:?}", p.model);
     if std::env::var_os("FMU_HARDENING_SKIP_RSS").is_none() {
-        assert!(growth < max_rss_growth, "{}: RSS grew by {growth} bytes over {} cycles after the warm-up", p.model, cycles - batch);
+        assert!(
+            growth < max_rss_growth,
+            "{}: RSS grew by {growth} bytes over {} cycles after the warm-up",
+            p.model,
+            cycles - batch
+        );
     }
 }
 
 /// The inputs of step `k` of run `seed`: good values of every Real input.
 pub fn good_inputs(p: &Profile, seed: usize, k: usize) -> Vec<(u32, f64)> {
-    p.vars.iter().filter(|v| v.causality == Causality::Input && v.ty == VarType::Real).map(|v| (v.vr, good_value(v, seed, k))).collect()
+    p.vars
+        .iter()
+        .filter(|v| v.causality == Causality::Input && v.ty == VarType::Real)
+        .map(|v| (v.vr, good_value(v, seed, k)))
+        .collect()
 }
 
 /// FMU-state round trips. An instance runs `steps` steps of `h` with good
@@ -2552,7 +2720,15 @@ pub fn good_inputs(p: &Profile, seed: usize, k: usize) -> Vec<(u32, f64)> {
 /// state. A copy of the bytes with byte `flip.0 % len` XOR `flip.1` (made
 /// non-zero) must be rejected by a third instance with fmi2Error, leaving no
 /// FMU state, and that instance must work after fmi2Reset.
-pub fn state_round_trip(api: &Fmi2Api, p: &Profile, seed: usize, steps: usize, k: usize, h: f64, flip: (usize, u8)) -> Result<(), String> {
+pub fn state_round_trip(
+    api: &Fmi2Api,
+    p: &Profile,
+    seed: usize,
+    steps: usize,
+    k: usize,
+    h: f64,
+    flip: (usize, u8),
+) -> Result<(), String> {
     let k = k.min(steps);
     let mut a = Sim::start(api, p, &[], h)?;
     for j in 0..k {
@@ -2582,7 +2758,9 @@ pub fn state_round_trip(api: &Fmi2Api, p: &Profile, seed: usize, steps: usize, k
     // (1) In memory, into the instance that went on.
     a.fmu.ok(a.fmu.set_state(s), "fmi2SetFMUstate")?;
     if read_all(&a.fmu)? != at_k {
-        return Err(format!("restored in memory after {k} steps: the Real values differ from those when the state was taken"));
+        return Err(format!(
+            "restored in memory after {k} steps: the Real values differ from those when the state was taken"
+        ));
     }
     a.t = t_k;
     let again = run_on(&mut a)?;
@@ -2603,7 +2781,10 @@ pub fn state_round_trip(api: &Fmi2Api, p: &Profile, seed: usize, steps: usize, k
     let mut b = Sim::resume(fresh, p, t_k, h);
     let other = run_on(&mut b)?;
     if other != reference {
-        return Err(format!("deserialized into a fresh instance after {k} steps: the outputs of the {} steps after differ", steps - k));
+        return Err(format!(
+            "deserialized into a fresh instance after {k} steps: the outputs of the {} steps after differ",
+            steps - k
+        ));
     }
 
     // (3) A corrupted copy is rejected.
@@ -2617,7 +2798,10 @@ pub fn state_round_trip(api: &Fmi2Api, p: &Profile, seed: usize, steps: usize, k
         if !e.is_null() {
             third.free_state(&mut e);
         }
-        return Err(format!("byte {i} of {} changed: fmi2DeSerializeFMUstate returned {st} (state {e:?}), not fmi2Error", bad.len()));
+        return Err(format!(
+            "byte {i} of {} changed: fmi2DeSerializeFMUstate returned {st} (state {e:?}), not fmi2Error",
+            bad.len()
+        ));
     }
     third.ok(third.reset(), "fmi2Reset after the rejected state")?;
     third.ok(third.setup(0.0, None), "fmi2SetupExperiment")?;
@@ -2648,7 +2832,8 @@ fn own_state_round_trip(fmu: &Fmu) -> Result<(), String> {
     fmu.ok(fmu.get_state(&mut s), "fmi2GetFMUstate")?;
     let bytes = fmu.serialize(s);
     let mut d = ptr::null_mut();
-    let result = bytes.and_then(|b| fmu.ok(fmu.deserialize(&b, &mut d), "fmi2DeSerializeFMUstate of the FMU's own bytes"))
+    let result = bytes
+        .and_then(|b| fmu.ok(fmu.deserialize(&b, &mut d), "fmi2DeSerializeFMUstate of the FMU's own bytes"))
         .and_then(|()| fmu.ok(fmu.set_state(d), "fmi2SetFMUstate"));
     fmu.free_state(&mut s);
     fmu.free_state(&mut d);
@@ -2666,7 +2851,11 @@ pub fn extreme_values_sweep(api: &Fmi2Api, p: &Profile) -> Vec<String> {
     let mut failures = Vec::new();
     for v in &p.vars {
         let values: Vec<Values> = match v.ty {
-            VarType::Real => WILD_REALS.iter().filter(|x| real_quality(v, **x) != Quality::Bad).map(|x| Values::Real(vec![*x])).collect(),
+            VarType::Real => WILD_REALS
+                .iter()
+                .filter(|x| real_quality(v, **x) != Quality::Bad)
+                .map(|x| Values::Real(vec![*x]))
+                .collect(),
             VarType::Integer => [0, -1, 1000, i32::MAX, i32::MIN]
                 .into_iter()
                 .filter(|x| integer_quality(v, *x) != Quality::Bad)
@@ -2748,7 +2937,9 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
         Ok(b) => b,
         Err(e) => return vec![format!("could not make a state: {e}")],
     };
-    let Some(layout) = SerialLayout::parse(&bytes) else { return vec!["the serialized state has an unknown layout".into()] };
+    let Some(layout) = SerialLayout::parse(&bytes) else {
+        return vec!["the serialized state has an unknown layout".into()];
+    };
     for i in layout.model.clone() {
         for &mask in masks {
             let mut b = bytes.clone();
@@ -2782,7 +2973,6 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
     failures
 }
 
-
 // ---------------------------------------------------------------------------
 // The hardening tests' runners, shared by every FMU crate's tests/fmi_*.rs.
 // ---------------------------------------------------------------------------
@@ -2800,7 +2990,14 @@ fn proptest_config(default_cases: u32) -> Config {
 /// by [`run_sequence`] against the reference model; the union of what they
 /// reached must cover the main states ([`Coverage::assert_meaningful`]).
 /// Needs [`CountingAlloc`] as the test binary's global allocator.
-pub fn random_call_sequences(name: &str, api: &Fmi2Api, p: &Profile, mix: Mix, cases: u32, len: std::ops::RangeInclusive<usize>) {
+pub fn random_call_sequences(
+    name: &str,
+    api: &Fmi2Api,
+    p: &Profile,
+    mix: Mix,
+    cases: u32,
+    len: std::ops::RangeInclusive<usize>,
+) {
     assert!(counting_installed(), "{name}: install CountingAlloc as #[global_allocator]");
     warm_up(api, p);
     let strategy = proptest::collection::vec((any::<u16>(), any::<u64>(), any::<u64>(), any::<u64>()), len);

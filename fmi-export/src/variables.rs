@@ -82,8 +82,7 @@ impl<M> Variable<M> {
             }
             SetPhase::Stepping => {
                 self.causality == Causality::Input
-                    || (self.causality == Causality::Parameter
-                        && self.variability == Variability::Tunable)
+                    || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
             }
         }
     }
@@ -120,9 +119,18 @@ impl<M> Table<M> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn real(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
-            causality: Causality, variability: Variability, initial: Option<Initial>,
-            get: fn(&M) -> f64, set: Option<fn(&mut M, f64)>) -> &mut Variable<M> {
+    fn real(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+        get: fn(&M) -> f64,
+        set: Option<fn(&mut M, f64)>,
+    ) -> &mut Variable<M> {
         self.push(Variable {
             name,
             value_reference: vr,
@@ -140,35 +148,78 @@ impl<M> Table<M> {
     }
 
     /// A fixed Real parameter (set before initialization ends).
-    pub fn parameter(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
-                     get: fn(&M) -> f64, set: fn(&mut M, f64)) -> &mut Variable<M> {
+    pub fn parameter(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> &mut Variable<M> {
         self.real(name, vr, unit, description, Causality::Parameter, Variability::Fixed, None, get, Some(set))
     }
 
     /// A tunable Real parameter (may also change between steps).
-    pub fn tunable(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
-                   get: fn(&M) -> f64, set: fn(&mut M, f64)) -> &mut Variable<M> {
+    pub fn tunable(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> &mut Variable<M> {
         self.real(name, vr, unit, description, Causality::Parameter, Variability::Tunable, None, get, Some(set))
     }
 
     /// A continuous Real input.
-    pub fn input(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
-                 get: fn(&M) -> f64, set: fn(&mut M, f64)) -> &mut Variable<M> {
+    pub fn input(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> &mut Variable<M> {
         self.real(name, vr, unit, description, Causality::Input, Variability::Continuous, None, get, Some(set))
     }
 
     /// A continuous Real output computed by the model (initial = calculated),
     /// depending directly on the named inputs.
-    pub fn output(&mut self, name: &'static str, vr: u32, unit: &'static str, description: &'static str,
-                  depends_on: &'static [&'static str], get: fn(&M) -> f64) -> &mut Variable<M> {
-        let v = self.real(name, vr, unit, description, Causality::Output, Variability::Continuous,
-                          Some(Initial::Calculated), get, None);
+    pub fn output(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        depends_on: &'static [&'static str],
+        get: fn(&M) -> f64,
+    ) -> &mut Variable<M> {
+        let v = self.real(
+            name,
+            vr,
+            unit,
+            description,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            get,
+            None,
+        );
         v.depends_on = Some(depends_on);
         v
     }
 
     /// A fixed parameter of a non-Real type (no unit).
-    fn fixed_parameter(&mut self, name: &'static str, vr: u32, description: &'static str, access: Access<M>) -> &mut Variable<M> {
+    fn fixed_parameter(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        description: &'static str,
+        access: Access<M>,
+    ) -> &mut Variable<M> {
         self.push(Variable {
             name,
             value_reference: vr,
@@ -186,14 +237,26 @@ impl<M> Table<M> {
     }
 
     /// A fixed Integer parameter.
-    pub fn integer_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
-                             get: fn(&M) -> i32, set: fn(&mut M, i32)) -> &mut Variable<M> {
+    pub fn integer_parameter(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        description: &'static str,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> &mut Variable<M> {
         self.fixed_parameter(name, vr, description, Access::Integer { get, set: Some(set) })
     }
 
     /// A fixed Boolean parameter.
-    pub fn boolean_parameter(&mut self, name: &'static str, vr: u32, description: &'static str,
-                             get: fn(&M) -> bool, set: fn(&mut M, bool)) -> &mut Variable<M> {
+    pub fn boolean_parameter(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        description: &'static str,
+        get: fn(&M) -> bool,
+        set: fn(&mut M, bool),
+    ) -> &mut Variable<M> {
         self.fixed_parameter(name, vr, description, Access::Boolean { get, set: Some(set) })
     }
 }

@@ -127,22 +127,46 @@ impl Evaluation {
     /// An evaluation buffer for a network of `hidden` neurons.
     pub fn new(hidden: usize) -> Self {
         Evaluation {
-            e: 0.0, de: 0.0, s: 0.0, s_delta: 0.0, x_a: InputVector::zeros(), forward: Forward::zeros(hidden),
-            norm_w_ih: 0.0, norm_w_ho: 0.0, w: [0.0; 4], y_hat: 0.0, u_c: 0.0, g_factor: 0.0,
-            delta_command: 0.0, delta_e: 0.0,
+            e: 0.0,
+            de: 0.0,
+            s: 0.0,
+            s_delta: 0.0,
+            x_a: InputVector::zeros(),
+            forward: Forward::zeros(hidden),
+            norm_w_ih: 0.0,
+            norm_w_ho: 0.0,
+            w: [0.0; 4],
+            y_hat: 0.0,
+            u_c: 0.0,
+            g_factor: 0.0,
+            delta_command: 0.0,
+            delta_e: 0.0,
         }
     }
 }
 
 /// Evaluate the control law (13)-(15) for the current signals and estimates.
-pub fn evaluate(gains: &Gains, scales: &[f64; 7], sensors: &Sensors, reference: &ReferenceSignal, adaptive: &Adaptive) -> Evaluation {
+pub fn evaluate(
+    gains: &Gains,
+    scales: &[f64; 7],
+    sensors: &Sensors,
+    reference: &ReferenceSignal,
+    adaptive: &Adaptive,
+) -> Evaluation {
     let mut out = Evaluation::new(adaptive.network.hidden());
     evaluate_into(gains, scales, sensors, reference, adaptive, &mut out);
     out
 }
 
 /// [`evaluate`] into an existing buffer (no allocation once sized).
-pub fn evaluate_into(gains: &Gains, scales: &[f64; 7], sensors: &Sensors, reference: &ReferenceSignal, adaptive: &Adaptive, out: &mut Evaluation) {
+pub fn evaluate_into(
+    gains: &Gains,
+    scales: &[f64; 7],
+    sensors: &Sensors,
+    reference: &ReferenceSignal,
+    adaptive: &Adaptive,
+    out: &mut Evaluation,
+) {
     let e = sensors.y_e - reference.y;
     let de = sensors.dy_e - reference.dy;
     let s = de + gains.lambda * e;

@@ -7,8 +7,7 @@ pub mod network;
 pub mod reference;
 
 use fmi_export::{
-    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, StateReader, StateWriter, Table,
-    Variable,
+    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, StateReader, StateWriter, Table, Variable,
 };
 use law::{Adaptive, Evaluation, Gains, Rates, ReferenceSignal, Sensors};
 use network::{Network, N_INPUTS};
@@ -30,7 +29,8 @@ pub const MAX_ADAPTATION_STEP: f64 = 0.01;
 pub const MAX_SUBSTEPS: f64 = 1e6;
 
 /// Names of the NN inputs, for the scale parameters (erratum 9).
-pub const SCALE_NAMES: [&str; 7] = ["scale_e", "scale_de", "scale_theta", "scale_omega_z1", "scale_v", "scale_dy_ref", "scale_ddy_ref"];
+pub const SCALE_NAMES: [&str; 7] =
+    ["scale_e", "scale_de", "scale_theta", "scale_omega_z1", "scale_v", "scale_dy_ref", "scale_ddy_ref"];
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct NnDepthController {
@@ -111,7 +111,6 @@ impl NnDepthController {
         ReferenceSignal { y, dy, ddy }
     }
 
-
     /// Parameter checks of fmi2ExitInitializationMode, each with a clear message.
     pub fn validate(&self) -> Result<(), String> {
         let g = &self.gains;
@@ -122,12 +121,21 @@ impl NnDepthController {
             return Err(format!("epsilon = {} rejected: the boundary layer must be positive (S/epsilon)", g.epsilon));
         }
         if !(g.lambda > 0.0) {
-            return Err(format!("lambda = {} rejected: the sliding surface S = de/dt + lambda e needs lambda > 0", g.lambda));
+            return Err(format!(
+                "lambda = {} rejected: the sliding surface S = de/dt + lambda e needs lambda > 0",
+                g.lambda
+            ));
         }
         if !(g.big_lambda > 0.0) {
             return Err(format!("Lambda = {} rejected: it must be positive (eq. 6)", g.big_lambda));
         }
-        for (name, value) in [("Gamma_ho", g.gamma_ho), ("Gamma_ih", g.gamma_ih), ("Gamma_k", g.gamma_k), ("Gamma_w", g.gamma_w), ("sigma", g.sigma)] {
+        for (name, value) in [
+            ("Gamma_ho", g.gamma_ho),
+            ("Gamma_ih", g.gamma_ih),
+            ("Gamma_k", g.gamma_k),
+            ("Gamma_w", g.gamma_w),
+            ("sigma", g.sigma),
+        ] {
             if value < 0.0 {
                 return Err(format!("{name} = {value} rejected: adaptation gains must not be negative"));
             }
@@ -148,7 +156,10 @@ impl NnDepthController {
             ));
         }
         if !(g.k_min..=g.k_max).contains(&self.k_hat_start) {
-            return Err(format!("k_hat_start = {} is outside [k_min, k_max] = [{}, {}]", self.k_hat_start, g.k_min, g.k_max));
+            return Err(format!(
+                "k_hat_start = {} is outside [k_min, k_max] = [{}, {}]",
+                self.k_hat_start, g.k_min, g.k_max
+            ));
         }
         for (name, s) in SCALE_NAMES.iter().zip(&self.scales) {
             if !(*s > 0.0) {
@@ -176,51 +187,178 @@ impl FmuModel for NnDepthController {
         let mut t = Table::<Self>::default();
         t.input("y_e", 1, "m", "Measured depth y_e (pressure sensor)", |m| m.sensors.y_e, |m, v| m.sensors.y_e = v);
         t.input("dy_e", 2, "m/s", "Measured depth rate dy_e/dt", |m| m.sensors.dy_e, |m, v| m.sensors.dy_e = v);
-        t.input("theta", 3, "rad", "Measured pitch theta (inclinometer)", |m| m.sensors.theta, |m, v| m.sensors.theta = v);
-        t.input("omega_z1", 4, "rad/s", "Measured pitch rate omega_z1 (rate gyro)", |m| m.sensors.omega_z1, |m, v| m.sensors.omega_z1 = v);
+        t.input(
+            "theta",
+            3,
+            "rad",
+            "Measured pitch theta (inclinometer)",
+            |m| m.sensors.theta,
+            |m, v| m.sensors.theta = v,
+        );
+        t.input(
+            "omega_z1",
+            4,
+            "rad/s",
+            "Measured pitch rate omega_z1 (rate gyro)",
+            |m| m.sensors.omega_z1,
+            |m, v| m.sensors.omega_z1 = v,
+        );
         t.input("v", 5, "m/s", "Measured speed v", |m| m.sensors.v, |m, v| m.sensors.v = v);
-        t.input("y_cmd", 6, "m", "Depth command (passed through the reference prefilter)", |m| m.y_cmd, |m, v| m.y_cmd = v);
-        t.output("delta_e", 10, "rad", "Depth-plane deflection delta_e, eq. (14), clamped to +-delta_max", ALL_INPUTS, |m| m.eval.delta_e);
+        t.input(
+            "y_cmd",
+            6,
+            "m",
+            "Depth command (passed through the reference prefilter)",
+            |m| m.y_cmd,
+            |m, v| m.y_cmd = v,
+        );
+        t.output(
+            "delta_e",
+            10,
+            "rad",
+            "Depth-plane deflection delta_e, eq. (14), clamped to +-delta_max",
+            ALL_INPUTS,
+            |m| m.eval.delta_e,
+        );
         t.output("S", 11, "m/s", "Sliding surface S = de/dt + lambda e", DEPTH_INPUTS, |m| m.eval.s);
         t.output("e", 12, "m", "Tracking error e = y_e - y_em", DEPTH_INPUTS, |m| m.eval.e);
         t.output("y_ref", 13, "m", "Filtered reference depth y_em", &["y_cmd"], |m| m.reference_signal().y);
         t.output("dy_ref", 14, "m/s", "Reference depth rate dy_em/dt", &["y_cmd"], |m| m.reference_signal().dy);
-        t.output("ddy_ref", 15, "m/s2", "Reference depth acceleration d2y_em/dt2", &["y_cmd"], |m| m.reference_signal().ddy);
+        t.output("ddy_ref", 15, "m/s2", "Reference depth acceleration d2y_em/dt2", &["y_cmd"], |m| {
+            m.reference_signal().ddy
+        });
         t.output("Y_hat", 16, "m/s2", "Estimate of Y(x) of eq. (7) used in eq. (14)", ALL_INPUTS, |m| m.eval.y_hat);
         t.output("u_c", 17, "m/s2", "Compensation term u_c of eq. (15)", ALL_INPUTS, |m| m.eval.u_c);
-        t.output("k_hat", 18, "1/m", "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max]", &[], |m| m.adaptive.k_hat);
+        t.output("k_hat", 18, "1/m", "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max]", &[], |m| {
+            m.adaptive.k_hat
+        });
         t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat", &[], |m| m.eval.norm_w_ih);
         t.output("norm_W_ho", 20, "m/s2", "Frobenius norm of W_ho_hat", &[], |m| m.eval.norm_w_ho);
         t.output("b_hat_1", 21, "1", "b_hat_1 of eq. (19)", &[], |m| m.adaptive.b_hat[0]);
         t.output("b_hat_2", 22, "1", "b_hat_2 of eq. (19)", &[], |m| m.adaptive.b_hat[1]);
         t.output("b_hat_3", 23, "1", "b_hat_3 of eq. (19)", &[], |m| m.adaptive.b_hat[2]);
         t.output("b_hat_4", 24, "1", "b_hat_4 of eq. (19)", &[], |m| m.adaptive.b_hat[3]);
-        t.parameter("Gamma_ho", 30, "1", "Gamma_ho: adaptation gain of W_ho, eq. (16) (paper: 5 I)", |m| m.gains.gamma_ho, |m, v| m.gains.gamma_ho = v)
-            .range(Some(0.0), None);
-        t.parameter("Gamma_ih", 31, "1", "Gamma_ih: adaptation gain of W_ih, eq. (17) (paper: 0.2 I)", |m| m.gains.gamma_ih, |m, v| m.gains.gamma_ih = v)
-            .range(Some(0.0), None);
-        t.parameter("Gamma_k", 32, "1", "Gamma_k: adaptation gain of k_hat, eq. (18) (paper: 0.05)", |m| m.gains.gamma_k, |m, v| m.gains.gamma_k = v)
-            .range(Some(0.0), None);
-        t.parameter("Gamma_w", 33, "1", "Gamma_w: adaptation gain of b_hat, eq. (19) (not in the paper; 0.01 to 0.1 converge, 0 diverges)",
-                    |m| m.gains.gamma_w, |m, v| m.gains.gamma_w = v)
-            .range(Some(0.0), None);
-        t.parameter("lambda", 34, "1/s", "lambda: slope of the sliding surface S = de/dt + lambda e (paper: 4)", |m| m.gains.lambda, |m, v| m.gains.lambda = v);
-        t.parameter("Lambda", 35, "1/s", "Lambda of eq. (6): the S-dynamics the NN's Y of eq. (7) contains; used by the law only with known_terms",
-                    |m| m.gains.big_lambda, |m, v| m.gains.big_lambda = v);
-        t.parameter("epsilon", 36, "m/s", "epsilon: boundary-layer width of S_Delta (paper: 0.3)", |m| m.gains.epsilon, |m, v| m.gains.epsilon = v);
-        t.integer_parameter("hidden", 37, "p: number of hidden neurons of the NN, eq. (3) (paper: 10)", |m| m.hidden, |m, v| m.hidden = v);
-        t.parameter("tau_ref", 38, "s", "Time constant of the critically damped reference prefilter (0 = raw step)", |m| m.tau_ref, |m, v| m.tau_ref = v);
-        t.parameter("delta_max", 39, "rad", "delta_max: deflection limit; delta_e is clamped to +-delta_max", |m| m.gains.delta_max, |m, v| m.gains.delta_max = v);
-        t.parameter("k_hat_start", 40, "1/m", "k_hat(0): initial estimate of k29", |m| m.k_hat_start, |m, v| m.k_hat_start = v);
-        t.parameter("k_min", 41, "1/m", "Lower projection bound of k_hat (same sign as k_max, not containing 0)", |m| m.gains.k_min, |m, v| m.gains.k_min = v);
+        t.parameter(
+            "Gamma_ho",
+            30,
+            "1",
+            "Gamma_ho: adaptation gain of W_ho, eq. (16) (paper: 5 I)",
+            |m| m.gains.gamma_ho,
+            |m, v| m.gains.gamma_ho = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "Gamma_ih",
+            31,
+            "1",
+            "Gamma_ih: adaptation gain of W_ih, eq. (17) (paper: 0.2 I)",
+            |m| m.gains.gamma_ih,
+            |m, v| m.gains.gamma_ih = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "Gamma_k",
+            32,
+            "1",
+            "Gamma_k: adaptation gain of k_hat, eq. (18) (paper: 0.05)",
+            |m| m.gains.gamma_k,
+            |m, v| m.gains.gamma_k = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "Gamma_w",
+            33,
+            "1",
+            "Gamma_w: adaptation gain of b_hat, eq. (19) (not in the paper; 0.01 to 0.1 converge, 0 diverges)",
+            |m| m.gains.gamma_w,
+            |m, v| m.gains.gamma_w = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "lambda",
+            34,
+            "1/s",
+            "lambda: slope of the sliding surface S = de/dt + lambda e (paper: 4)",
+            |m| m.gains.lambda,
+            |m, v| m.gains.lambda = v,
+        );
+        t.parameter(
+            "Lambda",
+            35,
+            "1/s",
+            "Lambda of eq. (6): the S-dynamics the NN's Y of eq. (7) contains; used by the law only with known_terms",
+            |m| m.gains.big_lambda,
+            |m, v| m.gains.big_lambda = v,
+        );
+        t.parameter(
+            "epsilon",
+            36,
+            "m/s",
+            "epsilon: boundary-layer width of S_Delta (paper: 0.3)",
+            |m| m.gains.epsilon,
+            |m, v| m.gains.epsilon = v,
+        );
+        t.integer_parameter(
+            "hidden",
+            37,
+            "p: number of hidden neurons of the NN, eq. (3) (paper: 10)",
+            |m| m.hidden,
+            |m, v| m.hidden = v,
+        );
+        t.parameter(
+            "tau_ref",
+            38,
+            "s",
+            "Time constant of the critically damped reference prefilter (0 = raw step)",
+            |m| m.tau_ref,
+            |m, v| m.tau_ref = v,
+        );
+        t.parameter(
+            "delta_max",
+            39,
+            "rad",
+            "delta_max: deflection limit; delta_e is clamped to +-delta_max",
+            |m| m.gains.delta_max,
+            |m, v| m.gains.delta_max = v,
+        );
+        t.parameter(
+            "k_hat_start",
+            40,
+            "1/m",
+            "k_hat(0): initial estimate of k29",
+            |m| m.k_hat_start,
+            |m, v| m.k_hat_start = v,
+        );
+        t.parameter(
+            "k_min",
+            41,
+            "1/m",
+            "Lower projection bound of k_hat (same sign as k_max, not containing 0)",
+            |m| m.gains.k_min,
+            |m, v| m.gains.k_min = v,
+        );
         t.parameter("k_max", 42, "1/m", "Upper projection bound of k_hat", |m| m.gains.k_max, |m, v| m.gains.k_max = v);
         t.parameter("scale_e", 43, "m", "Scale of NN input e", |m| m.scales[0], |m, v| m.scales[0] = v);
         t.parameter("scale_de", 44, "m/s", "Scale of NN input de/dt", |m| m.scales[1], |m, v| m.scales[1] = v);
         t.parameter("scale_theta", 45, "rad", "Scale of NN input theta", |m| m.scales[2], |m, v| m.scales[2] = v);
-        t.parameter("scale_omega_z1", 46, "rad/s", "Scale of NN input omega_z1", |m| m.scales[3], |m, v| m.scales[3] = v);
+        t.parameter(
+            "scale_omega_z1",
+            46,
+            "rad/s",
+            "Scale of NN input omega_z1",
+            |m| m.scales[3],
+            |m, v| m.scales[3] = v,
+        );
         t.parameter("scale_v", 47, "m/s", "Scale of NN input v", |m| m.scales[4], |m, v| m.scales[4] = v);
         t.parameter("scale_dy_ref", 48, "m/s", "Scale of NN input dy_em/dt", |m| m.scales[5], |m, v| m.scales[5] = v);
-        t.parameter("scale_ddy_ref", 49, "m/s2", "Scale of NN input d2y_em/dt2", |m| m.scales[6], |m, v| m.scales[6] = v);
+        t.parameter(
+            "scale_ddy_ref",
+            49,
+            "m/s2",
+            "Scale of NN input d2y_em/dt2",
+            |m| m.scales[6],
+            |m, v| m.scales[6] = v,
+        );
         t.parameter("sigma", 51, "1", "sigma-modification (leakage) of eqs. (16), (17), (19): adds -sigma Gamma W to each law (0: the paper's laws)",
                     |m| m.gains.sigma, |m, v| m.gains.sigma = v)
             .range(Some(0.0), None);
@@ -249,7 +387,8 @@ impl FmuModel for NnDepthController {
         self.validate().map_err(ModelError)?;
         // Weights start at 0 (section 5), sized by `hidden`; the reference
         // starts at rest at the measured depth.
-        self.adaptive = Adaptive { network: Network::zeros(self.hidden as usize), k_hat: self.k_hat_start, b_hat: [0.0; 4] };
+        self.adaptive =
+            Adaptive { network: Network::zeros(self.hidden as usize), k_hat: self.k_hat_start, b_hat: [0.0; 4] };
         self.reference = Reference { y: self.sensors.y_e, dy: 0.0 };
         Ok(())
     }
@@ -276,7 +415,8 @@ impl FmuModel for NnDepthController {
         let sub = h / n;
         debug_assert!(
             {
-                let fresh = law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive);
+                let fresh =
+                    law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive);
                 // Bitwise, so that NaN (from extreme but admissible inputs) compares equal to itself.
                 [(fresh.delta_e, self.eval.delta_e), (fresh.s_delta, self.eval.s_delta), (fresh.y_hat, self.eval.y_hat)]
                     .iter()
@@ -310,7 +450,19 @@ impl FmuModel for NnDepthController {
 
     fn save_state(&self, out: &mut StateWriter) {
         let g = &self.gains;
-        out.f64s(&[g.gamma_ho, g.gamma_ih, g.gamma_k, g.gamma_w, g.lambda, g.big_lambda, g.epsilon, g.delta_max, g.k_min, g.k_max, g.sigma]);
+        out.f64s(&[
+            g.gamma_ho,
+            g.gamma_ih,
+            g.gamma_k,
+            g.gamma_w,
+            g.lambda,
+            g.big_lambda,
+            g.epsilon,
+            g.delta_max,
+            g.k_min,
+            g.k_max,
+            g.sigma,
+        ]);
         out.bool(g.known_terms);
         out.i32(self.hidden);
         out.f64(self.tau_ref);
@@ -330,8 +482,18 @@ impl FmuModel for NnDepthController {
         let g = input.f64s_exact(11)?;
         let known_terms = input.bool()?;
         self.gains = Gains {
-            gamma_ho: g[0], gamma_ih: g[1], gamma_k: g[2], gamma_w: g[3], lambda: g[4], big_lambda: g[5],
-            epsilon: g[6], delta_max: g[7], k_min: g[8], k_max: g[9], sigma: g[10], known_terms,
+            gamma_ho: g[0],
+            gamma_ih: g[1],
+            gamma_k: g[2],
+            gamma_w: g[3],
+            lambda: g[4],
+            big_lambda: g[5],
+            epsilon: g[6],
+            delta_max: g[7],
+            k_min: g[8],
+            k_max: g[9],
+            sigma: g[10],
+            known_terms,
         };
         self.hidden = input.i32()?;
         self.tau_ref = input.f64()?;

@@ -30,7 +30,14 @@ fn invalid_parameters_are_rejected_with_a_message_naming_them() {
         (|c| c.gains.epsilon = -1.0, "epsilon"),
         (|c| c.gains.lambda = 0.0, "lambda"),
         (|c| c.gains.k_min = c.gains.k_max, "k_min"),
-        (|c| { c.gains.k_min = -0.01; c.gains.k_max = 0.01; c.k_hat_start = -0.005 }, "contain 0"),
+        (
+            |c| {
+                c.gains.k_min = -0.01;
+                c.gains.k_max = 0.01;
+                c.k_hat_start = -0.005
+            },
+            "contain 0",
+        ),
         (|c| c.k_hat_start = 1.0, "k_hat_start"),
         (|c| c.gains.gamma_w = -0.1, "Gamma_w"),
         (|c| c.tau_ref = -1.0, "tau_ref"),

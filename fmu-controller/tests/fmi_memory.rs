@@ -18,6 +18,12 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_export::fmi2_api!(fmu_controller::__fmi2_exports);
-    let p = Profile::of::<NnDepthController>().good("v", 5.0, 40.0).good("theta", -0.4, 0.4).good("omega_z1", -0.3, 0.3).good("dy_e", -3.0, 3.0).good("y_e", -5.0, 80.0).good("y_cmd", 0.0, 80.0);
+    let p = Profile::of::<NnDepthController>()
+        .good("v", 5.0, 40.0)
+        .good("theta", -0.4, 0.4)
+        .good("omega_z1", -0.3, 0.3)
+        .good("dy_e", -3.0, 3.0)
+        .good("y_e", -5.0, 80.0)
+        .good("y_cmd", 0.0, 80.0);
     ts::memory_test(&api, &p, 1 << 20);
 }

@@ -18,10 +18,16 @@ fn api() -> ts::Fmi2Api {
 
 #[test]
 fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
-    ts::assert_no_violations("NnDepthController", ts::extreme_values_sweep(&api(), &Profile::of::<NnDepthController>()));
+    ts::assert_no_violations(
+        "NnDepthController",
+        ts::extreme_values_sweep(&api(), &Profile::of::<NnDepthController>()),
+    );
 }
 
 #[test]
 fn hardening_edited_state_bytes_are_rejected_or_harmless() {
-    ts::assert_no_violations("NnDepthController", ts::corrupted_state_sweep(&api(), &Profile::of::<NnDepthController>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]));
+    ts::assert_no_violations(
+        "NnDepthController",
+        ts::corrupted_state_sweep(&api(), &Profile::of::<NnDepthController>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]),
+    );
 }

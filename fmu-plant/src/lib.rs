@@ -57,8 +57,8 @@ macro_rules! coefficient_table {
     };
 }
 coefficient_table!(
-    k11, k14, k18, k21, k22, k231, k232, k24, k25, k26, k27, k28, k29, k301, k302, k31, k32, k34, k35, k36, k37,
-    k38, k39
+    k11, k14, k18, k21, k22, k231, k232, k24, k25, k26, k27, k28, k29, k301, k302, k31, k32, k34, k35, k36, k37, k38,
+    k39
 );
 
 /// Unit and role of each coefficient in eq. (1) (v in m/s, angles in rad).
@@ -110,8 +110,14 @@ impl FmuModel for AuvDepthPlant {
 
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.input("delta_e", 1, "rad", "Depth-plane deflection command delta_e; clamped to +-delta_max",
-                |m| m.delta_e, |m, v| m.delta_e = v);
+        t.input(
+            "delta_e",
+            1,
+            "rad",
+            "Depth-plane deflection command delta_e; clamped to +-delta_max",
+            |m| m.delta_e,
+            |m, v| m.delta_e = v,
+        );
         t.output("v", 2, "m/s", "Speed v", &[], |m| m.state.v);
         t.output("alpha", 3, "rad", "Angle of attack alpha", &[], |m| m.state.alpha);
         t.output("omega_z1", 4, "rad/s", "Pitch rate omega_z1", &[], |m| m.state.omega_z1);
@@ -126,10 +132,30 @@ impl FmuModel for AuvDepthPlant {
         }
         t.parameter("delta_max", 33, "rad", "Depth-plane deflection limit", |m| m.delta_max, |m, v| m.delta_max = v)
             .range(Some(0.0), Some(std::f64::consts::FRAC_PI_2));
-        t.parameter("v_0", 34, "m/s", "Initial speed v(0); must be positive (eq. 1 divides by v)",
-                    |m| m.initial.v, |m, v| m.initial.v = v);
-        t.parameter("alpha_0", 35, "rad", "Initial angle of attack alpha(0)", |m| m.initial.alpha, |m, v| m.initial.alpha = v);
-        t.parameter("omega_z1_0", 36, "rad/s", "Initial pitch rate omega_z1(0)", |m| m.initial.omega_z1, |m, v| m.initial.omega_z1 = v);
+        t.parameter(
+            "v_0",
+            34,
+            "m/s",
+            "Initial speed v(0); must be positive (eq. 1 divides by v)",
+            |m| m.initial.v,
+            |m, v| m.initial.v = v,
+        );
+        t.parameter(
+            "alpha_0",
+            35,
+            "rad",
+            "Initial angle of attack alpha(0)",
+            |m| m.initial.alpha,
+            |m, v| m.initial.alpha = v,
+        );
+        t.parameter(
+            "omega_z1_0",
+            36,
+            "rad/s",
+            "Initial pitch rate omega_z1(0)",
+            |m| m.initial.omega_z1,
+            |m, v| m.initial.omega_z1 = v,
+        );
         t.parameter("theta_0", 37, "rad", "Initial pitch theta(0)", |m| m.initial.theta, |m, v| m.initial.theta = v);
         t.parameter("y_e_0", 38, "m", "Initial depth y_e(0)", |m| m.initial.y_e, |m, v| m.initial.y_e = v);
         t.parameter("x_e_0", 39, "m", "Initial distance x_e(0)", |m| m.initial.x_e, |m, v| m.initial.x_e = v);
@@ -144,10 +170,17 @@ impl FmuModel for AuvDepthPlant {
 
     fn parameter_sets() -> Vec<ParameterSet> {
         vec![
-            coefficient_set("forward-plane", "The default: forward depth plane, C_Yd = +0.4 (minimum phase).",
-                            Vehicle::FORWARD_PLANE),
-            coefficient_set("stern-plane", "Stern depth plane, C_Yd = -0.4: non-minimum phase (zero at +6.44 rad/s \
-                at 30 m/s); the paper's controller loops instead of diving with it.", Vehicle::STERN_PLANE),
+            coefficient_set(
+                "forward-plane",
+                "The default: forward depth plane, C_Yd = +0.4 (minimum phase).",
+                Vehicle::FORWARD_PLANE,
+            ),
+            coefficient_set(
+                "stern-plane",
+                "Stern depth plane, C_Yd = -0.4: non-minimum phase (zero at +6.44 rad/s \
+                at 30 m/s); the paper's controller loops instead of diving with it.",
+                Vehicle::STERN_PLANE,
+            ),
         ]
     }
 
@@ -187,9 +220,7 @@ impl FmuModel for AuvDepthPlant {
             set(self, value);
         }
         self.delta_max = input.f64()?;
-        let six = |r: &mut StateReader| -> Result<[f64; 6], DecodeError> {
-            Ok(r.f64s_exact(6)?.try_into().unwrap())
-        };
+        let six = |r: &mut StateReader| -> Result<[f64; 6], DecodeError> { Ok(r.f64s_exact(6)?.try_into().unwrap()) };
         self.initial = State::from_array(six(input)?);
         self.state = State::from_array(six(input)?);
         self.delta_e = input.f64()?;

@@ -23,5 +23,8 @@ fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
 
 #[test]
 fn hardening_edited_state_bytes_are_rejected_or_harmless() {
-    ts::assert_no_violations("AuvDepthPlant", ts::corrupted_state_sweep(&api(), &Profile::of::<AuvDepthPlant>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]));
+    ts::assert_no_violations(
+        "AuvDepthPlant",
+        ts::corrupted_state_sweep(&api(), &Profile::of::<AuvDepthPlant>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]),
+    );
 }

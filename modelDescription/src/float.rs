@@ -43,9 +43,7 @@ pub fn serialize<S: Serializer>(value: &Option<f64>, serializer: S) -> Result<S:
 /// Deserializes an attribute's text as `Some(f64)`.
 pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<f64>, D::Error> {
     let s = String::deserialize(deserializer)?;
-    parse(&s)
-        .map(Some)
-        .map_err(|e| serde::de::Error::custom(format_args!("invalid xs:double {s:?}: {e}")))
+    parse(&s).map(Some).map_err(|e| serde::de::Error::custom(format_args!("invalid xs:double {s:?}: {e}")))
 }
 
 #[cfg(test)]

@@ -38,13 +38,12 @@ mod variables;
 
 pub use structure::{DependencyKind, ModelStructure, Unknown, Unknowns};
 pub use types::{
-    BooleanType, EnumerationType, IntegerType, Item, RealType, SimpleType, SimpleTypeKind,
-    StringType, TypeDefinitions,
+    BooleanType, EnumerationType, IntegerType, Item, RealType, SimpleType, SimpleTypeKind, StringType, TypeDefinitions,
 };
 pub use units::{BaseUnit, DisplayUnit, Unit, UnitDefinitions};
 pub use variables::{
-    BooleanVariable, Causality, EnumerationVariable, Initial, IntegerVariable, ModelVariables,
-    RealVariable, ScalarVariable, StringVariable, Variability, VariableKind,
+    BooleanVariable, Causality, EnumerationVariable, Initial, IntegerVariable, ModelVariables, RealVariable,
+    ScalarVariable, StringVariable, Variability, VariableKind,
 };
 
 #[cfg(test)]
@@ -97,11 +96,7 @@ pub struct FmiModelDescription {
     #[serde(rename = "@guid")]
     pub guid: String,
     /// `@description`.
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
     /// `@author`.
     #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
@@ -110,77 +105,37 @@ pub struct FmiModelDescription {
     #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
     pub version: Option<String>,
     /// `@copyright`.
-    #[serde(
-        rename = "@copyright",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@copyright", default, skip_serializing_if = "Option::is_none")]
     pub copyright: Option<String>,
     /// `@license`.
     #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
     pub license: Option<String>,
     /// `@generationTool`.
-    #[serde(
-        rename = "@generationTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@generationTool", default, skip_serializing_if = "Option::is_none")]
     pub generation_tool: Option<String>,
     /// `@generationDateAndTime` (`xs:dateTime`, e.g. `2024-01-01T00:00:00Z`).
-    #[serde(
-        rename = "@generationDateAndTime",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@generationDateAndTime", default, skip_serializing_if = "Option::is_none")]
     pub generation_date_and_time: Option<String>,
     /// `@variableNamingConvention`: `"flat"` (XSD default) or `"structured"`.
-    #[serde(
-        rename = "@variableNamingConvention",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@variableNamingConvention", default, skip_serializing_if = "Option::is_none")]
     pub variable_naming_convention: Option<String>,
     /// `@numberOfEventIndicators`.
-    #[serde(
-        rename = "@numberOfEventIndicators",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@numberOfEventIndicators", default, skip_serializing_if = "Option::is_none")]
     pub number_of_event_indicators: Option<u32>,
     /// `<CoSimulation>`.
-    #[serde(
-        rename = "CoSimulation",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "CoSimulation", default, skip_serializing_if = "Option::is_none")]
     pub co_simulation: Option<CoSimulation>,
     /// `<UnitDefinitions>`.
-    #[serde(
-        rename = "UnitDefinitions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "UnitDefinitions", default, skip_serializing_if = "Option::is_none")]
     pub unit_definitions: Option<UnitDefinitions>,
     /// `<TypeDefinitions>`.
-    #[serde(
-        rename = "TypeDefinitions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "TypeDefinitions", default, skip_serializing_if = "Option::is_none")]
     pub type_definitions: Option<TypeDefinitions>,
     /// `<LogCategories>`.
-    #[serde(
-        rename = "LogCategories",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "LogCategories", default, skip_serializing_if = "Option::is_none")]
     pub log_categories: Option<LogCategories>,
     /// `<DefaultExperiment>`.
-    #[serde(
-        rename = "DefaultExperiment",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "DefaultExperiment", default, skip_serializing_if = "Option::is_none")]
     pub default_experiment: Option<DefaultExperiment>,
     /// `<ModelVariables>` (required).
     #[serde(rename = "ModelVariables")]
@@ -221,12 +176,8 @@ impl FmiModelDescription {
     /// Writes the description as an indented XML document starting with
     /// `<?xml version="1.0" encoding="UTF-8"?>`.
     pub fn to_xml(&self) -> Result<String, Error> {
-        let emitter = xml::EmitterConfig::new()
-            .perform_indent(true)
-            .indent_string("  ");
-        let out = serde_xml_rs::SerdeXml::new()
-            .emitter(emitter)
-            .to_string(self)?;
+        let emitter = xml::EmitterConfig::new().perform_indent(true).indent_string("  ");
+        let out = serde_xml_rs::SerdeXml::new().emitter(emitter).to_string(self)?;
         // xml-rs escapes `\n` and `\r` in attribute values but writes tabs raw, which
         // a parser normalizes to spaces. Every character of the document outside
         // markup is inside an attribute value (the model has no text content and
@@ -244,11 +195,7 @@ impl FmiModelDescription {
     /// 1-based index of the variable called `name` in `<ModelVariables>`, as
     /// used by `Unknown/@index`, `@dependencies` and `Real/@derivative`.
     pub fn variable_index(&self, name: &str) -> Option<u32> {
-        self.model_variables
-            .variables
-            .iter()
-            .position(|v| v.name == name)
-            .map(|i| i as u32 + 1)
+        self.model_variables.variables.iter().position(|v| v.name == name).map(|i| i as u32 + 1)
     }
 }
 
@@ -262,74 +209,34 @@ pub struct CoSimulation {
     #[serde(rename = "@modelIdentifier")]
     pub model_identifier: String,
     /// `@needsExecutionTool`.
-    #[serde(
-        rename = "@needsExecutionTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@needsExecutionTool", default, skip_serializing_if = "Option::is_none")]
     pub needs_execution_tool: Option<bool>,
     /// `@canHandleVariableCommunicationStepSize`.
-    #[serde(
-        rename = "@canHandleVariableCommunicationStepSize",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canHandleVariableCommunicationStepSize", default, skip_serializing_if = "Option::is_none")]
     pub can_handle_variable_communication_step_size: Option<bool>,
     /// `@canInterpolateInputs`.
-    #[serde(
-        rename = "@canInterpolateInputs",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canInterpolateInputs", default, skip_serializing_if = "Option::is_none")]
     pub can_interpolate_inputs: Option<bool>,
     /// `@canRunAsynchronuously` (sic, the XSD's spelling).
-    #[serde(
-        rename = "@canRunAsynchronuously",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canRunAsynchronuously", default, skip_serializing_if = "Option::is_none")]
     pub can_run_asynchronuously: Option<bool>,
     /// `@canBeInstantiatedOnlyOncePerProcess`.
-    #[serde(
-        rename = "@canBeInstantiatedOnlyOncePerProcess",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default, skip_serializing_if = "Option::is_none")]
     pub can_be_instantiated_only_once_per_process: Option<bool>,
     /// `@canNotUseMemoryManagementFunctions`.
-    #[serde(
-        rename = "@canNotUseMemoryManagementFunctions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default, skip_serializing_if = "Option::is_none")]
     pub can_not_use_memory_management_functions: Option<bool>,
     /// `@canGetAndSetFMUstate`.
-    #[serde(
-        rename = "@canGetAndSetFMUstate",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canGetAndSetFMUstate", default, skip_serializing_if = "Option::is_none")]
     pub can_get_and_set_fmu_state: Option<bool>,
     /// `@canSerializeFMUstate`.
-    #[serde(
-        rename = "@canSerializeFMUstate",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canSerializeFMUstate", default, skip_serializing_if = "Option::is_none")]
     pub can_serialize_fmu_state: Option<bool>,
     /// `@providesDirectionalDerivative`.
-    #[serde(
-        rename = "@providesDirectionalDerivative",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@providesDirectionalDerivative", default, skip_serializing_if = "Option::is_none")]
     pub provides_directional_derivative: Option<bool>,
     /// `@maxOutputDerivativeOrder`.
-    #[serde(
-        rename = "@maxOutputDerivativeOrder",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@maxOutputDerivativeOrder", default, skip_serializing_if = "Option::is_none")]
     pub max_output_derivative_order: Option<u32>,
 }
 
@@ -348,11 +255,7 @@ pub struct Category {
     #[serde(rename = "@name")]
     pub name: String,
     /// `@description`.
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
 }
 
@@ -360,35 +263,15 @@ pub struct Category {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct DefaultExperiment {
     /// `@startTime` in seconds.
-    #[serde(
-        rename = "@startTime",
-        default,
-        with = "float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@startTime", default, with = "float", skip_serializing_if = "Option::is_none")]
     pub start_time: Option<f64>,
     /// `@stopTime` in seconds.
-    #[serde(
-        rename = "@stopTime",
-        default,
-        with = "float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@stopTime", default, with = "float", skip_serializing_if = "Option::is_none")]
     pub stop_time: Option<f64>,
     /// `@tolerance`.
-    #[serde(
-        rename = "@tolerance",
-        default,
-        with = "float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@tolerance", default, with = "float", skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
     /// `@stepSize` in seconds (communication step size for co-simulation).
-    #[serde(
-        rename = "@stepSize",
-        default,
-        with = "float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@stepSize", default, with = "float", skip_serializing_if = "Option::is_none")]
     pub step_size: Option<f64>,
 }

@@ -15,11 +15,7 @@ use std::str::FromStr;
 
 /// Joins the items with single spaces (an empty list gives an empty string).
 pub fn join<T: Display>(items: &[T]) -> String {
-    items
-        .iter()
-        .map(ToString::to_string)
-        .collect::<Vec<_>>()
-        .join(" ")
+    items.iter().map(ToString::to_string).collect::<Vec<_>>().join(" ")
 }
 
 /// Splits on whitespace and parses every token.
@@ -28,19 +24,11 @@ where
     T: FromStr,
     T::Err: Display,
 {
-    s.split_whitespace()
-        .map(|tok| {
-            tok.parse::<T>()
-                .map_err(|e| format!("invalid list item {tok:?}: {e}"))
-        })
-        .collect()
+    s.split_whitespace().map(|tok| tok.parse::<T>().map_err(|e| format!("invalid list item {tok:?}: {e}"))).collect()
 }
 
 /// Serializes `Some(list)` as one space-separated string.
-pub fn serialize<T: Display, S: Serializer>(
-    value: &Option<Vec<T>>,
-    serializer: S,
-) -> Result<S::Ok, S::Error> {
+pub fn serialize<T: Display, S: Serializer>(value: &Option<Vec<T>>, serializer: S) -> Result<S::Ok, S::Error> {
     match value {
         Some(items) => serializer.serialize_str(&join(items)),
         None => serializer.serialize_none(),

@@ -12,18 +12,10 @@ pub struct ModelStructure {
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
     /// `<Derivatives>`: one `<Unknown>` per continuous-time state derivative.
-    #[serde(
-        rename = "Derivatives",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "Derivatives", default, skip_serializing_if = "Option::is_none")]
     pub derivatives: Option<Unknowns>,
     /// `<InitialUnknowns>`: unknowns of Initialization Mode.
-    #[serde(
-        rename = "InitialUnknowns",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "InitialUnknowns", default, skip_serializing_if = "Option::is_none")]
     pub initial_unknowns: Option<Unknowns>,
 }
 
@@ -45,20 +37,10 @@ pub struct Unknown {
     /// `@dependencies`: 1-based indices, space-separated. `None` omits the
     /// attribute (dependent on all knowns); `Some(vec![])` writes
     /// `dependencies=""` (depends on nothing).
-    #[serde(
-        rename = "@dependencies",
-        default,
-        with = "crate::list_attr",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@dependencies", default, with = "crate::list_attr", skip_serializing_if = "Option::is_none")]
     pub dependencies: Option<Vec<u32>>,
     /// `@dependenciesKind`: one kind per entry of `dependencies`, space-separated.
-    #[serde(
-        rename = "@dependenciesKind",
-        default,
-        with = "crate::list_attr",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@dependenciesKind", default, with = "crate::list_attr", skip_serializing_if = "Option::is_none")]
     pub dependencies_kind: Option<Vec<DependencyKind>>,
 }
 

@@ -4,12 +4,7 @@
 use super::*;
 
 fn real(name: &str, vr: u32, kind: RealVariable) -> ScalarVariable {
-    ScalarVariable {
-        name: name.into(),
-        value_reference: vr,
-        kind: VariableKind::Real(kind),
-        ..Default::default()
-    }
+    ScalarVariable { name: name.into(), value_reference: vr, kind: VariableKind::Real(kind), ..Default::default() }
 }
 
 /// Writes `xml` into the directory named by `MODEL_DESCRIPTION_XML_OUT`, if set,
@@ -54,15 +49,8 @@ fn full_description() -> FmiModelDescription {
             units: vec![
                 Unit {
                     name: "m".into(),
-                    base_unit: Some(BaseUnit {
-                        m: Some(1),
-                        ..Default::default()
-                    }),
-                    display_units: vec![DisplayUnit {
-                        name: "cm".into(),
-                        factor: Some(100.0),
-                        offset: None,
-                    }],
+                    base_unit: Some(BaseUnit { m: Some(1), ..Default::default() }),
+                    display_units: vec![DisplayUnit { name: "cm".into(), factor: Some(100.0), offset: None }],
                 },
                 Unit {
                     name: "degC".into(),
@@ -79,24 +67,13 @@ fn full_description() -> FmiModelDescription {
                         offset: Some(273.15),
                     }),
                     display_units: vec![
-                        DisplayUnit {
-                            name: "degF".into(),
-                            factor: Some(1.8),
-                            offset: Some(32.0),
-                        },
-                        DisplayUnit {
-                            name: "K".into(),
-                            factor: None,
-                            offset: Some(273.15),
-                        },
+                        DisplayUnit { name: "degF".into(), factor: Some(1.8), offset: Some(32.0) },
+                        DisplayUnit { name: "K".into(), factor: None, offset: Some(273.15) },
                     ],
                 },
                 Unit {
                     name: "rad".into(),
-                    base_unit: Some(BaseUnit {
-                        rad: Some(1),
-                        ..Default::default()
-                    }),
+                    base_unit: Some(BaseUnit { rad: Some(1), ..Default::default() }),
                     display_units: vec![DisplayUnit {
                         name: "deg".into(),
                         factor: Some(180.0 / std::f64::consts::PI),
@@ -105,41 +82,20 @@ fn full_description() -> FmiModelDescription {
                 },
                 Unit {
                     name: "N".into(),
-                    base_unit: Some(BaseUnit {
-                        kg: Some(1),
-                        m: Some(1),
-                        s: Some(-2),
-                        ..Default::default()
-                    }),
-                    display_units: vec![DisplayUnit {
-                        name: "kN".into(),
-                        factor: Some(0.001),
-                        offset: None,
-                    }],
+                    base_unit: Some(BaseUnit { kg: Some(1), m: Some(1), s: Some(-2), ..Default::default() }),
+                    display_units: vec![DisplayUnit { name: "kN".into(), factor: Some(0.001), offset: None }],
                 },
                 Unit {
                     name: "m/s".into(),
-                    base_unit: Some(BaseUnit {
-                        m: Some(1),
-                        s: Some(-1),
-                        ..Default::default()
-                    }),
+                    base_unit: Some(BaseUnit { m: Some(1), s: Some(-1), ..Default::default() }),
                     display_units: vec![],
                 },
                 Unit {
                     name: "m/s2".into(),
-                    base_unit: Some(BaseUnit {
-                        m: Some(1),
-                        s: Some(-2),
-                        ..Default::default()
-                    }),
+                    base_unit: Some(BaseUnit { m: Some(1), s: Some(-2), ..Default::default() }),
                     display_units: vec![],
                 },
-                Unit {
-                    name: "1".into(),
-                    base_unit: None,
-                    display_units: vec![],
-                },
+                Unit { name: "1".into(), base_unit: None, display_units: vec![] },
             ],
         }),
         type_definitions: Some(TypeDefinitions {
@@ -167,37 +123,21 @@ fn full_description() -> FmiModelDescription {
                         max: Some(i32::MAX),
                     }),
                 },
-                SimpleType {
-                    name: "Flag".into(),
-                    description: None,
-                    kind: SimpleTypeKind::Boolean(BooleanType {}),
-                },
-                SimpleType {
-                    name: "Label".into(),
-                    description: None,
-                    kind: SimpleTypeKind::String(StringType {}),
-                },
+                SimpleType { name: "Flag".into(), description: None, kind: SimpleTypeKind::Boolean(BooleanType {}) },
+                SimpleType { name: "Label".into(), description: None, kind: SimpleTypeKind::String(StringType {}) },
                 SimpleType {
                     name: "Mode".into(),
                     description: Some("Controller mode".into()),
                     kind: SimpleTypeKind::Enumeration(EnumerationType {
                         quantity: Some("Mode".into()),
                         items: vec![
-                            Item {
-                                name: "off".into(),
-                                value: 1,
-                                description: None,
-                            },
+                            Item { name: "off".into(), value: 1, description: None },
                             Item {
                                 name: "depthHold".into(),
                                 value: 2,
                                 description: Some("Hold commanded depth".into()),
                             },
-                            Item {
-                                name: "surface".into(),
-                                value: -3,
-                                description: None,
-                            },
+                            Item { name: "surface".into(), value: -3, description: None },
                         ],
                     }),
                 },
@@ -205,14 +145,8 @@ fn full_description() -> FmiModelDescription {
         }),
         log_categories: Some(LogCategories {
             categories: vec![
-                Category {
-                    name: "logEvents".into(),
-                    description: Some("Log events".into()),
-                },
-                Category {
-                    name: "logStatusError".into(),
-                    description: None,
-                },
+                Category { name: "logEvents".into(), description: Some("Log events".into()) },
+                Category { name: "logStatusError".into(), description: None },
             ],
         }),
         default_experiment: Some(DefaultExperiment {
@@ -238,11 +172,7 @@ fn full_description() -> FmiModelDescription {
                     ..real(
                         "z",
                         1,
-                        RealVariable {
-                            declared_type: Some("Depth".into()),
-                            start: Some(1.5),
-                            ..Default::default()
-                        },
+                        RealVariable { declared_type: Some("Depth".into()), start: Some(1.5), ..Default::default() },
                     )
                 },
                 // 3
@@ -252,11 +182,7 @@ fn full_description() -> FmiModelDescription {
                     ..real(
                         "der(z)",
                         2,
-                        RealVariable {
-                            unit: Some("m/s".into()),
-                            derivative: Some(2),
-                            ..Default::default()
-                        },
+                        RealVariable { unit: Some("m/s".into()), derivative: Some(2), ..Default::default() },
                     )
                 },
                 // 4
@@ -337,10 +263,7 @@ fn full_description() -> FmiModelDescription {
                 ScalarVariable {
                     causality: Some(Causality::CalculatedParameter),
                     variability: Some(Variability::Tunable),
-                    kind: VariableKind::String(StringVariable {
-                        declared_type: None,
-                        start: None,
-                    }),
+                    kind: VariableKind::String(StringVariable { declared_type: None, start: None }),
                     ..real("id", 8, RealVariable::default())
                 },
                 // 10
@@ -350,11 +273,7 @@ fn full_description() -> FmiModelDescription {
                     ..real(
                         "g",
                         9,
-                        RealVariable {
-                            start: Some(-9.80665),
-                            unit: Some("m/s2".into()),
-                            ..Default::default()
-                        },
+                        RealVariable { start: Some(-9.80665), unit: Some("m/s2".into()), ..Default::default() },
                     )
                 },
                 // 11
@@ -369,24 +288,13 @@ fn full_description() -> FmiModelDescription {
         model_structure: ModelStructure {
             outputs: Some(Unknowns {
                 unknowns: vec![
-                    Unknown {
-                        index: 2,
-                        dependencies: Some(vec![]),
-                        dependencies_kind: Some(vec![]),
-                    },
+                    Unknown { index: 2, dependencies: Some(vec![]), dependencies_kind: Some(vec![]) },
                     Unknown {
                         index: 8,
                         dependencies: Some(vec![2, 4]),
-                        dependencies_kind: Some(vec![
-                            DependencyKind::Dependent,
-                            DependencyKind::Discrete,
-                        ]),
+                        dependencies_kind: Some(vec![DependencyKind::Dependent, DependencyKind::Discrete]),
                     },
-                    Unknown {
-                        index: 11,
-                        dependencies: None,
-                        dependencies_kind: None,
-                    },
+                    Unknown { index: 11, dependencies: None, dependencies_kind: None },
                 ],
             }),
             derivatives: Some(Unknowns {
@@ -402,26 +310,10 @@ fn full_description() -> FmiModelDescription {
             }),
             initial_unknowns: Some(Unknowns {
                 unknowns: vec![
-                    Unknown {
-                        index: 3,
-                        dependencies: Some(vec![2, 10]),
-                        dependencies_kind: None,
-                    },
-                    Unknown {
-                        index: 8,
-                        dependencies: Some(vec![]),
-                        dependencies_kind: None,
-                    },
-                    Unknown {
-                        index: 9,
-                        dependencies: None,
-                        dependencies_kind: None,
-                    },
-                    Unknown {
-                        index: 11,
-                        dependencies: Some(vec![]),
-                        dependencies_kind: None,
-                    },
+                    Unknown { index: 3, dependencies: Some(vec![2, 10]), dependencies_kind: None },
+                    Unknown { index: 8, dependencies: Some(vec![]), dependencies_kind: None },
+                    Unknown { index: 9, dependencies: None, dependencies_kind: None },
+                    Unknown { index: 11, dependencies: Some(vec![]), dependencies_kind: None },
                 ],
             }),
         },
@@ -444,39 +336,20 @@ fn minimal_round_trip_and_empty_optionals() {
     let md = FmiModelDescription {
         model_name: "M".into(),
         guid: "g".into(),
-        model_variables: ModelVariables {
-            variables: vec![real("x", 0, RealVariable::default())],
-        },
+        model_variables: ModelVariables { variables: vec![real("x", 0, RealVariable::default())] },
         model_structure: ModelStructure {
-            outputs: Some(Unknowns {
-                unknowns: vec![Unknown {
-                    index: 1,
-                    ..Default::default()
-                }],
-            }),
+            outputs: Some(Unknowns { unknowns: vec![Unknown { index: 1, ..Default::default() }] }),
             ..Default::default()
         },
         ..Default::default()
     };
     let xml = md.to_xml().unwrap();
     assert_eq!(FmiModelDescription::from_xml(&xml).unwrap(), md);
-    assert!(
-        xml.contains(r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">"#),
-        "{xml}"
-    );
-    assert!(
-        xml.contains(r#"<ScalarVariable name="x" valueReference="0">"#),
-        "{xml}"
-    );
+    assert!(xml.contains(r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">"#), "{xml}");
+    assert!(xml.contains(r#"<ScalarVariable name="x" valueReference="0">"#), "{xml}");
     assert!(xml.contains("<Real />"), "{xml}");
     assert!(xml.contains(r#"<Unknown index="1" />"#), "{xml}");
-    for absent in [
-        "CoSimulation",
-        "UnitDefinitions",
-        "TypeDefinitions",
-        "Derivatives",
-        "dependencies",
-    ] {
+    for absent in ["CoSimulation", "UnitDefinitions", "TypeDefinitions", "Derivatives", "dependencies"] {
         assert!(!xml.contains(absent), "{absent} in {xml}");
     }
 }
@@ -497,17 +370,13 @@ fn written_xml_places_attributes_and_elements() {
         r#"<CoSimulation modelIdentifier="auv_depth" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true""#,
     );
     has(r#"canRunAsynchronuously="false""#);
-    has(
-        r#"canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false""#,
-    );
+    has(r#"canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false""#);
     has(r#"providesDirectionalDerivative="false" maxOutputDerivativeOrder="0" />"#);
     // Units.
     has(r#"<Unit name="m">"#);
     has(r#"<BaseUnit m="1" />"#);
     has(r#"<DisplayUnit name="cm" factor="100" />"#);
-    has(
-        r#"<BaseUnit kg="0" m="0" s="0" A="0" K="1" mol="0" cd="0" rad="0" factor="1" offset="273.15" />"#,
-    );
+    has(r#"<BaseUnit kg="0" m="0" s="0" A="0" K="1" mol="0" cd="0" rad="0" factor="1" offset="273.15" />"#);
     has(r#"<DisplayUnit name="degF" factor="1.8" offset="32" />"#);
     has(r#"<DisplayUnit name="deg" factor="57.29577951308232" />"#);
     has(r#"<Unit name="1" />"#);
@@ -528,9 +397,7 @@ fn written_xml_places_attributes_and_elements() {
     has(
         r#"<ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">"#,
     );
-    has(
-        r#"<ScalarVariable name="z" valueReference="1" causality="output" variability="continuous" initial="exact">"#,
-    );
+    has(r#"<ScalarVariable name="z" valueReference="1" causality="output" variability="continuous" initial="exact">"#);
     has(r#"<Real declaredType="Depth" start="1.5" />"#);
     has(r#"<Real unit="m/s" derivative="2" />"#);
     has(r#"valueReference="3" causality="input" canHandleMultipleSetPerTimeInstant="true">"#);
@@ -538,9 +405,7 @@ fn written_xml_places_attributes_and_elements() {
         r#"<Real quantity="Force" unit="N" displayUnit="kN" relativeQuantity="true" min="-250.5" max="INF" nominal="100" unbounded="true" start="0.30000000000000004" reinit="false" />"#,
     );
     has(r#"causality="calculatedParameter" variability="tunable">"#);
-    has(
-        r#"<Integer declaredType="Count" quantity="Count" min="-5" max="2147483647" start="-2147483648" />"#,
-    );
+    has(r#"<Integer declaredType="Count" quantity="Count" min="-5" max="2147483647" start="-2147483648" />"#);
     has(r#"<Boolean declaredType="Flag" start="true" />"#);
     has(r#"description="multi&#xA;line&#x9;attr""#);
     has(r#"<String declaredType="Label" start="  &lt;b&gt;&amp;&apos;q&quot;  " />"#);
@@ -716,14 +581,8 @@ fn parses_reference_fmu_style_description() {
     assert_eq!(md.fmi_version, "2.0");
     assert_eq!(md.model_name, "BouncingBall");
     assert_eq!(md.guid, "{1AE5E10D-9521-4DE3-80B9-D0EAAA7D5AF1}");
-    assert_eq!(
-        md.generation_tool.as_deref(),
-        Some("Reference FMUs (v0.0.29)")
-    );
-    assert_eq!(
-        md.generation_date_and_time.as_deref(),
-        Some("2024-01-30T09:23:17Z")
-    );
+    assert_eq!(md.generation_tool.as_deref(), Some("Reference FMUs (v0.0.29)"));
+    assert_eq!(md.generation_date_and_time.as_deref(), Some("2024-01-30T09:23:17Z"));
     assert_eq!(md.number_of_event_indicators, Some(1));
     assert_eq!(md.author, None);
 
@@ -739,21 +598,10 @@ fn parses_reference_fmu_style_description() {
     let units = &md.unit_definitions.as_ref().unwrap().units;
     assert_eq!(units.len(), 3);
     assert_eq!(units[1].name, "m/s");
-    assert_eq!(
-        units[1].base_unit,
-        Some(BaseUnit {
-            m: Some(1),
-            s: Some(-1),
-            ..Default::default()
-        })
-    );
+    assert_eq!(units[1].base_unit, Some(BaseUnit { m: Some(1), s: Some(-1), ..Default::default() }));
     assert_eq!(
         units[2].display_units,
-        vec![DisplayUnit {
-            name: "g".into(),
-            factor: Some(0.10197162129779283),
-            offset: None
-        }]
+        vec![DisplayUnit { name: "g".into(), factor: Some(0.10197162129779283), offset: None }]
     );
 
     let types = &md.type_definitions.as_ref().unwrap().simple_types;
@@ -769,22 +617,11 @@ fn parses_reference_fmu_style_description() {
     );
 
     let cats = &md.log_categories.as_ref().unwrap().categories;
-    assert_eq!(
-        cats[1],
-        Category {
-            name: "logStatusError".into(),
-            description: Some("Log error messages".into())
-        }
-    );
+    assert_eq!(cats[1], Category { name: "logStatusError".into(), description: Some("Log error messages".into()) });
 
     assert_eq!(
         md.default_experiment,
-        Some(DefaultExperiment {
-            start_time: Some(0.0),
-            stop_time: Some(3.0),
-            tolerance: None,
-            step_size: Some(0.01)
-        })
+        Some(DefaultExperiment { start_time: Some(0.0), stop_time: Some(3.0), tolerance: None, step_size: Some(0.01) })
     );
 
     let vars = &md.model_variables.variables;
@@ -822,20 +659,8 @@ fn parses_reference_fmu_style_description() {
     }
     assert_eq!(vars[7].causality, None);
     assert_eq!(vars[7].variability, Some(Variability::Constant));
-    assert_eq!(
-        vars[8].kind,
-        VariableKind::Integer(IntegerVariable {
-            start: Some(0),
-            ..Default::default()
-        })
-    );
-    assert_eq!(
-        vars[9].kind,
-        VariableKind::Boolean(BooleanVariable {
-            start: Some(false),
-            declared_type: None
-        })
-    );
+    assert_eq!(vars[8].kind, VariableKind::Integer(IntegerVariable { start: Some(0), ..Default::default() }));
+    assert_eq!(vars[9].kind, VariableKind::Boolean(BooleanVariable { start: Some(false), declared_type: None }));
 
     assert_eq!(md.variable_index("time"), Some(1));
     assert_eq!(md.variable_index("der(v)"), Some(5));
@@ -844,14 +669,7 @@ fn parses_reference_fmu_style_description() {
 
     let ms = &md.model_structure;
     let outputs = &ms.outputs.as_ref().unwrap().unknowns;
-    assert_eq!(
-        outputs[0],
-        Unknown {
-            index: 2,
-            dependencies: Some(vec![]),
-            dependencies_kind: None
-        }
-    );
+    assert_eq!(outputs[0], Unknown { index: 2, dependencies: Some(vec![]), dependencies_kind: None });
     assert_eq!(
         outputs[1],
         Unknown {
@@ -860,35 +678,14 @@ fn parses_reference_fmu_style_description() {
             dependencies_kind: Some(vec![DependencyKind::Dependent, DependencyKind::Dependent]),
         }
     );
-    assert_eq!(
-        outputs[2],
-        Unknown {
-            index: 9,
-            dependencies: None,
-            dependencies_kind: None
-        }
-    );
+    assert_eq!(outputs[2], Unknown { index: 9, dependencies: None, dependencies_kind: None });
     assert_eq!(outputs.len(), 4);
     let ders = &ms.derivatives.as_ref().unwrap().unknowns;
-    assert_eq!(
-        ders[1],
-        Unknown {
-            index: 5,
-            dependencies: Some(vec![]),
-            dependencies_kind: Some(vec![])
-        }
-    );
+    assert_eq!(ders[1], Unknown { index: 5, dependencies: Some(vec![]), dependencies_kind: Some(vec![]) });
     let init = &ms.initial_unknowns.as_ref().unwrap().unknowns;
     assert_eq!(init.len(), 2);
     assert_eq!(init[0].dependencies, Some(vec![4]));
-    assert_eq!(
-        init[1],
-        Unknown {
-            index: 5,
-            dependencies: None,
-            dependencies_kind: None
-        }
-    );
+    assert_eq!(init[1], Unknown { index: 5, dependencies: None, dependencies_kind: None });
 
     // What was parsed writes and re-parses to the same model.
     let written = md.to_xml().unwrap();
@@ -907,10 +704,7 @@ fn parse_errors_are_reported() {
     assert!(err.to_string().contains("valueReference"), "{err}");
     assert!(std::error::Error::source(&err).is_some());
 
-    let bad_kind = BOUNCING_BALL.replace(
-        r#"dependenciesKind="dependent"/>"#,
-        r#"dependenciesKind="sometimes"/>"#,
-    );
+    let bad_kind = BOUNCING_BALL.replace(r#"dependenciesKind="dependent"/>"#, r#"dependenciesKind="sometimes"/>"#);
     let err = FmiModelDescription::from_xml(&bad_kind).unwrap_err();
     assert!(err.to_string().contains("sometimes"), "{err}");
 

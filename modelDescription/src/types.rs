@@ -18,11 +18,7 @@ pub struct SimpleType {
     #[serde(rename = "@name")]
     pub name: String,
     /// `@description`.
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
     /// The type element (the XSD `xs:choice`), written as the only child element.
     #[serde(rename = "#content")]
@@ -60,49 +56,22 @@ pub struct RealType {
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
     /// `@displayUnit`.
-    #[serde(
-        rename = "@displayUnit",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
     pub display_unit: Option<String>,
     /// `@relativeQuantity` (XSD default false).
-    #[serde(
-        rename = "@relativeQuantity",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@relativeQuantity", default, skip_serializing_if = "Option::is_none")]
     pub relative_quantity: Option<bool>,
     /// `@min`.
-    #[serde(
-        rename = "@min",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@min", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
     /// `@max`.
-    #[serde(
-        rename = "@max",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@max", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
     /// `@nominal`.
-    #[serde(
-        rename = "@nominal",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@nominal", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub nominal: Option<f64>,
     /// `@unbounded` (XSD default false).
-    #[serde(
-        rename = "@unbounded",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@unbounded", default, skip_serializing_if = "Option::is_none")]
     pub unbounded: Option<bool>,
 }
 
@@ -149,10 +118,6 @@ pub struct Item {
     #[serde(rename = "@value")]
     pub value: i32,
     /// `@description`.
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
 }

@@ -55,20 +55,10 @@ pub struct BaseUnit {
     #[serde(rename = "@rad", default, skip_serializing_if = "Option::is_none")]
     pub rad: Option<i32>,
     /// `@factor` (XSD default 1).
-    #[serde(
-        rename = "@factor",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@factor", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub factor: Option<f64>,
     /// `@offset` (XSD default 0).
-    #[serde(
-        rename = "@offset",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@offset", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub offset: Option<f64>,
 }
 
@@ -79,19 +69,9 @@ pub struct DisplayUnit {
     #[serde(rename = "@name")]
     pub name: String,
     /// `@factor` (XSD default 1).
-    #[serde(
-        rename = "@factor",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@factor", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub factor: Option<f64>,
     /// `@offset` (XSD default 0).
-    #[serde(
-        rename = "@offset",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@offset", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub offset: Option<f64>,
 }

@@ -25,35 +25,19 @@ pub struct ScalarVariable {
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
     /// `@description`.
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
     /// `@causality` (XSD default `local`).
-    #[serde(
-        rename = "@causality",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@causality", default, skip_serializing_if = "Option::is_none")]
     pub causality: Option<Causality>,
     /// `@variability` (XSD default `continuous`).
-    #[serde(
-        rename = "@variability",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@variability", default, skip_serializing_if = "Option::is_none")]
     pub variability: Option<Variability>,
     /// `@initial` (default depends on causality and variability).
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<Initial>,
     /// `@canHandleMultipleSetPerTimeInstant` (only for inputs in Model Exchange).
-    #[serde(
-        rename = "@canHandleMultipleSetPerTimeInstant",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@canHandleMultipleSetPerTimeInstant", default, skip_serializing_if = "Option::is_none")]
     pub can_handle_multiple_set_per_time_instant: Option<bool>,
     /// The type element (the XSD `xs:choice`), written as the only child element.
     #[serde(rename = "#content")]
@@ -126,11 +110,7 @@ impl Default for VariableKind {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RealVariable {
     /// `@declaredType`, a `SimpleType/@name`.
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
     /// `@quantity`.
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
@@ -139,64 +119,28 @@ pub struct RealVariable {
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
     /// `@displayUnit`.
-    #[serde(
-        rename = "@displayUnit",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
     pub display_unit: Option<String>,
     /// `@relativeQuantity` (XSD default false).
-    #[serde(
-        rename = "@relativeQuantity",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@relativeQuantity", default, skip_serializing_if = "Option::is_none")]
     pub relative_quantity: Option<bool>,
     /// `@min`.
-    #[serde(
-        rename = "@min",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@min", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
     /// `@max`.
-    #[serde(
-        rename = "@max",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@max", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
     /// `@nominal`.
-    #[serde(
-        rename = "@nominal",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@nominal", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub nominal: Option<f64>,
     /// `@unbounded` (XSD default false).
-    #[serde(
-        rename = "@unbounded",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@unbounded", default, skip_serializing_if = "Option::is_none")]
     pub unbounded: Option<bool>,
     /// `@start`.
-    #[serde(
-        rename = "@start",
-        default,
-        with = "crate::float",
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@start", default, with = "crate::float", skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
     /// `@derivative`: 1-based index of the variable this one is the derivative of.
-    #[serde(
-        rename = "@derivative",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@derivative", default, skip_serializing_if = "Option::is_none")]
     pub derivative: Option<u32>,
     /// `@reinit` (XSD default false).
     #[serde(rename = "@reinit", default, skip_serializing_if = "Option::is_none")]
@@ -207,11 +151,7 @@ pub struct RealVariable {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct IntegerVariable {
     /// `@declaredType`.
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
     /// `@quantity`.
     #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
@@ -231,11 +171,7 @@ pub struct IntegerVariable {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct BooleanVariable {
     /// `@declaredType`.
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
     /// `@start`, written `true`/`false`.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
@@ -246,11 +182,7 @@ pub struct BooleanVariable {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct StringVariable {
     /// `@declaredType`.
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
     /// `@start`.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]

@@ -119,8 +119,8 @@ impl Description {
 }
 
 const COEFFICIENT_NAMES: [&str; 23] = [
-    "k11", "k14", "k18", "k21", "k22", "k231", "k232", "k24", "k25", "k26", "k27", "k28", "k29", "k301", "k302",
-    "k31", "k32", "k34", "k35", "k36", "k37", "k38", "k39",
+    "k11", "k14", "k18", "k21", "k22", "k231", "k232", "k24", "k25", "k26", "k27", "k28", "k29", "k301", "k302", "k31",
+    "k32", "k34", "k35", "k36", "k37", "k38", "k39",
 ];
 const OUTPUTS: [&str; 8] = ["v", "alpha", "omega_z1", "theta", "y_e", "x_e", "dy_e", "Theta"];
 const INITIAL_CONDITIONS: [&str; 6] = ["v_0", "alpha_0", "omega_z1_0", "theta_0", "y_e_0", "x_e_0"];
@@ -131,20 +131,58 @@ const INITIAL_CONDITIONS: [&str; 6] = ["v_0", "alpha_0", "omega_z1_0", "theta_0"
 /// The coefficients of eq. (1), as read from the modelDescription's start values.
 #[derive(Clone, Copy, Debug)]
 struct K {
-    k11: f64, k14: f64, k18: f64,
-    k21: f64, k22: f64, k231: f64, k232: f64, k24: f64, k25: f64, k26: f64, k27: f64, k28: f64, k29: f64,
-    k301: f64, k302: f64, k31: f64, k32: f64, k34: f64, k35: f64, k36: f64, k37: f64, k38: f64, k39: f64,
+    k11: f64,
+    k14: f64,
+    k18: f64,
+    k21: f64,
+    k22: f64,
+    k231: f64,
+    k232: f64,
+    k24: f64,
+    k25: f64,
+    k26: f64,
+    k27: f64,
+    k28: f64,
+    k29: f64,
+    k301: f64,
+    k302: f64,
+    k31: f64,
+    k32: f64,
+    k34: f64,
+    k35: f64,
+    k36: f64,
+    k37: f64,
+    k38: f64,
+    k39: f64,
 }
 
 impl K {
     fn from_description(d: &Description) -> Self {
         let k = |n: &str| d.start(n);
         K {
-            k11: k("k11"), k14: k("k14"), k18: k("k18"),
-            k21: k("k21"), k22: k("k22"), k231: k("k231"), k232: k("k232"), k24: k("k24"), k25: k("k25"),
-            k26: k("k26"), k27: k("k27"), k28: k("k28"), k29: k("k29"),
-            k301: k("k301"), k302: k("k302"), k31: k("k31"), k32: k("k32"), k34: k("k34"), k35: k("k35"),
-            k36: k("k36"), k37: k("k37"), k38: k("k38"), k39: k("k39"),
+            k11: k("k11"),
+            k14: k("k14"),
+            k18: k("k18"),
+            k21: k("k21"),
+            k22: k("k22"),
+            k231: k("k231"),
+            k232: k("k232"),
+            k24: k("k24"),
+            k25: k("k25"),
+            k26: k("k26"),
+            k27: k("k27"),
+            k28: k("k28"),
+            k29: k("k29"),
+            k301: k("k301"),
+            k302: k("k302"),
+            k31: k("k31"),
+            k32: k("k32"),
+            k34: k("k34"),
+            k35: k("k35"),
+            k36: k("k36"),
+            k37: k("k37"),
+            k38: k("k38"),
+            k39: k("k39"),
         }
     }
 }
@@ -217,12 +255,7 @@ fn reference(k: &K, x0: &X, d: f64, duration: f64) -> X {
     let b = richardson(k, x0, d, duration, 2 * n);
     for i in 0..6 {
         let scale = b[i].abs().max(1.0);
-        assert!(
-            (a[i] - b[i]).abs() < 1e-11 * scale,
-            "reference not converged in component {i}: {} vs {}",
-            a[i],
-            b[i]
-        );
+        assert!((a[i] - b[i]).abs() < 1e-11 * scale, "reference not converged in component {i}: {} vs {}", a[i], b[i]);
     }
     b
 }
@@ -240,9 +273,8 @@ struct Plant {
 
 impl Plant {
     fn new(imp: &Fmi2Import, name: &str) -> Self {
-        let inst = imp
-            .instantiate_cs(name, false, false)
-            .unwrap_or_else(|e| panic!("fmi2Instantiate of {name} failed: {e}"));
+        let inst =
+            imp.instantiate_cs(name, false, false).unwrap_or_else(|e| panic!("fmi2Instantiate of {name} failed: {e}"));
         Plant { inst, name: name.to_owned(), t: 0.0, steps: 0, t0: 0.0 }
     }
 
@@ -368,7 +400,10 @@ fn model_description_as_parsed_by_the_fmi_crate() {
         .unwrap_or_else(|| panic!("GUID {guid:?} is not in braces"));
     let groups: Vec<&str> = inner.split('-').collect();
     assert_eq!(groups.iter().map(|g| g.len()).collect::<Vec<_>>(), [8, 4, 4, 4, 12], "GUID {guid:?}");
-    assert!(groups.iter().all(|g| g.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))), "GUID {guid:?}");
+    assert!(
+        groups.iter().all(|g| g.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))),
+        "GUID {guid:?}"
+    );
 
     // The binary must accept the description's GUID (it checks it in fmi2Instantiate).
     install_logger();
@@ -409,8 +444,7 @@ fn model_description_as_parsed_by_the_fmi_crate() {
     // ModelStructure: the eight outputs, in the order of the variable list
     // (indices are 1-based into ModelVariables).
     let names: Vec<&str> = md.get_model_variables().map(|sv| sv.name.as_str()).collect();
-    let listed: Vec<&str> =
-        md.model_structure.outputs.unknowns.iter().map(|u| names[u.index as usize - 1]).collect();
+    let listed: Vec<&str> = md.model_structure.outputs.unknowns.iter().map(|u| names[u.index as usize - 1]).collect();
     assert_eq!(listed, OUTPUTS);
 }
 
@@ -530,8 +564,8 @@ fn every_term_of_eq_1_with_parameters_set_through_the_importer() {
     (k.k301, k.k302, k.k34, k.k35, k.k36, k.k38) = (-0.02, 0.03, 0.01, -0.02, 0.015, 0.005);
     (k.k11, k.k18, k.k22, k.k37) = (k.k11 * 1.1, k.k18 * 0.9, k.k22 * 1.2, k.k37 * 2.0);
     let values = [
-        k.k11, k.k14, k.k18, k.k21, k.k22, k.k231, k.k232, k.k24, k.k25, k.k26, k.k27, k.k28, k.k29, k.k301,
-        k.k302, k.k31, k.k32, k.k34, k.k35, k.k36, k.k37, k.k38, k.k39,
+        k.k11, k.k14, k.k18, k.k21, k.k22, k.k231, k.k232, k.k24, k.k25, k.k26, k.k27, k.k28, k.k29, k.k301, k.k302,
+        k.k31, k.k32, k.k34, k.k35, k.k36, k.k37, k.k38, k.k39,
     ];
     let x0: X = [25.0, 0.02, -0.01, 0.05, 3.0, -7.0];
     let delta_max = 0.2;

@@ -214,7 +214,10 @@ fn lyapunov_function_does_not_increase_outside_the_boundary_layer() {
         let w_tilde: f64 = a.network.w_ho.iter().map(|w| (w_star - w).powi(2)).sum();
         let k_tilde = a.k_hat - k_true;
         let b2: f64 = a.b_hat.iter().map(|b| b * b).sum();
-        0.5 * ev.s_delta.powi(2) + 0.5 * w_tilde / g.gamma_ho + 0.5 * k_tilde * k_tilde / g.gamma_k + 0.5 * b2 / g.gamma_w
+        0.5 * ev.s_delta.powi(2)
+            + 0.5 * w_tilde / g.gamma_ho
+            + 0.5 * k_tilde * k_tilde / g.gamma_k
+            + 0.5 * b2 / g.gamma_w
     };
     let dt = 2e-4;
     let mut v_prev = f64::INFINITY;
