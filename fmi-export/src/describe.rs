@@ -52,18 +52,18 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
             }
             _ => {}
         }
-        let ok = match (v.causality, v.variability, v.initial) {
-            (Causality::Parameter, Variability::Fixed | Variability::Tunable, None | Some(Initial::Exact)) => true,
-            (
-                Causality::CalculatedParameter,
-                Variability::Fixed | Variability::Tunable,
-                None | Some(Initial::Calculated) | Some(Initial::Approx),
-            ) => true,
-            (Causality::Input, Variability::Discrete | Variability::Continuous, None) => true,
-            (Causality::Output, Variability::Discrete | Variability::Continuous, _) => true,
-            (Causality::Local, _, _) => true,
-            _ => false,
-        };
+        let ok = matches!(
+            (v.causality, v.variability, v.initial),
+            (Causality::Parameter, Variability::Fixed | Variability::Tunable, None | Some(Initial::Exact))
+                | (
+                    Causality::CalculatedParameter,
+                    Variability::Fixed | Variability::Tunable,
+                    None | Some(Initial::Calculated) | Some(Initial::Approx),
+                )
+                | (Causality::Input, Variability::Discrete | Variability::Continuous, None)
+                | (Causality::Output, Variability::Discrete | Variability::Continuous, _)
+                | (Causality::Local, _, _)
+        );
         if !ok {
             return Err(format!(
                 "'{}': causality {:?} with variability {:?} and initial {:?} is not allowed by FMI 2.0",

@@ -5,13 +5,16 @@ use crate::describe;
 use crate::model::FmuModel;
 use crate::variables::Variable;
 
+/// The getter of a Real variable.
+type RealGetter<M> = fn(&M) -> f64;
+
 pub struct ModelInfo<M: FmuModel> {
     variables: Vec<Variable<M>>,
     /// `by_vr[vr]` = index into `variables` + 1, 0 where no variable has `vr`.
     by_vr: Vec<u32>,
     /// `real_getters[vr]`: the getter of the Real variable `vr` (the fast
     /// path of fmi2GetReal); `None` for other types and unused references.
-    real_getters: Vec<Option<fn(&M) -> f64>>,
+    real_getters: Vec<Option<RealGetter<M>>>,
     pub guid: String,
     pub xml: String,
 }

@@ -302,11 +302,14 @@ impl<M: FmuModel> Instance<M> {
     /// another type.
     pub fn get_or_set_string(&mut self, f: &str, set: bool, vrs: &[u32]) -> CallResult {
         self.begin(if set { Function::SetValues } else { Function::GetValues }, f)?;
-        for &vr in vrs {
-            let var = self.lookup(f, vr)?;
-            return self.wrong_type(f, var, "String");
+        // The first reference decides: it is unknown or of another type.
+        match vrs.first() {
+            Some(&vr) => {
+                let var = self.lookup(f, vr)?;
+                self.wrong_type(f, var, "String")
+            }
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Check that `var` may be written now; the error names it.

@@ -513,7 +513,7 @@ impl FmuModel for NnDepthController {
         self.adaptive.k_hat = input.f64()?;
         self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
         // do_step never leaves non-finite estimates or reference behind.
-        if !self.adaptive.is_finite() || !(self.reference.y.is_finite() && self.reference.dy.is_finite()) {
+        if !(self.adaptive.is_finite() && self.reference.y.is_finite() && self.reference.dy.is_finite()) {
             return Err(DecodeError("non-finite adaptive state or reference".into()));
         }
         self.update_outputs();

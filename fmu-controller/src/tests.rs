@@ -23,7 +23,8 @@ fn defaults_are_the_papers_case_study() {
 
 #[test]
 fn invalid_parameters_are_rejected_with_a_message_naming_them() {
-    let cases: Vec<(fn(&mut NnDepthController), &str)> = vec![
+    type Edit = fn(&mut NnDepthController);
+    let cases: Vec<(Edit, &str)> = vec![
         (|c| c.hidden = 0, "hidden"),
         (|c| c.hidden = 1_000_000, "hidden"),
         (|c| c.gains.epsilon = 0.0, "epsilon"),

@@ -176,7 +176,8 @@ mod tests {
         let (a, q, w, v) = (x.alpha, x.theta, x.omega_z1, x.v);
         let t = q - a;
         let base = derivative(&Coefficients::default(), &x, d);
-        let cases: Vec<(&str, fn(&mut Coefficients), [f64; 3])> = vec![
+        type Edit = fn(&mut Coefficients);
+        let cases: Vec<(&str, Edit, [f64; 3])> = vec![
             ("k11", |k| k.k11 = 1.0, [v * v, 0.0, 0.0]),
             ("k14", |k| k.k14 = 1.0, [t.sin(), 0.0, 0.0]),
             ("k18", |k| k.k18 = 1.0, [a.cos(), 0.0, 0.0]),

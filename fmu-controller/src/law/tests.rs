@@ -51,8 +51,8 @@ fn boundary_layer_zeroes_s_delta() {
 fn nn_inputs_are_scaled_with_a_bias_of_minus_one() {
     let ev = evaluate(&gains(), &SCALES, &level(12.0, 3.0), &REF, &adaptive(10));
     let want = [2.0 / 10.0, 1.0 / 5.0, 0.05 / 0.5, 0.01 / 0.2, 30.0 / 30.0, 2.0 / 5.0, 0.1 / 1.0, -1.0];
-    for i in 0..8 {
-        assert!((ev.x_a[i] - want[i]).abs() < 1e-15, "x_a[{i}]");
+    for (i, want) in want.iter().enumerate() {
+        assert!((ev.x_a[i] - want).abs() < 1e-15, "x_a[{i}]");
     }
 }
 
