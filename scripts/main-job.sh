@@ -7,6 +7,9 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
+echo "== main-job: system packages (scripts/system-packages.sh main)"
+bash scripts/system-packages.sh main
+
 echo "== main-job: python venv"
 bash scripts/venv.sh
 

@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
-# All tests: Python venv, build the FMU(s), Rust tests, Python tests.
+# All tests: system packages, style gate, Python venv, build the FMUs, Rust tests (also under
+# valgrind), Python tests.
 # Usage: bash scripts/test-all.sh   (from anywhere)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+
+echo "== test-all: system packages (scripts/system-packages.sh test)"
+bash scripts/system-packages.sh test
+
+echo "== test-all: style (cargo fmt --all --check, cargo clippy --workspace --all-targets -- -D warnings)"
+cargo fmt --all --check
+cargo clippy --release --workspace --all-targets -- -D warnings
 
 echo "== test-all: python venv"
 bash scripts/venv.sh

@@ -49,20 +49,103 @@ fn run(cmd: &mut Command) -> Result<String, String> {
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
-/// Build every FMU crate in release mode.
-pub fn build_release(root: &Path, crates: &[&str]) -> Result<(), String> {
+/// The glibc version the Linux binaries are linked against by default: old
+/// enough for RHEL/Rocky 7-8, Ubuntu 18.04+ and Debian 9+ (`FMU_GLIBC` overrides).
+pub const DEFAULT_GLIBC: &str = "2.17";
+
+/// How the FMU binaries are built.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Toolchain {
+    /// `cargo zigbuild --target <triple>.<glibc>`: links against an old glibc
+    /// so the binaries load on older Linux distributions than the build host.
+    Zig { cargo_zigbuild: PathBuf, triple: String, glibc: String },
+    /// Plain `cargo build --release` for the host.
+    Host,
+}
+
+impl Toolchain {
+    /// Where this toolchain puts release artifacts under `target`.
+    pub fn release_dir(&self, target: &Path) -> PathBuf {
+        match self {
+            Toolchain::Zig { triple, .. } => target.join(triple).join("release"),
+            Toolchain::Host => target.join("release"),
+        }
+    }
+}
+
+/// `name` in the project's venv (`<root>/.venv/bin`, where scripts/venv.sh
+/// installs cargo-zigbuild and ziglang) or on PATH.
+fn find_program(root: &Path, name: &str) -> Option<PathBuf> {
+    let venv = root.join(".venv").join("bin").join(name);
+    if venv.is_file() {
+        return Some(venv);
+    }
+    std::env::split_paths(&std::env::var_os("PATH")?).map(|d| d.join(name)).find(|p| p.is_file())
+}
+
+/// PATH with the venv's bin first, so cargo-zigbuild finds zig (`python3 -m
+/// ziglang`, from the venv) without an activated venv.
+fn path_with_venv(root: &Path) -> std::ffi::OsString {
+    let mut dirs = vec![root.join(".venv").join("bin")];
+    if let Some(path) = std::env::var_os("PATH") {
+        dirs.extend(std::env::split_paths(&path));
+    }
+    std::env::join_paths(dirs).unwrap_or_default()
+}
+
+/// The toolchain to use: zig where it is available on x86_64 Linux (unless
+/// `FMU_HOST_BUILD=1`), else the host's, with a warning saying what that costs.
+pub fn choose_toolchain(root: &Path) -> Toolchain {
+    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64") && cfg!(target_env = "gnu")) {
+        return Toolchain::Host;
+    }
+    if std::env::var_os("FMU_HOST_BUILD").is_some_and(|v| v == "1") {
+        eprintln!("packaging: FMU_HOST_BUILD=1: building for this host's glibc");
+        return Toolchain::Host;
+    }
+    let glibc = std::env::var("FMU_GLIBC").unwrap_or_else(|_| DEFAULT_GLIBC.to_string());
+    match find_program(root, "cargo-zigbuild") {
+        Some(cargo_zigbuild) => {
+            Toolchain::Zig { cargo_zigbuild, triple: "x86_64-unknown-linux-gnu".to_string(), glibc }
+        }
+        None => {
+            eprintln!(
+                "packaging: warning: cargo-zigbuild not found (in .venv/bin or on PATH); building with the host \
+                 toolchain, so the binaries need this machine's glibc and may not load on older Linux \
+                 distributions. `bash scripts/venv.sh` installs cargo-zigbuild and ziglang (GLIBC_{glibc} builds)."
+            );
+            Toolchain::Host
+        }
+    }
+}
+
+/// Build every FMU crate in release mode with `toolchain`, into cargo's
+/// target directory `target`.
+pub fn build_release(root: &Path, target: &Path, crates: &[&str], toolchain: &Toolchain) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(root).args(["build", "--release"]);
+    let mut cmd = match toolchain {
+        Toolchain::Zig { cargo_zigbuild, triple, glibc } => {
+            let mut cmd = Command::new(cargo_zigbuild);
+            cmd.env("PATH", path_with_venv(root)).env("CARGO", &cargo);
+            cmd.args(["build", "--release", "--target", &format!("{triple}.{glibc}")]);
+            cmd
+        }
+        Toolchain::Host => {
+            let mut cmd = Command::new(&cargo);
+            cmd.args(["build", "--release"]);
+            cmd
+        }
+    };
+    cmd.current_dir(root).env("CARGO_TARGET_DIR", target);
     for c in crates {
         cmd.args(["-p", c]);
     }
     // Let the user see cargo's progress.
-    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    let status = cmd.status().map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
     if status.success() {
         Ok(())
     } else {
-        Err(format!("cargo build --release failed ({status})"))
+        Err(format!("{cmd:?} failed ({status})"))
     }
 }
 
@@ -102,10 +185,10 @@ pub fn zip_dir(dir: &Path, fmu: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Pack one already-built FMU crate; returns the .fmu path.
-pub fn pack(root: &Path, krate: &str) -> Result<PathBuf, String> {
-    let target = target_dir(root);
-    let release = target.join("release");
+/// Pack one FMU crate already built with `toolchain` into `<target>/fmu`;
+/// returns the .fmu path.
+pub fn pack(target: &Path, krate: &str, toolchain: &Toolchain) -> Result<PathBuf, String> {
+    let release = toolchain.release_dir(target);
     let staging = target.join("fmu").join("staging").join(krate);
     if staging.exists() {
         fs::remove_dir_all(&staging).map_err(|e| format!("{}: {e}", staging.display()))?;
@@ -138,10 +221,27 @@ pub fn pack(root: &Path, krate: &str) -> Result<PathBuf, String> {
     Ok(fmu)
 }
 
-/// Build and pack every FMU crate.
+/// Build and pack every FMU crate into `<target dir>/fmu`.
 pub fn package_all(root: &Path) -> Result<Vec<PathBuf>, String> {
-    build_release(root, FMU_CRATES)?;
-    FMU_CRATES.iter().map(|c| pack(root, c)).collect()
+    package_into(root, &target_dir(root), FMU_CRATES)
+}
+
+/// Build `crates` with cargo's target directory `target` and pack them into
+/// `<target>/fmu` (a separate `target` lets a test build FMUs while cargo
+/// holds the lock of the workspace's own target directory).
+pub fn package_into(root: &Path, target: &Path, crates: &[&str]) -> Result<Vec<PathBuf>, String> {
+    let toolchain = choose_toolchain(root);
+    let built = build_release(root, target, crates, &toolchain);
+    let toolchain = match (built, &toolchain) {
+        (Ok(()), _) => toolchain,
+        (Err(e), Toolchain::Zig { .. }) => {
+            eprintln!("packaging: warning: the zig build failed ({e}); falling back to the host toolchain");
+            build_release(root, target, crates, &Toolchain::Host)?;
+            Toolchain::Host
+        }
+        (Err(e), Toolchain::Host) => return Err(e),
+    };
+    crates.iter().map(|c| pack(target, c, &toolchain)).collect()
 }
 
 #[cfg(test)]

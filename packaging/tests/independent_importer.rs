@@ -4,14 +4,17 @@
 //! nothing of `fmu-plant` or `fmi-export` is used, only what the importer
 //! parses from the FMU's own modelDescription.xml and what the binary returns.
 //!
-//! The FMU is read from `<workspace>/target/fmu/AuvDepthPlant.fmu` whatever
-//! CARGO_TARGET_DIR is, or from `$FMU_DIR/AuvDepthPlant.fmu` when FMU_DIR is
-//! set. Build it first with `cargo run --release -p packaging`.
+//! The FMU is read from `$FMU_DIR/AuvDepthPlant.fmu` when FMU_DIR is set,
+//! else from `<workspace>/target/fmu/AuvDepthPlant.fmu` (what `cargo run
+//! --release -p packaging` writes) whatever CARGO_TARGET_DIR is; when neither
+//! exists (a clean tree), the test packs it itself through the packaging
+//! library, into `target/packaging-tests/fmu` (a target directory of its own,
+//! since the running `cargo test` holds the lock of the workspace's).
 
 use std::collections::HashMap;
 use std::io::{Read, Write};
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
@@ -29,17 +32,25 @@ const DELTA_E: f64 = 0.1;
 // Locating and importing the FMU
 
 fn fmu_path() -> PathBuf {
-    let dir = match std::env::var_os("FMU_DIR") {
-        Some(d) if !d.is_empty() => PathBuf::from(d),
-        _ => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join("target").join("fmu"),
-    };
-    let path = dir.join(format!("{MODEL_IDENTIFIER}.fmu"));
-    assert!(
-        path.is_file(),
-        "{} not found: run `cargo run --release -p packaging` first (or point FMU_DIR at the directory holding {MODEL_IDENTIFIER}.fmu)",
-        path.display()
-    );
-    path
+    static PATH: OnceLock<PathBuf> = OnceLock::new();
+    PATH.get_or_init(|| {
+        if let Some(dir) = std::env::var_os("FMU_DIR").filter(|d| !d.is_empty()) {
+            let path = PathBuf::from(dir).join(format!("{MODEL_IDENTIFIER}.fmu"));
+            assert!(path.is_file(), "{} not found (FMU_DIR is set)", path.display());
+            return path;
+        }
+        let root = packaging::workspace_root();
+        let packed = root.join("target").join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu"));
+        if packed.is_file() {
+            return packed;
+        }
+        let target = root.join("target").join("packaging-tests");
+        eprintln!("{} not found: packing it into {}", packed.display(), target.display());
+        let fmus = packaging::package_into(&root, &target, &["fmu-plant"])
+            .unwrap_or_else(|e| panic!("cannot pack {MODEL_IDENTIFIER}.fmu: {e}"));
+        fmus.into_iter().next().expect("package_into returns the packed FMU")
+    })
+    .clone()
 }
 
 fn import() -> Fmi2Import {
