@@ -80,6 +80,30 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
                     _ => return Err(format!("'{}' depends on '{d}', which is not an input", v.name)),
                 }
             }
+        } else if v.causality == Causality::Output {
+            return Err(format!("output '{}' declares no dependencies on inputs", v.name));
+        }
+        match (v.initial_depends_on, v.is_initial_unknown()) {
+            (Some(deps), true) => {
+                for d in deps {
+                    match vars.iter().find(|x| x.name == *d) {
+                        Some(x) if x.is_initial_known() => {}
+                        _ => {
+                            return Err(format!(
+                                "'{}' depends initially on '{d}', which is not an input or parameter",
+                                v.name
+                            ))
+                        }
+                    }
+                }
+            }
+            (None, true) => {
+                return Err(format!("initial unknown '{}' declares no dependencies in Initialization Mode", v.name))
+            }
+            (Some(_), false) => {
+                return Err(format!("'{}' is not an initial unknown but declares initial dependencies", v.name))
+            }
+            (None, false) => {}
         }
     }
     Ok(())
@@ -131,26 +155,30 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
             })
             .collect(),
     };
+    // ModelStructure lists: the knowns' ScalarVariable indices in ascending
+    // order (FMI 2.0 section 2.2.8), each entering without particular structure.
+    let unknown = |i: usize, deps: &[&str]| {
+        let mut indices: Vec<u32> = deps.iter().filter_map(|n| index_of(n)).collect();
+        indices.sort_unstable();
+        indices.dedup();
+        md::Unknown {
+            index: i as u32 + 1,
+            dependencies_kind: Some(indices.iter().map(|_| md::DependencyKind::Dependent).collect()),
+            dependencies: Some(indices),
+        }
+    };
     let outputs: Vec<md::Unknown> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, v)| md::Unknown {
-            index: i as u32 + 1,
-            dependencies: v.depends_on.map(|d| d.iter().filter_map(|n| index_of(n)).collect()),
-            dependencies_kind: v.depends_on.map(|d| d.iter().map(|_| md::DependencyKind::Dependent).collect()),
-        })
+        .map(|(i, v)| unknown(i, v.depends_on.unwrap_or_default()))
         .collect();
-    // Initial unknowns: outputs that are not exact, and calculated parameters
-    // (FMI 2.0 section 2.2.8); they may depend on every known.
+    // Initial unknowns: outputs that are not exact, and calculated parameters.
     let initial_unknowns: Vec<md::Unknown> = vars
         .iter()
         .enumerate()
-        .filter(|(_, v)| {
-            (v.causality == Causality::Output && v.initial != Some(Initial::Exact))
-                || v.causality == Causality::CalculatedParameter
-        })
-        .map(|(i, _)| md::Unknown { index: i as u32 + 1, dependencies: None, dependencies_kind: None })
+        .filter(|(_, v)| v.is_initial_unknown())
+        .map(|(i, v)| unknown(i, v.initial_depends_on.unwrap_or_default()))
         .collect();
     let experiment = M::default_experiment();
     md::FmiModelDescription {
@@ -355,4 +383,39 @@ pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_model::Decay;
+
+    fn with_edit(edit: impl Fn(&mut Vec<Variable<Decay>>)) -> Result<(), String> {
+        let mut vars = Decay::variable_table();
+        edit(&mut vars);
+        validate_table(&vars)
+    }
+
+    #[test]
+    fn every_initial_unknown_must_declare_its_initial_dependencies() {
+        assert_eq!(with_edit(|_| {}), Ok(()));
+        let e = with_edit(|v| v[3].initial_depends_on = None).unwrap_err();
+        assert!(e.contains("'x' declares no dependencies in Initialization Mode"), "{e}");
+        let e = with_edit(|v| v[3].initial_depends_on = Some(&["y"])).unwrap_err();
+        assert!(e.contains("not an input or parameter"), "{e}");
+        let e = with_edit(|v| v[3].depends_on = None).unwrap_err();
+        assert!(e.contains("declares no dependencies on inputs"), "{e}");
+    }
+
+    #[test]
+    fn structure_lists_dependencies_as_ascending_indices_with_kinds() {
+        let md = model_description(&Decay::variable_table(), "{x}");
+        let init = &md.model_structure.initial_unknowns.unwrap().unknowns;
+        // y (index 5) depends initially on x0 (2) and gain (6), declared as ["x0", "gain"].
+        let y = init.iter().find(|u| u.index == 5).unwrap();
+        assert_eq!(y.dependencies, Some(vec![2, 6]));
+        assert_eq!(y.dependencies_kind.as_ref().map(Vec::len), Some(2));
+        let outputs = &md.model_structure.outputs.unwrap().unknowns;
+        assert_eq!(outputs.iter().find(|u| u.index == 4).unwrap().dependencies, Some(vec![]));
+    }
 }

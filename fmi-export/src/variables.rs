@@ -45,9 +45,17 @@ pub struct Variable<M> {
     pub display_unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
-    /// For outputs: the inputs (by name) this output depends on directly.
-    /// `Some(&[])` declares no direct feedthrough; `None` leaves it unspecified.
+    /// For outputs: the inputs (by name) this output depends on directly at
+    /// communication points (ModelStructure/Outputs). `Some(&[])` declares no
+    /// direct feedthrough.
     pub depends_on: Option<&'static [&'static str]>,
+    /// For initial unknowns (outputs that are not `initial = exact`): the
+    /// knowns (inputs and parameters, by name) the value depends on in
+    /// Initialization Mode (ModelStructure/InitialUnknowns, FMI 2.0 section
+    /// 2.2.8). Required for every initial unknown: an absent list would mean
+    /// "depends on every known", inputs included, which shows a master a false
+    /// algebraic loop at initialization.
+    pub initial_depends_on: Option<&'static [&'static str]>,
     pub access: Access<M>,
 }
 
@@ -143,6 +151,7 @@ impl<M> Table<M> {
             min: None,
             max: None,
             depends_on: None,
+            initial_depends_on: None,
             access: Access::Real { get, set },
         })
     }
@@ -187,7 +196,8 @@ impl<M> Table<M> {
     }
 
     /// A continuous Real output computed by the model (initial = calculated),
-    /// depending directly on the named inputs.
+    /// depending directly on the named inputs at communication points; its
+    /// dependencies in Initialization Mode follow with [`Variable::initially`].
     pub fn output(
         &mut self,
         name: &'static str,
@@ -232,6 +242,7 @@ impl<M> Table<M> {
             min: None,
             max: None,
             depends_on: None,
+            initial_depends_on: None,
             access,
         })
     }
@@ -262,6 +273,28 @@ impl<M> Table<M> {
 }
 
 impl<M> Variable<M> {
+    /// The knowns (inputs and parameters, by name) an initial unknown depends
+    /// on in Initialization Mode.
+    pub fn initially(&mut self, knowns: &'static [&'static str]) -> &mut Self {
+        self.initial_depends_on = Some(knowns);
+        self
+    }
+
+    /// Is this an initial unknown (FMI 2.0 section 2.2.8: an output that is
+    /// not `initial = exact`, or a calculated parameter)?
+    pub fn is_initial_unknown(&self) -> bool {
+        (self.causality == Causality::Output && self.initial != Some(Initial::Exact))
+            || self.causality == Causality::CalculatedParameter
+    }
+
+    /// Is this a known in Initialization Mode (an input, or a variable with
+    /// `initial = exact`: parameters)?
+    pub fn is_initial_known(&self) -> bool {
+        self.causality == Causality::Input
+            || (self.causality == Causality::Parameter && matches!(self.initial, None | Some(Initial::Exact)))
+            || self.initial == Some(Initial::Exact)
+    }
+
     /// Restrict the admissible range (checked on every set, written to the XML).
     pub fn range(&mut self, min: Option<f64>, max: Option<f64>) -> &mut Self {
         self.min = min;

@@ -184,6 +184,7 @@ impl FmuModel for NnDepthController {
     fn variable_table() -> Vec<Variable<Self>> {
         const ALL_INPUTS: &[&str] = &["y_e", "dy_e", "theta", "omega_z1", "v", "y_cmd"];
         const DEPTH_INPUTS: &[&str] = &["y_e", "dy_e", "y_cmd"];
+        const ERROR_INPUTS: &[&str] = &["y_e", "y_cmd"];
         let mut t = Table::<Self>::default();
         t.input("y_e", 1, "m", "Measured depth y_e (pressure sensor)", |m| m.sensors.y_e, |m, v| m.sensors.y_e = v);
         t.input("dy_e", 2, "m/s", "Measured depth rate dy_e/dt", |m| m.sensors.dy_e, |m, v| m.sensors.dy_e = v);
@@ -219,25 +220,43 @@ impl FmuModel for NnDepthController {
             "Depth-plane deflection delta_e, eq. (14), clamped to +-delta_max",
             ALL_INPUTS,
             |m| m.eval.delta_e,
-        );
-        t.output("S", 11, "m/s", "Sliding surface S = de/dt + lambda e", DEPTH_INPUTS, |m| m.eval.s);
-        t.output("e", 12, "m", "Tracking error e = y_e - y_em", DEPTH_INPUTS, |m| m.eval.e);
-        t.output("y_ref", 13, "m", "Filtered reference depth y_em", &["y_cmd"], |m| m.reference_signal().y);
-        t.output("dy_ref", 14, "m/s", "Reference depth rate dy_em/dt", &["y_cmd"], |m| m.reference_signal().dy);
+        )
+        .initially(&[
+            "y_e",
+            "dy_e",
+            "v",
+            "y_cmd",
+            "lambda",
+            "Lambda",
+            "tau_ref",
+            "delta_max",
+            "k_hat_start",
+            "known_terms",
+        ]);
+        t.output("S", 11, "m/s", "Sliding surface S = de/dt + lambda e", DEPTH_INPUTS, |m| m.eval.s)
+            .initially(&["y_e", "dy_e", "y_cmd", "lambda", "tau_ref"]);
+        t.output("e", 12, "m", "Tracking error e = y_e - y_em", ERROR_INPUTS, |m| m.eval.e)
+            .initially(&["y_e", "y_cmd", "tau_ref"]);
+        t.output("y_ref", 13, "m", "Filtered reference depth y_em", &["y_cmd"], |m| m.reference_signal().y)
+            .initially(&["y_e", "y_cmd", "tau_ref"]);
+        t.output("dy_ref", 14, "m/s", "Reference depth rate dy_em/dt", &[], |m| m.reference_signal().dy).initially(&[]);
         t.output("ddy_ref", 15, "m/s2", "Reference depth acceleration d2y_em/dt2", &["y_cmd"], |m| {
             m.reference_signal().ddy
-        });
-        t.output("Y_hat", 16, "m/s2", "Estimate of Y(x) of eq. (7) used in eq. (14)", ALL_INPUTS, |m| m.eval.y_hat);
-        t.output("u_c", 17, "m/s2", "Compensation term u_c of eq. (15)", ALL_INPUTS, |m| m.eval.u_c);
+        })
+        .initially(&["y_e", "y_cmd", "tau_ref"]);
+        t.output("Y_hat", 16, "m/s2", "Estimate of Y(x) of eq. (7) used in eq. (14)", ALL_INPUTS, |m| m.eval.y_hat)
+            .initially(&["y_e", "dy_e", "y_cmd", "lambda", "Lambda", "tau_ref", "known_terms"]);
+        t.output("u_c", 17, "m/s2", "Compensation term u_c of eq. (15)", ALL_INPUTS, |m| m.eval.u_c).initially(&[]);
         t.output("k_hat", 18, "1/m", "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max]", &[], |m| {
             m.adaptive.k_hat
-        });
-        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat", &[], |m| m.eval.norm_w_ih);
-        t.output("norm_W_ho", 20, "m/s2", "Frobenius norm of W_ho_hat", &[], |m| m.eval.norm_w_ho);
-        t.output("b_hat_1", 21, "1", "b_hat_1 of eq. (19)", &[], |m| m.adaptive.b_hat[0]);
-        t.output("b_hat_2", 22, "1", "b_hat_2 of eq. (19)", &[], |m| m.adaptive.b_hat[1]);
-        t.output("b_hat_3", 23, "1", "b_hat_3 of eq. (19)", &[], |m| m.adaptive.b_hat[2]);
-        t.output("b_hat_4", 24, "1", "b_hat_4 of eq. (19)", &[], |m| m.adaptive.b_hat[3]);
+        })
+        .initially(&["k_hat_start"]);
+        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat", &[], |m| m.eval.norm_w_ih).initially(&[]);
+        t.output("norm_W_ho", 20, "m/s2", "Frobenius norm of W_ho_hat", &[], |m| m.eval.norm_w_ho).initially(&[]);
+        t.output("b_hat_1", 21, "1", "b_hat_1 of eq. (19)", &[], |m| m.adaptive.b_hat[0]).initially(&[]);
+        t.output("b_hat_2", 22, "1", "b_hat_2 of eq. (19)", &[], |m| m.adaptive.b_hat[1]).initially(&[]);
+        t.output("b_hat_3", 23, "1", "b_hat_3 of eq. (19)", &[], |m| m.adaptive.b_hat[2]).initially(&[]);
+        t.output("b_hat_4", 24, "1", "b_hat_4 of eq. (19)", &[], |m| m.adaptive.b_hat[3]).initially(&[]);
         t.parameter(
             "Gamma_ho",
             30,

@@ -118,14 +118,16 @@ impl FmuModel for AuvDepthPlant {
             |m| m.delta_e,
             |m, v| m.delta_e = v,
         );
-        t.output("v", 2, "m/s", "Speed v", &[], |m| m.state.v);
-        t.output("alpha", 3, "rad", "Angle of attack alpha", &[], |m| m.state.alpha);
-        t.output("omega_z1", 4, "rad/s", "Pitch rate omega_z1", &[], |m| m.state.omega_z1);
-        t.output("theta", 5, "rad", "Pitch angle theta", &[], |m| m.state.theta);
-        t.output("y_e", 6, "m", "Depth y_e (positive down)", &[], |m| m.state.y_e);
-        t.output("x_e", 7, "m", "Distance travelled along X_e", &[], |m| m.state.x_e);
-        t.output("dy_e", 8, "m/s", "Depth rate dy_e/dt = v sin(Theta)", &[], |m| m.state.depth_rate());
-        t.output("Theta", 9, "rad", "Path angle Theta = theta - alpha", &[], |m| m.state.path_angle());
+        t.output("v", 2, "m/s", "Speed v", &[], |m| m.state.v).initially(&["v_0"]);
+        t.output("alpha", 3, "rad", "Angle of attack alpha", &[], |m| m.state.alpha).initially(&["alpha_0"]);
+        t.output("omega_z1", 4, "rad/s", "Pitch rate omega_z1", &[], |m| m.state.omega_z1).initially(&["omega_z1_0"]);
+        t.output("theta", 5, "rad", "Pitch angle theta", &[], |m| m.state.theta).initially(&["theta_0"]);
+        t.output("y_e", 6, "m", "Depth y_e (positive down)", &[], |m| m.state.y_e).initially(&["y_e_0"]);
+        t.output("x_e", 7, "m", "Distance travelled along X_e", &[], |m| m.state.x_e).initially(&["x_e_0"]);
+        t.output("dy_e", 8, "m/s", "Depth rate dy_e/dt = v sin(Theta)", &[], |m| m.state.depth_rate())
+            .initially(&["v_0", "alpha_0", "theta_0"]);
+        t.output("Theta", 9, "rad", "Path angle Theta = theta - alpha", &[], |m| m.state.path_angle())
+            .initially(&["alpha_0", "theta_0"]);
         for (i, &(name, get, set)) in COEFFICIENTS.iter().enumerate() {
             let (unit, description) = coefficient_doc(name);
             t.parameter(name, FIRST_COEFFICIENT_VR + i as u32, unit, description, get, set);

@@ -1,0 +1,4 @@
+//! Dev-only test machinery for models built on `fmi-export` (a dev-dependency
+//! of the model crates; no FMU contains it).
+
+pub mod dependencies;

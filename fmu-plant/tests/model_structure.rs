@@ -1,0 +1,17 @@
+//! The plant's declared ModelStructure dependencies (Outputs and
+//! InitialUnknowns) against what it really reads, by perturbation.
+
+use fmi_testing::dependencies::{check, OperatingPoint};
+use fmu_plant::AuvDepthPlant;
+
+#[test]
+fn declared_dependencies_are_what_the_plant_reads() {
+    let points = [
+        OperatingPoint::new("defaults", &[]),
+        OperatingPoint::new(
+            "moving, deflected",
+            &[("alpha_0", 0.05), ("theta_0", 0.2), ("omega_z1_0", 0.01), ("y_e_0", 3.0), ("delta_e", 0.1)],
+        ),
+    ];
+    check::<AuvDepthPlant>(&points).unwrap_or_else(|e| panic!("{e}"));
+}
