@@ -1,12 +1,16 @@
 """Package the closed depth loop (AuvDepthPlant + NnDepthController) as
-  * an SSP 1.0 archive (SystemStructure.ssd + resources/*.fmu + a parameter set), and
+  * an SSP 1.0 archive (SystemStructure.ssd + resources/*.fmu + a parameter set),
+  * an OSP system structure (OspSystemStructure.xml beside copies of the two FMUs), for the
+    Open Simulation Platform's libcosim (cosim CLI, libcosimpy), and
   * an FMI 2.0 co-simulation container FMU built with fmpy.container_fmu.
 
 Usage:
     .venv/bin/python scripts/build_system.py [--fmu-dir target/fmu] [--out-dir target/fmu]
 
-writes <out-dir>/AuvDepthLoop.ssp and <out-dir>/AuvDepthLoop.fmu and prints what fmpy's
-validators say (fmpy.ssp.ssd.read_ssd(validate=True), fmpy.validation.validate_fmu).
+writes <out-dir>/AuvDepthLoop.ssp, <out-dir>/AuvDepthLoop-osp/OspSystemStructure.xml (with
+AuvDepthPlant.fmu and NnDepthController.fmu copied beside it, so the folder can be moved or
+zipped whole) and <out-dir>/AuvDepthLoop.fmu, and prints what fmpy's validators say
+(fmpy.ssp.ssd.read_ssd(validate=True), fmpy.validation.validate_fmu).
 
 Notes on fmpy (0.3.32) that shape what is written here:
 
@@ -30,8 +34,18 @@ Notes on fmpy (0.3.32) that shape what is written here:
   i >= 1 is the i-th entry of variableMappings. So the model description lists `time` first
   and then the mapped variables in the same order as the mapping (create_container_fmu
   renumbers the value references to the list positions).
-* The container is Jacobi too (all components step, then the connections are updated), with a
-  fixed internal step (FIXED_STEP); a communication step must be a multiple of it.
+* The container is NOT Jacobi: at every internal step (FIXED_STEP; a communication step must
+  be a multiple of it) its runtime first copies the connections in the order they are listed
+  (output get, input set), then steps the components. The five sensor connections come first
+  and delta_e last, and the controller's delta_e depends directly on its inputs, so the
+  delta_e given to the plant is the controller's response to the current sensors: a
+  Gauss-Seidel step (plant outputs -> controller -> plant input). Its results equal a
+  Gauss-Seidel master's (scripts/cosim.py, master="gauss-seidel"), not a Jacobi master's
+  (tests/test_container_coupling.py).
+* The OSP system structure (OSP-IS, namespace OSP_NS, format version 0.1) runs in libcosim's
+  fixedStep algorithm, which is a Jacobi master: all simulators step, then every connection
+  is copied. Its InitialValues are the case study's values (the FMUs' start values, also
+  Booleans, which libcosim sets correctly) and the depth command y_cmd = 50 m.
 """
 
 import argparse
@@ -348,8 +362,10 @@ def container_model_description(plant_md, ctrl_md):
         fmiVersion="2.0",
         modelName=SYSTEM_NAME,
         instantiationToken=guid,
-        description="AUV depth control loop: AuvDepthPlant and NnDepthController in an fmpy container FMU "
-                    "(Jacobi coupling, fixed internal step 10 ms); y_cmd is the depth command",
+        description="AUV depth control loop: AuvDepthPlant and NnDepthController in an fmpy container FMU, "
+                    "fixed internal step 10 ms; Gauss-Seidel coupling: at each internal step the plant's "
+                    "sensor outputs are copied to the controller, then the controller's delta_e (direct "
+                    "feedthrough) to the plant, then both step; y_cmd is the depth command",
         generationTool="scripts/build_system.py (fmpy.container_fmu)",
         variableNamingConvention="flat",
         defaultExperiment=DefaultExperiment(startTime=str(START_TIME), stopTime=str(STOP_TIME),
@@ -409,6 +425,8 @@ def build_container_fmu(plant_fmu, controller_fmu, out_path):
     def f64(var):  # see the module docstring: FMI 2 "Real" connections must be labelled Float64
         return attrs.evolve(var, type="Float64")
 
+    # Order matters: the runtime copies connections in this order before each step, so the
+    # sensors first and delta_e last make it a Gauss-Seidel coupling (see the module docstring).
     connections = [Connection(plant, [f64(pv[n])], controller, [f64(cv[n])]) for n in SENSORS]
     connections.append(Connection(controller, [f64(cv["delta_e"])], plant, [f64(pv["delta_e"])]))
     mappings = {v: [(components[comp], var)] for v, comp, var in mapped}  # insertion order = value refs 1..n
@@ -432,6 +450,107 @@ def build_container_fmu(plant_fmu, controller_fmu, out_path):
 
 
 # ---------------------------------------------------------------------------
+# OSP system structure (libcosim)
+# ---------------------------------------------------------------------------
+
+OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
+OSP_DIR = f"{SYSTEM_NAME}-osp"
+OSP_FILE = "OspSystemStructure.xml"
+# InitialValues beyond the case study's parameters: the depth command (a controller input,
+# not a connection) and the switch that keeps the paper's law
+OSP_EXTRA_INITIAL_VALUES = {PLANT: [], CONTROLLER: ["y_cmd", "known_terms"]}
+
+
+def osp_initial_values(plant_md, ctrl_md):
+    """{component: [(variable, OSP type element, value literal)]}: the case study's parameters,
+    y_cmd and known_terms, valued with the FMUs' start values."""
+    out = {}
+    for comp, md in ((PLANT, plant_md), (CONTROLLER, ctrl_md)):
+        variables = _variables(md)
+        rows = []
+        for name in CASE_STUDY_PARAMETERS[comp] + OSP_EXTRA_INITIAL_VALUES[comp]:
+            v = variables[name]
+            if v.causality not in ("parameter", "input") or v.start is None:
+                raise SystemExit(f"{comp}.{name} is not a parameter or input with a start value")
+            if v.type == "Real":
+                rows.append((name, "Real", _float_literal(v.start)))
+            elif v.type == "Integer":
+                rows.append((name, "Integer", str(int(v.start))))
+            elif v.type == "Boolean":
+                rows.append((name, "Boolean", "true" if str(v.start).lower() in ("true", "1") else "false"))
+            else:
+                raise SystemExit(f"{comp}.{name}: type {v.type} is not written")
+        out[comp] = rows
+    y_cmd = dict((n, val) for n, _, val in out[CONTROLLER])["y_cmd"]
+    if float(y_cmd) != Y_CMD_START:
+        raise SystemExit(f"controller.y_cmd starts at {y_cmd}, the case study commands {Y_CMD_START} m")
+    return out
+
+
+def osp_system_structure_xml(plant_md, ctrl_md):
+    """OspSystemStructure.xml of the closed loop: the two FMUs (sources relative to the file),
+    the six connections, the case study's InitialValues, base step FIXED_STEP."""
+    _check_connection_types(_variables(plant_md), _variables(ctrl_md))
+    initial = osp_initial_values(plant_md, ctrl_md)
+    L = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f"<!-- {SYSTEM_NAME}: NnDepthController closing the depth loop around AuvDepthPlant (case study of "
+        f"section 5); written by scripts/build_system.py -->",
+        f'<OspSystemStructure xmlns="{OSP_NS}" version="0.1">',
+        f"  <StartTime>{START_TIME!r}</StartTime>",
+        f"  <EndTime>{STOP_TIME!r}</EndTime>",
+        f"  <BaseStepSize>{FIXED_STEP!r}</BaseStepSize>",
+        "  <Algorithm>fixedStep</Algorithm>",
+        "  <Simulators>",
+    ]
+    for comp, fmu_id in ((PLANT, PLANT_ID), (CONTROLLER, CONTROLLER_ID)):
+        L.append(f'    <Simulator name="{comp}" source="{fmu_id}.fmu" stepSize="{FIXED_STEP!r}">')
+        L.append("      <InitialValues>")
+        for name, typ, value in initial[comp]:
+            L.append(f'        <InitialValue variable={quoteattr(name)}><{typ} value="{value}"/></InitialValue>')
+        L.append("      </InitialValues>")
+        L.append("    </Simulator>")
+    L.append("  </Simulators>")
+    L.append("  <Connections>")
+    pairs = [(PLANT, n, CONTROLLER, n) for n in SENSORS] + [(CONTROLLER, "delta_e", PLANT, "delta_e")]
+    for src, sv, dst, dv in pairs:
+        L.append(f'    <VariableConnection><Variable simulator="{src}" name="{sv}"/>'
+                 f'<Variable simulator="{dst}" name="{dv}"/></VariableConnection>')
+    L.append("  </Connections>")
+    L.append("</OspSystemStructure>")
+    return "\n".join(L) + "\n"
+
+
+def build_osp(plant_fmu, controller_fmu, out_dir):
+    """Write out_dir/OspSystemStructure.xml and copies of the two FMUs beside it (replacing an
+    older out_dir whole); returns the path of the XML file."""
+    from xml.etree import ElementTree
+
+    plant_fmu, controller_fmu, out_dir = Path(plant_fmu), Path(controller_fmu), Path(out_dir)
+    plant_md, ctrl_md = _md(plant_fmu), _md(controller_fmu)
+    _check_identifier(plant_md, PLANT_ID, plant_fmu)
+    _check_identifier(ctrl_md, CONTROLLER_ID, controller_fmu)
+    xml = osp_system_structure_xml(plant_md, ctrl_md)
+    root = ElementTree.fromstring(xml)  # well-formed, and what a reader sees
+    if len(root.findall(f"{{{OSP_NS}}}Connections/{{{OSP_NS}}}VariableConnection")) != len(SENSORS) + 1:
+        raise SystemExit("OspSystemStructure.xml: wrong number of connections")
+
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}-", dir=out_dir.parent))
+    try:
+        os.chmod(work, 0o755)  # mkdtemp makes it private; the result is an ordinary folder
+        shutil.copyfile(plant_fmu, work / f"{PLANT_ID}.fmu")
+        shutil.copyfile(controller_fmu, work / f"{CONTROLLER_ID}.fmu")
+        (work / OSP_FILE).write_text(xml, encoding="utf-8")
+        if out_dir.exists():
+            shutil.rmtree(out_dir)
+        os.replace(work, out_dir)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return out_dir / OSP_FILE
+
+
+# ---------------------------------------------------------------------------
 # CLI
 # ---------------------------------------------------------------------------
 
@@ -439,7 +558,7 @@ def build_container_fmu(plant_fmu, controller_fmu, out_path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", default="target/fmu", help="where AuvDepthPlant.fmu and NnDepthController.fmu are")
-    ap.add_argument("--out-dir", default="target/fmu", help="where AuvDepthLoop.ssp and AuvDepthLoop.fmu go")
+    ap.add_argument("--out-dir", default="target/fmu", help="where AuvDepthLoop.ssp, AuvDepthLoop-osp/ and AuvDepthLoop.fmu go")
     args = ap.parse_args(argv)
     fmu_dir, out_dir = Path(args.fmu_dir), Path(args.out_dir)
     plant, ctrl = fmu_dir / f"{PLANT_ID}.fmu", fmu_dir / f"{CONTROLLER_ID}.fmu"
@@ -452,6 +571,9 @@ def main(argv=None):
     comps = [e.name for e in ssd.system.elements]
     print(f"wrote {ssp}: read_ssd(validate=True) OK (SSD and SSV schemas); components {comps}, "
           f"{len(ssd.system.connections)} connections")
+
+    osp = build_osp(plant, ctrl, out_dir / OSP_DIR)
+    print(f"wrote {osp} (with copies of both FMUs beside it)")
 
     fmu = out_dir / f"{SYSTEM_NAME}.fmu"
     problems = build_container_fmu(plant, ctrl, fmu)

@@ -256,7 +256,7 @@ def test_container_honours_a_changed_y_cmd(built, container_result):
 # ---------------------------------------------------------------------------
 
 
-def test_cli_writes_both_artefacts(plant_fmu, controller_fmu, tmp_path):
+def test_cli_writes_the_artefacts(plant_fmu, controller_fmu, tmp_path):
     fmu_dir = Path(plant_fmu).parent
     assert Path(controller_fmu).parent == fmu_dir
     proc = subprocess.run([sys.executable, str(BUILD_SCRIPT), "--fmu-dir", str(fmu_dir), "--out-dir", str(tmp_path)],
@@ -264,6 +264,10 @@ def test_cli_writes_both_artefacts(plant_fmu, controller_fmu, tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert (tmp_path / "AuvDepthLoop.ssp").is_file()
     assert (tmp_path / "AuvDepthLoop.fmu").is_file()
+    osp = tmp_path / "AuvDepthLoop-osp"
+    assert sorted(p.name for p in osp.iterdir()) == ["AuvDepthPlant.fmu", "NnDepthController.fmu",
+                                                     "OspSystemStructure.xml"]
     assert "validate_fmu reports no problems" in proc.stdout
-    leftovers = [p.name for p in tmp_path.iterdir() if p.name not in ("AuvDepthLoop.ssp", "AuvDepthLoop.fmu")]
+    expected = ("AuvDepthLoop.ssp", "AuvDepthLoop.fmu", "AuvDepthLoop-osp")
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name not in expected]
     assert not leftovers, f"temporary files left behind: {leftovers}"
