@@ -73,7 +73,9 @@ def closed_loop(plant_fmu, controller_fmu, times, steps=None, master="jacobi", p
     the plant's sensors copied to the controller and its delta_e to the plant, then both exit.
 
     Returns {"time", "plant.<name>" for name in record, "delta_e" (the value the plant was given
-    over [t_i, t_i+1]; at the last point the controller's output there)}."""
+    over [t_i, t_i+1]; at the last point the controller's output there), "delta_e_now" (the
+    controller's output once its inputs are the sensors of t_i; equal to delta_e for
+    Gauss-Seidel, one step ahead of it for Jacobi)}."""
     if master not in MASTERS:
         raise ValueError(f"master must be one of {MASTERS}")
     times = np.asarray(times, dtype=float)
@@ -89,6 +91,7 @@ def closed_loop(plant_fmu, controller_fmu, times, steps=None, master="jacobi", p
         ctrl.fmu.exitInitializationMode()
         rec = np.empty((len(times), len(record)))
         delta_e = np.empty(len(times))
+        delta_e_now = np.empty(len(times))
         for i, t in enumerate(times):
             sensors = plant.get(SENSORS)
             if master == "gauss-seidel":
@@ -99,6 +102,7 @@ def closed_loop(plant_fmu, controller_fmu, times, steps=None, master="jacobi", p
                 ctrl.set(SENSORS, sensors)
             rec[i] = plant.get(record)
             delta_e[i] = de[0]
+            delta_e_now[i] = de[0] if master == "gauss-seidel" else ctrl.get(["delta_e"])[0]
             if i + 1 == len(times):
                 break
             plant.set(["delta_e"], de)
@@ -107,7 +111,7 @@ def closed_loop(plant_fmu, controller_fmu, times, steps=None, master="jacobi", p
     finally:
         plant.close()
         ctrl.close()
-    out = {"time": times, "delta_e": delta_e}
+    out = {"time": times, "delta_e": delta_e, "delta_e_now": delta_e_now}
     for j, name in enumerate(record):
         out["plant." + name] = rec[:, j]
     return out
