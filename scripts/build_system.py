@@ -558,7 +558,8 @@ def build_osp(plant_fmu, controller_fmu, out_dir):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", default="target/fmu", help="where AuvDepthPlant.fmu and NnDepthController.fmu are")
-    ap.add_argument("--out-dir", default="target/fmu", help="where AuvDepthLoop.ssp, AuvDepthLoop-osp/ and AuvDepthLoop.fmu go")
+    ap.add_argument("--out-dir", default="target/fmu",
+                    help="where AuvDepthLoop.ssp, AuvDepthLoop-osp/ and AuvDepthLoop.fmu go")
     args = ap.parse_args(argv)
     fmu_dir, out_dir = Path(args.fmu_dir), Path(args.out_dir)
     plant, ctrl = fmu_dir / f"{PLANT_ID}.fmu", fmu_dir / f"{CONTROLLER_ID}.fmu"

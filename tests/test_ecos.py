@@ -188,8 +188,7 @@ def test_loop_in_ecos_equals_the_jacobi_master_on_its_time_grid(api_run, plant_f
 
 
 @pytest.mark.parametrize("t0,t1,tol", NOMINAL_GRID_TOLERANCES)
-def test_loop_in_ecos_agrees_with_the_jacobi_master_on_the_nominal_grid(api_run, plant_fmu, controller_fmu,
-                                                                        jacobi_nominal, t0, t1, tol):
+def test_loop_in_ecos_agrees_with_the_jacobi_master_on_the_nominal_grid(api_run, jacobi_nominal, t0, t1, tol):
     err = fm.window_max(api_run["time"], api_run["plant.y_e"] - jacobi_nominal["plant.y_e"], t0, t1)
     assert err <= tol, f"[{t0}, {t1}] s: max |y_e difference| = {err:.3e} m > {tol:g} m"
 
@@ -200,6 +199,7 @@ def jacobi_nominal(plant_fmu, controller_fmu):
 
 
 def test_ecos_is_a_jacobi_not_a_gauss_seidel_master(api_run, plant_fmu, controller_fmu, jacobi_nominal):
+    """Within 5 s a Gauss-Seidel master is 0.2 m away from Ecos (measured 0.198 m)."""
     gs = fm.closed_loop(plant_fmu, controller_fmu, fm.grid(5.0, H), master="gauss-seidel")
     n = len(gs["time"])
     assert float(np.max(np.abs(api_run["plant.y_e"][:n] - gs["plant.y_e"]))) > 0.05
