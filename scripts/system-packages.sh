@@ -7,7 +7,7 @@
 #   main: what the main job needs (python3 venv support)
 #   test: that, plus libclang-dev (bindgen of the `fmi` crate, the independent Rust
 #         importer of packaging's tests), valgrind (scripts/sanitize.sh) and libtbb12
-#         (Ecos, the ecospy importer of the Python tests), binutils (objdump: glibc symbol versions)
+#         (Ecos, the ecospy importer of the Python tests), libatomic1 (libcosim, through libcosimpy), binutils (objdump: glibc symbol versions)
 set -euo pipefail
 
 purpose="${1:-test}"
@@ -22,7 +22,7 @@ if ! python3 -c 'import ensurepip, venv' >/dev/null 2>&1; then
     need+=(python3-venv)
 fi
 if [ "$purpose" = test ]; then
-    for pkg in libclang-dev valgrind libtbb12 binutils; do
+    for pkg in libclang-dev valgrind libtbb12 libatomic1 binutils; do
         installed "$pkg" || need+=("$pkg")
     done
 fi
