@@ -1,0 +1,84 @@
+"""Wall time per communication step of the closed loop run by master.closed_loop, and the share of
+it spent inside the FMU calls, at h = 1, 10, 50 ms.
+
+Arguments `H=NS` (from scripts/bench.sh) give the native cost of both FMUs' fmi2DoStep +
+fmi2GetReal at step H, measured by the native harness: the FMUs' own share. The time inside the
+master's ctypes calls of fmi2GetReal/SetReal/DoStep (ctypes plus the FMUs' work) is measured here
+in a second, instrumented run; the wall time per step comes from an uninstrumented one.
+
+Usage: python -m auv_fmu bench-cosim [H=NS ...] [--plant-fmu P] [--controller-fmu C]
+"""
+
+import argparse
+import sys
+import time
+
+from .fmu import Slave
+from .master import closed_loop
+from .util import default_controller_fmu, default_plant_fmu
+
+STEPS = (0.001, 0.01, 0.05)
+STOP_TIME = 60.0
+
+
+class _Timed:
+    """A ctypes function whose every call adds its duration to a shared counter."""
+
+    def __init__(self, fn, counter):
+        self.fn, self.counter = fn, counter
+
+    def __call__(self, *args):
+        start = time.perf_counter()
+        try:
+            return self.fn(*args)
+        finally:
+            self.counter[0] += time.perf_counter() - start
+
+
+def timed_run(plant_fmu, controller_fmu, h, counter):
+    """closed_loop with every raw FMI call of the hot loop timed into counter[0]."""
+    original = Slave.raw_functions
+
+    def raw_functions(self):
+        component, functions = original(self)
+        return component, {name: _Timed(fn, counter) for name, fn in functions.items()}
+
+    Slave.raw_functions = raw_functions
+    try:
+        return closed_loop(plant_fmu, controller_fmu, stop_time=STOP_TIME, step=h)
+    finally:
+        Slave.raw_functions = original
+
+
+def main(argv=None, prog="auv-fmu bench-cosim"):
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
+    ap.add_argument("native", nargs="*", metavar="H=NS", help="native ns per step of both FMUs at step H")
+    ap.add_argument("--plant-fmu", default=default_plant_fmu())
+    ap.add_argument("--controller-fmu", default=default_controller_fmu())
+    args = ap.parse_args(argv)
+    native = {float(h): float(ns) for h, ns in (a.split("=") for a in args.native)}
+    print("| h | steps | wall per step | in the FMI calls (ctypes + FMUs) | in the FMUs' own code | FMU share |")
+    print("|---|---|---|---|---|---|")
+    for h in STEPS:
+        start = time.perf_counter()
+        closed_loop(args.plant_fmu, args.controller_fmu, stop_time=STOP_TIME, step=h)
+        wall = time.perf_counter() - start
+        inside = [0.0]
+        start = time.perf_counter()
+        timed_run(args.plant_fmu, args.controller_fmu, h, inside)
+        timed_wall = time.perf_counter() - start
+        steps = round(STOP_TIME / h)
+        per_step = wall / steps * 1e9
+        own = native.get(h)
+        own_text = f"{own / 1000:.2f} us" if own else "(run bench.sh)"
+        share = f"{own / per_step:.1%}" if own else ""
+        print(f"| {h * 1000:g} ms | {steps} | {per_step / 1000:.1f} us | {inside[0] / steps * 1e6:.1f} us "
+              f"({inside[0] / timed_wall:.0%} of the instrumented run) | {own_text} | {share} |")
+    print()
+    print("The FMUs' own code is both FMUs' fmi2DoStep + fmi2GetReal as timed by the native harness (the")
+    print("set calls, a few more per step, are not included); the rest of the step is Python and ctypes.")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,298 @@
+"""The co-simulation master: the closed loop of a plant FMU and a controller FMU (Gauss-Seidel or
+Jacobi, any fixed step), and a fixed-step open loop of one FMU driven by input functions.
+
+closed_loop is the one closed-loop master of the project: the case study, the Monte Carlo study,
+the co-simulation check, the benchmark and the tests all run it.
+"""
+
+import ctypes
+import threading
+
+import numpy as np
+
+from .fmu import FMI2_WARNING, FmuError, MissingVariable, Slave
+
+PLANT_PREFIX = "plant."
+CONTROLLER_PREFIX = "controller."
+MASTERS = ("gauss-seidel", "jacobi")
+
+
+def communication_points(start_time, stop_time, step):
+    """[start + i*h for i = 0..n-1] + [stop], n = round((stop - start)/h); stop must lie on that grid."""
+    if not step > 0:
+        raise ValueError(f"the communication step must be positive, got {step!r}")
+    n = int(round((stop_time - start_time) / step))
+    if n < 1 or abs(start_time + n * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
+        raise ValueError(f"stop time {stop_time!r} is not start + n*h for h = {step!r}")
+    return [start_time + i * step for i in range(n)] + [float(stop_time)]
+
+
+def normalize_master(master):
+    name = master.lower().replace("_", "-")
+    if name not in MASTERS:
+        raise ValueError(f"master must be one of {MASTERS}, got {master!r}")
+    return name
+
+
+def connections(plant, controller, mapping=None):
+    """The connections of the loop, by name: ([(plant output, controller input)], [(controller output,
+    plant input)]).
+
+    mapping {controller variable: plant variable} renames controller variables into the plant's
+    names: a controller input c is fed from the plant output mapping.get(c, c), a plant input p from
+    the controller output that maps to p (or is called p). Controller inputs left unconnected (the
+    command y_cmd) keep their start values. plant and controller are Slaves or anything with
+    `.variables` {name: fmpy ModelVariable} and `.label`.
+
+    Raises MissingVariable for a mapped name an FMU does not have, FmuError for a mapped pair that is
+    not an output/input pair of Reals, ValueError when nothing connects."""
+    mapping = dict(mapping or {})
+    pv, cv = plant.variables, controller.variables
+    for c_name, p_name in mapping.items():
+        if c_name not in cv:
+            raise MissingVariable(f"{controller.label} has no variable {c_name!r} (mapped to plant {p_name!r})")
+        if p_name not in pv:
+            raise MissingVariable(f"{plant.label} has no variable {p_name!r} (mapped from controller {c_name!r})")
+        c, p = cv[c_name].causality, pv[p_name].causality
+        if (c, p) not in (("input", "output"), ("output", "input")):
+            raise FmuError(f"cannot connect controller {c_name!r} ({c}) with plant {p_name!r} ({p}): "
+                           "a connection joins an output and an input")
+    sensors = []
+    for v in controller.variables.values():
+        if v.causality == "input":
+            p_name = mapping.get(v.name, v.name)
+            if p_name in pv and pv[p_name].causality == "output":
+                sensors.append((p_name, v.name))
+    renamed = {}  # plant name -> controller outputs that carry it
+    for v in controller.variables.values():
+        if v.causality == "output":
+            renamed.setdefault(mapping.get(v.name, v.name), []).append(v.name)
+    actuators = []
+    for v in plant.variables.values():
+        if v.causality == "input" and v.name in renamed:
+            if len(renamed[v.name]) > 1:
+                raise FmuError(f"plant input {v.name!r} would be fed by the controller outputs {renamed[v.name]}: "
+                               "map one of them to another name")
+            actuators.append((renamed[v.name][0], v.name))
+    if not sensors or not actuators:
+        raise ValueError(f"nothing to connect: sensors {sensors}, actuators {actuators}")
+    for src, dst, src_fmu, dst_fmu in ([(p, c, plant, controller) for p, c in sensors]
+                                       + [(c, p, controller, plant) for c, p in actuators]):
+        for fmu, name in ((src_fmu, src), (dst_fmu, dst)):
+            if fmu.variables[name].type != "Real":
+                raise FmuError(f"{fmu.label}: {name} is {fmu.variables[name].type}; connections must be Real")
+    return sensors, actuators
+
+
+_TIME_ARGS = {}
+_TIME_LOCK = threading.Lock()
+
+
+def _time_args(times):
+    """([c_double(t_i)], [c_double(t_i+1 - t_i)]) for the communication points (a small cache)."""
+    key = (times[0], times[-1], len(times))
+    args = _TIME_ARGS.get(key)
+    if args is None:
+        args = ([ctypes.c_double(t) for t in times[:-1]],
+                [ctypes.c_double(b - a) for a, b in zip(times[:-1], times[1:])])
+        with _TIME_LOCK:
+            if len(_TIME_ARGS) > 4:
+                _TIME_ARGS.clear()
+            _TIME_ARGS[key] = args
+    return args
+
+
+def closed_loop(plant, controller, stop_time=60.0, step=0.01, master="gauss-seidel", plant_start=None,
+                controller_start=None, mapping=None, progress=None, start_time=0.0, record=None):
+    """Fixed-step co-simulation of a plant FMU and a controller FMU.
+
+    plant, controller: .fmu paths (instantiated here and freed at the end) or Slaves in the
+    instantiated state (e.g. after reset(); left to the caller afterwards). Connections by name
+    (see connections(); mapping renames controller variables into the plant's names): the sensors
+    from plant outputs to controller inputs, the actuators (delta_e) from controller outputs to plant
+    inputs. Controller inputs that are no plant output (y_cmd) keep their start values (set them
+    through controller_start).
+
+    Initialization: both FMUs enter initialization mode with their start values, the plant's
+    outputs are copied to the controller's sensor inputs and the controller's outputs to the plant's
+    inputs, then both exit; so the controller's reference prefilter starts at rest at y_e(0).
+
+    master:
+      "gauss-seidel": at each communication point t_i read the plant's outputs, set the controller's
+        inputs, read the controller's outputs (delta_e has direct feedthrough, so it reflects the
+        sensors at t_i), set the plant's inputs, step plant then controller t_i -> t_i+1.
+      "jacobi": at t_i read the outputs of both FMUs first, then set the inputs of both, then step
+        both. The controller's outputs at t_i were computed with the sensors of t_i-1, so the
+        delta_e applied over [t_i, t_i+1] is one step late.
+
+    Communication points are start_time + i*step (no accumulated rounding); stop_time must lie on
+    that grid. step may be any positive size that divides the interval.
+
+    Returns a dict of numpy arrays, one entry per communication point including start and stop:
+    "time", then "plant.<output>" for every plant output and "controller.<output>" for every
+    controller output (model-description order; record: a list of such keys restricts it). The
+    controller's row at t_i holds what it output at t_i, i.e. (Gauss-Seidel) for the sensors of
+    t_i, or (Jacobi) for those of t_i-1: in both cases controller.delta_e[i] is the value the plant
+    was given over [t_i, t_i+1].
+
+    progress: None or callable(fraction in [0, 1]), called after initialization (0.0) and after
+    every communication step (the last call is 1.0).
+
+    A failed FMI call raises FmiError naming the FMU, the function and the time (with the FMU's
+    message); a missing mapped variable MissingVariable."""
+    master = normalize_master(master)
+    times = communication_points(start_time, stop_time, step)
+    owned = []
+    try:
+        if not isinstance(plant, Slave):
+            plant = Slave(plant, role="plant")
+            owned.append(plant)
+        if not isinstance(controller, Slave):
+            controller = Slave(controller, role="controller")
+            owned.append(controller)
+        return _run(plant, controller, times, master, plant_start, controller_start, mapping, progress, record)
+    finally:
+        for s in reversed(owned):
+            s.close()
+
+
+def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, progress, record):
+    n = len(times) - 1
+    sensors, actuators = connections(plant, ctrl, mapping)
+    p_out = [v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    c_out = [v.name for v in ctrl.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    if record is None:
+        p_rec, c_rec = p_out, c_out
+    else:
+        record = list(record)
+        bad = [k for k in record if not ((k.startswith(PLANT_PREFIX) and k[len(PLANT_PREFIX):] in p_out)
+                                         or (k.startswith(CONTROLLER_PREFIX) and k[len(CONTROLLER_PREFIX):] in c_out))]
+        if bad:
+            raise MissingVariable(f"cannot record {bad}: not an output of the plant or the controller")
+        p_rec = [n_ for n_ in p_out if PLANT_PREFIX + n_ in record]
+        c_rec = [n_ for n_ in c_out if CONTROLLER_PREFIX + n_ in record]
+    # One fmi2GetReal per FMU and step reads into that step's row of the record: first the values
+    # the other FMU is given (in the order of its value references), then the other recorded
+    # outputs; so each fmi2SetReal passes a pointer to the start of the row just read.
+    p_read = [p for p, _ in sensors] + [x for x in p_rec if x not in {p for p, _ in sensors}]
+    c_read = [c for c, _ in actuators] + [x for x in c_rec if x not in {c for c, _ in actuators}]
+    ns, na, npr, ncr = len(sensors), len(actuators), len(p_read), len(c_read)
+    p_vr, c_vr = plant.vrs(p_read), ctrl.vrs(c_read)
+    s_vr = ctrl.vrs([c for _, c in sensors])
+    a_vr = plant.vrs([p for _, p in actuators])
+    rec_p = np.zeros((n + 1, npr))
+    rec_c = np.zeros((n + 1, ncr))
+    p_rows = [ctypes.c_void_p(rec_p.ctypes.data + i * rec_p.strides[0]) for i in range(n + 1)]
+    c_rows = [ctypes.c_void_p(rec_c.ctypes.data + i * rec_c.strides[0]) for i in range(n + 1)]
+    pc, pf = plant.raw_functions()
+    cc, cf = ctrl.raw_functions()
+    p_get, p_set, p_step = pf["fmi2GetReal"], pf["fmi2SetReal"], pf["fmi2DoStep"]
+    c_get, c_set, c_step = cf["fmi2GetReal"], cf["fmi2SetReal"], cf["fmi2DoStep"]
+    ns_, na_, npr_, ncr_ = (ctypes.c_size_t(k) for k in (ns, na, npr, ncr))
+    t_args, h_args = _time_args(times)
+    true_ = ctypes.c_int(1)
+
+    def check(inst, function, status, t):
+        if status > FMI2_WARNING:
+            raise inst.error(function, status, t)
+
+    stop_time = times[-1]
+    plant.enter_initialization(times[0], stop_time, plant_start)
+    ctrl.enter_initialization(times[0], stop_time, controller_start)
+    t0 = times[0]
+    check(plant, "fmi2GetReal", p_get(pc, p_vr, npr_, p_rows[0]), t0)
+    check(ctrl, "fmi2SetReal", c_set(cc, s_vr, ns_, p_rows[0]), t0)
+    check(ctrl, "fmi2GetReal", c_get(cc, c_vr, ncr_, c_rows[0]), t0)
+    check(plant, "fmi2SetReal", p_set(pc, a_vr, na_, c_rows[0]), t0)
+    plant.exit_initialization()
+    ctrl.exit_initialization()
+
+    if progress:
+        progress(0.0)
+    gauss_seidel = master == "gauss-seidel"
+    for i in range(n + 1):
+        t = times[i]
+        prow, crow = p_rows[i], c_rows[i]
+        s = p_get(pc, p_vr, npr_, prow)
+        if s > FMI2_WARNING:
+            raise plant.error("fmi2GetReal", s, t)
+        if gauss_seidel:
+            s = c_set(cc, s_vr, ns_, prow)
+            if s > FMI2_WARNING:
+                raise ctrl.error("fmi2SetReal", s, t)
+            s = c_get(cc, c_vr, ncr_, crow)
+            if s > FMI2_WARNING:
+                raise ctrl.error("fmi2GetReal", s, t)
+        else:
+            s = c_get(cc, c_vr, ncr_, crow)
+            if s > FMI2_WARNING:
+                raise ctrl.error("fmi2GetReal", s, t)
+            if i < n:
+                s = c_set(cc, s_vr, ns_, prow)
+                if s > FMI2_WARNING:
+                    raise ctrl.error("fmi2SetReal", s, t)
+        if i == n:
+            break
+        s = p_set(pc, a_vr, na_, crow)
+        if s > FMI2_WARNING:
+            raise plant.error("fmi2SetReal", s, t)
+        s = p_step(pc, t_args[i], h_args[i], true_)
+        if s > FMI2_WARNING:
+            raise plant.error("fmi2DoStep", s, t)
+        s = c_step(cc, t_args[i], h_args[i], true_)
+        if s > FMI2_WARNING:
+            raise ctrl.error("fmi2DoStep", s, t)
+        if progress:
+            progress((i + 1) / n)
+    plant.time = ctrl.time = times[-1]
+
+    result = {"time": np.array(times)}
+    for name in p_rec:
+        result[PLANT_PREFIX + name] = rec_p[:, p_read.index(name)].copy()
+    for name in c_rec:
+        result[CONTROLLER_PREFIX + name] = rec_c[:, c_read.index(name)].copy()
+    return result
+
+
+# ---------------------------------------------------------------------------
+# Open loop
+# ---------------------------------------------------------------------------
+
+
+def piecewise_constant(schedule):
+    """schedule: [(t_switch, value), ...] sorted; returns u(t), right-continuous."""
+    times = [t for t, _ in schedule]
+    values = [v for _, v in schedule]
+
+    def u(t):
+        value = values[0]
+        for ts, v in zip(times, values):
+            if ts <= t + 1e-9:
+                value = v
+        return value
+
+    return u
+
+
+def open_loop(slave, inputs, stop_time, step_size, outputs=None, start_time=0.0):
+    """Drive an initialized Slave with input functions {name: u(t)} held over each step.
+
+    Returns a dict of numpy arrays: "time", each input (the value applied from that time on; the
+    last row repeats the last applied value) and each output (default: all Real outputs)."""
+    outputs = outputs or slave.names("output")
+    n = int(round((stop_time - start_time) / step_size))
+    times = [start_time + i * step_size for i in range(n + 1)]
+    rec = {name: [] for name in ["time"] + list(inputs) + list(outputs)}
+    applied = {}
+    for i, t in enumerate(times):
+        if i < n:
+            applied = {name: u(t) for name, u in inputs.items()}
+            slave.set_values(applied)
+        rec["time"].append(t)
+        for name in inputs:
+            rec[name].append(applied[name])
+        for name, value in zip(outputs, slave.get(*outputs)):
+            rec[name].append(value)
+        if i < n:
+            slave.step(t, times[i + 1] - t)
+    return {k: np.array(v) for k, v in rec.items()}

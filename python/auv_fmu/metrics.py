@@ -1,0 +1,169 @@
+"""Figures of merit of a depth-loop run, from sampled signals (numpy arrays over the communication
+points t_i): step response of the depth y_e to the command y_cmd, bounds, and the smoothness of the
+fin command delta_e (issue 8, item 4).
+
+Conventions: a window (t0, t1) holds the samples with t0 - 1e-9 <= t <= t1 + 1e-9; angles are
+returned in degrees where the name says so (_deg), else in SI units. A quantity that cannot be
+computed (window not covered, no crossing) is None.
+"""
+
+import math
+
+import numpy as np
+
+DEG = 180.0 / math.pi
+TIME_TOL = 1e-9
+
+SETTLE_WINDOW = (50.0, 60.0)  # s: the spec's settling window
+SETTLING_BAND = 0.02  # of the command: the band of the settling time
+ZERO_DEFLECTION = 1e-6  # rad: |delta_e| at or below this has no sign (sign reversals skip it)
+AT_LIMIT = 1e-9  # |delta_e| >= delta_max (1 - AT_LIMIT) counts as at the limit
+RATE_AFTER = 10.0  # s: the fin command rate is taken after this time
+SMOOTH_REVERSALS_PER_S = 1.0  # smooth: at most this many sign reversals per second ...
+SMOOTH_RATE_DEG_S = 60.0  # ... and a fin command rate of at most this (deg/s)
+
+
+def window_mask(t, window):
+    t0, t1 = window
+    t = np.asarray(t)
+    return (t >= t0 - TIME_TOL) & (t <= t1 + TIME_TOL)
+
+
+def covers(t, window):
+    """Whether the samples reach from the window's start to its end."""
+    return len(t) > 0 and t[0] <= window[0] + TIME_TOL and t[-1] >= window[1] - TIME_TOL
+
+
+def first_crossing(t, y, level):
+    """First time y reaches level (from y[0]'s side), linearly interpolated; None if never."""
+    rising = level >= y[0]
+    hit = np.nonzero(y >= level if rising else y <= level)[0]
+    if len(hit) == 0:
+        return None
+    i = int(hit[0])
+    if i == 0:
+        return float(t[0])
+    y0, y1 = y[i - 1], y[i]
+    return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y0) / (y1 - y0))
+
+
+def value_at(t, y, when):
+    """y at time when, linearly interpolated; None outside the samples."""
+    if when < t[0] - TIME_TOL or when > t[-1] + TIME_TOL:
+        return None
+    return float(np.interp(when, t, y))
+
+
+def rise_time(t, y, y_cmd):
+    """10-90 % rise time of y from y[0] towards y_cmd (None if either level is never reached)."""
+    y0 = float(y[0])
+    span = y_cmd - y0
+    if not span:
+        return None
+    t10 = first_crossing(t, y, y0 + 0.1 * span)
+    t90 = first_crossing(t, y, y0 + 0.9 * span)
+    return t90 - t10 if t10 is not None and t90 is not None else None
+
+
+def settling_time(t, y, y_cmd, band):
+    """The last sample time at which |y - y_cmd| > band (t[0] if never; None if still outside at
+    the end)."""
+    outside = np.nonzero(np.abs(y - y_cmd) > band)[0]
+    if len(outside) == 0:
+        return float(t[0])
+    if outside[-1] == len(t) - 1:
+        return None
+    return float(t[outside[-1]])
+
+
+def overshoot(y, y_cmd):
+    """(overshoot in % of the step y[0] -> y_cmd, the peak in the step's direction)."""
+    span = y_cmd - float(y[0])
+    peak = float(np.max(y) if span >= 0 else np.min(y))
+    return (max(0.0, (peak - y_cmd) / span * 100.0) if span else 0.0), peak
+
+
+def max_abs_error(t, y, y_cmd, window=SETTLE_WINDOW):
+    """max |y - y_cmd| over the window (None if the samples do not cover it)."""
+    if not covers(t, window):
+        return None
+    return float(np.max(np.abs(np.asarray(y)[window_mask(t, window)] - y_cmd)))
+
+
+def max_abs(x, t=None, window=None):
+    """max |x| (over the window, when given)."""
+    x = np.asarray(x)
+    if window is not None:
+        x = x[window_mask(t, window)]
+    return float(np.max(np.abs(x))) if len(x) else None
+
+
+def sign_reversals(t, d, window=SETTLE_WINDOW, zero=ZERO_DEFLECTION):
+    """Number of sign changes of d between consecutive samples in the window, skipping the samples
+    with |d| <= zero (they have no sign)."""
+    x = np.asarray(d)[window_mask(t, window)]
+    x = x[np.abs(x) > zero]
+    s = np.sign(x)
+    return int(np.count_nonzero(s[1:] != s[:-1]))
+
+
+def window_seconds(t, window):
+    """The time the samples in the window span (last minus first sample time)."""
+    tw = np.asarray(t)[window_mask(t, window)]
+    return float(tw[-1] - tw[0]) if len(tw) > 1 else 0.0
+
+
+def reversals_per_second(t, d, window=SETTLE_WINDOW, zero=ZERO_DEFLECTION):
+    """sign_reversals over the window per second of the time its samples span (nan if under 2 samples)."""
+    seconds = window_seconds(t, window)
+    return sign_reversals(t, d, window, zero) / seconds if seconds > 0 else float("nan")
+
+
+def saturated_share(t, d, delta_max, window=SETTLE_WINDOW):
+    """Share (0..1) of the samples in the window with |d| >= delta_max (1 - 1e-9)."""
+    x = np.asarray(d)[window_mask(t, window)]
+    return float(np.mean(np.abs(x) >= delta_max * (1.0 - AT_LIMIT))) if len(x) else float("nan")
+
+
+def max_rate_deg_s(t, d, after=RATE_AFTER):
+    """max |d delta/dt| in deg/s, from finite differences of consecutive samples, over the pairs of
+    samples both at or after `after` (0 if there is no such pair)."""
+    t = np.asarray(t, dtype=float)
+    d = np.asarray(d, dtype=float)
+    keep = t >= after - TIME_TOL
+    t, d = t[keep], d[keep]
+    if len(t) < 2:
+        return 0.0
+    return float(np.max(np.abs(np.diff(d) / np.diff(t)))) * DEG
+
+
+def is_smooth(reversals_per_s, rate_deg_s, max_reversals_per_s=SMOOTH_REVERSALS_PER_S,
+              max_rate=SMOOTH_RATE_DEG_S):
+    """Smooth: at most 1 sign reversal per second and a fin command rate of at most 60 deg/s
+    (False for nan)."""
+    return bool(reversals_per_s <= max_reversals_per_s and rate_deg_s <= max_rate)
+
+
+def loop_metrics(t, y_e, theta, delta_e, y_cmd, delta_max, window=SETTLE_WINDOW, rate_after=RATE_AFTER):
+    """The figures of one run (issue 8, item 4) as a dict:
+    max_err (max |y_e - y_cmd| over the window, m), rise_time (10-90 %, s), settling_time (band
+    2 % of the command, s), overshoot_pct, peak (m), max_abs_theta_deg, max_abs_delta_e_deg,
+    reversals_per_s (of delta_e over the window), saturated_share (over the window, 0..1),
+    max_rate_deg_s (after rate_after), smooth."""
+    t = np.asarray(t, dtype=float)
+    y_e, theta, delta_e = (np.asarray(x, dtype=float) for x in (y_e, theta, delta_e))
+    ov, peak = overshoot(y_e, y_cmd)
+    m = {
+        "max_err": max_abs_error(t, y_e, y_cmd, window),
+        "rise_time": rise_time(t, y_e, y_cmd),
+        "settling_time": settling_time(t, y_e, y_cmd, SETTLING_BAND * abs(y_cmd)),
+        "overshoot_pct": ov,
+        "peak": peak,
+        "max_abs_theta_deg": max_abs(theta) * DEG,
+        "max_abs_delta_e_deg": max_abs(delta_e) * DEG,
+        "reversals_per_s": reversals_per_second(t, delta_e, window),
+        "saturated_share": saturated_share(t, delta_e, delta_max, window),
+        "max_rate_deg_s": max_rate_deg_s(t, delta_e, rate_after),
+    }
+    m["smooth"] = is_smooth(m["reversals_per_s"], m["max_rate_deg_s"])
+    return m

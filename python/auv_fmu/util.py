@@ -1,0 +1,108 @@
+"""Small shared pieces of the command-line tools: default FMU locations, JSON parameter files,
+name=value options typed from a model description, CSV output and a progress bar."""
+
+import csv
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from .fmu import convert
+
+
+def repo_root():
+    """The repository this package lives in (an editable install: python/auv_fmu/ of the repo), else
+    the current directory."""
+    here = Path(__file__).resolve().parents[2]
+    return here if (here / "Cargo.toml").is_file() and (here / "packaging").is_dir() else Path.cwd()
+
+
+def fmu_dir():
+    """Where the built FMUs are: $AUV_FMU_DIR, else <repo>/target/fmu."""
+    return Path(os.environ.get("AUV_FMU_DIR") or repo_root() / "target" / "fmu")
+
+
+def default_plant_fmu():
+    return str(fmu_dir() / "AuvDepthPlant.fmu")
+
+
+def default_controller_fmu():
+    return str(fmu_dir() / "NnDepthController.fmu")
+
+
+BUILD_HINT = "build it with `cargo run --release -p packaging`"
+
+
+def load_json(path):
+    """A JSON object {name: value} from path (a parameter set); SystemExit with a message otherwise."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError) as exc:
+        raise SystemExit(f"{path}: cannot read a JSON parameter set: {exc}") from None
+    if not isinstance(data, dict):
+        raise SystemExit(f"{path}: expected a JSON object {{name: value}}, got {type(data).__name__}")
+    return data
+
+
+def parse_assignments(items, md, what):
+    """['name=value', ...] -> {name: value} typed per the model description (Real -> float,
+    Integer/Enumeration -> int, Boolean -> bool, String -> str). Only parameters and inputs
+    (variables with a start value the master may set before initialization) are accepted.
+    Raises ValueError with a message naming the option."""
+    variables = {v.name: v for v in md.modelVariables}
+    out = {}
+    for item in items or []:
+        name, sep, text = item.partition("=")
+        name, text = name.strip(), text.strip()
+        if not sep or not name:
+            raise ValueError(f"--{what} {item!r}: expected name=value")
+        v = variables.get(name)
+        if v is None:
+            settable = sorted(n for n, x in variables.items() if x.causality in ("parameter", "input"))
+            raise ValueError(f"--{what} {item!r}: the {what} has no variable {name!r} "
+                             f"(parameters and inputs: {', '.join(settable)})")
+        if v.causality not in ("parameter", "input") or v.variability == "constant":
+            raise ValueError(f"--{what} {item!r}: {name} is a {v.variability} {v.causality}, not settable")
+        try:
+            out[name] = convert(v, text)
+        except ValueError as exc:
+            msg = str(exc)
+            if not msg.startswith(name):
+                msg = f"{name} is {v.type}: {msg}"
+            raise ValueError(f"--{what} {item!r}: {msg}") from None
+    return out
+
+
+def write_csv(path, result, columns):
+    """columns of result (dict of equal-length arrays) as CSV, floats written with repr (exact)."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for row in zip(*(result[c] for c in columns)):
+            w.writerow([repr(float(x)) for x in row])
+
+
+class ProgressBar:
+    """A textual bar on stderr, redrawn when the fraction crosses a multiple of 2 %."""
+
+    def __init__(self, label, width=40, stream=None):
+        self.label, self.width, self.stream = label, width, stream or sys.stderr
+        self.shown = -1
+        self.t0 = time.monotonic()
+
+    def __call__(self, fraction):
+        pct = int(fraction * 100 + 1e-9) // 2 * 2
+        if pct == self.shown:
+            return
+        self.shown = pct
+        filled = self.width * pct // 100
+        bar = "#" * filled + "." * (self.width - filled)
+        self.stream.write(f"\r{self.label} [{bar}] {pct:3d} % {time.monotonic() - self.t0:6.1f} s")
+        self.stream.flush()
+
+    def close(self):
+        if self.shown >= 0:
+            self.stream.write("\n")
+            self.stream.flush()
