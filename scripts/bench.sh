@@ -3,7 +3,8 @@
 # fmi2GetReal(outputs) through the C API (native harness) beside the same
 # computation called directly in Rust, as wall time and as instruction counts
 # (valgrind callgrind: deterministic on a noisy shared machine), memory per
-# instance with 10,000 plant instances alive, and the closed loop through fmpy.
+# instance with 10,000 plant instances alive, and the closed loop through the
+# Python master (python -m auv_fmu bench-cosim).
 # Usage: bash scripts/bench.sh            (results also in out/bench.txt)
 set -euo pipefail
 
@@ -56,7 +57,7 @@ for fmu in fmu-plant fmu-controller; do
     echo "- $fmu: $($harness --fmu-dir target/fmu/staging/$fmu --mode memory --instances 10000)"
 done
 echo
-echo "## Closed loop through fmpy (Gauss-Seidel, 60 s)"
+echo "## Closed loop through the master (auv_fmu.master.closed_loop: fmpy FMU2Slave instances, Gauss-Seidel, 60 s)"
 echo
 native=""
 for h in 0.001 0.01 0.05; do
@@ -64,5 +65,5 @@ for h in 0.001 0.01 0.05; do
     c=$(ns $harness --fmu-dir target/fmu/staging/fmu-controller --h $h)
     native="$native $h=$(python3 -c "print($p + $c)")"
 done
-.venv/bin/python scripts/bench_cosim.py $native
+.venv/bin/python -m auv_fmu bench-cosim $native
 } | tee out/bench.txt

@@ -17,9 +17,9 @@ echo "== main-job: the closed loop as SSP file and container FMU (target/fmu/Auv
 .venv/bin/python scripts/build_system.py --fmu-dir target/fmu --out-dir target/fmu
 
 echo "== main-job: plant doublet response"
-.venv/bin/python scripts/plant_doublet.py --out out
+.venv/bin/python -m auv_fmu doublet --out out
 
 echo "== main-job: closed-loop case study (paper section 5; Gauss-Seidel, h = 10 ms, 60 s)"
-.venv/bin/python scripts/case_study.py --out out
+.venv/bin/python -m auv_fmu case-study --out out
 
 echo "== main-job: done; results in $ROOT/out"

@@ -1,19 +1,20 @@
 """Fixtures for the plant and closed-loop FMU tests.
 
-The FMU is built by `cargo run --release -p packaging` (scripts/test-all.sh does that first).
+The FMU is built by `cargo run --release -p packaging` (scripts/test-all.sh does that first). The
+tooling under test and the FMU wrapper come from the package auv_fmu (python/, installed editable
+into .venv by scripts/venv.sh); pytest puts this directory on sys.path for the test helpers
+(fmu_util, reference_model).
 """
 
+import itertools
 import json
 import os
 import shutil
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import fmu_util  # noqa: E402  (installs the session-wide FMU logger)
+from auv_fmu import Slave, master  # auv_fmu.fmu installs the session-wide FMU logger (fmu_util.LOG)
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = REPO_ROOT / "target" / "fmu"
@@ -81,13 +82,17 @@ def forward_plane(plant_fmu):
     return _load_json(PARAMETER_SETS / "forward-plane.json")
 
 
+_plant_names = itertools.count()
+
+
 @pytest.fixture
 def new_plant(plant_dir, plant_md):
-    """Factory of FMU2Slave-backed plant instances, freed after the test."""
+    """Factory of plant instances (auv_fmu.Slave on the extracted FMU), freed after the test."""
     made = []
 
-    def make(**kwargs):
-        p = fmu_util.Plant(plant_dir, plant_md, **kwargs)
+    def make(logging_on=False, name=None):
+        p = Slave(plant_dir, plant_md, instance_name=name or f"plant{next(_plant_names)}", role="plant",
+                  logging_on=logging_on)
         made.append(p)
         return p
 
@@ -114,18 +119,14 @@ def controller_md(controller_fmu):
 
 @pytest.fixture(scope="session")
 def cosim():
-    """The master module scripts/cosim.py (Slave, open_loop, closed_loop, ...)."""
-    if str(SCRIPTS_DIR) not in sys.path:
-        sys.path.insert(0, str(SCRIPTS_DIR))
-    import cosim as module
-
-    return module
+    """The master module auv_fmu.master (closed_loop, open_loop, communication_points, ...)."""
+    return master
 
 
 @pytest.fixture(scope="session")
 def closed_loop_run(cosim, plant_fmu, controller_fmu):
     """Cached closed-loop simulations: closed_loop_run(step=..., master=..., stop_time=...,
-    plant_start=..., controller_start=...) runs scripts/cosim.py's closed_loop once per distinct
+    plant_start=..., controller_start=...) runs auv_fmu.master.closed_loop once per distinct
     argument set per session and returns its dict of arrays (do not modify them)."""
     cache = {}
 
@@ -152,8 +153,6 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # The controller FMU (appended for tests/test_controller_*.py and tests/test_system_ssp_container.py)
 # ---------------------------------------------------------------------------
 
-import itertools  # noqa: E402
-
 # (controller_fmu and controller_md are defined above)
 _controller_names = itertools.count()
 
@@ -171,13 +170,12 @@ def controller_dir(controller_fmu, tmp_path_factory):
 
 @pytest.fixture
 def new_controller(controller_dir, controller_md):
-    """Factory of FMU2Slave-backed controller instances (fmu_util.Plant is a generic name-based
-    wrapper apart from its outputs(); the typed calls go through .fmu), freed after the test."""
+    """Factory of controller instances (auv_fmu.Slave on the extracted FMU), freed after the test."""
     made = []
 
     def make(logging_on=False, name=None):
-        c = fmu_util.Plant(controller_dir, controller_md, logging_on=logging_on,
-                           name=name or f"controller{next(_controller_names)}")
+        c = Slave(controller_dir, controller_md, instance_name=name or f"controller{next(_controller_names)}",
+                  role="controller", logging_on=logging_on)
         made.append(c)
         return c
 

@@ -1,112 +1,24 @@
-"""Helpers shared by the plant FMU tests: an FMU2Slave wrapper with name-based access,
-a message capture, and a fixed-step master loop.
+"""Helpers shared by the FMU tests: the session-wide message capture (auv_fmu.fmu's), a fixed-step
+plant loop, input signals for fmpy.simulate_fmu and an initialization that collects its failure.
 
-About the logger: fmpy formats the FMU's printf-style messages in a native proxy that
-keeps ONE global pointer to the Python logger (fmpy/logging/logging.c: s_logger, set by
-addLoggerProxy). A logger passed to simulate_fmu(logger=...) is a temporary whose
-callback object dies with the FMU object, leaving that global pointer dangling. So the
-tests install one module-level logger for the whole session, and never pass logger= to
-simulate_fmu: simulate_fmu's default callbacks go through the same proxy and so land
-here too.
+The FMU instances are auv_fmu.Slave (the project's one wrapper; see the conftest fixtures
+new_plant and new_controller). auv_fmu.fmu installs one process-wide FMU logger when it is
+imported (fmpy's native logger proxy keeps a single global pointer to the Python logger): every
+message of every FMU in the process, also those of simulate_fmu's default callbacks, lands in LOG.
 """
 
-import ctypes
-import itertools
 import math
 
+import numpy as np
 from fmpy.fmi1 import FMICallException
 
-import numpy as np
-from fmpy import calloc, free
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
-from fmpy.logging import addLoggerProxy
-
+from auv_fmu.fmu import LOG, messages_of  # noqa: F401  (LOG: (instance, status, category, message))
 from reference_model import OUTPUTS, piecewise
 
-# ---------------------------------------------------------------------------
-# Session-wide log capture
-# ---------------------------------------------------------------------------
 
-LOG = []  # (instance_name, status, category, message)
-
-
-def _log_message(env, instance_name, status, category, message):
-    def dec(b):
-        return b.decode("utf-8", errors="replace") if b else ""
-
-    LOG.append((dec(instance_name), int(status), dec(category), dec(message)))
-
-
-_LOGGER_FN = fmi2CallbackLoggerTYPE(_log_message)
-CALLBACKS = fmi2CallbackFunctions()
-CALLBACKS.logger = _LOGGER_FN
-CALLBACKS.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-CALLBACKS.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-addLoggerProxy(ctypes.byref(CALLBACKS))  # now the global proxy target is _LOGGER_FN, forever
-
-
-def messages_of(instance_name):
-    return [(s, c, m) for (n, s, c, m) in LOG if n == instance_name]
-
-
-_counter = itertools.count()
-
-# ---------------------------------------------------------------------------
-# FMU2Slave wrapper
-# ---------------------------------------------------------------------------
-
-
-class Plant:
-    """One instance of the plant FMU, driven directly through fmpy.fmi2.FMU2Slave."""
-
-    def __init__(self, unzipdir, model_description, logging_on=False, name=None):
-        md = model_description
-        self.md = md
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.name = name or f"plant{next(_counter)}"
-        self.fmu = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=unzipdir,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=self.name,
-        )
-        self.fmu.instantiate(callbacks=CALLBACKS, loggingOn=logging_on)
-        self.freed = False
-
-    # values by name
-    def set(self, **values):
-        names = list(values)
-        self.fmu.setReal([self.vr[n] for n in names], [float(values[n]) for n in names])
-
-    def get(self, *names):
-        return self.fmu.getReal([self.vr[n] for n in names])
-
-    def get1(self, name):
-        return self.get(name)[0]
-
-    def outputs(self):
-        return self.get(*OUTPUTS)
-
-    def init(self, start_values=None, t0=0.0, stop_time=None):
-        self.fmu.setupExperiment(startTime=t0, stopTime=stop_time)
-        if start_values:
-            self.set(**start_values)
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-
-    def messages(self):
-        return messages_of(self.name)
-
-    def free(self):
-        if not self.freed:
-            self.freed = True
-            self.fmu.freeInstance()
+def outputs(p):
+    """The plant's outputs in the reference model's order (reference_model.OUTPUTS)."""
+    return p.get(*OUTPUTS)
 
 
 def comm_points(t_start, t_end, h):
@@ -121,12 +33,12 @@ def run_loop(plant, schedule, t_start, t_end, h, record=True):
 
     Returns (times, outputs array (n+1, 8)) including the starting point."""
     ts = comm_points(t_start, t_end, h)
-    rows = [plant.outputs()] if record else []
+    rows = [outputs(plant)] if record else []
     for t, t_next in zip(ts[:-1], ts[1:]):
         plant.set(delta_e=piecewise(schedule, t))
         plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_next - t)
         if record:
-            rows.append(plant.outputs())
+            rows.append(outputs(plant))
     return np.array(ts), np.array(rows)
 
 

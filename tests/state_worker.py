@@ -6,22 +6,20 @@ Prints JSON {"restored": outputs right after setFMUstate, "rows": outputs at t_s
 """
 
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fmpy import read_model_description
 
-from fmpy import read_model_description  # noqa: E402
-
-from fmu_util import Plant, run_loop  # noqa: E402
+from auv_fmu import Slave
+from fmu_util import outputs, run_loop  # this file's directory is sys.path[0] when it runs as a script
 
 
 def main():
     args = json.loads(sys.argv[1])
     md = read_model_description(args["unzipdir"], validate=False)
-    p = Plant(args["unzipdir"], md, name="restored")
+    p = Slave(args["unzipdir"], md, instance_name="restored", role="plant")
     if args["mode"] == "after_init":
-        p.init()
+        p.initialize()
     elif args["mode"] != "after_instantiate":
         raise SystemExit("unknown mode " + args["mode"])
     with open(args["state_file"], "rb") as f:
@@ -29,7 +27,7 @@ def main():
     state = p.fmu.deSerializeFMUstate(data)
     p.fmu.setFMUstate(state)
     p.fmu.freeFMUstate(state)
-    restored = p.outputs()
+    restored = outputs(p)
     schedule = [tuple(x) for x in args["schedule"]]
     _, rows = run_loop(p, schedule, args["t_start"], args["t_end"], args["h"])
     # json writes floats with repr(), which round-trips them exactly

@@ -1,4 +1,4 @@
-"""Closed loop: the depth plant FMU and the NN controller FMU co-simulated by scripts/cosim.py
+"""Closed loop: the depth plant FMU and the NN controller FMU co-simulated by auv_fmu.master
 (closed_loop), the paper's case study (section 5) and the spec's acceptance figures (section 3).
 
 Each configuration is simulated once per session (the closed_loop_run fixture caches the runs).
@@ -24,7 +24,7 @@ SETTLING = [("gauss-seidel", 0.001), ("gauss-seidel", 0.01), ("gauss-seidel", 0.
             ("jacobi", 0.001), ("jacobi", 0.01)]
 IDS = [f"{m}-{h * 1000:g}ms" for m, h in SETTLING]
 
-CASE_STUDY = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "case_study.py")
+CASE_STUDY = [sys.executable, "-m", "auv_fmu", "case-study"]
 
 
 def window(r, t0, t1):
@@ -269,7 +269,7 @@ def test_reference_is_the_critically_damped_prefilter(gs10, controller_md):
 def test_case_study_script_end_to_end(tmp_path, plant_fmu, controller_fmu):
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, CASE_STUDY, "--stop-time", "5", "--out", str(out),
+        [*CASE_STUDY, "--stop-time", "5", "--out", str(out),
          "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu],
         capture_output=True, text=True, timeout=120,
     )
@@ -293,7 +293,7 @@ def test_case_study_script_fails_when_the_simulation_raises(tmp_path, plant_fmu,
     bad = tmp_path / "bad.json"
     bad.write_text('{"no_such_parameter": 1.0}')
     proc = subprocess.run(
-        [sys.executable, CASE_STUDY, "--stop-time", "1", "--out", str(tmp_path / "out"),
+        [*CASE_STUDY, "--stop-time", "1", "--out", str(tmp_path / "out"),
          "--plant-parameters", str(bad), "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu],
         capture_output=True, text=True, timeout=120,
     )

@@ -172,7 +172,7 @@ NON_FINITE_IDS = ["nan", "inf", "-inf"]
 @pytest.mark.parametrize("name", INPUTS)
 def test_non_finite_input_is_rejected_at_set_real(new_controller, name, value):
     c = new_controller()
-    c.init()
+    c.initialize()
     drive(c, 0.0, 0.05)
     before = c.get1(name)
     with pytest.raises(FMICallException) as exc:
@@ -193,7 +193,7 @@ def test_non_finite_parameter_is_rejected_at_set_real(new_controller, name, valu
 
 def test_non_finite_value_in_a_vector_call_changes_nothing(new_controller):
     c = new_controller()
-    c.init()
+    c.initialize()
     before = c.get("y_e", "dy_e")
     with pytest.raises(FMICallException):
         c.fmu.setReal([c.vr["y_e"], c.vr["dy_e"]], [1.0, math.nan])
@@ -208,7 +208,7 @@ def test_non_finite_value_in_a_vector_call_changes_nothing(new_controller):
 @pytest.mark.parametrize("name", OUTPUTS)
 def test_set_real_on_an_output_is_rejected(new_controller, name):
     c = new_controller()
-    c.init()
+    c.initialize()
     with pytest.raises(FMICallException):
         c.set(**{name: 0.1})
     assert any(mention(name).search(m) for m in error_messages(c)), error_messages(c)
@@ -225,7 +225,7 @@ def test_set_real_on_an_output_before_initialization_is_rejected(new_controller,
 def test_set_real_on_a_fixed_parameter_after_initialization_is_rejected(new_controller, name):
     """FMI 2.0: a fixed parameter may only be set before fmi2ExitInitializationMode."""
     c = new_controller()
-    c.init()
+    c.initialize()
     before = c.get1(name)
     with pytest.raises(FMICallException):
         c.set(**{name: before * 0.9 if before else 0.5})
@@ -235,7 +235,7 @@ def test_set_real_on_a_fixed_parameter_after_initialization_is_rejected(new_cont
 
 def test_set_integer_on_hidden_after_initialization_is_rejected(new_controller):
     c = new_controller()
-    c.init()
+    c.initialize()
     with pytest.raises(FMICallException):
         c.fmu.setInteger([c.vr["hidden"]], [5])
     assert c.fmu.getInteger([c.vr["hidden"]]) == [10]
@@ -243,7 +243,7 @@ def test_set_integer_on_hidden_after_initialization_is_rejected(new_controller):
 
 def test_set_boolean_on_known_terms_after_initialization_is_rejected(new_controller):
     c = new_controller()
-    c.init()
+    c.initialize()
     with pytest.raises(FMICallException):
         c.fmu.setBoolean([c.vr["known_terms"]], [True])
     assert c.fmu.getBoolean([c.vr["known_terms"]]) == [False]
@@ -268,7 +268,7 @@ def test_wrong_type_accessors_are_rejected(new_controller):
         lambda c: c.fmu.setBoolean([c.vr["y_cmd"]], [True]),
     ):
         c = new_controller()
-        c.init()
+        c.initialize()
         with pytest.raises(FMICallException):
             call(c)
 
@@ -285,7 +285,7 @@ def test_unknown_value_reference_is_rejected(new_controller, controller_md, acce
     assert len(vrs) >= 4
     for vr in vrs:
         c = new_controller()
-        c.init()
+        c.initialize()
         f = getattr(c.fmu, accessor)
         with pytest.raises(FMICallException):
             f([vr], [0.0] if accessor == "setReal" else [0]) if accessor.startswith("set") else f([vr])
@@ -295,14 +295,14 @@ def test_unknown_value_reference_is_rejected(new_controller, controller_md, acce
 @pytest.mark.parametrize("step", [0.0, -0.01, math.nan, math.inf], ids=["0", "-0.01", "nan", "inf"])
 def test_non_positive_or_non_finite_step_is_rejected(new_controller, step):
     c = new_controller()
-    c.init()
+    c.initialize()
     with pytest.raises(FMICallException):
         c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=step)
 
 
 def test_step_from_the_wrong_communication_point_is_rejected(new_controller):
     c = new_controller()
-    c.init()
+    c.initialize()
     c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
     with pytest.raises(FMICallException):
         c.fmu.doStep(currentCommunicationPoint=0.5, communicationStepSize=H)
@@ -310,7 +310,7 @@ def test_step_from_the_wrong_communication_point_is_rejected(new_controller):
 
 def test_step_past_the_stop_time_is_rejected(new_controller):
     c = new_controller()
-    c.init(stop_time=0.05)
+    c.initialize(stop_time=0.05)
     c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.05)
     with pytest.raises(FMICallException):
         c.fmu.doStep(currentCommunicationPoint=0.05, communicationStepSize=H)
@@ -368,7 +368,7 @@ def test_reset_after_an_illegal_call_gives_a_working_instance(new_controller):
     with pytest.raises(FMICallException):
         _step(c)
     c.fmu.reset()
-    c.init()
+    c.initialize()
     drive(c, 0.0, 0.1)
     assert np.all(np.isfinite(c.get(*OUTPUTS)))
 
@@ -381,7 +381,7 @@ def test_reset_after_an_illegal_call_gives_a_working_instance(new_controller):
 @pytest.mark.parametrize("v", [0.0, -1.0, -30.0])
 def test_nonpositive_speed_commands_zero_and_holds_the_estimates(new_controller, v):
     c = new_controller()
-    c.init()
+    c.initialize()
     t = drive(c, 0.0, 2.0)  # adapted: the estimates have moved
     moved = c.get(*ESTIMATES)
     assert max(abs(x) for x in moved[1:]) > 0, "the estimates did not move in 2 s; the test would be vacuous"
@@ -405,7 +405,7 @@ def test_nonpositive_speed_commands_zero_and_holds_the_estimates(new_controller,
 def test_zero_speed_from_the_start_as_in_fmpys_ssp_master(new_controller):
     """fmpy's simulate_ssp sets every connected input to 0.0 for the first step."""
     c = new_controller()
-    c.init()
+    c.initialize()
     c.set(y_e=0.0, dy_e=0.0, theta=0.0, omega_z1=0.0, v=0.0)
     c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
     assert c.get1("delta_e") == 0.0

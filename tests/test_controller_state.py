@@ -15,10 +15,6 @@ import sys
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-
 H = 0.01
 INPUTS = ["y_e", "dy_e", "theta", "omega_z1", "v", "y_cmd"]
 # everything the controller computes: the command, the law's terms and the adaptive states
@@ -73,13 +69,13 @@ def run(c, t_start, t_end, h=H, record=True):
 def worker_main():
     from fmpy import read_model_description
 
-    from fmu_util import Plant
+    from auv_fmu import Slave
 
     args = json.loads(sys.argv[1])
     md = read_model_description(args["unzipdir"], validate=False)
-    c = Plant(args["unzipdir"], md, name="restored")
+    c = Slave(args["unzipdir"], md, instance_name="restored", role="controller")
     if args["mode"] == "after_init":
-        c.init()
+        c.initialize()
     elif args["mode"] != "after_instantiate":
         raise SystemExit("unknown mode " + args["mode"])
     with open(args["state_file"], "rb") as f:
@@ -128,7 +124,7 @@ def changed(rows, names):
 def at_5s(new_controller):
     """An initialized controller driven to t = 5 s, its FMU state there and the uninterrupted run to 10 s."""
     c = new_controller()
-    c.init()
+    c.initialize()
     run(c, 0.0, 5.0, record=False)
     out5 = c.get(*RECORD)
     state = c.fmu.getFMUstate()
@@ -183,7 +179,7 @@ def test_serialized_state_round_trips_in_process(at_5s, new_controller):
     data = c.fmu.serializeFMUstate(state)
     assert isinstance(data, bytes) and len(data) > 0
     q = new_controller()
-    q.init()
+    q.initialize()
     restored = q.fmu.deSerializeFMUstate(data)
     q.fmu.setFMUstate(restored)
     q.fmu.freeFMUstate(restored)
@@ -213,7 +209,7 @@ def test_serialized_state_carries_the_parameters_and_the_network_size(new_contro
     expected = run(a, 5.0, 10.0)
 
     b = new_controller()
-    b.init()
+    b.initialize()
     s = b.fmu.deSerializeFMUstate(data)
     b.fmu.setFMUstate(s)
     b.fmu.freeFMUstate(s)
@@ -225,7 +221,7 @@ def test_serialized_state_carries_the_parameters_and_the_network_size(new_contro
 
     # and the default instance's own continuation is a different one (the test is not vacuous)
     d = new_controller()
-    d.init()
+    d.initialize()
     run(d, 0.0, 5.0, record=False)
     assert bits(run(d, 5.0, 10.0)) != bits(expected)
 
@@ -310,7 +306,7 @@ def test_reset_works_after_a_rejected_buffer(at_5s):
         c.fmu.deSerializeFMUstate(bytes(data))
     c.get("delta_e")  # still readable
     c.fmu.reset()
-    c.init()
+    c.initialize()
     run(c, 0.0, 5.0, record=False)
     assert bits(c.get(*RECORD)) == bits(out5), "after reset the instance does not reproduce a fresh run"
 
@@ -318,7 +314,7 @@ def test_reset_works_after_a_rejected_buffer(at_5s):
 @pytest.fixture
 def plant_state_bytes(new_plant):
     p = new_plant()
-    p.init()
+    p.initialize()
     for i in range(100):
         p.set(delta_e=0.05)
         p.fmu.doStep(currentCommunicationPoint=i * H, communicationStepSize=H)

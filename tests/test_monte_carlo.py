@@ -1,8 +1,10 @@
-"""scripts/monte_carlo.py: the Monte Carlo robustness study on Dask (small sweeps, like CI's).
+"""auv_fmu.monte_carlo (python -m auv_fmu monte-carlo): the Monte Carlo robustness study on Dask
+(small sweeps, like CI's).
 
 Each sweep runs the command in a subprocess (its own LocalCluster, or --scheduler with a cluster
 this module starts); the CSV is checked against the study's definition: the draws, the ranges,
-and one settled and one unsettled row re-simulated here with scripts/cosim.py's closed_loop.
+and one settled and one unsettled row re-simulated here, in this process, with
+auv_fmu.master.closed_loop on fresh instances from the CSV's factors.
 """
 
 import csv
@@ -13,9 +15,10 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import REPO_ROOT, SCRIPTS_DIR
+from auv_fmu.case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+from conftest import REPO_ROOT
 
-SCRIPT = SCRIPTS_DIR / "monte_carlo.py"
+STUDY = [sys.executable, "-m", "auv_fmu", "monte-carlo"]
 SPREAD = 0.3
 SEED = 7
 NONZERO_K = ["k11", "k18", "k21", "k22", "k232", "k29", "k31", "k32", "k37", "k39"]
@@ -24,15 +27,13 @@ DISTURBANCES = {"k28": (-0.5, 0.5), "k38": (-0.2, 0.2)}
 
 @pytest.fixture(scope="module")
 def mc():
-    if str(SCRIPTS_DIR) not in sys.path:
-        sys.path.insert(0, str(SCRIPTS_DIR))
-    import monte_carlo
+    from auv_fmu import monte_carlo
 
     return monte_carlo
 
 
 def run_study(out, *args, check=True):
-    cmd = [sys.executable, str(SCRIPT), "--spread", str(SPREAD), "--out", str(out), *map(str, args)]
+    cmd = [*STUDY, "--spread", str(SPREAD), "--out", str(out), *map(str, args)]
     proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=300)
     if check:
         assert proc.returncode == 0, f"{cmd} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
@@ -97,8 +98,6 @@ def test_sweep_draws_are_in_range_and_from_the_seed(sweep, mc):
 
 
 def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, plant_defaults, row):
-    from case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
-
     start = dict(CASE_STUDY_PLANT)
     for k in NONZERO_K:
         start[k] = plant_defaults[k] * float(row[f"factor_{k}"])
@@ -206,8 +205,6 @@ def test_bad_options_exit_2_before_starting_a_cluster(tmp_path, args):
 def test_reused_instances_recover_after_a_failed_run(mc, cosim, plant_fmu, controller_fmu):
     """run_batch in this process: a run that fails in initialization, then a normal one on the same
     (reset) instances: the second equals a fresh closed_loop, bit for bit."""
-    from case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
-
     good = dict(CASE_STUDY_PLANT, k22=0.8, k28=0.1)
     bad = dict(good, v_0=-1.0)
     try:

@@ -11,7 +11,7 @@ from fmpy.fmi2 import fmi2Error
 
 import fmu_util
 import reference_model as ref
-from fmu_util import run_loop
+from fmu_util import outputs, run_loop
 from reference_model import K_NAMES, OUTPUTS, PARAMETERS
 
 MENTIONS_V = re.compile(r"(?<![A-Za-z0-9])v(_0)?(?![A-Za-z0-9])")
@@ -48,7 +48,7 @@ def test_nonpositive_v0_makes_simulate_fmu_raise(plant_dir, plant_md):
 
 def test_positive_v0_is_accepted(new_plant):
     p = new_plant()
-    p.init({"v_0": 0.5})
+    p.initialize({"v_0": 0.5})
     p.fmu.doStep(0.0, 0.01)
     assert p.get1("v") > 0
 
@@ -63,7 +63,7 @@ NON_FINITE = [math.nan, math.inf, -math.inf]
 @pytest.mark.parametrize("value", NON_FINITE, ids=["nan", "inf", "-inf"])
 def test_non_finite_delta_e_is_rejected(new_plant, value):
     p = new_plant()
-    p.init()
+    p.initialize()
     with pytest.raises(FMICallException):
         p.set(delta_e=value)  # rejected here or, at the latest, by the next step
         p.fmu.doStep(0.0, 0.01)
@@ -79,15 +79,15 @@ def test_non_finite_parameter_is_rejected(new_plant, name, value):
 
 def test_huge_finite_delta_e_is_clamped_not_rejected(new_plant):
     a = new_plant()
-    a.init()
+    a.initialize()
     a.set(delta_e=1e300)
     a.fmu.doStep(0.0, 0.1)
     b = new_plant()
-    b.init()
+    b.initialize()
     b.set(delta_e=math.radians(30.0))
     b.fmu.doStep(0.0, 0.1)
-    assert np.all(np.isfinite(a.outputs()))
-    assert np.max(np.abs(np.array(a.outputs()) - np.array(b.outputs()))) < 1e-12
+    assert np.all(np.isfinite(outputs(a)))
+    assert np.max(np.abs(np.array(outputs(a)) - np.array(outputs(b)))) < 1e-12
 
 
 # ---------------------------------------------------------------------------
@@ -98,7 +98,7 @@ def test_huge_finite_delta_e_is_clamped_not_rejected(new_plant):
 @pytest.mark.parametrize("name", OUTPUTS)
 def test_set_real_on_an_output_after_initialization_is_rejected(new_plant, name):
     p = new_plant()
-    p.init()
+    p.initialize()
     with pytest.raises(FMICallException):
         p.set(**{name: 1.0})
 
@@ -107,7 +107,7 @@ def test_set_real_on_an_output_after_initialization_is_rejected(new_plant, name)
 def test_set_real_on_a_fixed_parameter_after_initialization_is_rejected(new_plant, name):
     """FMI 2.0: a fixed parameter may only be set before fmi2ExitInitializationMode."""
     p = new_plant()
-    p.init()
+    p.initialize()
     with pytest.raises(FMICallException):
         p.set(**{name: 0.5})
 
@@ -115,7 +115,7 @@ def test_set_real_on_a_fixed_parameter_after_initialization_is_rejected(new_plan
 @pytest.mark.parametrize("step", [0.0, -0.01])
 def test_non_positive_step_is_rejected(new_plant, step):
     p = new_plant()
-    p.init()
+    p.initialize()
     with pytest.raises(FMICallException):
         p.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=step)
 
@@ -135,7 +135,7 @@ def unknown_vrs(md):
 def test_get_real_of_unknown_value_reference_is_rejected(new_plant, plant_md):
     for vr in unknown_vrs(plant_md):
         p = new_plant()
-        p.init()
+        p.initialize()
         with pytest.raises(FMICallException):
             p.fmu.getReal([vr])
 
@@ -143,7 +143,7 @@ def test_get_real_of_unknown_value_reference_is_rejected(new_plant, plant_md):
 def test_set_real_of_unknown_value_reference_is_rejected(new_plant, plant_md):
     for vr in unknown_vrs(plant_md):
         p = new_plant()
-        p.init()
+        p.initialize()
         with pytest.raises(FMICallException):
             p.fmu.setReal([vr], [0.0])
 
@@ -205,14 +205,14 @@ def test_stern_plane_is_non_minimum_phase(stern_plane, new_plant):
 
 def _initialized(new_plant, start_values):
     p = new_plant()
-    p.init(dict(start_values))
+    p.initialize(dict(start_values))
     return p
 
 
 def test_every_parameter_is_settable_before_initialization(new_plant):
     p = new_plant()
     values = {name: 0.9 * value if value else 1e-3 for name, value in ref.default_parameters().items()}
-    p.init(values)
+    p.initialize(values)
     got = p.get(*PARAMETERS)
     for name, value in zip(PARAMETERS, got):
         assert value == values[name], name

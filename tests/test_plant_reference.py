@@ -214,7 +214,7 @@ def test_doublet_with_simulate_fmu(plant_dir, plant_md, h):
 @pytest.mark.parametrize("h", [0.01, 0.05])
 def test_doublet_with_fmu2slave_loop(new_plant, h, reference_doublet_10ms):
     p = new_plant()
-    p.init()
+    p.initialize()
     times, got = run_loop(p, DOUBLET, 0.0, T_END, h)
     ref_times, ref_out = reference_doublet_10ms
     step = int(round(h / 0.01))
@@ -231,7 +231,7 @@ def test_simulate_fmu_and_fmu2slave_loop_agree(plant_dir, plant_md, new_plant):
     res = simulate_fmu(plant_dir, model_description=plant_md, stop_time=T_END, output_interval=0.01,
                        input=input_signal(DOUBLET, T_END), output=OUTPUTS)
     p = new_plant()
-    p.init()
+    p.initialize()
     _, got = run_loop(p, DOUBLET, 0.0, T_END, 0.01)
     fm = np.column_stack([res[name] for name in OUTPUTS])
     assert np.max(np.abs(fm - got)) < 1e-12
@@ -262,7 +262,7 @@ def all_terms_set():
 
 def run_fmu(new_plant, start_values, schedule, t_end, h=0.01):
     p = new_plant()
-    p.init(start_values)
+    p.initialize(start_values)
     return run_loop(p, schedule, 0.0, t_end, h)
 
 

@@ -12,7 +12,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
-from fmu_util import input_signal, run_loop
+from fmu_util import input_signal, outputs, run_loop
 from reference_model import OUTPUTS
 
 H = 0.01
@@ -41,9 +41,9 @@ def first_differences(a, b, n=3):
 def at_5s(new_plant):
     """An initialized plant advanced to t = 5 s, with its FMU state and the uninterrupted run to 10 s."""
     p = new_plant()
-    p.init()
+    p.initialize()
     run_loop(p, SCHEDULE, 0.0, 5.0, H, record=False)
-    out5 = p.outputs()
+    out5 = outputs(p)
     state = p.fmu.getFMUstate()
     _, first = run_loop(p, SCHEDULE, 5.0, 10.0, H)
     assert bits(first[0]) == bits(out5)
@@ -54,7 +54,7 @@ def at_5s(new_plant):
 def test_get_and_set_fmu_state_replays_bit_identically(at_5s):
     p, state, out5, first = at_5s
     p.fmu.setFMUstate(state)
-    assert bits(p.outputs()) == bits(out5), "outputs right after setFMUstate differ from those at t = 5"
+    assert bits(outputs(p)) == bits(out5), "outputs right after setFMUstate differ from those at t = 5"
     _, second = run_loop(p, SCHEDULE, 5.0, 10.0, H)
     assert bits(second) == bits(first), f"replay differs: {first_differences(first, second)}"
     # the state can be set again (it is not consumed) and freed
@@ -70,9 +70,9 @@ def test_get_fmu_state_twice_reuses_the_state_object(at_5s):
     import ctypes
 
     p.fmu.fmi2GetFMUstate(p.fmu.component, ctypes.byref(state))  # now holds t = 10
-    out10 = p.outputs()
+    out10 = outputs(p)
     p.fmu.setFMUstate(state)
-    assert bits(p.outputs()) == bits(out10)
+    assert bits(outputs(p)) == bits(out10)
     p.fmu.freeFMUstate(state)
 
 
@@ -81,11 +81,11 @@ def test_serialized_state_round_trips_in_process(at_5s, new_plant):
     data = p.fmu.serializeFMUstate(state)
     assert isinstance(data, bytes) and len(data) > 0
     q = new_plant()
-    q.init()
+    q.initialize()
     restored = q.fmu.deSerializeFMUstate(data)
     q.fmu.setFMUstate(restored)
     q.fmu.freeFMUstate(restored)
-    assert bits(q.outputs()) == bits(out5)
+    assert bits(outputs(q)) == bits(out5)
     _, second = run_loop(q, SCHEDULE, 5.0, 10.0, H)
     assert bits(second) == bits(first), f"{first_differences(first, second)}"
 
@@ -169,7 +169,7 @@ def test_corrupted_buffers_are_rejected_and_the_instance_keeps_working(at_5s):
             p.fmu.freeFMUstate(s)
         # values can still be read, and are those of the current state
         try:
-            now = p.outputs()
+            now = outputs(p)
         except FMICallException as e:
             get_failed.append(f"{label}: {e}")
         else:
@@ -190,6 +190,6 @@ def test_reset_works_after_a_rejected_buffer(at_5s, new_plant):
         p.fmu.deSerializeFMUstate(bytes(data))
     p.get("v")  # still readable
     p.fmu.reset()
-    p.init()
+    p.initialize()
     run_loop(p, SCHEDULE, 0.0, 5.0, H, record=False)
-    assert bits(p.outputs()) == bits(out5), "after reset the instance does not reproduce a fresh run"
+    assert bits(outputs(p)) == bits(out5), "after reset the instance does not reproduce a fresh run"

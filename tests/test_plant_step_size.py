@@ -24,13 +24,13 @@ T_END = 20.0
 
 @pytest.fixture(scope="module")
 def runs(plant_dir, plant_md):
-    from fmu_util import Plant
+    from auv_fmu import Slave
 
     out = {}
     for h in STEPS:
-        p = Plant(plant_dir, plant_md)
+        p = Slave(plant_dir, plant_md, role="plant")
         try:
-            p.init()
+            p.initialize()
             times, values = run_loop(p, SCHEDULE, 0.0, T_END, h)
         finally:
             p.free()

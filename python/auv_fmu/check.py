@@ -253,7 +253,7 @@ def evaluate(result, roles, limits, y_cmd):
                            f"{m['reversals']} sign reversals of delta_e over {w0:g}-{w1:g} s "
                            f"({m['reversals_per_s']:.4g}/s; limit {limits.max_reversals_per_s:g}/s)"),
         "fin-rate": judge(m["max_rate_deg_s"] <= limits.max_rate_deg_s,
-                          f"max |d delta_e/dt| after {limits.rate_after:g} s = {m['max_rate_deg_s']:.4g} deg/s "
+                          f"max |d delta_e/dt| after {limits.rate_after:g} s = {m['max_rate_deg_s']:.1f} deg/s "
                           f"(limit {limits.max_rate_deg_s:g} deg/s)"),
     }
     outcomes = []

@@ -182,8 +182,10 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
     a_vr = plant.vrs([p for _, p in actuators])
     rec_p = np.zeros((n + 1, npr))
     rec_c = np.zeros((n + 1, ncr))
-    p_rows = [ctypes.c_void_p(rec_p.ctypes.data + i * rec_p.strides[0]) for i in range(n + 1)]
-    c_rows = [ctypes.c_void_p(rec_c.ctypes.data + i * rec_c.strides[0]) for i in range(n + 1)]
+    # row i of a record starts at base + i * stride; prow/crow are moved from row to row in place
+    p_base, p_stride = rec_p.ctypes.data, rec_p.strides[0]
+    c_base, c_stride = rec_c.ctypes.data, rec_c.strides[0]
+    prow, crow = ctypes.c_void_p(p_base), ctypes.c_void_p(c_base)
     pc, pf = plant.raw_functions()
     cc, cf = ctrl.raw_functions()
     p_get, p_set, p_step = pf["fmi2GetReal"], pf["fmi2SetReal"], pf["fmi2DoStep"]
@@ -200,10 +202,10 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
     plant.enter_initialization(times[0], stop_time, plant_start)
     ctrl.enter_initialization(times[0], stop_time, controller_start)
     t0 = times[0]
-    check(plant, "fmi2GetReal", p_get(pc, p_vr, npr_, p_rows[0]), t0)
-    check(ctrl, "fmi2SetReal", c_set(cc, s_vr, ns_, p_rows[0]), t0)
-    check(ctrl, "fmi2GetReal", c_get(cc, c_vr, ncr_, c_rows[0]), t0)
-    check(plant, "fmi2SetReal", p_set(pc, a_vr, na_, c_rows[0]), t0)
+    check(plant, "fmi2GetReal", p_get(pc, p_vr, npr_, prow), t0)
+    check(ctrl, "fmi2SetReal", c_set(cc, s_vr, ns_, prow), t0)
+    check(ctrl, "fmi2GetReal", c_get(cc, c_vr, ncr_, crow), t0)
+    check(plant, "fmi2SetReal", p_set(pc, a_vr, na_, crow), t0)
     plant.exit_initialization()
     ctrl.exit_initialization()
 
@@ -212,7 +214,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
     gauss_seidel = master == "gauss-seidel"
     for i in range(n + 1):
         t = times[i]
-        prow, crow = p_rows[i], c_rows[i]
+        prow.value = p_base + i * p_stride
+        crow.value = c_base + i * c_stride
         s = p_get(pc, p_vr, npr_, prow)
         if s > FMI2_WARNING:
             raise plant.error("fmi2GetReal", s, t)
