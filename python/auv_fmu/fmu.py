@@ -237,7 +237,11 @@ class Slave:
                 raise FmuError(f"{self.label}: cannot get {pairs[0][1].name} of type {kind}")
             values = self._fmi(f"fmi2Get{kind}", getters[kind], [v.valueReference for _, v in pairs])
             for (i, _), value in zip(pairs, values):
-                out[i] = _decode(value) if kind == "String" and isinstance(value, bytes) else value
+                if kind == "Boolean":
+                    value = bool(value)  # fmi2Boolean is an int
+                elif kind == "String" and isinstance(value, bytes):
+                    value = _decode(value)
+                out[i] = value
         return out
 
     def get1(self, name):

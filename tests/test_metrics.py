@@ -1,0 +1,165 @@
+"""auv_fmu.metrics on synthetic signals whose answers are known by construction."""
+
+import math
+
+import numpy as np
+import pytest
+
+from auv_fmu import metrics as mt
+
+DEG = 180.0 / math.pi
+H = 0.001
+T = np.arange(60001) * H  # 0 .. 60 s at 1 ms (t[50000] == 50.0 exactly)
+DELTA_MAX = math.radians(30.0)
+
+
+def square(f, amplitude=DELTA_MAX, t=T):
+    """+amplitude / -amplitude, switching at t = (k/2 - 1/4)/f: 2 f sign changes per second."""
+    return np.where(np.mod(f * t + 0.25, 1.0) < 0.5, amplitude, -amplitude)
+
+
+# ---------------------------------------------------------------------------
+# sign reversals
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("f", [0.5, 2.0, 5.0, 12.5])
+def test_square_wave_reverses_twice_per_period(f):
+    d = square(f)
+    assert mt.sign_reversals(T, d) == round(2 * f * 10)
+    assert mt.reversals_per_second(T, d) == pytest.approx(2 * f, rel=1e-12)
+
+
+def test_reversals_only_count_inside_the_window():
+    d = np.where(T < 50.0, square(20.0), 0.1)  # chattering up to 50 s, then constant
+    d[T > 60.0 - 1e-9] = -0.1  # the last sample (60 s) flips: inside the window (inclusive)
+    assert mt.sign_reversals(T, d) == 1
+    assert mt.sign_reversals(T, d, window=(10.0, 20.0)) == 400
+
+
+def test_samples_near_zero_have_no_sign():
+    """+a, 0, -a, 0, +a ...: the zeros are skipped, so every +a -> -a counts once; alternating signs of
+    magnitude 1e-7 (below 1e-6 rad) count as none."""
+    d = square(1.0)
+    d[np.abs(np.diff(np.sign(d), prepend=d[0])) > 0] = 0.0  # a zero sample at each switch
+    assert mt.sign_reversals(T, d) == 20
+    tiny = 1e-7 * square(50.0, 1.0)
+    assert mt.sign_reversals(T, tiny) == 0
+    assert mt.sign_reversals(T, tiny, zero=1e-8) == 1000
+
+
+def test_constant_signal_has_no_reversal():
+    assert mt.sign_reversals(T, np.full_like(T, -0.2)) == 0
+
+
+# ---------------------------------------------------------------------------
+# saturation share
+# ---------------------------------------------------------------------------
+
+
+def test_saturated_share_counts_samples_at_the_limit():
+    d = np.full_like(T, 0.5 * DELTA_MAX)
+    w = mt.window_mask(T, (50.0, 60.0))
+    idx = np.nonzero(w)[0]  # 10001 samples
+    d[idx[:2500]] = DELTA_MAX
+    d[idx[2500:5000]] = -DELTA_MAX * (1 - 1e-10)  # within 1e-9 of the limit: at the limit
+    d[idx[5000:5100]] = DELTA_MAX * (1 - 1e-8)  # not
+    d[~w] = DELTA_MAX  # outside the window: not counted
+    assert mt.saturated_share(T, d, DELTA_MAX) == pytest.approx(5000 / 10001, rel=1e-12)
+
+
+def test_square_wave_at_the_limit_is_saturated_all_the_time():
+    assert mt.saturated_share(T, square(3.0), DELTA_MAX) == 1.0
+
+
+# ---------------------------------------------------------------------------
+# fin command rate
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("slope_deg_s", [0.5, 20.0, 59.0, 75.0])
+def test_ramp_rate_is_its_slope(slope_deg_s):
+    d = math.radians(slope_deg_s) * (T - 30.0)
+    assert mt.max_rate_deg_s(T, d) == pytest.approx(slope_deg_s, rel=1e-9)
+
+
+def test_rate_ignores_what_happens_before_10_s():
+    d = np.where(T < 9.0, DELTA_MAX, 0.0) + math.radians(5.0) * T  # a 30 deg jump at 9 s, then a 5 deg/s ramp
+    assert mt.max_rate_deg_s(T, d) == pytest.approx(5.0, rel=1e-9)
+    assert mt.max_rate_deg_s(T, d, after=0.0) == pytest.approx((30.0 - 5.0 * H) / H, rel=1e-9)  # down 30, up 5 H
+
+
+def test_a_jump_after_10_s_is_its_size_over_the_step():
+    t = np.arange(6001) * 0.01
+    d = np.where(t < 20.0 - 1e-9, 0.0, math.radians(3.0))  # a 3 deg step between 19.99 and 20 s
+    assert mt.max_rate_deg_s(t, d) == pytest.approx(300.0, rel=1e-9)
+
+
+def test_smooth_needs_few_reversals_and_a_slow_rate():
+    assert mt.is_smooth(0.0, 10.0)
+    assert mt.is_smooth(1.0, 60.0)  # both limits inclusive
+    assert not mt.is_smooth(1.1, 10.0)
+    assert not mt.is_smooth(0.0, 60.5)
+    assert not mt.is_smooth(float("nan"), 0.0)
+
+
+def test_chattering_square_wave_is_not_smooth_a_slow_sine_is():
+    chatter = mt.loop_metrics(T, np.full_like(T, 50.0), 0 * T, square(10.0), 50.0, DELTA_MAX)
+    assert chatter["reversals_per_s"] == pytest.approx(20.0) and chatter["saturated_share"] == 1.0
+    assert chatter["smooth"] is False
+    slow = 0.1 * np.sin(2 * math.pi * 0.02 * T)  # 0.02 Hz: max rate 0.1 * 2 pi 0.02 rad/s = 0.72 deg/s
+    m = mt.loop_metrics(T, np.full_like(T, 50.0), 0 * T, slow, 50.0, DELTA_MAX)
+    assert m["max_rate_deg_s"] == pytest.approx(0.1 * 2 * math.pi * 0.02 * DEG, rel=1e-5)
+    assert m["reversals_per_s"] == 0.0  # positive over (50, 60] s; at 50 s it is 0 to rounding (no sign)
+    assert m["smooth"] is True
+
+
+# ---------------------------------------------------------------------------
+# step response
+# ---------------------------------------------------------------------------
+
+TAU = 4.0
+EXP = 50.0 * (1.0 - np.exp(-T / TAU))  # first-order response to a 50 m step
+
+
+def test_rise_time_of_a_first_order_response_is_tau_ln9():
+    assert mt.rise_time(T, EXP, 50.0) == pytest.approx(TAU * math.log(9.0), abs=1e-6)
+
+
+def test_settling_time_is_the_last_sample_outside_the_band():
+    # |y - 50| = 50 exp(-t/tau) > 1 m until tau ln 50
+    assert mt.settling_time(T, EXP, 50.0, 1.0) == pytest.approx(TAU * math.log(50.0), abs=H)
+    assert mt.settling_time(T, np.full_like(T, 50.0), 50.0, 1.0) == 0.0
+    assert mt.settling_time(T, 0.5 * EXP, 50.0, 1.0) is None  # never gets there
+
+
+def test_overshoot_of_a_bump():
+    y = EXP + 5.0 * np.exp(-((T - 20.0) / 2.0) ** 2)  # peak about 55 m near 20 s
+    pct, peak = mt.overshoot(y, 50.0)
+    assert peak == pytest.approx(np.max(y))
+    assert pct == pytest.approx((peak - 50.0) / 50.0 * 100.0)
+    assert 9.0 < pct < 10.0
+    assert mt.overshoot(EXP, 50.0) == (0.0, pytest.approx(EXP[-1]))
+    down = 50.0 - 55.0 * (1.0 - np.exp(-T / TAU))  # a step 50 -> 0 m that goes on to about -5 m
+    pct_down, peak_down = mt.overshoot(down, 0.0)
+    assert peak_down == pytest.approx(down.min())
+    assert pct_down == pytest.approx(10.0, abs=1e-3)
+
+
+def test_max_error_over_the_window():
+    y = np.full_like(T, 50.0)
+    y[T < 50.0 - 1e-9] = 0.0  # far off before the window: not counted
+    y[50000] = 50.3  # at 50 s: inside
+    y[-1] = 49.8  # at 60 s: inside
+    assert mt.max_abs_error(T, y, 50.0) == pytest.approx(0.3)
+    y[50000] = 50.0
+    assert mt.max_abs_error(T, y, 50.0) == pytest.approx(0.2)
+    assert mt.max_abs_error(T[:55000], y[:55000], 50.0) is None  # does not reach 60 s
+
+
+def test_max_abs_theta_and_delta_in_degrees():
+    theta = math.radians(12.5) * np.sin(T)
+    m = mt.loop_metrics(T, EXP, theta, -0.5 * DELTA_MAX + 0 * T, 50.0, DELTA_MAX)
+    assert m["max_abs_theta_deg"] == pytest.approx(12.5, rel=1e-6)
+    assert m["max_abs_delta_e_deg"] == pytest.approx(15.0)
+    assert m["max_err"] == pytest.approx(50.0 * math.exp(-50.0 / TAU))
