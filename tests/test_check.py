@@ -81,7 +81,8 @@ def container_controller(controller_fmu, out, parameters, renames=None, fixed_st
         v.start, v.initial = start, initial
         return v
 
-    mapped = [(copy_of(n, "input", "continuous", cv[n].start), cv[n]) for n in ("y_e", "dy_e", "theta", "omega_z1", "v")]
+    sensors = ("y_e", "dy_e", "theta", "omega_z1", "v")
+    mapped = [(copy_of(n, "input", "continuous", cv[n].start), cv[n]) for n in sensors]
     mapped.append((copy_of("y_cmd", "input", "continuous", cv["y_cmd"].start), cv["y_cmd"]))
     mapped += [(copy_of(n, "parameter", "fixed", repr(float(x))), cv[n]) for n, x in parameters.items()]
     mapped += [(copy_of(n, "output", "continuous", initial="calculated"), cv[n]) for n in ("delta_e", "k_hat", "e")]
@@ -291,8 +292,8 @@ def test_check_fails_a_wrong_sign_controller(plant_fmu, wrong_sign_fmu, tmp_path
     assert "check: FAILED" in proc.stdout
     scenarios = scenarios_of(OUR_FMUS_CHECK_ARGS)
     for name in scenarios:
-        m = re.search(rf"^FAIL {re.escape(name)} settle: max \|y_e - 50\| over 50-60 s = ([0-9.e+]+) m \(limit 0.1 m\)$",
-                      proc.stdout, re.M)
+        pattern = rf"^FAIL {re.escape(name)} settle: max \|y_e - 50\| over 50-60 s = ([0-9.e+]+) m \(limit 0.1 m\)$"
+        m = re.search(pattern, proc.stdout, re.M)
         assert m and float(m.group(1)) > 10.0, proc.stdout
     cases = read_junit(junit)
     failed = [(c, n, msg) for c, n, k, msg in cases if k == "failure"]

@@ -6,7 +6,6 @@ Each configuration is simulated once per session (the closed_loop_run fixture ca
 
 import csv
 import math
-import os
 import subprocess
 import sys
 

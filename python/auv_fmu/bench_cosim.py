@@ -1,6 +1,8 @@
 """Wall time per communication step of the closed loop run by master.closed_loop, and the share of
 it spent inside the FMU calls, at h = 1, 10, 50 ms.
 
+The FMU instances are made once and reset between runs, so instantiation and extraction are not
+timed (the wall time per step is a whole closed_loop call, initialization included, over its steps).
 Arguments `H=NS` (from scripts/bench.sh) give the native cost of both FMUs' fmi2DoStep +
 fmi2GetReal at step H, measured by the native harness: the FMUs' own share. The time inside the
 master's ctypes calls of fmi2GetReal/SetReal/DoStep (ctypes plus the FMUs' work) is measured here
@@ -35,8 +37,8 @@ class _Timed:
             self.counter[0] += time.perf_counter() - start
 
 
-def timed_run(plant_fmu, controller_fmu, h, counter):
-    """closed_loop with every raw FMI call of the hot loop timed into counter[0]."""
+def timed_run(plant, controller, h, counter):
+    """closed_loop on the (reset) Slaves with every raw FMI call of the hot loop timed into counter[0]."""
     original = Slave.raw_functions
 
     def raw_functions(self):
@@ -45,7 +47,7 @@ def timed_run(plant_fmu, controller_fmu, h, counter):
 
     Slave.raw_functions = raw_functions
     try:
-        return closed_loop(plant_fmu, controller_fmu, stop_time=STOP_TIME, step=h)
+        return closed_loop(plant, controller, stop_time=STOP_TIME, step=h)
     finally:
         Slave.raw_functions = original
 
@@ -59,21 +61,26 @@ def main(argv=None, prog="auv-fmu bench-cosim"):
     native = {float(h): float(ns) for h, ns in (a.split("=") for a in args.native)}
     print("| h | steps | wall per step | in the FMI calls (ctypes + FMUs) | in the FMUs' own code | FMU share |")
     print("|---|---|---|---|---|---|")
-    for h in STEPS:
-        start = time.perf_counter()
-        closed_loop(args.plant_fmu, args.controller_fmu, stop_time=STOP_TIME, step=h)
-        wall = time.perf_counter() - start
-        inside = [0.0]
-        start = time.perf_counter()
-        timed_run(args.plant_fmu, args.controller_fmu, h, inside)
-        timed_wall = time.perf_counter() - start
-        steps = round(STOP_TIME / h)
-        per_step = wall / steps * 1e9
-        own = native.get(h)
-        own_text = f"{own / 1000:.2f} us" if own else "(run bench.sh)"
-        share = f"{own / per_step:.1%}" if own else ""
-        print(f"| {h * 1000:g} ms | {steps} | {per_step / 1000:.1f} us | {inside[0] / steps * 1e6:.1f} us "
-              f"({inside[0] / timed_wall:.0%} of the instrumented run) | {own_text} | {share} |")
+    with Slave(args.plant_fmu, role="plant") as plant, Slave(args.controller_fmu, role="controller") as ctrl:
+        for h in STEPS:  # the instances are made (and the FMUs extracted) once: the loop alone is timed
+            plant.reset()
+            ctrl.reset()
+            start = time.perf_counter()
+            closed_loop(plant, ctrl, stop_time=STOP_TIME, step=h)
+            wall = time.perf_counter() - start
+            plant.reset()
+            ctrl.reset()
+            inside = [0.0]
+            start = time.perf_counter()
+            timed_run(plant, ctrl, h, inside)
+            timed_wall = time.perf_counter() - start
+            steps = round(STOP_TIME / h)
+            per_step = wall / steps * 1e9
+            own = native.get(h)
+            own_text = f"{own / 1000:.2f} us" if own else "(run bench.sh)"
+            share = f"{own / per_step:.1%}" if own else ""
+            print(f"| {h * 1000:g} ms | {steps} | {per_step / 1000:.1f} us | {inside[0] / steps * 1e6:.1f} us "
+                  f"({inside[0] / timed_wall:.0%} of the instrumented run) | {own_text} | {share} |")
     print()
     print("The FMUs' own code is both FMUs' fmi2DoStep + fmi2GetReal as timed by the native harness (the")
     print("set calls, a few more per step, are not included); the rest of the step is Python and ctypes.")

@@ -76,7 +76,8 @@ def parse_scenario(name):
     """'gs-10ms' -> Scenario('gs-10ms', 'gauss-seidel', 0.01); also gauss-seidel-<h>ms, jacobi-<h>ms."""
     m = _SCENARIO_RE.match(name.strip().lower())
     if not m:
-        raise CheckError(f"unknown scenario {name!r}: expected gs-<h>ms or jacobi-<h>ms, e.g. {', '.join(DEFAULT_SCENARIOS)}")
+        raise CheckError(f"unknown scenario {name!r}: expected gs-<h>ms or jacobi-<h>ms, "
+                         f"e.g. {', '.join(DEFAULT_SCENARIOS)}")
     master = _MASTER_NAMES[m.group(1)]
     ms = float(m.group(2))
     if not ms > 0:
