@@ -5,7 +5,7 @@ use crate::bytes::fnv1a64;
 use crate::logging::CATEGORIES;
 use crate::model::FmuModel;
 use crate::units;
-use crate::variables::{Access, Causality, Initial, Variability, Variable};
+use crate::variables::{Access, Causality, EnumerationType, Initial, Variability, Variable};
 use model_description as md;
 use std::collections::BTreeSet;
 
@@ -70,6 +70,23 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
                 v.name, v.causality, v.variability, v.initial
             ));
         }
+        if let Some(e) = v.enumeration {
+            if !matches!(v.access, Access::Integer { .. }) {
+                return Err(format!("'{}': an Enumeration is accessed as Integer", v.name));
+            }
+            validate_enumeration(e)?;
+            for other in vars.iter().filter_map(|x| x.enumeration) {
+                if other.name == e.name && other != e {
+                    return Err(format!("two different enumeration types are called '{}'", e.name));
+                }
+            }
+            if let Access::Integer { get, .. } = v.access {
+                let start = get(&M::default());
+                if e.item(start).is_none() {
+                    return Err(format!("'{}': start value {start} is not an item of {}", v.name, e.name));
+                }
+            }
+        }
         if let Some(deps) = v.depends_on {
             if v.causality != Causality::Output {
                 return Err(format!("'{}': only outputs declare dependencies", v.name));
@@ -85,8 +102,64 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
     Ok(())
 }
 
+fn validate_enumeration(e: &EnumerationType) -> Result<(), String> {
+    if e.items.is_empty() {
+        return Err(format!("enumeration type '{}' has no items", e.name));
+    }
+    for (i, a) in e.items.iter().enumerate() {
+        for b in &e.items[i + 1..] {
+            if a.name == b.name || a.value == b.value {
+                return Err(format!("enumeration type '{}': items '{}' and '{}' clash", e.name, a.name, b.name));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The enumeration types the variables use, once each, in order of first use.
+pub fn enumeration_types<M>(vars: &[Variable<M>]) -> Vec<&'static EnumerationType> {
+    let mut out: Vec<&'static EnumerationType> = Vec::new();
+    for e in vars.iter().filter_map(|v| v.enumeration) {
+        if !out.iter().any(|x| x.name == e.name) {
+            out.push(e);
+        }
+    }
+    out
+}
+
+fn type_definitions<M>(vars: &[Variable<M>]) -> Option<md::TypeDefinitions> {
+    let simple_types: Vec<md::SimpleType> = enumeration_types(vars)
+        .into_iter()
+        .map(|e| md::SimpleType {
+            name: e.name.to_string(),
+            description: Some(e.description.to_string()),
+            kind: md::SimpleTypeKind::Enumeration(md::EnumerationType {
+                quantity: None,
+                items: e
+                    .items
+                    .iter()
+                    .map(|i| md::Item {
+                        name: i.name.to_string(),
+                        value: i.value,
+                        description: Some(i.description.to_string()),
+                    })
+                    .collect(),
+            }),
+        })
+        .collect();
+    (!simple_types.is_empty()).then_some(md::TypeDefinitions { simple_types })
+}
+
 fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M) -> md::VariableKind {
     let start = v.has_start();
+    if let (Some(e), Access::Integer { get, .. }) = (v.enumeration, &v.access) {
+        // The type holds the items; min and max follow from them.
+        return md::VariableKind::Enumeration(md::EnumerationVariable {
+            declared_type: e.name.to_string(),
+            start: start.then(|| get(defaults)),
+            ..Default::default()
+        });
+    }
     match v.access {
         Access::Real { get, .. } => md::VariableKind::Real(md::RealVariable {
             unit: v.unit.map(str::to_string),
@@ -175,6 +248,7 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
             provides_directional_derivative: Some(false),
         }),
         unit_definitions: Some(unit_definitions),
+        type_definitions: type_definitions(vars),
         log_categories: Some(md::LogCategories {
             categories: CATEGORIES
                 .iter()
@@ -237,7 +311,10 @@ pub fn documentation_html<M: FmuModel>() -> String {
         let start = if v.has_start() {
             match v.access {
                 Access::Real { get, .. } => get(&defaults).to_string(),
-                Access::Integer { get, .. } => get(&defaults).to_string(),
+                Access::Integer { get, .. } => match v.enumeration.and_then(|e| e.item(get(&defaults))) {
+                    Some(item) => format!("{} ({})", item.value, item.name),
+                    None => get(&defaults).to_string(),
+                },
                 Access::Boolean { get, .. } => get(&defaults).to_string(),
             }
         } else {
@@ -272,6 +349,26 @@ pub fn documentation_html<M: FmuModel>() -> String {
             display.join(", ")
         );
     }
+    let mut type_rows = String::new();
+    for e in enumeration_types(info.variables()) {
+        for i in e.items {
+            type_rows += &format!(
+                "<tr><td><code>{}</code></td><td>{}</td><td><code>{}</code></td><td>{}</td></tr>\n",
+                html_escape(e.name),
+                i.value,
+                html_escape(i.name),
+                html_escape(i.description)
+            );
+        }
+    }
+    let types = if type_rows.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "<h2>Enumeration types</h2>\n<p>Set and read with fmi2SetInteger/fmi2GetInteger.</p>\n\
+             <table><tr><th>type</th><th>value</th><th>item</th><th>description</th></tr>\n{type_rows}</table>\n"
+        )
+    };
     let sets: Vec<String> = M::parameter_sets()
         .iter()
         .map(|p| {
@@ -294,7 +391,7 @@ pub fn documentation_html<M: FmuModel>() -> String {
 <h2>Variables</h2>
 <table><tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>display unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>
 {rows}</table>
-<h2>Units</h2>
+{types}<h2>Units</h2>
 <table><tr><th>unit</th><th>SI base</th><th>display units</th></tr>
 {unit_rows}</table>
 </body></html>
@@ -321,11 +418,51 @@ fn json_string(s: &str) -> String {
     out + "\""
 }
 
-/// A parameter set as a JSON object {name: value}, exact to the last bit.
+/// A parameter set as a JSON object {name: value}, exact to the last bit:
+/// Reals as numbers, Integers and Enumerations as integers, Booleans as
+/// true/false (what fmpy's start_values expect for each type).
 pub fn parameter_set_json(set: &crate::model::ParameterSet) -> String {
-    let body: Vec<String> =
-        set.values.iter().map(|(name, value)| format!("  {}: {:?}", json_string(name), value)).collect();
+    use crate::model::ParameterValue;
+    let body: Vec<String> = set
+        .values
+        .iter()
+        .map(|(name, value)| {
+            let shown = match value {
+                ParameterValue::Real(x) => format!("{x:?}"),
+                ParameterValue::Integer(x) => x.to_string(),
+                ParameterValue::Boolean(x) => x.to_string(),
+            };
+            format!("  {}: {shown}", json_string(name))
+        })
+        .collect();
     format!("{{\n{}\n}}\n", body.join(",\n"))
+}
+
+/// Check a parameter set against the model's table: every name a settable
+/// parameter, every value of its type, finite and admissible (what
+/// fmi2SetXXX would accept before initialization), no name twice.
+pub fn check_parameter_set<M: FmuModel>(set: &crate::model::ParameterSet) -> Result<(), String> {
+    use crate::model::ParameterValue;
+    let info = M::info();
+    let mut seen = BTreeSet::new();
+    for (name, value) in &set.values {
+        let at = |why: String| format!("{}: parameter set '{}': '{name}' {why}", M::MODEL_IDENTIFIER, set.name);
+        if !seen.insert(*name) {
+            return Err(at("appears twice".into()));
+        }
+        let var = info.by_name(name).ok_or_else(|| at("is not a variable".into()))?;
+        if var.causality != Causality::Parameter {
+            return Err(at(format!("is a {:?}, not a parameter", var.causality)));
+        }
+        let x = match (value, &var.access) {
+            (ParameterValue::Real(x), Access::Real { .. }) if x.is_finite() => *x,
+            (ParameterValue::Integer(x), Access::Integer { .. }) => *x as f64,
+            (ParameterValue::Boolean(_), Access::Boolean { .. }) => continue,
+            _ => return Err(at(format!("= {value:?} does not fit its type {}", var.base_type().name()))),
+        };
+        var.check_value(x).map_err(|why| at(format!("= {x} {why}")))?;
+    }
+    Ok(())
 }
 
 /// The describe tool of an FMU crate: `<bin> DIR` writes modelDescription.xml,
@@ -351,8 +488,57 @@ pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
     if !sets.is_empty() {
         std::fs::create_dir_all(dir.join("resources/parameter-sets"))?;
         for set in &sets {
+            check_parameter_set::<M>(set).map_err(std::io::Error::other)?;
             std::fs::write(dir.join(format!("resources/parameter-sets/{}.json", set.name)), parameter_set_json(set))?;
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{ParameterSet, ParameterValue};
+    use crate::test_model::Decay;
+
+    fn set(values: Vec<(&'static str, ParameterValue)>) -> ParameterSet {
+        ParameterSet { name: "s", description: "a set", values }
+    }
+
+    #[test]
+    fn parameter_set_values_are_written_as_json_of_their_type() {
+        let s = set(vec![
+            ("a", 0.1.into()),
+            ("x0", (-2.0).into()),
+            ("n", 7.into()),
+            ("mode", ParameterValue::Integer(3)),
+            ("flag", true.into()),
+        ]);
+        assert_eq!(
+            parameter_set_json(&s),
+            "{\n  \"a\": 0.1,\n  \"x0\": -2.0,\n  \"n\": 7,\n  \"mode\": 3,\n  \"flag\": true\n}\n"
+        );
+        assert_eq!(check_parameter_set::<Decay>(&s), Ok(()));
+    }
+
+    #[test]
+    fn parameter_sets_that_set_would_reject_are_caught() {
+        let cases: Vec<(Vec<(&'static str, ParameterValue)>, &str)> = vec![
+            (vec![("nope", 1.0.into())], "is not a variable"),
+            (vec![("x", 1.0.into())], "not a parameter"),
+            (vec![("u", 1.0.into())], "not a parameter"),
+            (vec![("a", 1.into())], "does not fit its type Real"),
+            (vec![("n", 1.0.into())], "does not fit its type Integer"),
+            (vec![("mode", true.into())], "does not fit its type Enumeration"),
+            (vec![("a", f64::NAN.into())], "does not fit"),
+            (vec![("a", (-1.0).into())], "outside its range"),
+            (vec![("n", 0.into())], "outside its range"),
+            (vec![("mode", 2.into())], "not one of the items of Mode"),
+            (vec![("a", 1.0.into()), ("a", 2.0.into())], "twice"),
+        ];
+        for (values, needle) in cases {
+            let err = check_parameter_set::<Decay>(&set(values)).unwrap_err();
+            assert!(err.contains(needle) && err.contains("parameter set 's'"), "{needle}: {err}");
+        }
+    }
 }

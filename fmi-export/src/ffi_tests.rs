@@ -24,8 +24,9 @@ const VR_Y: u32 = 4;
 const VR_GAIN: u32 = 5;
 const VR_N: u32 = 6;
 const VR_FLAG: u32 = 7;
+const VR_MODE: u32 = 8;
 /// (value reference, name) of every variable of `Decay`.
-const ALL_VARS: [(u32, &str); 8] = [
+const ALL_VARS: [(u32, &str); 9] = [
     (VR_A, "a"),
     (VR_X0, "x0"),
     (VR_U, "u"),
@@ -34,6 +35,7 @@ const ALL_VARS: [(u32, &str); 8] = [
     (VR_GAIN, "gain"),
     (VR_N, "n"),
     (VR_FLAG, "flag"),
+    (VR_MODE, "mode"),
 ];
 
 const OK: fmi2Status = 0;
@@ -1194,6 +1196,112 @@ mod values {
 }
 
 // ===========================================================================
+// 6b. Enumerations: fmi2Get/SetInteger, only the items' values
+// ===========================================================================
+mod enumeration {
+    use super::*;
+
+    #[test]
+    fn items_set_and_read_back_through_the_integer_functions() {
+        let h = Harness::new();
+        h.expect_ok(h.set_int(VR_MODE, 3));
+        h.expect_ok(h.setup(0.0, None));
+        h.expect_ok(h.enter());
+        assert_eq!(h.get_int(VR_MODE), 3);
+        h.expect_ok(h.set_int(VR_MODE, 1));
+        h.expect_ok(h.exit());
+        assert_eq!(h.get_int(VR_MODE), 1);
+    }
+
+    #[test]
+    fn values_that_are_not_items_are_rejected_naming_the_variable_and_the_items() {
+        // 2 lies between the items 1 and 3: a range check alone would pass it.
+        for bad in [2, 0, 4, -1, i32::MIN, i32::MAX] {
+            let h = Harness::new();
+            h.expect_ok(h.set_int(VR_MODE, 3));
+            h.expect_error(
+                h.set_int(VR_MODE, bad),
+                &format!("fmi2SetInteger: 'mode' = {bad} is not one of the items of Mode: 1 (slow), 3 (fast) (kept 3)"),
+            );
+            assert_eq!(h.get_int(VR_MODE), 3, "mode = {bad} was applied");
+        }
+    }
+
+    #[test]
+    fn an_enumeration_is_not_a_real_or_a_boolean() {
+        let h = Harness::ready();
+        h.expect_error(h.get_reals(&[VR_MODE]).0, "'mode' (value reference 8) is Enumeration, not Real");
+        let h = Harness::new();
+        h.expect_error(h.set_real(VR_MODE, 1.0), "'mode'");
+        let h = Harness::ready();
+        h.expect_error(h.get_bools(&[VR_MODE]).0, "'mode'");
+    }
+
+    #[test]
+    fn a_fixed_enumeration_cannot_be_set_after_initialization() {
+        let h = Harness::ready();
+        h.expect_error(h.set_int(VR_MODE, 3), "'mode'");
+        assert_eq!(h.get_int(VR_MODE), 1);
+    }
+
+    #[test]
+    fn the_xml_declares_the_type_and_the_variable_refers_to_it() {
+        use model_description::{FmiModelDescription, SimpleTypeKind, VariableKind};
+        let xml = &Decay::info().xml;
+        let md = FmiModelDescription::from_xml(xml).unwrap();
+        let types = &md.type_definitions.as_ref().expect("<TypeDefinitions>").simple_types;
+        assert_eq!(types.len(), 1);
+        assert_eq!(types[0].name, "Mode");
+        let SimpleTypeKind::Enumeration(e) = &types[0].kind else { panic!("{:?}", types[0].kind) };
+        let items: Vec<(&str, i32)> = e.items.iter().map(|i| (i.name.as_str(), i.value)).collect();
+        assert_eq!(items, vec![("slow", 1), ("fast", 3)]);
+        let var = md.model_variables.variables.iter().find(|v| v.name == "mode").unwrap();
+        let VariableKind::Enumeration(ev) = &var.kind else { panic!("{:?}", var.kind) };
+        assert_eq!((ev.declared_type.as_str(), ev.start), ("Mode", Some(1)));
+        assert!(xml.contains(r#"<Enumeration declaredType="Mode" start="1" />"#), "{xml}");
+        assert!(xml.contains(r#"<Item name="fast" value="3" description="another item" />"#), "{xml}");
+        // The schema's order: UnitDefinitions, TypeDefinitions, LogCategories.
+        let at = |tag: &str| xml.find(tag).unwrap_or_else(|| panic!("no {tag}"));
+        assert!(at("<UnitDefinitions") < at("<TypeDefinitions") && at("<TypeDefinitions") < at("<LogCategories"));
+    }
+
+    #[test]
+    fn the_table_rejects_inconsistent_enumerations() {
+        use crate::variables::{EnumerationItem, EnumerationType};
+        static CLASH: EnumerationType = EnumerationType {
+            name: "Mode",
+            description: "items with the same value",
+            items: &[
+                EnumerationItem { name: "a", value: 1, description: "a" },
+                EnumerationItem { name: "b", value: 1, description: "b" },
+            ],
+        };
+        static OTHER: EnumerationType = EnumerationType { name: "Mode", description: "another Mode", items: &[] };
+        static EMPTY: EnumerationType = EnumerationType { name: "Empty", description: "no items", items: &[] };
+        let with = |ty: &'static EnumerationType| {
+            let mut t = Decay::variable_table();
+            let i = t.iter().position(|v| v.name == "mode").unwrap();
+            t[i].enumeration = Some(ty);
+            crate::describe::validate_table::<Decay>(&t).unwrap_err()
+        };
+        assert!(with(&CLASH).contains("clash"), "{}", with(&CLASH));
+        assert!(with(&EMPTY).contains("no items"), "{}", with(&EMPTY));
+        let mut t = Decay::variable_table();
+        let mut others = Decay::variable_table();
+        let mode = others.remove(others.iter().position(|v| v.name == "mode").unwrap());
+        t.push(crate::Variable { name: "mode2", value_reference: 99, enumeration: Some(&OTHER), ..mode });
+        let err = crate::describe::validate_table::<Decay>(&t).unwrap_err();
+        assert!(err.contains("two different"), "{err}");
+        // A start value that is not an item.
+        let mut t = Decay::variable_table();
+        let i = t.iter().position(|v| v.name == "mode").unwrap();
+        t[i].access = crate::variables::Access::Integer { get: |_| 2, set: Some(|m, v| m.mode = v) };
+        let err = crate::describe::validate_table::<Decay>(&t).unwrap_err();
+        assert!(err.contains("start value 2"), "{err}");
+    }
+}
+
+// ===========================================================================
 // 7. Non-finite Reals are rejected and change nothing
 // ===========================================================================
 mod non_finite {
@@ -1609,7 +1717,16 @@ mod fmu_state {
 
     /// The model of `Rig::new()`'s state, built by hand.
     fn rig_model(rig: &Rig) -> Decay {
-        Decay { a: 0.3, x0: 1.7, x: f64::from_bits(rig.outputs[0]), u: 0.1, n: 3, flag: false, tunable_gain: 2.0 }
+        Decay {
+            a: 0.3,
+            x0: 1.7,
+            x: f64::from_bits(rig.outputs[0]),
+            u: 0.1,
+            n: 3,
+            flag: false,
+            tunable_gain: 2.0,
+            mode: 1,
+        }
     }
 
     fn rig_time() -> f64 {
@@ -1675,10 +1792,11 @@ mod fmu_state {
         let rig = Rig::new();
         let guid = Decay::info().guid.as_bytes();
         let sc = MachineState::StepComplete.bit();
-        let cases: [(&str, fn(&mut Decay)); 5] = [
+        let cases: [(&str, fn(&mut Decay)); 6] = [
             ("NaN parameter", |m| m.a = f64::NAN),
             ("parameter below its minimum", |m| m.a = -1.0),
             ("integer outside its range", |m| m.n = 0),
+            ("enumeration value between its items", |m| m.mode = 2),
             ("infinite input", |m| m.u = f64::INFINITY),
             ("NaN state behind an output", |m| m.x = f64::NAN),
         ];

@@ -31,15 +31,6 @@ pub struct Instance<M: FmuModel> {
     pub(crate) stop_time: Option<f64>,
 }
 
-/// `Err("[min, max]")` when `value` lies outside the variable's range.
-fn check_range<M>(var: &Variable<M>, value: f64) -> Result<(), String> {
-    if var.min.is_some_and(|min| value < min) || var.max.is_some_and(|max| value > max) {
-        Err(format!("[{}, {}]", var.min.unwrap_or(f64::NEG_INFINITY), var.max.unwrap_or(f64::INFINITY)))
-    } else {
-        Ok(())
-    }
-}
-
 /// A per-model tag: a hash of the modelIdentifier.
 pub fn model_tag<M: FmuModel>() -> u64 {
     crate::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
@@ -382,7 +373,7 @@ impl<M: FmuModel> Instance<M> {
                 if !value.is_finite() {
                     return Err(format!("{value} rejected: values must be finite (kept {kept})"));
                 }
-                check_range(var, value).map_err(|range| format!("{value} is outside its range {range} (kept {kept})"))
+                var.check_value(value).map_err(|allowed| format!("{value} {allowed} (kept {kept})"))
             },
         )
     }
@@ -397,8 +388,12 @@ impl<M: FmuModel> Instance<M> {
                 Access::Integer { set, .. } => Some(*set),
                 _ => None,
             },
-            |_, var, value| {
-                check_range(var, value as f64).map_err(|range| format!("{value} is outside its range {range}"))
+            |model, var, value| {
+                let kept = match var.access {
+                    Access::Integer { get, .. } => get(model),
+                    _ => 0,
+                };
+                var.check_value(value as f64).map_err(|allowed| format!("{value} {allowed} (kept {kept})"))
             },
         )
     }

@@ -24,7 +24,7 @@ pub mod variables;
 
 pub use bytes::{DecodeError, StateReader, StateWriter};
 pub use info::ModelInfo;
-pub use model::{Experiment, FmuModel, ModelError, ParameterSet};
+pub use model::{Experiment, FmuModel, ModelError, ParameterSet, ParameterValue};
 pub use variables::{Access, Causality, Initial, Table, Variability, Variable};
 
 #[cfg(test)]

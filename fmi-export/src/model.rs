@@ -22,7 +22,34 @@ impl std::error::Error for ModelError {}
 pub struct ParameterSet {
     pub name: &'static str,
     pub description: &'static str,
-    pub values: Vec<(&'static str, f64)>,
+    pub values: Vec<(&'static str, ParameterValue)>,
+}
+
+/// A value in a parameter set, of the variable's FMI type: written as a JSON
+/// number (Real), integer (Integer, Enumeration) or true/false (Boolean).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParameterValue {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl From<f64> for ParameterValue {
+    fn from(x: f64) -> Self {
+        ParameterValue::Real(x)
+    }
+}
+
+impl From<i32> for ParameterValue {
+    fn from(x: i32) -> Self {
+        ParameterValue::Integer(x)
+    }
+}
+
+impl From<bool> for ParameterValue {
+    fn from(x: bool) -> Self {
+        ParameterValue::Boolean(x)
+    }
 }
 
 /// The default experiment a tool proposes.

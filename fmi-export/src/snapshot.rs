@@ -21,8 +21,8 @@ fn check_values<M: FmuModel>(model: &M) -> Result<(), DecodeError> {
         if !value.is_finite() {
             return Err(DecodeError(format!("'{}' = {value} is not finite", var.name)));
         }
-        if var.min.is_some_and(|m| value < m) || var.max.is_some_and(|m| value > m) {
-            return Err(DecodeError(format!("'{}' = {value} is outside its range", var.name)));
+        if let Err(allowed) = var.check_value(value) {
+            return Err(DecodeError(format!("'{}' = {value} {allowed}", var.name)));
         }
     }
     Ok(())

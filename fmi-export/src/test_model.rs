@@ -1,5 +1,6 @@
 //! A tiny model for the export layer's own tests: dx/dt = -a x + u, exact
-//! exponential step, with a gain output y = x and a Boolean and an Integer.
+//! exponential step, with a gain output y = x, a Boolean, an Integer and an
+//! Enumeration (items 1 and 3: not contiguous, so membership is checked).
 
 use crate::*;
 
@@ -12,11 +13,22 @@ pub struct Decay {
     pub n: i32,
     pub flag: bool,
     pub tunable_gain: f64,
+    pub mode: i32,
 }
+
+/// The test model's enumeration type.
+pub static MODE: crate::variables::EnumerationType = crate::variables::EnumerationType {
+    name: "Mode",
+    description: "how the test model runs",
+    items: &[
+        crate::variables::EnumerationItem { name: "slow", value: 1, description: "the default" },
+        crate::variables::EnumerationItem { name: "fast", value: 3, description: "another item" },
+    ],
+};
 
 impl Default for Decay {
     fn default() -> Self {
-        Decay { a: 1.0, x0: 2.0, x: 2.0, u: 0.0, n: 3, flag: false, tunable_gain: 1.0 }
+        Decay { a: 1.0, x0: 2.0, x: 2.0, u: 0.0, n: 3, flag: false, tunable_gain: 1.0, mode: 1 }
     }
 }
 
@@ -34,6 +46,7 @@ impl FmuModel for Decay {
         t.output("y", 4, "m", "gain times state", &["u"], |m| m.tunable_gain * m.x);
         t.tunable("gain", 5, "1", "tunable gain", |m| m.tunable_gain, |m, v| m.tunable_gain = v);
         t.integer_parameter("n", 6, "an integer parameter", |m| m.n, |m, v| m.n = v).range(Some(1.0), Some(100.0));
+        t.enumeration_parameter("mode", 8, &MODE, "an enumeration parameter", |m| m.mode, |m, v| m.mode = v);
         t.boolean_parameter("flag", 7, "a boolean parameter; true makes do_step panic", |m| m.flag, |m, v| m.flag = v);
         t.into_vec()
     }
@@ -73,6 +86,7 @@ impl FmuModel for Decay {
         out.f64s(&[self.a, self.x0, self.x, self.u, self.tunable_gain]);
         out.i32(self.n);
         out.bool(self.flag);
+        out.i32(self.mode);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
@@ -80,6 +94,7 @@ impl FmuModel for Decay {
         (self.a, self.x0, self.x, self.u, self.tunable_gain) = (v[0], v[1], v[2], v[3], v[4]);
         self.n = input.i32()?;
         self.flag = input.bool()?;
+        self.mode = input.i32()?;
         if !self.x.is_finite() {
             return Err(DecodeError(format!("state x = {} is not finite", self.x)));
         }

@@ -2856,8 +2856,11 @@ pub fn extreme_values_sweep(api: &Fmi2Api, p: &Profile) -> Vec<String> {
                 .filter(|x| real_quality(v, **x) != Quality::Bad)
                 .map(|x| Values::Real(vec![*x]))
                 .collect(),
+            // The declared bounds too (an Enumeration's lowest and highest item).
             VarType::Integer => [0, -1, 1000, i32::MAX, i32::MIN]
                 .into_iter()
+                .chain(v.min.map(|m| m as i32))
+                .chain(v.max.map(|m| m as i32))
                 .filter(|x| integer_quality(v, *x) != Quality::Bad)
                 .map(|x| Values::Integer(vec![x]))
                 .collect(),

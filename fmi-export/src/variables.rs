@@ -17,6 +17,7 @@ pub enum BaseType {
     Integer,
     Boolean,
     String,
+    Enumeration,
 }
 
 impl BaseType {
@@ -26,7 +27,39 @@ impl BaseType {
             BaseType::Integer => "Integer",
             BaseType::Boolean => "Boolean",
             BaseType::String => "String",
+            BaseType::Enumeration => "Enumeration",
         }
+    }
+}
+
+/// An FMI 2.0 enumeration type (`<TypeDefinitions><SimpleType><Enumeration>`):
+/// a variable of it is read and written with fmi2Get/SetInteger and only
+/// takes the items' values.
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumerationType {
+    /// The SimpleType's name, the variables' `declaredType`.
+    pub name: &'static str,
+    pub description: &'static str,
+    pub items: &'static [EnumerationItem],
+}
+
+/// One `<Item>` of an enumeration type.
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumerationItem {
+    pub name: &'static str,
+    pub value: i32,
+    pub description: &'static str,
+}
+
+impl EnumerationType {
+    pub fn item(&self, value: i32) -> Option<&'static EnumerationItem> {
+        self.items.iter().find(|i| i.value == value)
+    }
+
+    /// The items as "1 (name), 2 (name)" for messages.
+    pub fn listing(&self) -> String {
+        let items: Vec<String> = self.items.iter().map(|i| format!("{} ({})", i.value, i.name)).collect();
+        items.join(", ")
     }
 }
 
@@ -48,11 +81,16 @@ pub struct Variable<M> {
     /// For outputs: the inputs (by name) this output depends on directly.
     /// `Some(&[])` declares no direct feedthrough; `None` leaves it unspecified.
     pub depends_on: Option<&'static [&'static str]>,
+    /// For an Enumeration (Integer access): its type.
+    pub enumeration: Option<&'static EnumerationType>,
     pub access: Access<M>,
 }
 
 impl<M> Variable<M> {
     pub fn base_type(&self) -> BaseType {
+        if self.enumeration.is_some() {
+            return BaseType::Enumeration;
+        }
         match self.access {
             Access::Real { .. } => BaseType::Real,
             Access::Integer { .. } => BaseType::Integer,
@@ -66,6 +104,26 @@ impl<M> Variable<M> {
         match self.causality {
             Causality::Parameter | Causality::Input => true,
             _ => matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx)),
+        }
+    }
+
+    /// Whether `value` (an Integer or Enumeration as f64) is admissible: within
+    /// [min, max], and one of the items of an enumeration. The error says
+    /// why, to follow the value in a message ("2.5 is outside its range ...").
+    pub fn check_value(&self, value: f64) -> Result<(), String> {
+        if let Some(e) = self.enumeration {
+            if !(value.fract() == 0.0 && e.item(value as i32).is_some()) {
+                return Err(format!("is not one of the items of {}: {}", e.name, e.listing()));
+            }
+        }
+        if self.min.is_some_and(|min| value < min) || self.max.is_some_and(|max| value > max) {
+            Err(format!(
+                "is outside its range [{}, {}]",
+                self.min.unwrap_or(f64::NEG_INFINITY),
+                self.max.unwrap_or(f64::INFINITY)
+            ))
+        } else {
+            Ok(())
         }
     }
 
@@ -143,6 +201,7 @@ impl<M> Table<M> {
             min: None,
             max: None,
             depends_on: None,
+            enumeration: None,
             access: Access::Real { get, set },
         })
     }
@@ -232,6 +291,7 @@ impl<M> Table<M> {
             min: None,
             max: None,
             depends_on: None,
+            enumeration: None,
             access,
         })
     }
@@ -246,6 +306,24 @@ impl<M> Table<M> {
         set: fn(&mut M, i32),
     ) -> &mut Variable<M> {
         self.fixed_parameter(name, vr, description, Access::Integer { get, set: Some(set) })
+    }
+
+    /// A fixed Enumeration parameter of type `ty` (fmi2Get/SetInteger; only
+    /// the items' values are accepted). Its min and max are those of the items.
+    pub fn enumeration_parameter(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        ty: &'static EnumerationType,
+        description: &'static str,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> &mut Variable<M> {
+        let v = self.fixed_parameter(name, vr, description, Access::Integer { get, set: Some(set) });
+        v.enumeration = Some(ty);
+        v.min = ty.items.iter().map(|i| i.value).min().map(f64::from);
+        v.max = ty.items.iter().map(|i| i.value).max().map(f64::from);
+        v
     }
 
     /// A fixed Boolean parameter.
