@@ -6,10 +6,10 @@ pub mod dynamics;
 
 use coefficients::{Coefficients, Vehicle};
 
-use dynamics::State;
+use dynamics::{Servo, ServoedState, State};
 use fmi_export::{
-    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, StateReader, StateWriter,
-    Table, Variable,
+    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue, StateReader,
+    StateWriter, Table, Variable,
 };
 
 /// The plant: coefficients, limits, initial conditions, state and input.
@@ -23,6 +23,13 @@ pub struct AuvDepthPlant {
     pub state: State,
     /// The commanded deflection (input), rad, before clamping.
     pub delta_e: f64,
+    /// Fin servo time constant, s; 0 = no servo (the clamped command acts at once).
+    pub tau_delta: f64,
+    /// Fin servo rate limit, rad/s; 0 = no limit.
+    pub delta_rate_max: f64,
+    /// The servo's position, rad (a state of the plant while the servo is on;
+    /// starts at 0, the fin at neutral).
+    pub servo_position: f64,
 }
 
 impl Default for AuvDepthPlant {
@@ -33,6 +40,9 @@ impl Default for AuvDepthPlant {
             initial: State::AT_REST_30,
             state: State::AT_REST_30,
             delta_e: 0.0,
+            tau_delta: 0.0,
+            delta_rate_max: 0.0,
+            servo_position: 0.0,
         }
     }
 }
@@ -43,7 +53,51 @@ impl AuvDepthPlant {
         // delta_max is range-checked on set and on restore; min/max cannot panic regardless.
         self.delta_e.min(self.delta_max).max(-self.delta_max)
     }
+
+    /// The servo, if on (tau_delta > 0).
+    pub fn servo(&self) -> Option<Servo> {
+        (self.tau_delta > 0.0).then_some(Servo { tau: self.tau_delta, rate_max: self.delta_rate_max })
+    }
+
+    /// The deflection that acts in eq. (1): the clamped command without the
+    /// servo, the servo's position with it.
+    pub fn delta_applied(&self) -> f64 {
+        if self.servo().is_some() {
+            self.servo_position
+        } else {
+            self.applied_deflection()
+        }
+    }
+
+    /// Parameter checks of fmi2ExitInitializationMode, each with a clear message.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.initial.v > 0.0) {
+            return Err(format!(
+                "v_0 = {} m/s rejected: the speed must be positive because eq. (1) divides by v",
+                self.initial.v
+            ));
+        }
+        if self.tau_delta > 0.0 && self.tau_delta < MIN_SERVO_TIME_CONSTANT {
+            return Err(format!(
+                "tau_delta = {:?} s rejected: a servo faster than the {MIN_SERVO_TIME_CONSTANT} s internal RK4 step \
+                 cannot be integrated; use 0 (no servo) or at least {MIN_SERVO_TIME_CONSTANT} s",
+                self.tau_delta
+            ));
+        }
+        if self.delta_rate_max > 0.0 && self.tau_delta == 0.0 {
+            return Err(format!(
+                "delta_rate_max = {:?} rad/s rejected: a rate limit needs the fin servo (tau_delta > 0; it is 0)",
+                self.delta_rate_max
+            ));
+        }
+        Ok(())
+    }
 }
+
+/// The fastest servo accepted: its time constant must not be below the RK4
+/// substep, where RK4 stays accurate (h/tau = 1: 0.375 against e^-1 = 0.368)
+/// and well inside its stability limit (h/tau = 2.78).
+pub const MIN_SERVO_TIME_CONSTANT: f64 = dynamics::MAX_INTERNAL_STEP;
 
 type Getter = fn(&AuvDepthPlant) -> f64;
 type Setter = fn(&mut AuvDepthPlant, f64);
@@ -92,13 +146,21 @@ fn coefficient_doc(name: &str) -> (&'static str, &'static str) {
 }
 
 /// Value references: input 1, outputs 2-9, coefficients 10-32, delta_max 33,
-/// initial conditions 34-39.
+/// initial conditions 34-39, servo parameters 40-41, output delta_applied 42.
 const FIRST_COEFFICIENT_VR: u32 = 10;
 
 fn coefficient_set(name: &'static str, description: &'static str, vehicle: Vehicle) -> ParameterSet {
     let plant = AuvDepthPlant { k: vehicle.coefficients(), ..AuvDepthPlant::default() };
-    ParameterSet { name, description, values: COEFFICIENTS.iter().map(|(n, get, _)| (*n, get(&plant))).collect() }
+    ParameterSet {
+        name,
+        description,
+        values: COEFFICIENTS.iter().map(|(n, get, _)| (*n, ParameterValue::Real(get(&plant)))).collect(),
+    }
 }
+
+/// The fin servo of the spec (section 5): tau 0.1 s, 30 deg/s.
+pub const FIN_SERVO_TAU: f64 = 0.1;
+pub const FIN_SERVO_RATE: f64 = 0.5235987755982988;
 
 impl FmuModel for AuvDepthPlant {
     const MODEL_IDENTIFIER: &'static str = "AuvDepthPlant";
@@ -159,6 +221,34 @@ impl FmuModel for AuvDepthPlant {
         t.parameter("theta_0", 37, "rad", "Initial pitch theta(0)", |m| m.initial.theta, |m, v| m.initial.theta = v);
         t.parameter("y_e_0", 38, "m", "Initial depth y_e(0)", |m| m.initial.y_e, |m, v| m.initial.y_e = v);
         t.parameter("x_e_0", 39, "m", "Initial distance x_e(0)", |m| m.initial.x_e, |m, v| m.initial.x_e = v);
+        t.parameter(
+            "tau_delta",
+            40,
+            "s",
+            "Fin servo time constant: delta_applied' = (clamped delta_e - delta_applied)/tau_delta, rate-limited; \
+             0 = no servo (default); otherwise at least 0.01 s",
+            |m| m.tau_delta,
+            |m, v| m.tau_delta = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "delta_rate_max",
+            41,
+            "rad/s",
+            "Fin servo rate limit |delta_applied'| <= delta_rate_max; 0 = no limit (default); needs tau_delta > 0",
+            |m| m.delta_rate_max,
+            |m, v| m.delta_rate_max = v,
+        )
+        .range(Some(0.0), None);
+        t.output(
+            "delta_applied",
+            42,
+            "rad",
+            "Deflection acting in eq. (1): delta_e clamped to +-delta_max, or the fin servo's position when \
+             tau_delta > 0 (starts at 0)",
+            &["delta_e"],
+            |m| m.delta_applied(),
+        );
         t.into_vec()
     }
 
@@ -175,6 +265,15 @@ impl FmuModel for AuvDepthPlant {
                 "The default: forward depth plane, C_Yd = +0.4 (minimum phase).",
                 Vehicle::FORWARD_PLANE,
             ),
+            ParameterSet {
+                name: "fin-servo",
+                description: "A fin servo for either vehicle: tau_delta = 0.1 s, delta_rate_max = 30 deg/s \
+                    (combine with a plane set).",
+                values: vec![
+                    ("tau_delta", ParameterValue::Real(FIN_SERVO_TAU)),
+                    ("delta_rate_max", ParameterValue::Real(FIN_SERVO_RATE)),
+                ],
+            },
             coefficient_set(
                 "stern-plane",
                 "Stern depth plane, C_Yd = -0.4: non-minimum phase (zero at +6.44 rad/s \
@@ -186,22 +285,32 @@ impl FmuModel for AuvDepthPlant {
 
     fn update_initial_unknowns(&mut self) {
         self.state = self.initial;
+        self.servo_position = 0.0;
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        if !(self.initial.v > 0.0) {
-            return Err(ModelError(format!(
-                "v_0 = {} m/s rejected: the speed must be positive because eq. (1) divides by v",
-                self.initial.v
-            )));
-        }
+        self.validate().map_err(ModelError)?;
         self.state = self.initial;
+        // The fin starts at neutral.
+        self.servo_position = 0.0;
         Ok(())
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
-        let next = dynamics::integrate(&self.k, &self.state, self.applied_deflection(), h).map_err(ModelError)?;
-        self.state = next;
+        match self.servo() {
+            None => {
+                let next =
+                    dynamics::integrate(&self.k, &self.state, self.applied_deflection(), h).map_err(ModelError)?;
+                self.state = next;
+            }
+            Some(servo) => {
+                let x = ServoedState { body: self.state, delta: self.servo_position };
+                let next = dynamics::integrate_with_servo(&self.k, &x, &servo, self.applied_deflection(), h)
+                    .map_err(ModelError)?;
+                self.state = next.body;
+                self.servo_position = next.delta;
+            }
+        }
         Ok(())
     }
 
@@ -212,6 +321,7 @@ impl FmuModel for AuvDepthPlant {
         out.f64s(&self.initial.to_array());
         out.f64s(&self.state.to_array());
         out.f64(self.delta_e);
+        out.f64s(&[self.tau_delta, self.delta_rate_max, self.servo_position]);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
@@ -224,12 +334,26 @@ impl FmuModel for AuvDepthPlant {
         self.initial = State::from_array(six(input)?);
         self.state = State::from_array(six(input)?);
         self.delta_e = input.f64()?;
+        let servo = input.f64s_exact(3)?;
+        (self.tau_delta, self.delta_rate_max, self.servo_position) = (servo[0], servo[1], servo[2]);
         // The integrator never leaves a non-finite state behind.
         if !self.state.is_finite() {
             return Err(DecodeError("non-finite state of eq. (1)".into()));
+        }
+        // (tau_delta and delta_rate_max are range-checked like set values by
+        // the export layer.) The servo's position never leaves +-delta_max:
+        // it moves towards a command clamped to that range, from 0.
+        if !self.servo_position.is_finite() || self.servo_position.abs() > self.delta_max * (1.0 + 1e-12) {
+            return Err(DecodeError(format!(
+                "servo position {} rad outside +-delta_max = {} rad",
+                self.servo_position, self.delta_max
+            )));
         }
         Ok(())
     }
 }
 
 export_fmu!(AuvDepthPlant);
+
+#[cfg(test)]
+mod tests;

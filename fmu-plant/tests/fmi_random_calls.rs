@@ -19,8 +19,15 @@ fn api() -> ts::Fmi2Api {
 
 /// The deflection command is clamped to +-delta_max: any value in +-0.5 rad
 /// must keep the vehicle flyable for the sequence's few tens of seconds.
+/// The fin servo: any time constant from 0.05 to 0.2 s must work; a rate
+/// limit is only admissible with the servo on, which a per-variable range
+/// cannot say, so rate limits count as wild values (an error is allowed).
 fn profile() -> Profile {
-    Profile::of::<AuvDepthPlant>().good("delta_e", -0.5, 0.5)
+    Profile::of::<AuvDepthPlant>().good("delta_e", -0.5, 0.5).good("tau_delta", 0.05, 0.2).good(
+        "delta_rate_max",
+        0.0,
+        0.0,
+    )
 }
 
 #[test]
