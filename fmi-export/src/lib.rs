@@ -25,7 +25,7 @@ pub mod variables;
 pub use bytes::{DecodeError, StateReader, StateWriter};
 pub use info::ModelInfo;
 pub use model::{Experiment, FmuModel, ModelError, ParameterSet, ParameterValue};
-pub use variables::{Access, Causality, Initial, Table, Variability, Variable};
+pub use variables::{Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable};
 
 #[cfg(test)]
 mod ffi_tests;

@@ -22,6 +22,7 @@ pub const CATALOGUE: &[UnitSpec] = &[
     UnitSpec { name: "m", kg: 0, m: 1, s: 0, rad: 0, display: &[] },
     UnitSpec { name: "m/s", kg: 0, m: 1, s: -1, rad: 0, display: &[("km/h", 3.6)] },
     UnitSpec { name: "m/s2", kg: 0, m: 1, s: -2, rad: 0, display: &[] },
+    UnitSpec { name: "m.s", kg: 0, m: 1, s: 1, rad: 0, display: &[] },
     UnitSpec { name: "1/m", kg: 0, m: -1, s: 0, rad: 0, display: &[] },
     UnitSpec { name: "1/m2", kg: 0, m: -2, s: 0, rad: 0, display: &[] },
     UnitSpec { name: "1/s", kg: 0, m: 0, s: -1, rad: 0, display: &[] },

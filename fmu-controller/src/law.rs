@@ -35,6 +35,29 @@ pub struct Gains {
     pub known_terms: bool,
 }
 
+/// The adaptation gains of (16)-(19) and the leakage, as the rates need them
+/// (the depth law's from [`Gains`], the pitch cascade's from its own).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Adaptation {
+    pub gamma_ho: f64,
+    pub gamma_ih: f64,
+    pub gamma_k: f64,
+    pub gamma_w: f64,
+    pub sigma: f64,
+}
+
+impl Gains {
+    pub fn adaptation(&self) -> Adaptation {
+        Adaptation {
+            gamma_ho: self.gamma_ho,
+            gamma_ih: self.gamma_ih,
+            gamma_k: self.gamma_k,
+            gamma_w: self.gamma_w,
+            sigma: self.sigma,
+        }
+    }
+}
+
 /// The measured signals (controller inputs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors {
@@ -145,6 +168,47 @@ impl Evaluation {
     }
 }
 
+/// Theta = asin(dy_e / v) (erratum 8: alpha is not measured); 0 without
+/// forward speed.
+pub fn path_angle(sensors: &Sensors) -> f64 {
+    if sensors.v > 0.0 {
+        (sensors.dy_e / sensors.v).clamp(-1.0, 1.0).asin()
+    } else {
+        0.0
+    }
+}
+
+/// The part of the sliding-mode NN law that both structures share, for the
+/// surface `s` and the NN input `x_a`: S_Delta, the forward pass (3), the
+/// norms, w of (12) and u_c of (15). Leaves y_hat and the command to the
+/// caller (see [`invert_into`]).
+pub fn sliding_nn_into(s: f64, epsilon: f64, x_a: InputVector, adaptive: &Adaptive, out: &mut Evaluation) {
+    out.s = s;
+    out.s_delta = s_delta(s, epsilon);
+    out.x_a = x_a;
+    adaptive.network.forward_into(&out.x_a, &mut out.forward);
+    let (norm_ih, norm_ho) = adaptive.network.norms();
+    out.norm_w_ih = norm_ih;
+    out.norm_w_ho = norm_ho;
+    let norm_xa = out.x_a.norm();
+    out.w = [1.0, norm_xa, norm_ho * norm_xa, norm_ih * norm_xa];
+    let b_w: f64 = adaptive.b_hat.iter().zip(&out.w).map(|(b, w)| b * w).sum();
+    out.u_c = -sat(s / epsilon) * b_w;
+}
+
+/// The command of (14) from `out.y_hat` and `out.u_c`: delta = (-Y_hat +
+/// u_c) / g_hat with g_hat = k_hat g_factor (no command when g_hat = 0),
+/// clamped to +-delta_max.
+pub fn invert_into(out: &mut Evaluation, g_factor: f64, k_hat: f64, delta_max: f64) {
+    out.g_factor = g_factor;
+    let g_hat = k_hat * g_factor;
+    // g_hat is kept away from 0 by the projection of k_hat; v = 0 is the only way left.
+    out.delta_command = if g_hat != 0.0 { (-out.y_hat + out.u_c) / g_hat } else { 0.0 };
+    // max/min rather than clamp: an invalid delta_max (rejected at
+    // initialization) must not panic while it is being set.
+    out.delta_e = out.delta_command.min(delta_max).max(-delta_max);
+}
+
 /// Evaluate the control law (13)-(15) for the current signals and estimates.
 pub fn evaluate(
     gains: &Gains,
@@ -172,32 +236,15 @@ pub fn evaluate_into(
     let s = de + gains.lambda * e;
     out.e = e;
     out.de = de;
-    out.s = s;
-    out.s_delta = s_delta(s, gains.epsilon);
-    out.x_a = nn_input(sensors, reference, e, de, scales);
-    adaptive.network.forward_into(&out.x_a, &mut out.forward);
-    let (norm_ih, norm_ho) = adaptive.network.norms();
-    out.norm_w_ih = norm_ih;
-    out.norm_w_ho = norm_ho;
-    let norm_xa = out.x_a.norm();
-    out.w = [1.0, norm_xa, norm_ho * norm_xa, norm_ih * norm_xa];
+    sliding_nn_into(s, gains.epsilon, nn_input(sensors, reference, e, de, scales), adaptive, out);
     out.y_hat = if gains.known_terms {
         out.forward.y_hat + gains.big_lambda * s + gains.lambda * de - reference.ddy
     } else {
         out.forward.y_hat
     };
-    let b_w: f64 = adaptive.b_hat.iter().zip(&out.w).map(|(b, w)| b * w).sum();
-    out.u_c = -sat(s / gains.epsilon) * b_w;
-    // Theta from the depth rate: alpha is not measured.
-    let path_angle = if sensors.v > 0.0 { (sensors.dy_e / sensors.v).clamp(-1.0, 1.0).asin() } else { 0.0 };
     // Without forward speed the plane has no authority: g = 0, no command.
-    out.g_factor = if sensors.v > 0.0 { -sensors.v * sensors.v * path_angle.cos() } else { 0.0 };
-    let g_hat = adaptive.k_hat * out.g_factor;
-    // g_hat is kept away from 0 by the projection of k_hat; v = 0 is the only way left.
-    out.delta_command = if g_hat != 0.0 { (-out.y_hat + out.u_c) / g_hat } else { 0.0 };
-    // max/min rather than clamp: an invalid delta_max (rejected at
-    // initialization) must not panic while it is being set.
-    out.delta_e = out.delta_command.min(gains.delta_max).max(-gains.delta_max);
+    let g_factor = if sensors.v > 0.0 { -sensors.v * sensors.v * path_angle(sensors).cos() } else { 0.0 };
+    invert_into(out, g_factor, adaptive.k_hat, gains.delta_max);
 }
 
 /// Time derivatives of the adaptive state, eqs. (16)-(19) as corrected.
@@ -239,6 +286,12 @@ pub fn rates(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive) -> Rates {
 
 /// [`rates`] into an existing buffer (no allocation once sized).
 pub fn rates_into(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive, out: &mut Rates) {
+    adaptation_rates_into(&gains.adaptation(), ev, adaptive, out);
+}
+
+/// Eqs. (16)-(19) for the evaluation `ev` of either structure: the gains
+/// decide which (no allocation once `out` is sized).
+pub fn adaptation_rates_into(gains: &Adaptation, ev: &Evaluation, adaptive: &Adaptive, out: &mut Rates) {
     let p = adaptive.network.hidden();
     if out.w_ho.len() != p {
         *out = Rates::zeros(p);
@@ -266,13 +319,23 @@ pub fn rates_into(gains: &Gains, ev: &Evaluation, adaptive: &Adaptive, out: &mut
 
 /// Project k_hat onto [k_min, k_max] (erratum 6), so g_hat keeps its sign.
 pub fn project_k(k: f64, gains: &Gains) -> f64 {
+    project(k, gains.k_min, gains.k_max)
+}
+
+/// The projection onto [lo, hi] (18).
+pub fn project(k: f64, lo: f64, hi: f64) -> f64 {
     // max/min rather than clamp: bounds from an edited saved state (k_min >
     // k_max) must not panic; initialization rejects such bounds anyway.
-    k.max(gains.k_min).min(gains.k_max)
+    k.max(lo).min(hi)
 }
 
 /// One explicit Euler step of the adaptation with the inputs held.
 pub fn euler_step(adaptive: &mut Adaptive, r: &Rates, h: f64, gains: &Gains) {
+    euler_step_projected(adaptive, r, h, gains.k_min, gains.k_max);
+}
+
+/// [`euler_step`] with k_hat projected onto [k_lo, k_hi].
+pub fn euler_step_projected(adaptive: &mut Adaptive, r: &Rates, h: f64, k_lo: f64, k_hi: f64) {
     // W_ih^T += h (column row^T - leak W_ih^T): per hidden neuron j a
     // fixed-size update of its 8 input weights.
     let keep = 1.0 - h * r.w_ih_leak;
@@ -286,7 +349,7 @@ pub fn euler_step(adaptive: &mut Adaptive, r: &Rates, h: f64, gains: &Gains) {
     for (w, r) in adaptive.network.w_ho.as_mut_slice().iter_mut().zip(r.w_ho.as_slice()) {
         *w += h * r;
     }
-    adaptive.k_hat = project_k(adaptive.k_hat + h * r.k_hat, gains);
+    adaptive.k_hat = project(adaptive.k_hat + h * r.k_hat, k_lo, k_hi);
     for i in 0..4 {
         adaptive.b_hat[i] += h * r.b_hat[i];
     }

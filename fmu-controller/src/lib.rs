@@ -1,13 +1,18 @@
 //! NnDepthController: the NN adaptive depth controller of eqs. (13)-(19),
-//! corrected as in the spec, as an FMI 2.0 co-simulation FMU. Control only;
-//! the FMI layer is `fmi-export`.
+//! corrected as in the spec, as an FMI 2.0 co-simulation FMU, in two
+//! structures: the pitch cascade (default; outer depth PI, command filter,
+//! the NN law on pitch) and the paper's depth-channel law. Control only; the
+//! FMI layer is `fmi-export`.
 
+pub mod cascade;
 pub mod law;
 pub mod network;
 pub mod reference;
 
+use cascade::{CascadeGains, CascadeSignals};
 use fmi_export::{
-    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, StateReader, StateWriter, Table, Variable,
+    export_fmu, model_info, DecodeError, EnumerationItem, EnumerationType, Experiment, FmuModel, ModelError,
+    ParameterSet, ParameterValue, StateReader, StateWriter, Table, Variable,
 };
 use law::{Adaptive, Evaluation, Gains, Rates, ReferenceSignal, Sensors};
 use network::{Network, N_INPUTS};
@@ -32,8 +37,43 @@ pub const MAX_SUBSTEPS: f64 = 1e6;
 pub const SCALE_NAMES: [&str; 7] =
     ["scale_e", "scale_de", "scale_theta", "scale_omega_z1", "scale_v", "scale_dy_ref", "scale_ddy_ref"];
 
+/// Values of the `structure` parameter.
+pub const PITCH_CASCADE: i32 = 1;
+pub const DEPTH: i32 = 2;
+
+/// The FMI Enumeration type of `structure`.
+pub static STRUCTURE: EnumerationType = EnumerationType {
+    name: "Structure",
+    description: "Controller structure",
+    items: &[
+        EnumerationItem {
+            name: "pitch_cascade",
+            value: PITCH_CASCADE,
+            description: "Outer path-angle PI on depth, command filter, NN adaptive sliding-mode law on pitch \
+                          (flies forward and stern planes, with a fin servo)",
+        },
+        EnumerationItem {
+            name: "depth",
+            value: DEPTH,
+            description: "The paper's NN adaptive sliding-mode law on the depth channel, eqs. (13)-(19) \
+                          (forward plane only)",
+        },
+    ],
+};
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct NnDepthController {
+    /// [`PITCH_CASCADE`] or [`DEPTH`].
+    pub structure: i32,
+    pub cascade: CascadeGains,
+    /// The cascade's outer integral z (m s), z' = e.
+    pub z: f64,
+    /// The cascade's command filter: theta_d (rad) and theta_d' (rad/s), the
+    /// prefilter's closed form on theta_c.
+    pub filter: Reference,
+    /// The cascade's signals at the current inputs and states.
+    pub signals: CascadeSignals,
+    /// Depth-law gains; gamma_w, sigma and delta_max are shared.
     pub gains: Gains,
     pub hidden: i32,
     pub tau_ref: f64,
@@ -43,7 +83,8 @@ pub struct NnDepthController {
     pub y_cmd: f64,
     pub reference: Reference,
     pub adaptive: Adaptive,
-    /// The law evaluated at the current inputs and states (outputs read it).
+    /// The active structure's NN law evaluated at the current inputs and
+    /// states (outputs read it): the depth law, or the cascade's inner law.
     pub eval: Evaluation,
     scratch: Scratch,
 }
@@ -84,10 +125,16 @@ impl Default for NnDepthController {
     fn default() -> Self {
         let gains = default_gains();
         let sensors = Sensors { y_e: 0.0, dy_e: 0.0, theta: 0.0, omega_z1: 0.0, v: 30.0 };
-        let adaptive = Adaptive { network: Network::zeros(10), k_hat: K29_NOMINAL, b_hat: [0.0; 4] };
+        let cascade = CascadeGains::default();
+        let adaptive = Adaptive { network: Network::zeros(10), k_hat: cascade.k39_prior, b_hat: [0.0; 4] };
         let reference = Reference { y: 0.0, dy: 0.0 };
         let scales = [10.0, 5.0, 0.5, 0.2, 30.0, 5.0, 1.0];
         let mut c = NnDepthController {
+            structure: PITCH_CASCADE,
+            cascade,
+            z: 0.0,
+            filter: Reference { y: 0.0, dy: 0.0 },
+            signals: CascadeSignals::ZERO,
             eval: law::evaluate(&gains, &scales, &sensors, &ReferenceSignal { y: 0.0, dy: 0.0, ddy: 0.0 }, &adaptive),
             gains,
             hidden: 10,
@@ -111,8 +158,74 @@ impl NnDepthController {
         ReferenceSignal { y, dy, ddy }
     }
 
-    /// Parameter checks of fmi2ExitInitializationMode, each with a clear message.
+    /// Whether the pitch cascade is the active structure (anything but
+    /// [`DEPTH`]: the export layer admits only the two items).
+    pub fn cascade_active(&self) -> bool {
+        self.structure != DEPTH
+    }
+
+    /// The initial k_hat of the active structure: k_hat_start (depth) or
+    /// k39_prior (cascade).
+    fn k_hat_initial(&self) -> f64 {
+        if self.cascade_active() {
+            self.cascade.k39_prior
+        } else {
+            self.k_hat_start
+        }
+    }
+
+    /// The depth law's k_hat estimate (k_hat_start while the cascade runs).
+    pub fn k_hat(&self) -> f64 {
+        if self.cascade_active() {
+            self.k_hat_start
+        } else {
+            self.adaptive.k_hat
+        }
+    }
+
+    /// The cascade's k_hat_t estimate (k39_prior while the depth law runs).
+    pub fn k_hat_t(&self) -> f64 {
+        if self.cascade_active() {
+            self.adaptive.k_hat
+        } else {
+            self.cascade.k39_prior
+        }
+    }
+
+    /// An output of the depth law only: 0 while the cascade runs.
+    fn depth_only(&self, x: f64) -> f64 {
+        if self.cascade_active() {
+            0.0
+        } else {
+            x
+        }
+    }
+
+    /// An output of the cascade only: 0 while the depth law runs.
+    fn cascade_only(&self, x: f64) -> f64 {
+        if self.cascade_active() {
+            x
+        } else {
+            0.0
+        }
+    }
+
+    /// Depth error e = y_e - y_em, in both structures.
+    pub fn depth_error(&self) -> f64 {
+        if self.cascade_active() {
+            self.signals.e
+        } else {
+            self.eval.e
+        }
+    }
+
+    /// Parameter checks of fmi2ExitInitializationMode, each with a clear
+    /// message. Both structures' parameters are checked, whichever is active.
     pub fn validate(&self) -> Result<(), String> {
+        if STRUCTURE.item(self.structure).is_none() {
+            return Err(format!("structure = {} rejected: must be one of {}", self.structure, STRUCTURE.listing()));
+        }
+        self.cascade.validate()?;
         let g = &self.gains;
         if !(1..=MAX_HIDDEN).contains(&self.hidden) {
             return Err(format!("hidden = {} rejected: the hidden layer needs 1 to {MAX_HIDDEN} neurons", self.hidden));
@@ -174,6 +287,209 @@ impl NnDepthController {
     }
 }
 
+impl NnDepthController {
+    /// The pitch cascade's parameters (value references 53-67) and outputs (70-79).
+    fn cascade_table(t: &mut Table<Self>) {
+        const ALL_INPUTS: &[&str] = &["y_e", "dy_e", "theta", "omega_z1", "v", "y_cmd"];
+        // theta_c = clamp((dy_em - k_p e - k_i z)/v): y_e, v and (through y_em with tau_ref = 0) y_cmd.
+        const OUTER_INPUTS: &[&str] = &["y_e", "v", "y_cmd"];
+        const PITCH_INPUTS: &[&str] = &["y_e", "theta", "omega_z1", "v", "y_cmd"];
+        t.parameter(
+            "k_p",
+            53,
+            "1/s",
+            "Cascade: proportional gain of the outer path-angle PI, u_o = (dy_em - k_p e - k_i z)/v",
+            |m| m.cascade.k_p,
+            |m, v| m.cascade.k_p = v,
+        );
+        t.parameter(
+            "k_i",
+            54,
+            "1/s2",
+            "Cascade: integral gain of the outer PI (z' = e, frozen while winding up against +-theta_max)",
+            |m| m.cascade.k_i,
+            |m, v| m.cascade.k_i = v,
+        );
+        t.parameter(
+            "theta_max",
+            55,
+            "rad",
+            "Cascade: bound of the pitch command, theta_c = clamp(u_o, +-theta_max)",
+            |m| m.cascade.theta_max,
+            |m, v| m.cascade.theta_max = v,
+        );
+        t.parameter(
+            "tau_f",
+            56,
+            "s",
+            "Cascade: time constant of the critically damped command filter theta_c -> theta_d (0 = no filter)",
+            |m| m.cascade.tau_f,
+            |m, v| m.cascade.tau_f = v,
+        );
+        t.parameter(
+            "lambda_t",
+            57,
+            "1/s",
+            "Cascade: slope of the inner sliding surface S_t = de_t + lambda_t e_t",
+            |m| m.cascade.lambda_t,
+            |m, v| m.cascade.lambda_t = v,
+        );
+        t.parameter(
+            "Lambda_t",
+            58,
+            "1/s",
+            "Cascade: known inner S-dynamics gain; Y_hat_t = NN + Lambda_t S_t + lambda_t de_t - theta_d''",
+            |m| m.cascade.big_lambda_t,
+            |m, v| m.cascade.big_lambda_t = v,
+        );
+        t.parameter(
+            "epsilon_t",
+            59,
+            "rad/s",
+            "Cascade: boundary-layer width of the inner S_Delta",
+            |m| m.cascade.epsilon_t,
+            |m, v| m.cascade.epsilon_t = v,
+        );
+        t.parameter(
+            "Gamma_ho_t",
+            60,
+            "1",
+            "Cascade: adaptation gain of W_ho, eq. (16), pitch channel",
+            |m| m.cascade.gamma_ho_t,
+            |m, v| m.cascade.gamma_ho_t = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "Gamma_ih_t",
+            61,
+            "1",
+            "Cascade: adaptation gain of W_ih, eq. (17), pitch channel",
+            |m| m.cascade.gamma_ih_t,
+            |m, v| m.cascade.gamma_ih_t = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "Gamma_k_t",
+            62,
+            "1",
+            "Cascade: adaptation gain of k_hat_t, eq. (18), normalised: the effective gain is Gamma_k_t k39_prior^2",
+            |m| m.cascade.gamma_k_t,
+            |m, v| m.cascade.gamma_k_t = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "k39_prior",
+            63,
+            "1/m2",
+            "Cascade: prior of the plane moment k39 (nonzero): k_hat_t(0), projection range [0.5, 2] k39_prior",
+            |m| m.cascade.k39_prior,
+            |m, v| m.cascade.k39_prior = v,
+        );
+        t.parameter(
+            "scale_e_t",
+            64,
+            "rad",
+            "Cascade: scale of NN input e_t",
+            |m| m.cascade.scale_e_t,
+            |m, v| m.cascade.scale_e_t = v,
+        );
+        t.parameter(
+            "scale_de_t",
+            65,
+            "rad/s",
+            "Cascade: scale of NN input de_t",
+            |m| m.cascade.scale_de_t,
+            |m, v| m.cascade.scale_de_t = v,
+        );
+        t.parameter(
+            "scale_Theta",
+            66,
+            "rad",
+            "Cascade: scale of NN input Theta = asin(dy_e/v)",
+            |m| m.cascade.scale_big_theta,
+            |m, v| m.cascade.scale_big_theta = v,
+        );
+        t.parameter(
+            "scale_ddtheta_d",
+            67,
+            "rad/s2",
+            "Cascade: scale of NN input theta_d''",
+            |m| m.cascade.scale_ddtheta_d,
+            |m, v| m.cascade.scale_ddtheta_d = v,
+        );
+        t.output(
+            "theta_c",
+            70,
+            "rad",
+            "Cascade: pitch command theta_c of the outer PI (0 in the depth law)",
+            OUTER_INPUTS,
+            |m| m.cascade_only(m.signals.outer.theta_c),
+        );
+        t.output(
+            "theta_d",
+            71,
+            "rad",
+            "Cascade: filtered pitch command theta_d (0 in the depth law)",
+            OUTER_INPUTS,
+            |m| m.cascade_only(m.signals.theta_d),
+        );
+        t.output("dtheta_d", 72, "rad/s", "Cascade: theta_d' of the command filter (0 in the depth law)", &[], |m| {
+            m.cascade_only(m.signals.dtheta_d)
+        });
+        t.output(
+            "ddtheta_d",
+            73,
+            "rad/s2",
+            "Cascade: theta_d'' of the command filter (0 in the depth law)",
+            OUTER_INPUTS,
+            |m| m.cascade_only(m.signals.ddtheta_d),
+        );
+        t.output("z", 74, "m.s", "Cascade: outer integral z, z' = e (0 in the depth law)", &[], |m| {
+            m.cascade_only(m.z)
+        });
+        t.output(
+            "e_t",
+            75,
+            "rad",
+            "Cascade: pitch error e_t = theta - theta_d (0 in the depth law)",
+            PITCH_INPUTS,
+            |m| m.cascade_only(m.eval.e),
+        );
+        t.output(
+            "S_t",
+            76,
+            "rad/s",
+            "Cascade: inner sliding surface S_t = de_t + lambda_t e_t (0 in the depth law)",
+            PITCH_INPUTS,
+            |m| m.cascade_only(m.eval.s),
+        );
+        t.output(
+            "Y_hat_t",
+            77,
+            "rad/s2",
+            "Cascade: Y_hat_t = NN + Lambda_t S_t + lambda_t de_t - theta_d'' (0 in the depth law)",
+            ALL_INPUTS,
+            |m| m.cascade_only(m.eval.y_hat),
+        );
+        t.output(
+            "u_c_t",
+            78,
+            "rad/s2",
+            "Cascade: compensation term u_c_t of eq. (15) on pitch (0 in the depth law)",
+            ALL_INPUTS,
+            |m| m.cascade_only(m.eval.u_c),
+        );
+        t.output(
+            "k_hat_t",
+            79,
+            "1/m2",
+            "Cascade: estimate k_hat_t of k39 (eq. 18), projected onto [0.5, 2] k39_prior (k39_prior in the depth law)",
+            &[],
+            |m| m.k_hat_t(),
+        );
+    }
+}
+
 impl FmuModel for NnDepthController {
     const MODEL_IDENTIFIER: &'static str = "NnDepthController";
     const MODEL_NAME: &'static str = "NN adaptive AUV depth controller";
@@ -216,24 +532,59 @@ impl FmuModel for NnDepthController {
             "delta_e",
             10,
             "rad",
-            "Depth-plane deflection delta_e, eq. (14), clamped to +-delta_max",
+            "Depth-plane deflection delta_e, eq. (14) (of the inner law in the cascade), clamped to +-delta_max",
             ALL_INPUTS,
             |m| m.eval.delta_e,
         );
-        t.output("S", 11, "m/s", "Sliding surface S = de/dt + lambda e", DEPTH_INPUTS, |m| m.eval.s);
-        t.output("e", 12, "m", "Tracking error e = y_e - y_em", DEPTH_INPUTS, |m| m.eval.e);
+        t.output(
+            "S",
+            11,
+            "m/s",
+            "Sliding surface S = de/dt + lambda e (depth structure; 0 in the cascade)",
+            DEPTH_INPUTS,
+            |m| m.depth_only(m.eval.s),
+        );
+        t.output("e", 12, "m", "Tracking error e = y_e - y_em (both structures)", DEPTH_INPUTS, |m| m.depth_error());
         t.output("y_ref", 13, "m", "Filtered reference depth y_em", &["y_cmd"], |m| m.reference_signal().y);
         t.output("dy_ref", 14, "m/s", "Reference depth rate dy_em/dt", &["y_cmd"], |m| m.reference_signal().dy);
         t.output("ddy_ref", 15, "m/s2", "Reference depth acceleration d2y_em/dt2", &["y_cmd"], |m| {
             m.reference_signal().ddy
         });
-        t.output("Y_hat", 16, "m/s2", "Estimate of Y(x) of eq. (7) used in eq. (14)", ALL_INPUTS, |m| m.eval.y_hat);
-        t.output("u_c", 17, "m/s2", "Compensation term u_c of eq. (15)", ALL_INPUTS, |m| m.eval.u_c);
-        t.output("k_hat", 18, "1/m", "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max]", &[], |m| {
-            m.adaptive.k_hat
+        t.output(
+            "Y_hat",
+            16,
+            "m/s2",
+            "Estimate of Y(x) of eq. (7) used in eq. (14) (depth structure; 0 in the cascade)",
+            ALL_INPUTS,
+            |m| m.depth_only(m.eval.y_hat),
+        );
+        t.output(
+            "u_c",
+            17,
+            "m/s2",
+            "Compensation term u_c of eq. (15) (depth structure; 0 in the cascade)",
+            ALL_INPUTS,
+            |m| m.depth_only(m.eval.u_c),
+        );
+        t.output(
+            "k_hat",
+            18,
+            "1/m",
+            "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max] (depth structure; k_hat_start in the cascade)",
+            &[],
+            |m| m.k_hat(),
+        );
+        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat (the active structure's network)", &[], |m| {
+            m.eval.norm_w_ih
         });
-        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat", &[], |m| m.eval.norm_w_ih);
-        t.output("norm_W_ho", 20, "m/s2", "Frobenius norm of W_ho_hat", &[], |m| m.eval.norm_w_ho);
+        t.output(
+            "norm_W_ho",
+            20,
+            "1",
+            "Frobenius norm of W_ho_hat (the active structure's network; m/s2 in the depth law, rad/s2 in the cascade)",
+            &[],
+            |m| m.eval.norm_w_ho,
+        );
         t.output("b_hat_1", 21, "1", "b_hat_1 of eq. (19)", &[], |m| m.adaptive.b_hat[0]);
         t.output("b_hat_2", 22, "1", "b_hat_2 of eq. (19)", &[], |m| m.adaptive.b_hat[1]);
         t.output("b_hat_3", 23, "1", "b_hat_3 of eq. (19)", &[], |m| m.adaptive.b_hat[2]);
@@ -364,6 +715,15 @@ impl FmuModel for NnDepthController {
             .range(Some(0.0), None);
         t.boolean_parameter("known_terms", 50, "Compute the known part Lambda S + lambda de/dt - d2y_em/dt2 of Y (7) explicitly, the NN learns f(x) only (false: the paper's law)",
                             |m| m.gains.known_terms, |m, v| m.gains.known_terms = v);
+        t.enumeration_parameter(
+            "structure",
+            52,
+            &STRUCTURE,
+            "Controller structure: 1 pitch_cascade (default), 2 depth (the paper's law; its parameters above)",
+            |m| m.structure,
+            |m, v| m.structure = v,
+        );
+        Self::cascade_table(&mut t);
         t.into_vec()
     }
 
@@ -373,23 +733,82 @@ impl FmuModel for NnDepthController {
         Experiment { start_time: 0.0, stop_time: 60.0, step_size: 0.01 }
     }
 
+    fn parameter_sets() -> Vec<ParameterSet> {
+        let d = NnDepthController::default();
+        let info = NnDepthController::info();
+        // The cascade's parameters as the defaults have them, read through the table.
+        let cascade_values: Vec<(&'static str, ParameterValue)> = CASCADE_PARAMETERS
+            .iter()
+            .map(|name| match info.by_name(name).map(|v| &v.access) {
+                Some(fmi_export::Access::Real { get, .. }) => (*name, ParameterValue::Real(get(&d))),
+                _ => unreachable!("{name} is a Real parameter of the table"),
+            })
+            .collect();
+        vec![
+            ParameterSet {
+                name: "paper-law",
+                description: "The paper's depth-channel law with its case-study gains (today's defaults).",
+                values: vec![("structure", ParameterValue::Integer(DEPTH))],
+            },
+            ParameterSet {
+                name: "depth-known-terms",
+                description: "The depth-channel law with the known part of Y computed explicitly and k_hat \
+                    projected onto [0.5, 2] x the prior (no chattering; forward plane only).",
+                values: vec![
+                    ("structure", ParameterValue::Integer(DEPTH)),
+                    ("known_terms", ParameterValue::Boolean(true)),
+                    ("k_min", ParameterValue::Real(-0.0294204)),
+                    ("k_max", ParameterValue::Real(-0.0073551)),
+                ],
+            },
+            ParameterSet {
+                name: "pitch-cascade",
+                description: "The pitch cascade with its default parameters, explicit (the default structure).",
+                values: std::iter::once(("structure", ParameterValue::Integer(PITCH_CASCADE)))
+                    .chain(cascade_values)
+                    .collect(),
+            },
+        ]
+    }
+
     fn update_initial_unknowns(&mut self) {
         self.reference = Reference { y: self.sensors.y_e, dy: 0.0 };
-        self.adaptive.k_hat = self.k_hat_start;
+        self.adaptive.k_hat = self.k_hat_initial();
+        self.z = 0.0;
+        self.filter = Reference { y: self.sensors.theta, dy: 0.0 };
     }
 
     fn update_outputs(&mut self) {
         let reference = self.reference_signal();
-        law::evaluate_into(&self.gains, &self.scales, &self.sensors, &reference, &self.adaptive, &mut self.eval);
+        if self.cascade_active() {
+            cascade::evaluate_into(
+                &self.cascade,
+                &self.gains,
+                &self.scales,
+                &self.sensors,
+                &reference,
+                self.z,
+                &self.filter,
+                &self.adaptive,
+                &mut self.signals,
+                &mut self.eval,
+            );
+        } else {
+            law::evaluate_into(&self.gains, &self.scales, &self.sensors, &reference, &self.adaptive, &mut self.eval);
+            self.signals = CascadeSignals::ZERO;
+        }
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
         self.validate().map_err(ModelError)?;
         // Weights start at 0 (section 5), sized by `hidden`; the reference
-        // starts at rest at the measured depth.
+        // starts at rest at the measured depth; the cascade's integral at 0
+        // and its command filter at rest at the measured pitch.
         self.adaptive =
-            Adaptive { network: Network::zeros(self.hidden as usize), k_hat: self.k_hat_start, b_hat: [0.0; 4] };
+            Adaptive { network: Network::zeros(self.hidden as usize), k_hat: self.k_hat_initial(), b_hat: [0.0; 4] };
         self.reference = Reference { y: self.sensors.y_e, dy: 0.0 };
+        self.z = 0.0;
+        self.filter = Reference { y: self.sensors.theta, dy: 0.0 };
         Ok(())
     }
 
@@ -399,6 +818,8 @@ impl FmuModel for NnDepthController {
     /// does not depend on W_ho, and W_ih enters only through the bounded
     /// sigmoid); the substep bound keeps each increment small whatever step
     /// the master takes, and the projection keeps k_hat in range exactly.
+    /// The cascade also advances its outer integral by Euler and its command
+    /// filter in closed form with theta_c of the substep's start held.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
         // Without forward speed the plane has no authority and g_hat = 0:
         // the law then commands 0 and the estimates are held (a master that
@@ -415,8 +836,9 @@ impl FmuModel for NnDepthController {
         let sub = h / n;
         debug_assert!(
             {
-                let fresh =
-                    law::evaluate(&self.gains, &self.scales, &self.sensors, &self.reference_signal(), &self.adaptive);
+                let mut copy = self.clone();
+                copy.update_outputs();
+                let fresh = copy.eval;
                 // Bitwise, so that NaN (from extreme but admissible inputs) compares equal to itself.
                 [(fresh.delta_e, self.eval.delta_e), (fresh.s_delta, self.eval.s_delta), (fresh.y_hat, self.eval.y_hat)]
                     .iter()
@@ -425,7 +847,13 @@ impl FmuModel for NnDepthController {
             "do_step needs self.eval current: call update_outputs after changing inputs or states"
         );
         self.scratch.backup.copy_from(&self.adaptive);
-        let reference_at_start = self.reference;
+        let (reference_at_start, z_at_start, filter_at_start) = (self.reference, self.z, self.filter);
+        let cascade = self.cascade_active();
+        let (adaptation, (k_lo, k_hi)) = if cascade {
+            (self.cascade.adaptation(&self.gains), self.cascade.k_bounds())
+        } else {
+            (self.gains.adaptation(), (self.gains.k_min, self.gains.k_max))
+        };
         for k in 0..n as u64 {
             if k > 0 {
                 // The first substep uses self.eval, which update_outputs keeps
@@ -433,16 +861,25 @@ impl FmuModel for NnDepthController {
                 self.update_outputs();
             }
             if adapt {
-                law::rates_into(&self.gains, &self.eval, &self.adaptive, &mut self.scratch.rates);
-                law::euler_step(&mut self.adaptive, &self.scratch.rates, sub, &self.gains);
+                law::adaptation_rates_into(&adaptation, &self.eval, &self.adaptive, &mut self.scratch.rates);
+                law::euler_step_projected(&mut self.adaptive, &self.scratch.rates, sub, k_lo, k_hi);
+                if cascade {
+                    self.z += sub * self.signals.outer.z_rate;
+                }
+            }
+            if cascade {
+                self.filter = self.filter.advance(self.signals.outer.theta_c, self.cascade.tau_f, sub);
             }
             self.reference = self.reference.advance(self.y_cmd, self.tau_ref, sub);
         }
-        if !self.adaptive.is_finite() {
+        let finite = |r: &Reference| r.y.is_finite() && r.dy.is_finite();
+        if !(self.adaptive.is_finite() && self.z.is_finite() && finite(&self.filter) && finite(&self.reference)) {
+            // (A huge but finite y_cmd can overflow the prefilter; load_state
+            // relies on never seeing a non-finite state.)
             self.adaptive.copy_from(&self.scratch.backup);
-            self.reference = reference_at_start;
+            (self.reference, self.z, self.filter) = (reference_at_start, z_at_start, filter_at_start);
             self.update_outputs();
-            return Err(ModelError("the adaptation diverged (non-finite weights)".into()));
+            return Err(ModelError("the adaptation diverged (non-finite weights, reference or cascade states)".into()));
         }
         self.update_outputs();
         Ok(())
@@ -476,6 +913,10 @@ impl FmuModel for NnDepthController {
         out.f64s(net.w_ho.as_slice());
         out.f64(self.adaptive.k_hat);
         out.f64s(&self.adaptive.b_hat);
+        // The cascade (appended, so the depth law's layout is unchanged).
+        out.i32(self.structure);
+        out.f64s(&cascade_gains_to_array(&self.cascade));
+        out.f64s(&[self.z, self.filter.y, self.filter.dy]);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
@@ -512,12 +953,84 @@ impl FmuModel for NnDepthController {
         self.adaptive.network = Network::from_parts(p, &w_ih, &w_ho);
         self.adaptive.k_hat = input.f64()?;
         self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
-        // do_step never leaves non-finite estimates or reference behind.
-        if !self.adaptive.is_finite() || !(self.reference.y.is_finite() && self.reference.dy.is_finite()) {
+        self.structure = input.i32()?;
+        self.cascade = cascade_gains_from_array(input.f64s_exact(N_CASCADE_GAINS)?.try_into().unwrap());
+        let c = input.f64s_exact(3)?;
+        (self.z, self.filter) = (c[0], Reference { y: c[1], dy: c[2] });
+        // do_step never leaves non-finite estimates, reference or cascade states behind.
+        if !(self.adaptive.is_finite() && self.reference.y.is_finite() && self.reference.dy.is_finite()) {
             return Err(DecodeError("non-finite adaptive state or reference".into()));
+        }
+        if !(self.z.is_finite() && self.filter.y.is_finite() && self.filter.dy.is_finite()) {
+            return Err(DecodeError("non-finite outer integral or command filter".into()));
+        }
+        // (The export layer checks structure against its items after this;
+        // the outputs below must not see another value first.)
+        if STRUCTURE.item(self.structure).is_none() {
+            return Err(DecodeError(format!("structure {} is not one of {}", self.structure, STRUCTURE.listing())));
         }
         self.update_outputs();
         Ok(())
+    }
+}
+
+/// The cascade's parameters in the table's order (and the saved state's).
+pub const CASCADE_PARAMETERS: [&str; N_CASCADE_GAINS] = [
+    "k_p",
+    "k_i",
+    "theta_max",
+    "tau_f",
+    "lambda_t",
+    "Lambda_t",
+    "epsilon_t",
+    "Gamma_ho_t",
+    "Gamma_ih_t",
+    "Gamma_k_t",
+    "k39_prior",
+    "scale_e_t",
+    "scale_de_t",
+    "scale_Theta",
+    "scale_ddtheta_d",
+];
+const N_CASCADE_GAINS: usize = 15;
+
+fn cascade_gains_to_array(g: &CascadeGains) -> [f64; N_CASCADE_GAINS] {
+    [
+        g.k_p,
+        g.k_i,
+        g.theta_max,
+        g.tau_f,
+        g.lambda_t,
+        g.big_lambda_t,
+        g.epsilon_t,
+        g.gamma_ho_t,
+        g.gamma_ih_t,
+        g.gamma_k_t,
+        g.k39_prior,
+        g.scale_e_t,
+        g.scale_de_t,
+        g.scale_big_theta,
+        g.scale_ddtheta_d,
+    ]
+}
+
+fn cascade_gains_from_array(a: [f64; N_CASCADE_GAINS]) -> CascadeGains {
+    CascadeGains {
+        k_p: a[0],
+        k_i: a[1],
+        theta_max: a[2],
+        tau_f: a[3],
+        lambda_t: a[4],
+        big_lambda_t: a[5],
+        epsilon_t: a[6],
+        gamma_ho_t: a[7],
+        gamma_ih_t: a[8],
+        gamma_k_t: a[9],
+        k39_prior: a[10],
+        scale_e_t: a[11],
+        scale_de_t: a[12],
+        scale_big_theta: a[13],
+        scale_ddtheta_d: a[14],
     }
 }
 

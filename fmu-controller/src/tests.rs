@@ -151,3 +151,232 @@ fn zero_speed_commands_nothing_and_holds_the_estimates() {
     assert_eq!(c.adaptive, before);
     assert!(c.reference.y > 0.0, "the prefilter still runs");
 }
+
+// ---------------------------------------------------------------------------
+// The structure parameter and the pitch cascade
+// ---------------------------------------------------------------------------
+
+fn cascade_flying() -> NnDepthController {
+    let mut c = NnDepthController {
+        sensors: Sensors { y_e: 2.0, dy_e: 0.5, theta: 0.08, omega_z1: 0.01, v: 30.0 },
+        ..NnDepthController::default()
+    };
+    c.update_initial_unknowns();
+    c.exit_initialization(0.0).unwrap();
+    c.update_outputs();
+    c
+}
+
+#[test]
+fn the_default_structure_is_the_pitch_cascade() {
+    let c = NnDepthController::default();
+    assert_eq!(c.structure, PITCH_CASCADE);
+    assert!(c.cascade_active());
+    assert_eq!(c.cascade, CascadeGains::default());
+    let v = NnDepthController::info().by_name("structure").unwrap();
+    assert_eq!(v.value_reference, 52);
+    assert_eq!(v.enumeration.map(|e| e.name), Some("Structure"));
+    let items: Vec<(&str, i32)> = STRUCTURE.items.iter().map(|i| (i.name, i.value)).collect();
+    assert_eq!(items, vec![("pitch_cascade", 1), ("depth", 2)]);
+}
+
+#[test]
+fn existing_value_references_are_unchanged() {
+    let info = NnDepthController::info();
+    let want = [
+        ("y_e", 1),
+        ("y_cmd", 6),
+        ("delta_e", 10),
+        ("S", 11),
+        ("e", 12),
+        ("k_hat", 18),
+        ("b_hat_4", 24),
+        ("Gamma_ho", 30),
+        ("hidden", 37),
+        ("scale_ddy_ref", 49),
+        ("known_terms", 50),
+        ("sigma", 51),
+    ];
+    for (name, vr) in want {
+        assert_eq!(info.by_name(name).unwrap().value_reference, vr, "{name}");
+    }
+}
+
+#[test]
+fn initialization_starts_the_cascade_at_rest_at_the_measured_pitch() {
+    let c = cascade_flying();
+    assert_eq!((c.z, c.filter), (0.0, Reference { y: 0.08, dy: 0.0 }));
+    assert_eq!(c.adaptive.k_hat, cascade::K39_PRIOR);
+    assert_eq!(c.reference, Reference { y: 2.0, dy: 0.0 });
+    assert!(c.adaptive.network.w_ih_t.iter().all(|&w| w == 0.0) && c.adaptive.b_hat == [0.0; 4]);
+    // e_t = 0 at the start: the filter starts at theta.
+    assert_eq!(c.eval.e, 0.0);
+    // Outputs of the inactive depth law.
+    assert_eq!((c.depth_only(c.eval.s), c.k_hat(), c.k_hat_t()), (0.0, c.k_hat_start, cascade::K39_PRIOR));
+}
+
+#[test]
+fn the_depth_structure_shows_the_cascade_outputs_as_zero_and_k_hat_t_as_the_prior() {
+    let mut c = NnDepthController { structure: DEPTH, ..NnDepthController::default() };
+    c.sensors.y_e = 3.0;
+    c.update_initial_unknowns();
+    c.exit_initialization(0.0).unwrap();
+    c.update_outputs();
+    c.do_step(0.0, 0.5).unwrap();
+    let info = NnDepthController::info();
+    let real = |name: &str| match info.by_name(name).unwrap().access {
+        fmi_export::Access::Real { get, .. } => get(&c),
+        _ => unreachable!(),
+    };
+    for name in ["theta_c", "theta_d", "dtheta_d", "ddtheta_d", "z", "e_t", "S_t", "Y_hat_t", "u_c_t"] {
+        assert_eq!(real(name), 0.0, "{name}");
+    }
+    assert_eq!(real("k_hat_t"), cascade::K39_PRIOR);
+    assert_eq!(real("k_hat"), c.adaptive.k_hat);
+    assert_ne!(real("S"), 0.0);
+    assert_eq!(real("e"), c.eval.e);
+}
+
+#[test]
+fn one_step_is_the_contracts_substeps_in_order() {
+    // h = 0.02: two substeps of 0.01, each: evaluate; Euler (rates of that
+    // evaluation, then project), z += dt z'; filter with that theta_c; prefilter.
+    let mut c = cascade_flying();
+    for i in 0..30 {
+        c.do_step(i as f64 * 0.01, 0.01).unwrap();
+    }
+    let mut manual = c.clone();
+    c.do_step(0.3, 0.02).unwrap();
+    let (lo, hi) = manual.cascade.k_bounds();
+    let adaptation = manual.cascade.adaptation(&manual.gains);
+    for _ in 0..2 {
+        manual.update_outputs();
+        let r = law::rates(&manual.gains, &manual.eval, &manual.adaptive);
+        let mut r2 = r.clone();
+        law::adaptation_rates_into(&adaptation, &manual.eval, &manual.adaptive, &mut r2);
+        assert_ne!(r, r2, "the cascade adapts with its own gains");
+        law::euler_step_projected(&mut manual.adaptive, &r2, 0.01, lo, hi);
+        manual.z += 0.01 * manual.signals.outer.z_rate;
+        manual.filter = manual.filter.advance(manual.signals.outer.theta_c, manual.cascade.tau_f, 0.01);
+        manual.reference = manual.reference.advance(manual.y_cmd, manual.tau_ref, 0.01);
+    }
+    manual.update_outputs();
+    assert_eq!(c, manual);
+    assert!(c.z != 0.0 && c.filter.dy != 0.0 && c.adaptive.network.norms().1 > 0.0, "the test must move the states");
+}
+
+#[test]
+fn without_speed_the_cascade_commands_nothing_and_holds_z_and_the_estimates() {
+    let mut c = cascade_flying();
+    for i in 0..20 {
+        c.do_step(i as f64 * 0.01, 0.01).unwrap();
+    }
+    c.sensors.v = 0.0;
+    c.update_outputs();
+    assert_eq!(c.eval.delta_e, 0.0);
+    assert_eq!(c.signals.outer.theta_c, 0.0);
+    let (adaptive, z, filter) = (c.adaptive.clone(), c.z, c.filter);
+    c.do_step(0.2, 0.05).unwrap();
+    assert_eq!((c.adaptive.clone(), c.z), (adaptive, z));
+    assert_ne!(c.filter, filter, "the command filter still runs (towards theta_c = 0)");
+    assert_eq!(
+        c.filter,
+        filter
+            .advance(0.0, 0.3, 0.01)
+            .advance(0.0, 0.3, 0.01)
+            .advance(0.0, 0.3, 0.01)
+            .advance(0.0, 0.3, 0.01)
+            .advance(0.0, 0.3, 0.01)
+    );
+}
+
+#[test]
+fn cascade_and_structure_validation_at_initialization() {
+    let cases: Vec<(fn(&mut NnDepthController), &str)> = vec![
+        (|c| c.structure = 3, "structure = 3 rejected"),
+        (|c| c.cascade.tau_f = -1.0, "tau_f"),
+        (|c| c.cascade.k39_prior = 0.0, "k39_prior"),
+        (|c| c.cascade.epsilon_t = 0.0, "epsilon_t"),
+        // The depth law's parameters are checked in the cascade too (and the reverse).
+        (|c| c.gains.epsilon = 0.0, "epsilon"),
+        (
+            |c| {
+                c.structure = DEPTH;
+                c.cascade.lambda_t = 0.0
+            },
+            "lambda_t",
+        ),
+    ];
+    for (break_it, word) in cases {
+        let mut c = NnDepthController::default();
+        break_it(&mut c);
+        let err = c.exit_initialization(0.0).unwrap_err().0;
+        assert!(err.contains(word), "{word}: {err}");
+    }
+}
+
+#[test]
+fn cascade_state_round_trips_bit_for_bit_and_continues() {
+    let mut c = cascade_flying();
+    c.cascade.tau_f = 0.25;
+    for i in 0..70 {
+        c.do_step(i as f64 * 0.01, 0.01).unwrap();
+    }
+    let mut w = StateWriter::default();
+    c.save_state(&mut w);
+    let mut restored = NnDepthController { structure: DEPTH, ..NnDepthController::default() };
+    let mut r = StateReader::new(&w.bytes);
+    restored.load_state(&mut r).unwrap();
+    r.finish().unwrap();
+    assert_eq!(restored, c);
+    assert!(c.z != 0.0 && c.filter.dy != 0.0, "the test must carry cascade states");
+    c.do_step(0.7, 0.05).unwrap();
+    restored.do_step(0.7, 0.05).unwrap();
+    assert_eq!(restored, c);
+}
+
+#[test]
+fn load_rejects_non_finite_cascade_states_and_unknown_structures() {
+    let c = cascade_flying();
+    let breaks: [(fn(&mut NnDepthController), &str); 4] = [
+        (|c| c.z = f64::NAN, "outer integral"),
+        (|c| c.filter.y = f64::INFINITY, "command filter"),
+        (|c| c.filter.dy = f64::NAN, "command filter"),
+        (|c| c.structure = 0, "structure 0"),
+    ];
+    for (break_it, needle) in breaks {
+        let mut bad = c.clone();
+        break_it(&mut bad);
+        let mut w = StateWriter::default();
+        bad.save_state(&mut w);
+        let err = NnDepthController::default().load_state(&mut StateReader::new(&w.bytes)).unwrap_err();
+        assert!(err.0.contains(needle), "{needle}: {}", err.0);
+    }
+}
+
+#[test]
+fn parameter_sets_are_admissible_and_as_the_contract_lists() {
+    use fmi_export::describe::check_parameter_set;
+    let sets = NnDepthController::parameter_sets();
+    let names: Vec<&str> = sets.iter().map(|s| s.name).collect();
+    assert_eq!(names, ["paper-law", "depth-known-terms", "pitch-cascade"]);
+    for s in &sets {
+        check_parameter_set::<NnDepthController>(s).unwrap();
+    }
+    assert_eq!(sets[0].values, vec![("structure", ParameterValue::Integer(2))]);
+    assert_eq!(
+        sets[1].values,
+        vec![
+            ("structure", ParameterValue::Integer(2)),
+            ("known_terms", ParameterValue::Boolean(true)),
+            ("k_min", ParameterValue::Real(-0.0294204)),
+            ("k_max", ParameterValue::Real(-0.0073551)),
+        ]
+    );
+    let cascade = &sets[2].values;
+    assert_eq!(cascade.len(), 16);
+    assert_eq!(cascade[0], ("structure", ParameterValue::Integer(1)));
+    assert!(cascade.contains(&("k39_prior", ParameterValue::Real(0.0126885))));
+    assert!(cascade.contains(&("theta_max", ParameterValue::Real(0.3490658503988659))));
+    assert!(cascade.contains(&("Gamma_k_t", ParameterValue::Real(0.5))));
+}
