@@ -27,6 +27,19 @@ IDS = [f"{m}-{h * 1000:g}ms" for m, h in SETTLING]
 CASE_STUDY = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "case_study.py")
 
 
+# This file tests the paper's depth-channel law: structure 2 (the controller's default is the pitch cascade,
+# tested in test_cascade_closed_loop.py).
+PAPER_LAW = {"structure": 2}
+
+
+@pytest.fixture(scope="module")
+def closed_loop_run(closed_loop_run):
+    def run(controller_start=None, **kwargs):
+        return closed_loop_run(controller_start={**PAPER_LAW, **(controller_start or {})}, **kwargs)
+
+    return run
+
+
 def window(r, t0, t1):
     t = r["time"]
     return (t >= t0 - 1e-9) & (t <= t1 + 1e-9)

@@ -11,10 +11,16 @@ from fmpy.validation import validate_fmu
 INPUTS = ["y_e", "dy_e", "theta", "omega_z1", "v", "y_cmd"]
 OUTPUTS = ["delta_e", "S", "e", "y_ref", "dy_ref", "ddy_ref", "Y_hat", "u_c", "k_hat", "norm_W_ih", "norm_W_ho",
            "b_hat_1", "b_hat_2", "b_hat_3", "b_hat_4"]
+# The pitch cascade (issue 8): its outputs and Real parameters, and the Enumeration `structure`.
+OUTPUTS += ["theta_c", "theta_d", "dtheta_d", "ddtheta_d", "z", "e_t", "S_t", "Y_hat_t", "u_c_t", "k_hat_t"]
+CASCADE_PARAMETERS = ["k_p", "k_i", "theta_max", "tau_f", "lambda_t", "Lambda_t", "epsilon_t", "Gamma_ho_t",
+                      "Gamma_ih_t", "Gamma_k_t", "k39_prior", "scale_e_t", "scale_de_t", "scale_Theta",
+                      "scale_ddtheta_d"]
 SCALES = ["scale_e", "scale_de", "scale_theta", "scale_omega_z1", "scale_v", "scale_dy_ref", "scale_ddy_ref"]
 REAL_PARAMETERS = ["Gamma_ho", "Gamma_ih", "Gamma_k", "Gamma_w", "lambda", "Lambda", "epsilon", "tau_ref", "delta_max",
                    "k_hat_start", "k_min", "k_max"] + SCALES + ["sigma"]
-PARAMETERS = REAL_PARAMETERS + ["hidden", "known_terms"]
+REAL_PARAMETERS += CASCADE_PARAMETERS
+PARAMETERS = REAL_PARAMETERS + ["hidden", "known_terms", "structure"]
 
 EXPECTED_UNITS = {
     "y_e": "m", "dy_e": "m/s", "theta": "rad", "omega_z1": "rad/s", "v": "m/s", "y_cmd": "m",
@@ -25,6 +31,8 @@ EXPECTED_UNITS = {
 }
 ANGLES = {"theta", "delta_e", "delta_max", "scale_theta"}  # rad, displayed in deg
 ANGULAR_RATES = {"omega_z1", "scale_omega_z1"}  # rad/s, displayed in deg/s
+ANGLES |= {"theta_max", "scale_e_t", "scale_Theta", "theta_c", "theta_d", "e_t"}  # the cascade's
+ANGULAR_RATES |= {"epsilon_t", "scale_de_t", "dtheta_d", "S_t"}
 DEFAULTS = {"Gamma_ho": 5.0, "Gamma_ih": 0.2, "Gamma_k": 0.05, "Gamma_w": 0.01, "lambda": 4.0, "Lambda": 1.0,
             "epsilon": 0.3, "tau_ref": 5.0, "delta_max": math.radians(30.0), "y_cmd": 50.0, "sigma": 0.0}
 

@@ -95,9 +95,9 @@ def test_causality_and_variability(variables, md):
     inputs = [x.name for x in md.modelVariables if x.causality == "input"]
     assert inputs == ["delta_e"]
     outputs = sorted(x.name for x in md.modelVariables if x.causality == "output")
-    assert outputs == sorted(OUTPUTS)
+    assert outputs == sorted(OUTPUTS + ["delta_applied"])  # delta_applied: the fin servo's output (issue 8)
     structure_outputs = sorted(u.variable.name for u in md.outputs)
-    assert structure_outputs == sorted(OUTPUTS)
+    assert structure_outputs == sorted(OUTPUTS + ["delta_applied"])
 
 
 def test_every_variable_is_real_with_a_unit(md):

@@ -124,6 +124,9 @@ const COEFFICIENT_NAMES: [&str; 23] = [
 ];
 const OUTPUTS: [&str; 8] = ["v", "alpha", "omega_z1", "theta", "y_e", "x_e", "dy_e", "Theta"];
 const INITIAL_CONDITIONS: [&str; 6] = ["v_0", "alpha_0", "omega_z1_0", "theta_0", "y_e_0", "x_e_0"];
+/// The optional fin servo: its parameters and its output (after the eight of eq. (1)).
+const SERVO_PARAMETERS: [&str; 2] = ["tau_delta", "delta_rate_max"];
+const SERVO_OUTPUT: &str = "delta_applied";
 
 // ---------------------------------------------------------------------------
 // The reference: eq. (1), integrated here.
@@ -419,13 +422,16 @@ fn model_description_as_parsed_by_the_fmi_crate() {
         assert!(matches!(sv.elem, ScalarVariableElement::Real(_)), "{name} must be Real");
     };
     expect("delta_e", Causality::Input, Variability::Continuous);
-    for name in OUTPUTS {
+    for name in OUTPUTS.iter().chain(&[SERVO_OUTPUT]) {
         expect(name, Causality::Output, Variability::Continuous);
     }
-    for name in COEFFICIENT_NAMES.iter().chain(&["delta_max"]).chain(&INITIAL_CONDITIONS) {
+    for name in COEFFICIENT_NAMES.iter().chain(&["delta_max"]).chain(&INITIAL_CONDITIONS).chain(&SERVO_PARAMETERS) {
         expect(name, Causality::Parameter, Variability::Fixed);
     }
-    assert_eq!(md.num_variables(), 1 + OUTPUTS.len() + COEFFICIENT_NAMES.len() + 1 + INITIAL_CONDITIONS.len());
+    assert_eq!(
+        md.num_variables(),
+        1 + OUTPUTS.len() + 1 + COEFFICIENT_NAMES.len() + 1 + INITIAL_CONDITIONS.len() + SERVO_PARAMETERS.len()
+    );
 
     let d = Description::of(md);
     // Unique value references.
@@ -438,14 +444,17 @@ fn model_description_as_parsed_by_the_fmi_crate() {
         assert!(d.start(name).is_finite(), "{name}: start value");
     }
     assert_eq!(d.start("v_0"), 30.0);
+    assert_eq!((d.start("tau_delta"), d.start("delta_rate_max")), (0.0, 0.0), "the servo is off by default");
     assert_eq!(d.start("delta_e"), 0.0);
     assert!((d.start("delta_max") - 30f64.to_radians()).abs() < 1e-15);
 
-    // ModelStructure: the eight outputs, in the order of the variable list
-    // (indices are 1-based into ModelVariables).
+    // ModelStructure: the eight outputs and delta_applied, in the order of
+    // the variable list (indices are 1-based into ModelVariables).
     let names: Vec<&str> = md.get_model_variables().map(|sv| sv.name.as_str()).collect();
     let listed: Vec<&str> = md.model_structure.outputs.unknowns.iter().map(|u| names[u.index as usize - 1]).collect();
-    assert_eq!(listed, OUTPUTS);
+    let mut want = OUTPUTS.to_vec();
+    want.push(SERVO_OUTPUT);
+    assert_eq!(listed, want);
 }
 
 #[test]
