@@ -31,7 +31,7 @@ CHECK = [sys.executable, "-m", "auv_fmu", "check"]
 # and does not settle under Jacobi at 50 ms. Until the pitch-cascade default lands, the check of our
 # FMUs runs without the smoothness criteria on the scenarios the paper's law passes. When it lands,
 # set this to [] (all default scenarios, every criterion).
-OUR_FMUS_CHECK_ARGS = ["--no-smoothness", "--scenario", "gs-1ms", "gs-10ms", "gs-50ms", "jacobi-10ms"]
+OUR_FMUS_CHECK_ARGS = []
 
 
 def scenarios_of(args):
@@ -45,9 +45,9 @@ def scenarios_of(args):
     return out
 
 
-K29 = -0.0147102  # the default vehicle's k29 (README: k_hat_start = k29, k_min/k_max = 5 and 0.05 times it)
-RIGHT_SIGN = {"k_min": 5 * K29, "k_max": 0.05 * K29, "k_hat_start": K29}  # = the FMU's defaults
-WRONG_SIGN = {"k_min": 0.05 * -K29, "k_max": 5 * -K29, "k_hat_start": -K29}  # positive: g_hat has the wrong sign
+K39 = 0.0126885  # the default vehicle's k39: the pitch cascade's prior k39_prior (README)
+RIGHT_SIGN = {"k39_prior": K39}  # = the FMU's default
+WRONG_SIGN = {"k39_prior": -K39}  # k_hat_t in [2, 0.5] x (-k39): g_hat = k_hat_t v^2 has the wrong sign
 
 
 # ---------------------------------------------------------------------------
@@ -85,7 +85,7 @@ def container_controller(controller_fmu, out, parameters, renames=None, fixed_st
     mapped = [(copy_of(n, "input", "continuous", cv[n].start), cv[n]) for n in sensors]
     mapped.append((copy_of("y_cmd", "input", "continuous", cv["y_cmd"].start), cv["y_cmd"]))
     mapped += [(copy_of(n, "parameter", "fixed", repr(float(x))), cv[n]) for n, x in parameters.items()]
-    mapped += [(copy_of(n, "output", "continuous", initial="calculated"), cv[n]) for n in ("delta_e", "k_hat", "e")]
+    mapped += [(copy_of(n, "output", "continuous", initial="calculated"), cv[n]) for n in ("delta_e", "k_hat_t", "e")]
     container = ModelDescription(
         fmiVersion="2.0", modelName="ControllerContainer", instantiationToken="{" + str(uuid.uuid4()) + "}",
         variableNamingConvention="flat", unitDefinitions=list(md.unitDefinitions),
@@ -274,14 +274,14 @@ def test_smoothness_criteria_fail_the_chattering_papers_law(plant_fmu, controlle
 
 
 def test_wrong_sign_controller_drives_the_vehicle_up(plant_fmu, wrong_sign_fmu, right_sign_fmu):
-    """The two containers differ only in the k_hat range: with the FMU's own (negative) range the
-    vehicle dives to 50 m, with the positive one g_hat = k_hat (-v^2 cos Theta) has the wrong sign,
-    delta_e pushes the other way and the vehicle climbs (y_e < 0: up)."""
+    """The two containers differ only in the sign of the plane-moment prior k39_prior: with the FMU's
+    own (positive) one the vehicle dives to 50 m, with the negative one g_hat = k_hat_t v^2 has the
+    wrong sign, delta_e pitches the vehicle the other way and it climbs (y_e < 0: up) and loops."""
     right = closed_loop(plant_fmu, right_sign_fmu, stop_time=20.0, step=0.01)
     wrong = closed_loop(plant_fmu, wrong_sign_fmu, stop_time=20.0, step=0.01)
     assert right["plant.y_e"][-1] > 40.0
-    assert np.all(right["controller.k_hat"] < 0)
-    assert np.all(wrong["controller.k_hat"] > 0)
+    assert np.all(right["controller.k_hat_t"] > 0)
+    assert np.all(wrong["controller.k_hat_t"] < 0)
     assert wrong["plant.y_e"][500] < -10.0, wrong["plant.y_e"][500]  # at 5 s it is climbing
 
 
@@ -384,10 +384,10 @@ def test_fmu_error_exits_2_naming_the_fmu_and_function(plant_fmu, controller_fmu
 
 
 def test_criteria_limits_are_options(plant_fmu, controller_fmu):
-    """A limit tighter than what the run reaches fails that criterion only: the paper's law at
-    GS 10 ms pitches to about 20.7 deg."""
-    proc = run_check(plant_fmu, controller_fmu, "--no-smoothness", "--scenario", "gs-10ms", "--theta-max-deg", "15")
+    """A limit tighter than what the run reaches fails that criterion only: the pitch cascade (the
+    default) at GS 10 ms pitches to about 8.2 deg."""
+    proc = run_check(plant_fmu, controller_fmu, "--no-smoothness", "--scenario", "gs-10ms", "--theta-max-deg", "5")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
-    assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 20.")
-    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 20.7, abs_tol=0.1)
+    assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 8.")
+    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 8.2, abs_tol=0.1)

@@ -76,10 +76,11 @@ def test_container_delta_e_is_the_gauss_seidel_command(container_run, gauss_seid
 
 
 def test_container_is_not_a_jacobi_coupling(container_run, jacobi):
-    """The comparison tells the schemes apart: a Jacobi master is 0.2 m away within 5 s."""
+    """The comparison tells the schemes apart: within 5 s a Jacobi master is 3e-3 m away with the
+    pitch cascade (0.2 m with the paper's chattering law), the Gauss-Seidel one 1e-12 m."""
     n = len(jacobi["time"])
     err = fm.window_max(jacobi["time"], container_run["y_e"][:n] - jacobi["plant.y_e"], 0.0, 5.0)
-    assert err > 0.05, f"the container is within {err:.3e} m of a Jacobi master"
+    assert err > 1e-4, f"the container is within {err:.3e} m of a Jacobi master"
 
 
 def test_container_settles_like_the_gauss_seidel_master(container_run, gauss_seidel):

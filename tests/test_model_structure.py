@@ -50,8 +50,12 @@ def test_plant_initial_unknowns_depend_on_initial_conditions_not_on_delta_e():
     assert deps["y_e"] == ["y_e_0"]
     assert deps["dy_e"] == ["alpha_0", "theta_0", "v_0"]
     assert deps["Theta"] == ["alpha_0", "theta_0"]
-    assert all("delta_e" not in d for d in deps.values())
-    assert all(not u.dependencies for u in md.outputs), "the plant has no direct feedthrough"
+    # Only the applied deflection passes the input through (with the fin servo off): the sensors the
+    # controller reads do not depend on delta_e at initialization.
+    assert deps["delta_applied"] == ["delta_e", "delta_max", "tau_delta"]
+    assert all("delta_e" not in d for name, d in deps.items() if name != "delta_applied")
+    feedthrough = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs if u.dependencies}
+    assert feedthrough == {"delta_applied": ["delta_e"]}, "only delta_applied passes delta_e through"
 
 
 def test_controller_feedthrough_is_declared():

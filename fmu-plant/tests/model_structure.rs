@@ -12,6 +12,12 @@ fn declared_dependencies_are_what_the_plant_reads() {
             "moving, deflected",
             &[("alpha_0", 0.05), ("theta_0", 0.2), ("omega_z1_0", 0.01), ("y_e_0", 3.0), ("delta_e", 0.1)],
         ),
+        OperatingPoint::new("saturated command", &[("delta_e", 1.0), ("theta_0", 0.1)]),
+        OperatingPoint::new("fin servo", &[("tau_delta", 0.1), ("delta_e", 0.1), ("theta_0", 0.1)]),
+        OperatingPoint::new(
+            "rate-limited fin servo",
+            &[("tau_delta", 0.1), ("delta_rate_max", 0.5), ("delta_e", 0.1), ("theta_0", 0.1)],
+        ),
     ];
     check::<AuvDepthPlant>(&points).unwrap_or_else(|e| panic!("{e}"));
 }
