@@ -1,0 +1,446 @@
+"""The controller FMU against an independent numpy oracle of its law (tests/law_oracle.py).
+
+The oracle is written from the README / spec / contract text, not from the Rust, so a wrong
+law in the FMU (a term dropped, a sign flipped, a norm swapped) shows up as a difference here,
+where tests that recompute formulas from the FMU's own intermediates cannot see it.
+
+The controller runs alone, through its C API (fmpy.fmi2.FMU2Slave on the unzipped FMU), with a
+deterministic input sequence that exercises every path of the law: moving sensors (sines,
+ramps, jumps), command changes, step sizes from 1 ms to 70 ms (so 1 to 7 Euler substeps),
+a stretch with v = 0 and v < 0, a stretch with |dy_e| > v (asin clamp), a stretch that
+saturates delta_e, and several parameter sets per structure. After initialization, after every
+input change and after every step, EVERY Real output of the FMU is compared to the oracle.
+
+Tolerance: |fmu - oracle| <= TOL * max(1, |oracle|), TOL = 1e-9. Both sides compute in IEEE
+double with the same formulas but a different order of operations (BLAS-free numpy sums,
+nalgebra norms, libm vs numpy exp), so they differ by a few ulp per evaluation; the law is
+Lipschitz (sat, clamp, |.|, projection are continuous), so over the ~1,500 steps of a run these
+grow to the 1e-13 relative range (measured max printed by the test). 1e-9 leaves four orders of
+margin above that and is still far below what any wrong term produces (the planted bugs change
+outputs by 1e-4 to 1e2). Relative for large values because norm_W_ho reaches ~100 and u_c ~1e3.
+
+Two facts that come from neither implementation anchor the oracle itself: the prefilter's
+closed-form step response, and hand-computed first evaluations and steps from zero weights.
+"""
+
+import math
+import os
+import sys
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
+
+import fmu_util  # noqa: E402  (session logger)
+import law_oracle  # noqa: E402
+from law_oracle import DEG  # noqa: E402
+
+TOL = 1e-9
+PITCH_CASCADE, DEPTH = 1, 2
+K29 = -0.0147102
+K39 = 0.0126885
+
+
+# ---------------------------------------------------------------------------------------------
+# The FMU, driven directly
+# ---------------------------------------------------------------------------------------------
+
+class Controller:
+    """One controller instance through FMU2Slave: typed parameter sets, all Real outputs by name."""
+
+    def __init__(self, unzipdir, md, name):
+        from fmpy.fmi2 import FMU2Slave
+
+        self.md = md
+        self.var = {v.name: v for v in md.modelVariables}
+        self.name = name
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(callbacks=fmu_util.CALLBACKS, loggingOn=False)
+        self.outputs_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+        self._out_vrs = [self.var[n].valueReference for n in self.outputs_real]
+
+    def set_parameters(self, params):
+        for name, value in params.items():
+            v = self.var[name]
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            elif v.type in ("Integer", "Enumeration"):
+                self.fmu.setInteger([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                raise TypeError(f"{name}: {v.type}")
+
+    def set_inputs(self, inputs):
+        names = list(inputs)
+        self.fmu.setReal([self.var[n].valueReference for n in names], [float(inputs[n]) for n in names])
+
+    def init(self, params, inputs):
+        self.fmu.setupExperiment(startTime=0.0)
+        self.set_parameters(params)
+        self.fmu.enterInitializationMode()
+        self.set_inputs(inputs)
+        self.fmu.exitInitializationMode()
+
+    def outputs(self):
+        return dict(zip(self.outputs_real, self.fmu.getReal(self._out_vrs)))
+
+    def free(self):
+        self.fmu.freeInstance()
+
+
+def start_values(md):
+    """Every parameter's start value from the model description, typed."""
+    out = {}
+    for v in md.modelVariables:
+        if v.causality != "parameter":
+            continue
+        if v.type == "Real":
+            out[v.name] = float(v.start)
+        elif v.type in ("Integer", "Enumeration"):
+            out[v.name] = int(v.start)
+        elif v.type == "Boolean":
+            out[v.name] = v.start in (True, "true", "1", 1)
+    return out
+
+
+def has_structure(md):
+    return any(v.name == "structure" for v in md.modelVariables)
+
+
+@pytest.fixture
+def make_controller(controller_dir, controller_md):
+    made = []
+
+    def make():
+        c = Controller(controller_dir, controller_md, f"oracle{len(made)}")
+        made.append(c)
+        return c
+
+    yield make
+    for c in made:
+        try:
+            c.free()
+        except Exception:
+            pass
+
+
+# ---------------------------------------------------------------------------------------------
+# The input sequence
+# ---------------------------------------------------------------------------------------------
+
+# Step sizes between 1 ms and 70 ms: exact multiples of 10 ms (where n must not round up), just
+# above and below them, and odd ones; cycled deterministically.
+STEPS = (0.001, 0.0137, 0.07, 0.01, 0.02, 0.0333, 0.005, 0.05, 0.0101, 0.0099, 0.03, 0.0456, 0.002, 0.069, 0.06,
+         0.0555)
+
+
+def sensors(t):
+    """Deterministic, varied measurements: sines, a ramp, jumps at 4 s and 9 s, a stretch with
+    v = 0 then v < 0 (11-12.5 s), a stretch with |dy_e| > v (13-13.5 s), a large pitch jump that
+    saturates delta_e (15-17 s), command changes at 3, 8, 14 s."""
+    y_e = 20.0 + 5.0 * math.sin(0.7 * t) + 0.8 * t + (6.0 if t >= 4.0 else 0.0) - (9.0 if t >= 9.0 else 0.0)
+    dy_e = 3.5 * math.cos(0.7 * t) + 0.8 + 1.5 * math.sin(2.3 * t)
+    theta = 0.1 * math.sin(1.3 * t) + (0.05 if t >= 4.0 else 0.0)
+    omega_z1 = 0.13 * math.cos(1.3 * t) + 0.02 * math.sin(5.1 * t)
+    v = 30.0 + 2.0 * math.sin(0.2 * t) - 0.3 * t
+    if 11.0 <= t < 11.7:
+        v = 0.0
+    elif 11.7 <= t < 12.5:
+        v = -2.0
+    elif 13.0 <= t < 13.5:
+        v, dy_e = 2.0, 2.5 + math.sin(t)  # dy_e/v beyond 1: Theta = asin(clamp) = +-pi/2
+    if 15.0 <= t < 17.0:
+        theta += 0.6  # e_t of 0.6 rad: the cascade's delta_e saturates; the depth law's too via S
+        y_e += 15.0
+    y_cmd = 50.0 if t < 3.0 else (30.0 if t < 8.0 else (60.0 if t < 14.0 else 45.0))
+    return {"y_e": y_e, "dy_e": dy_e, "theta": theta, "omega_z1": omega_z1, "v": v, "y_cmd": y_cmd}
+
+
+def schedule(t_end):
+    """(t, h) of each step."""
+    out, t, i = [], 0.0, 0
+    while t < t_end:
+        h = STEPS[i % len(STEPS)]
+        out.append((t, h))
+        t += h
+        i += 1
+    return out
+
+
+T_END = 20.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Comparison
+# ---------------------------------------------------------------------------------------------
+
+class Comparison:
+    def __init__(self, names):
+        self.names = names
+        self.worst = {n: 0.0 for n in names}
+        self.count = 0
+        self.saw = {"saturated": 0, "v_nonpositive": 0, "substeps": set()}
+
+    def check(self, where, fmu_out, oracle_out):
+        self.count += 1
+        missing = [n for n in self.names if n not in oracle_out]
+        assert not missing, f"the oracle has no value for the FMU outputs {missing}"
+        bad = []
+        for n in self.names:
+            a, b = fmu_out[n], oracle_out[n]
+            err = abs(a - b) / max(1.0, abs(b))
+            self.worst[n] = max(self.worst[n], err)
+            if not err <= TOL:
+                bad.append(f"{n}: fmu {a!r} oracle {b!r} (scaled diff {err:.3g})")
+        assert not bad, f"{where}: FMU and oracle differ:\n  " + "\n  ".join(bad)
+
+    def report(self, label):
+        worst = max(self.worst.values())
+        top = sorted(self.worst.items(), key=lambda kv: -kv[1])[:3]
+        print(f"{label}: {self.count} comparisons, worst scaled difference {worst:.2e} "
+              f"({', '.join(f'{n} {e:.1e}' for n, e in top)})")
+
+
+def run_against_oracle(make_controller, controller_md, structure, overrides, label):
+    params = start_values(controller_md)
+    if has_structure(controller_md):
+        params["structure"] = structure
+    params.update(overrides)
+    c = make_controller()
+    u0 = sensors(0.0)
+    c.init(params, u0)
+    law = law_oracle.make_law(structure, params, u0)
+    cmp = Comparison(c.outputs_real)
+    cmp.check("after initialization", c.outputs(), law.outputs())
+    delta_max = params["delta_max"]
+    for t, h in schedule(T_END):
+        u = sensors(t)
+        c.set_inputs(u)
+        law.set_inputs(**u)
+        out = c.outputs()
+        cmp.check(f"t = {t:.4f}, after setting the inputs", out, law.outputs())
+        c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        law.step(h)
+        out = c.outputs()
+        cmp.check(f"t = {t + h:.4f}, after the step of h = {h}", out, law.outputs())
+        cmp.saw["substeps"].add(law_oracle.substeps(h))
+        cmp.saw["saturated"] += abs(out["delta_e"]) == pytest.approx(delta_max, abs=1e-12)
+        cmp.saw["v_nonpositive"] += u["v"] <= 0.0
+    cmp.report(label)
+    # the sequence did exercise what it is meant to
+    assert cmp.saw["substeps"] >= set(range(1, 8)), cmp.saw["substeps"]
+    assert cmp.saw["saturated"] > 10, "no saturated stretch"
+    assert cmp.saw["v_nonpositive"] > 10, "no v <= 0 stretch"
+    return c, law, cmp
+
+
+# Parameter sets: (label, overrides). Values are chosen inside the validated ranges.
+DEPTH_SETS = [
+    ("defaults", {}),
+    ("known_terms", {"known_terms": True, "k_min": -0.0294204, "k_max": -0.0073551}),
+    ("sigma", {"sigma": 0.1}),
+    ("hidden 3, tau_ref 0", {"hidden": 3, "tau_ref": 0.0}),
+    ("mixed", {"hidden": 17, "known_terms": True, "sigma": 0.02, "Gamma_w": 0.05, "Gamma_ho": 2.0, "Gamma_ih": 0.5,
+               "Gamma_k": 0.2, "epsilon": 0.1, "lambda": 2.0, "Lambda": 3.0, "tau_ref": 3.0,
+               "delta_max": 20 * DEG, "k_hat_start": -0.02, "k_min": -0.04, "k_max": -0.005,
+               "scale_e": 7.0, "scale_de": 3.0, "scale_theta": 0.4, "scale_omega_z1": 0.3, "scale_v": 25.0,
+               "scale_dy_ref": 4.0, "scale_ddy_ref": 2.0}),
+]
+
+CASCADE_SETS = [
+    ("defaults", {}),
+    ("sigma, hidden 4, tau_f 0", {"sigma": 0.05, "hidden": 4, "tau_f": 0.0}),
+    ("tau_ref 0, fast outer loop, negative k39_prior",
+     {"tau_ref": 0.0, "k_p": 0.8, "k_i": 0.16, "theta_max": 0.2, "k39_prior": -0.011, "epsilon_t": 0.02}),
+    ("mixed", {"hidden": 13, "Gamma_ho_t": 50.0, "Gamma_ih_t": 0.7, "Gamma_k_t": 2.0, "Gamma_w": 0.03,
+               "tau_f": 0.5, "lambda_t": 2.0, "Lambda_t": 4.0, "delta_max": 25 * DEG, "scale_e_t": 0.2,
+               "scale_de_t": 0.3, "scale_Theta": 0.3, "scale_ddtheta_d": 2.0, "scale_theta": 0.7,
+               "scale_omega_z1": 0.25, "scale_v": 20.0, "tau_ref": 2.0}),
+]
+
+
+@pytest.mark.parametrize("label,overrides", DEPTH_SETS, ids=[s[0] for s in DEPTH_SETS])
+def test_depth_law_matches_the_oracle(make_controller, controller_md, label, overrides):
+    run_against_oracle(make_controller, controller_md, DEPTH, overrides, f"depth, {label}")
+
+
+def _require_structure(controller_md):
+    if not has_structure(controller_md):
+        pytest.skip("the controller FMU has no `structure` parameter (the pitch cascade has not been merged yet)")
+
+
+@pytest.mark.parametrize("label,overrides", CASCADE_SETS, ids=[s[0] for s in CASCADE_SETS])
+def test_pitch_cascade_matches_the_oracle(make_controller, controller_md, label, overrides):
+    _require_structure(controller_md)
+    run_against_oracle(make_controller, controller_md, PITCH_CASCADE, overrides, f"cascade, {label}")
+
+
+# ---------------------------------------------------------------------------------------------
+# Facts from neither implementation
+# ---------------------------------------------------------------------------------------------
+
+def test_oracle_prefilter_matches_the_closed_form_step_response():
+    """y_ref(t) = 50 (1 - (1 + t/5) e^(-t/5)) for a 50 m step from rest at 0, tau_ref = 5 s, and its
+    derivatives 50 t/25 e^(-t/5), 2 (1 - t/5) e^(-t/5), whatever the step sizes."""
+    law = law_oracle.DepthLaw({}, {"y_e": 0.0, "y_cmd": 50.0})
+    t = 0.0
+    for i in range(400):
+        o = law.outputs()
+        x = math.exp(-t / 5.0)
+        assert o["y_ref"] == pytest.approx(50.0 * (1.0 - (1.0 + t / 5.0) * x), abs=1e-11)
+        assert o["dy_ref"] == pytest.approx(50.0 * t / 25.0 * x, abs=1e-11)
+        assert o["ddy_ref"] == pytest.approx(2.0 * (1.0 - t / 5.0) * x, abs=1e-11)
+        h = STEPS[i % len(STEPS)]
+        law.step(h)
+        t += h
+    assert t > 10.0
+
+
+def test_fmu_prefilter_matches_the_closed_form_step_response(make_controller, controller_md):
+    """The same fact on the FMU itself (depth structure)."""
+    params = start_values(controller_md)
+    if has_structure(controller_md):
+        params["structure"] = DEPTH
+    c = make_controller()
+    c.init(params, {"y_e": 0.0, "dy_e": 0.0, "theta": 0.0, "omega_z1": 0.0, "v": 30.0, "y_cmd": 50.0})
+    t = 0.0
+    for i in range(200):
+        o = c.outputs()
+        x = math.exp(-t / 5.0)
+        assert o["y_ref"] == pytest.approx(50.0 * (1.0 - (1.0 + t / 5.0) * x), abs=1e-11)
+        assert o["dy_ref"] == pytest.approx(50.0 * t / 25.0 * x, abs=1e-11)
+        h = STEPS[i % len(STEPS)]
+        c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+
+
+def _depth_first_step_facts(get):
+    """Hand-computed from README's law. Initialization at y_e = 0 (reference at rest at 0, command
+    50 m, so ddy_em = 50/25 = 2), then the inputs y_e = 2, dy_e = 1, theta = 0.1, omega_z1 = 0, v = 30:
+      e = 2, de = 1, S = 1 + 4*2 = 9, S_D = 9 - 0.3 = 8.7; W = 0, b_hat = 0: Y_hat = 0, u_c = 0, delta_e = 0.
+    One step of h = 10 ms (one Euler substep) at those rates:
+      W_ho_j = 0.01 * 5 * (0.5 - 0.25*0) * 8.7 = 0.2175 for each of the 10 neurons; W_ih stays 0 (its rate
+      has the factor W_ho = 0); k_hat unchanged (delta_e = 0);
+      x_a = (0.2, 0.2, 0.2, 0, 1, 0, 2, -1), |x_a| = sqrt(6.12); w = (1, |x_a|, 0, 0);
+      b_hat = 0.01 * 0.01 * 8.7 * w.
+    After the step, with W_ih = 0 every hidden output is 0.5 whatever x_a: Y_hat = 10 * 0.2175 * 0.5."""
+    o0, o1 = get()
+    assert o0["S"] == pytest.approx(9.0, abs=1e-12)
+    assert o0["e"] == pytest.approx(2.0, abs=1e-12)
+    assert o0["ddy_ref"] == pytest.approx(2.0, abs=1e-12)
+    assert o0["Y_hat"] == 0.0 and o0["u_c"] == 0.0 and o0["delta_e"] == 0.0
+    assert o1["norm_W_ho"] == pytest.approx(math.sqrt(10) * 0.2175, rel=1e-12)
+    assert o1["norm_W_ih"] == 0.0
+    assert o1["k_hat"] == pytest.approx(K29, rel=1e-12)
+    assert o1["b_hat_1"] == pytest.approx(8.7e-4, rel=1e-12)
+    assert o1["b_hat_2"] == pytest.approx(8.7e-4 * math.sqrt(6.12), rel=1e-12)
+    assert o1["b_hat_3"] == 0.0 and o1["b_hat_4"] == 0.0
+    assert o1["Y_hat"] == pytest.approx(10 * 0.2175 * 0.5, rel=1e-12)
+
+
+DEPTH_INIT = {"y_e": 0.0, "dy_e": 0.0, "theta": 0.0, "omega_z1": 0.0, "v": 30.0, "y_cmd": 50.0}
+DEPTH_MOVED = {"y_e": 2.0, "dy_e": 1.0, "theta": 0.1}
+
+
+def test_oracle_first_depth_step_by_hand():
+    def get():
+        law = law_oracle.DepthLaw({"k_hat_start": K29}, DEPTH_INIT)
+        law.set_inputs(**DEPTH_MOVED)
+        o0 = law.outputs()
+        law.step(0.01)
+        return o0, law.outputs()
+
+    _depth_first_step_facts(get)
+
+
+def test_fmu_first_depth_step_by_hand(make_controller, controller_md):
+    def get():
+        params = start_values(controller_md)
+        if has_structure(controller_md):
+            params["structure"] = DEPTH
+        c = make_controller()
+        c.init(params, DEPTH_INIT)
+        c.set_inputs(DEPTH_MOVED)
+        o0 = c.outputs()
+        c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+        return o0, c.outputs()
+
+    _depth_first_step_facts(get)
+
+
+def test_oracle_known_terms_first_command_by_hand():
+    """known_terms, zero weights: delta_e = -(Lambda S + lambda de - ddy_em)/g_hat, with (init at 0, then)
+    y_e = 0.2, dy_e = 0.1, v = 30: S = 0.1 + 0.8 = 0.9, known part 0.9 + 0.4 - 2 = -0.7,
+    g_hat = k29 (-900 cos asin(0.1/30)) = k29 (-900 sqrt(1 - (0.1/30)^2))."""
+    law = law_oracle.DepthLaw({"known_terms": True, "k_hat_start": K29}, DEPTH_INIT)
+    law.set_inputs(y_e=0.2, dy_e=0.1)
+    g_hat = K29 * (-900.0 * math.sqrt(1.0 - (0.1 / 30.0) ** 2))
+    assert law.outputs()["delta_e"] == pytest.approx(0.7 / g_hat, rel=1e-12)
+    assert law.outputs()["Y_hat"] == pytest.approx(-0.7, rel=1e-12)
+
+
+CASCADE_INIT = {"y_e": 0.0, "dy_e": 0.0, "theta": 0.0, "omega_z1": 0.0, "v": 30.0, "y_cmd": 50.0}
+CASCADE_MOVED = {"y_e": 1.0, "dy_e": 0.5, "theta": 0.05, "omega_z1": 0.1}
+
+
+def _cascade_first_step_facts(get, hidden=10):
+    """Hand-computed from the contract with its defaults. Initialization at rest (reference at 0,
+    theta_d = 0), then y_e = 1, dy_e = 0.5, theta = 0.05, omega_z1 = 0.1, v = 30:
+      e = 1, z = 0: u_o = (0 - 0.6)/30 = -0.02 = theta_c (inside +-20 deg);
+      theta_d'' = -0.02/0.09; e_t = 0.05, de_t = 0.1, S_t = 0.1 + 3*0.05 = 0.25, S_D = 0.245;
+      Y_hat_t = 0 + 6*0.25 + 3*0.1 + 0.02/0.09; u_c_t = 0; g_hat = k39 * 900;
+      delta_e = -Y_hat_t/g_hat = -0.1771 rad (not clamped).
+    One step of 10 ms: W_ho_j = 0.01*20*0.5*0.245 = 0.0245; z = 0.01; b_hat_1 = 0.01*0.01*0.245;
+      k_hat_t = k39 + 0.01 * 0.5 k39^2 * 0.245 * 900 * delta_e (inside [0.5, 2] k39)."""
+    o0, o1 = get()
+    y_hat = 6 * 0.25 + 0.3 + 0.02 / 0.09
+    delta = -y_hat / (K39 * 900.0)
+    assert o0["theta_c"] == pytest.approx(-0.02, rel=1e-12)
+    assert o0["ddtheta_d"] == pytest.approx(-0.02 / 0.09, rel=1e-12)
+    assert o0["S_t"] == pytest.approx(0.25, rel=1e-12)
+    assert o0["Y_hat_t"] == pytest.approx(y_hat, rel=1e-12)
+    assert o0["u_c_t"] == 0.0
+    assert o0["delta_e"] == pytest.approx(delta, rel=1e-12)
+    assert o1["norm_W_ho"] == pytest.approx(math.sqrt(hidden) * 0.0245, rel=1e-12)
+    assert o1["z"] == pytest.approx(0.01, rel=1e-12)
+    assert o1["b_hat_1"] == pytest.approx(0.01 * 0.01 * 0.245, rel=1e-12)
+    assert o1["k_hat_t"] == pytest.approx(K39 + 0.01 * 0.5 * K39**2 * 0.245 * 900 * delta, rel=1e-12)
+    assert o1["norm_W_ih"] == 0.0
+
+
+def test_oracle_first_cascade_step_by_hand():
+    def get():
+        law = law_oracle.CascadeLaw({"k39_prior": K39}, CASCADE_INIT)
+        law.set_inputs(**CASCADE_MOVED)
+        o0 = law.outputs()
+        law.step(0.01)
+        return o0, law.outputs()
+
+    _cascade_first_step_facts(get)
+
+
+def test_fmu_first_cascade_step_by_hand(make_controller, controller_md):
+    _require_structure(controller_md)
+
+    def get():
+        params = start_values(controller_md)
+        params["structure"] = PITCH_CASCADE
+        c = make_controller()
+        c.init(params, CASCADE_INIT)
+        c.set_inputs(CASCADE_MOVED)
+        o0 = c.outputs()
+        c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+        return o0, c.outputs()
+
+    _cascade_first_step_facts(get)
+
+
+def test_substep_count_rounds_exact_multiples_down():
+    """n = ceil(h/0.01 (1 - 1e-12)): 10 ms is one substep, 70 ms seven (70/10 is 7.000000000000001 in
+    floating point), 10.1 ms two, 1 ms one."""
+    assert [law_oracle.substeps(h) for h in (0.001, 0.01, 0.0101, 0.03, 0.07, 0.069)] == [1, 1, 2, 3, 7, 7]
+    assert 0.07 / 0.01 > 7.0  # the rounding the factor guards against
