@@ -173,3 +173,77 @@ def initialize_collecting(c, reals=None, integers=None, booleans=None):
         except FMICallException as e:
             return where, e
     return None, None
+
+
+# ---------------------------------------------------------------------------
+# Typed access (controller parameters of every FMI type)
+# ---------------------------------------------------------------------------
+
+class TypedSlave:
+    """One FMU instance through FMU2Slave: typed parameter sets (Real, Integer, Enumeration, Boolean),
+    inputs by name, every Real output by name."""
+
+    def __init__(self, unzipdir, md, name):
+        self.md = md
+        self.var = {v.name: v for v in md.modelVariables}
+        self.name = name
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(callbacks=CALLBACKS, loggingOn=False)
+        self.outputs_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+        self._out_vrs = [self.var[n].valueReference for n in self.outputs_real]
+
+    def set_parameters(self, params):
+        for name, value in params.items():
+            v = self.var[name]
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            elif v.type in ("Integer", "Enumeration"):
+                self.fmu.setInteger([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                raise TypeError(f"{name}: {v.type}")
+
+    def set_inputs(self, inputs):
+        names = list(inputs)
+        self.fmu.setReal([self.var[n].valueReference for n in names], [float(inputs[n]) for n in names])
+
+    def get(self, names):
+        return self.fmu.getReal([self.var[n].valueReference for n in names])
+
+    def init(self, params, inputs=None):
+        """setupExperiment, the parameters, then the inputs inside initialization mode (so they are
+        what the FMU measures at fmi2ExitInitializationMode)."""
+        self.fmu.setupExperiment(startTime=0.0)
+        self.set_parameters(params)
+        self.fmu.enterInitializationMode()
+        if inputs:
+            self.set_inputs(inputs)
+        self.fmu.exitInitializationMode()
+
+    def outputs(self):
+        return dict(zip(self.outputs_real, self.fmu.getReal(self._out_vrs)))
+
+    def free(self):
+        self.fmu.freeInstance()
+
+
+def start_values(md):
+    """Every parameter's start value from the model description, typed."""
+    out = {}
+    for v in md.modelVariables:
+        if v.causality != "parameter":
+            continue
+        if v.type == "Real":
+            out[v.name] = float(v.start)
+        elif v.type in ("Integer", "Enumeration"):
+            out[v.name] = int(v.start)
+        elif v.type == "Boolean":
+            out[v.name] = v.start in (True, "true", "1", 1)
+    return out
+
+
+def has_structure(md):
+    """Whether the controller FMU has the `structure` parameter (the pitch cascade is merged)."""
+    return any(v.name == "structure" for v in md.modelVariables)

@@ -33,7 +33,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-import fmu_util  # noqa: E402  (session logger)
+from fmu_util import TypedSlave as Controller, has_structure, start_values  # noqa: E402
 import law_oracle  # noqa: E402
 from law_oracle import DEG  # noqa: E402
 
@@ -44,72 +44,8 @@ K39 = 0.0126885
 
 
 # ---------------------------------------------------------------------------------------------
-# The FMU, driven directly
+# The FMU, driven directly (fmu_util.TypedSlave: FMU2Slave with typed parameter sets)
 # ---------------------------------------------------------------------------------------------
-
-class Controller:
-    """One controller instance through FMU2Slave: typed parameter sets, all Real outputs by name."""
-
-    def __init__(self, unzipdir, md, name):
-        from fmpy.fmi2 import FMU2Slave
-
-        self.md = md
-        self.var = {v.name: v for v in md.modelVariables}
-        self.name = name
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=fmu_util.CALLBACKS, loggingOn=False)
-        self.outputs_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
-        self._out_vrs = [self.var[n].valueReference for n in self.outputs_real]
-
-    def set_parameters(self, params):
-        for name, value in params.items():
-            v = self.var[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                raise TypeError(f"{name}: {v.type}")
-
-    def set_inputs(self, inputs):
-        names = list(inputs)
-        self.fmu.setReal([self.var[n].valueReference for n in names], [float(inputs[n]) for n in names])
-
-    def init(self, params, inputs):
-        self.fmu.setupExperiment(startTime=0.0)
-        self.set_parameters(params)
-        self.fmu.enterInitializationMode()
-        self.set_inputs(inputs)
-        self.fmu.exitInitializationMode()
-
-    def outputs(self):
-        return dict(zip(self.outputs_real, self.fmu.getReal(self._out_vrs)))
-
-    def free(self):
-        self.fmu.freeInstance()
-
-
-def start_values(md):
-    """Every parameter's start value from the model description, typed."""
-    out = {}
-    for v in md.modelVariables:
-        if v.causality != "parameter":
-            continue
-        if v.type == "Real":
-            out[v.name] = float(v.start)
-        elif v.type in ("Integer", "Enumeration"):
-            out[v.name] = int(v.start)
-        elif v.type == "Boolean":
-            out[v.name] = v.start in (True, "true", "1", 1)
-    return out
-
-
-def has_structure(md):
-    return any(v.name == "structure" for v in md.modelVariables)
-
 
 @pytest.fixture
 def make_controller(controller_dir, controller_md):
