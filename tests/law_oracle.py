@@ -363,7 +363,7 @@ class CascadeLaw(_Law):
         delta_cmd = (-Y_hat_t + u_c_t) / g_hat if g_hat != 0.0 else 0.0
         delta_e = clamp(delta_cmd, -p["delta_max"], p["delta_max"])
         return {"f": f, "e": e, "y_em": y_em, "dy_em": dy_em, "ddy_em": ddy_em, "u_o": u_o, "theta_c": theta_c,
-                "dz": dz, "theta_d": theta_d, "dtheta_d": dtheta_d, "ddtheta_d": ddtheta_d, "e_t": e_t,
+                "dz": dz, "windup": windup, "theta_d": theta_d, "dtheta_d": dtheta_d, "ddtheta_d": ddtheta_d, "e_t": e_t,
                 "de_t": de_t, "S_t": S_t, "S_delta": S_delta, "Y_hat_t": Y_hat_t, "u_c_t": u_c_t, "phi": phi,
                 "delta_e": delta_e}
 

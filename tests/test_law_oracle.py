@@ -77,7 +77,7 @@ STEPS = (0.001, 0.0137, 0.07, 0.01, 0.02, 0.0333, 0.005, 0.05, 0.0101, 0.0099, 0
 def sensors(t):
     """Deterministic, varied measurements: sines, a ramp, jumps at 4 s and 9 s, a stretch with
     v = 0 then v < 0 (11-12.5 s), a stretch with |dy_e| > v (13-13.5 s), a large pitch jump that
-    saturates delta_e (15-17 s), command changes at 3, 8, 14 s."""
+    saturates delta_e (15-17 s), a 40 m depth jump (17.5-18.5 s), command changes at 3, 8, 14 s."""
     y_e = 20.0 + 5.0 * math.sin(0.7 * t) + 0.8 * t + (6.0 if t >= 4.0 else 0.0) - (9.0 if t >= 9.0 else 0.0)
     dy_e = 3.5 * math.cos(0.7 * t) + 0.8 + 1.5 * math.sin(2.3 * t)
     theta = 0.1 * math.sin(1.3 * t) + (0.05 if t >= 4.0 else 0.0)
@@ -92,6 +92,8 @@ def sensors(t):
     if 15.0 <= t < 17.0:
         theta += 0.6  # e_t of 0.6 rad: the cascade's delta_e saturates; the depth law's too via S
         y_e += 15.0
+    if 17.5 <= t < 18.5:
+        y_e += 40.0  # far below the reference: the cascade's u_o beyond -theta_max (the other anti-windup side)
     y_cmd = 50.0 if t < 3.0 else (30.0 if t < 8.0 else (60.0 if t < 14.0 else 45.0))
     return {"y_e": y_e, "dy_e": dy_e, "theta": theta, "omega_z1": omega_z1, "v": v, "y_cmd": y_cmd}
 
@@ -119,7 +121,7 @@ class Comparison:
         self.names = names
         self.worst = {n: 0.0 for n in names}
         self.count = 0
-        self.saw = {"saturated": 0, "v_nonpositive": 0, "substeps": set()}
+        self.saw = {"saturated": 0, "v_nonpositive": 0, "substeps": set(), "windup_high": 0, "windup_low": 0}
 
     def check(self, where, fmu_out, oracle_out):
         self.count += 1
@@ -166,11 +168,17 @@ def run_against_oracle(make_controller, controller_md, structure, overrides, lab
         cmp.saw["substeps"].add(law_oracle.substeps(h))
         cmp.saw["saturated"] += abs(out["delta_e"]) == pytest.approx(delta_max, abs=1e-12)
         cmp.saw["v_nonpositive"] += u["v"] <= 0.0
+        if structure == PITCH_CASCADE and u["v"] > 0.0:
+            ev = law.evaluate()
+            cmp.saw["windup_high"] += ev["windup"] and ev["u_o"] > 0.0
+            cmp.saw["windup_low"] += ev["windup"] and ev["u_o"] < 0.0
     cmp.report(label)
     # the sequence did exercise what it is meant to
     assert cmp.saw["substeps"] >= set(range(1, 8)), cmp.saw["substeps"]
     assert cmp.saw["saturated"] > 10, "no saturated stretch"
     assert cmp.saw["v_nonpositive"] > 10, "no v <= 0 stretch"
+    if structure == PITCH_CASCADE:
+        assert cmp.saw["windup_high"] > 10 and cmp.saw["windup_low"] > 10, f"anti-windup not exercised: {cmp.saw}"
     return c, law, cmp
 
 
