@@ -12,7 +12,7 @@ import math
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
-from auv_fmu.fmu import LOG, messages_of  # noqa: F401  (LOG: (instance, status, category, message))
+from auv_fmu.fmu import LOG, Slave, messages_of  # noqa: F401  (LOG: (instance, status, category, message))
 from reference_model import OUTPUTS, piecewise
 
 
@@ -91,54 +91,35 @@ def initialize_collecting(c, reals=None, integers=None, booleans=None):
 # Typed access (controller parameters of every FMI type)
 # ---------------------------------------------------------------------------
 
-class TypedSlave:
-    """One FMU instance through FMU2Slave: typed parameter sets (Real, Integer, Enumeration, Boolean),
-    inputs by name, every Real output by name."""
+class TypedSlave(Slave):
+    """auv_fmu.Slave with the conveniences of the per-step comparison tests: every Real output by
+    name, inputs set inside Initialization Mode (so they are what the FMU measures at
+    fmi2ExitInitializationMode)."""
 
     def __init__(self, unzipdir, md, name):
-        self.md = md
-        self.var = {v.name: v for v in md.modelVariables}
-        self.name = name
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=CALLBACKS, loggingOn=False)
+        super().__init__(unzipdir, model_description=md, instance_name=name)
         self.outputs_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
-        self._out_vrs = [self.var[n].valueReference for n in self.outputs_real]
 
     def set_parameters(self, params):
-        for name, value in params.items():
-            v = self.var[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                raise TypeError(f"{name}: {v.type}")
+        self.set_values(params)
 
     def set_inputs(self, inputs):
-        names = list(inputs)
-        self.fmu.setReal([self.var[n].valueReference for n in names], [float(inputs[n]) for n in names])
+        self.set_values(inputs)
 
-    def get(self, names):
-        return self.fmu.getReal([self.var[n].valueReference for n in names])
+    def get(self, *names):
+        if len(names) == 1 and isinstance(names[0], (list, tuple)):
+            names = tuple(names[0])
+        return super().get(*names)
 
     def init(self, params, inputs=None):
-        """setupExperiment, the parameters, then the inputs inside initialization mode (so they are
-        what the FMU measures at fmi2ExitInitializationMode)."""
-        self.fmu.setupExperiment(startTime=0.0)
-        self.set_parameters(params)
-        self.fmu.enterInitializationMode()
+        """setupExperiment, the parameters, then the inputs inside initialization mode."""
+        self.enter_initialization(start_values=params)
         if inputs:
-            self.set_inputs(inputs)
-        self.fmu.exitInitializationMode()
+            self.set_values(inputs)
+        self.exit_initialization()
 
     def outputs(self):
-        return dict(zip(self.outputs_real, self.fmu.getReal(self._out_vrs)))
-
-    def free(self):
-        self.fmu.freeInstance()
+        return dict(zip(self.outputs_real, super().get(*self.outputs_real)))
 
 
 def start_values(md):

@@ -31,17 +31,11 @@ the oracle of tests/law_oracle.py in this loop, then with the FMU):
 
 import json
 import math
-import os
-import sys
 
 import numpy as np
 import pytest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-
-from fmu_util import TypedSlave, has_structure, start_values  # noqa: E402
+from fmu_util import TypedSlave, has_structure, start_values
 
 H = 0.01
 T_END = 300.0

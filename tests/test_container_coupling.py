@@ -10,13 +10,11 @@ Measured (h = 10 ms, 60 s, y_e): against the Gauss-Seidel master 7.4e-13 m over 
 """
 
 import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fmpy_master as fm  # noqa: E402
 
 REPO_ROOT = Path(__file__).resolve().parents[1]

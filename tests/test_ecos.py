@@ -24,7 +24,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fmpy_master as fm  # noqa: E402
 
 try:  # loading ecospy loads libecosc.so, which needs Debian's libtbb12

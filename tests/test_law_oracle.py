@@ -24,18 +24,12 @@ closed-form step response, and hand-computed first evaluations and steps from ze
 """
 
 import math
-import os
-import sys
 
 import pytest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-
-from fmu_util import TypedSlave as Controller, has_structure, start_values  # noqa: E402
-import law_oracle  # noqa: E402
-from law_oracle import DEG  # noqa: E402
+from fmu_util import TypedSlave as Controller, has_structure, start_values
+import law_oracle
+from law_oracle import DEG
 
 TOL = 1e-9
 PITCH_CASCADE, DEPTH = 1, 2

@@ -29,7 +29,6 @@ import numpy as np
 import pytest
 from lxml import etree
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fmpy_master as fm  # noqa: E402
 
 from libcosimpy.CosimAlgorithm import CosimAlgorithm, EccoParams  # noqa: E402
