@@ -1,7 +1,7 @@
 """An independent numpy implementation of the controller NnDepthController's two structures.
 
 Written from the text only (README.md "The controller" and its errata, the spec
-depth-control.md sections 2, 4, 5, and notes/CASCADE_CONTRACT.md, now summarised in the
+depth-control.md sections 2, 4, 5, and docs/controller-interface.md, now summarised in the
 docstrings below), never from fmu-controller/src, so that tests comparing the FMU to it
 catch a wrong law instead of recomputing the implementation's own intermediates.
 
