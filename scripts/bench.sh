@@ -3,8 +3,21 @@
 # fmi2GetReal(outputs) through the C API (native harness) beside the same
 # computation called directly in Rust, as wall time and as instruction counts
 # (valgrind callgrind: deterministic on a noisy shared machine), memory per
-# instance with 10,000 plant instances alive, and the closed loop through the
+# instance with 10,000 instances alive, and the closed loop through the
 # Python master (python -m auv_fmu bench-cosim).
+#
+# Cases: the plant with the fin servo off (default) and on (fin-servo.json:
+# tau_delta = 0.1 s, delta_rate_max = 30 deg/s); the controller's pitch cascade
+# (structure = 1, the default) and the paper's depth law (structure = 2). The
+# harness sets them with fmi2SetReal/fmi2SetInteger before initialization, the
+# bare-Rust examples through the model's variable table (same `--set` option).
+#
+# The harness loads the binary that ships: each target/fmu/<id>.fmu is
+# unpacked into out/bench-fmu/<id> and its binaries/linux64/<id>.so is loaded
+# (the header says which build that is and which glibc it needs). The "host
+# build" column is the same model built by plain `cargo build --release`
+# (target/release/lib*.so) through the same harness: the cost of the
+# glibc-2.17 (cargo-zigbuild) build is the difference.
 # Usage: bash scripts/bench.sh            (results also in out/bench.txt)
 set -euo pipefail
 
@@ -19,10 +32,49 @@ fi
 bash scripts/venv.sh >/dev/null
 cargo run --release -q -p packaging >/dev/null
 cargo build --release -q -p bench --bin fmi-harness
-cargo build --release -q -p fmu-plant -p fmu-controller --examples
+# The bare examples, and the host-toolchain libraries beside the shipped ones.
+cargo build --release -q -p fmu-plant -p fmu-controller --lib --examples
 
 harness=target/release/fmi-harness
-declare -A bare=([fmu-plant]=target/release/examples/plant_bare_step [fmu-controller]=target/release/examples/controller_bare_step)
+declare -A id=([fmu-plant]=AuvDepthPlant [fmu-controller]=NnDepthController)
+declare -A bare=([fmu-plant]=target/release/examples/plant_bare_step
+                 [fmu-controller]=target/release/examples/controller_bare_step)
+declare -A host=([fmu-plant]=target/release/libfmu_plant.so [fmu-controller]=target/release/libfmu_controller.so)
+declare -A zig=([fmu-plant]=target/x86_64-unknown-linux-gnu/release/libfmu_plant.so
+                [fmu-controller]=target/x86_64-unknown-linux-gnu/release/libfmu_controller.so)
+
+# The benchmarked cases: label | crate | parameters set before initialization.
+cases=(
+    "AuvDepthPlant, servo off|fmu-plant|"
+    "AuvDepthPlant, servo on|fmu-plant|--set tau_delta=0.1 --set delta_rate_max=0.5235987755982988"
+    "NnDepthController, cascade|fmu-controller|--set structure=1"
+    "NnDepthController, depth law|fmu-controller|--set structure=2"
+)
+
+# Unpack the FMUs that ship.
+for c in fmu-plant fmu-controller; do
+    rm -rf "out/bench-fmu/${id[$c]}"
+    .venv/bin/python -m zipfile -e "target/fmu/${id[$c]}.fmu" "out/bench-fmu/${id[$c]}"
+done
+
+# The highest GLIBC_x.y symbol version a library needs.
+glibc_needed() { objdump -T "$1" 2>/dev/null | grep -oP 'GLIBC_\K[0-9.]+' | sort -V | tail -1; }
+describe_binary() {
+    local c=$1 so loaded sum build
+    so="out/bench-fmu/${id[$c]}/binaries/linux64/${id[$c]}.so"
+    loaded=$($harness --fmu-dir "out/bench-fmu/${id[$c]}" --steps 1 --mode count 2>&1 >/dev/null |
+        grep -oP "fmi-harness: library \K.*")
+    sum=$(sha256sum "$so" | cut -c1-16)
+    if [ -f "${zig[$c]}" ] && cmp -s "$so" "${zig[$c]}"; then
+        build="the cargo-zigbuild build (${zig[$c]})"
+    elif cmp -s "$so" "${host[$c]}"; then
+        build="the host-toolchain build (${host[$c]}; cargo-zigbuild was not available)"
+    else
+        build="neither build in target/ (stale FMU?)"
+    fi
+    echo "- ${id[$c]}: loaded ${loaded#"$ROOT/"} (from target/fmu/${id[$c]}.fmu, sha256 $sum...), $build," \
+        "needs GLIBC_$(glibc_needed "$so"); host build ${host[$c]} needs GLIBC_$(glibc_needed "${host[$c]}")"
+}
 
 # Instructions per step: difference of two runs, so start-up cancels out.
 instructions() {
@@ -31,39 +83,62 @@ instructions() {
     b=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" --steps $n2 --mode count 2>&1 | grep -oP "Collected : \K[0-9]+")
     echo $(( (b - a) / (n2 - n1) ))
 }
-ns() { "$@" --steps 20000 --mode time | grep -oP "ns_per_step \K[0-9.]+"; }
+ns() { "$@" --steps 20000 --mode time 2>/dev/null | grep -oP "ns_per_step \K[0-9.]+"; }
+ratio() { python3 -c "print(f'{$1 / $2:.3f}')"; }
+thousands() { python3 -c "print(f'{round($1):,}')"; }
 
 {
 echo "# Benchmarks on $(uname -m), $(nproc) cores, $(date -u +%Y-%m-%d)"
 echo
-echo "## fmi2DoStep + fmi2GetReal(all outputs), per communication step"
+echo "## Binaries"
 echo
-echo "| FMU | h | FMI ns | bare ns | FMI instructions | bare instructions | FMI / bare |"
-echo "|---|---|---|---|---|---|---|"
-for fmu in fmu-plant fmu-controller; do
+for c in fmu-plant fmu-controller; do describe_binary $c; done
+echo
+echo "## fmi2DoStep + fmi2GetReal(all Real outputs), per communication step"
+echo
+echo "FMI: the shipped binary through the C API; bare: the same step and output reads called in Rust;"
+echo "host build: the FMI column with target/release's library (host toolchain) instead of the shipped one."
+echo
+echo "| FMU | h | FMI instructions | bare Rust | FMI / bare | FMI ns | bare ns | host build instructions | shipped / host |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for case in "${cases[@]}"; do
+    IFS='|' read -r label c params <<<"$case"
+    # shellcheck disable=SC2206  # the settings split into words on purpose
+    params=($params)
+    dir="out/bench-fmu/${id[$c]}"
     for h in 0.001 0.01 0.1; do
-        fi=$(instructions $harness --fmu-dir target/fmu/staging/$fmu --h $h)
-        bi=$(instructions ${bare[$fmu]} --h $h)
-        ft=$(ns $harness --fmu-dir target/fmu/staging/$fmu --h $h)
-        bt=$(ns ${bare[$fmu]} --h $h)
-        ratio=$(python3 -c "print(f'{$fi / $bi:.3f}')")
-        echo "| $fmu | $h s | $ft | $bt | $fi | $bi | $ratio |"
+        fmi_i=$(instructions $harness --fmu-dir "$dir" --h $h "${params[@]}")
+        host_i=$(instructions $harness --fmu-dir "$dir" --library "${host[$c]}" --h $h "${params[@]}")
+        bare_i=$(instructions "${bare[$c]}" --h $h "${params[@]}")
+        fmi_t=$(ns $harness --fmu-dir "$dir" --h $h "${params[@]}")
+        bare_t=$(ns "${bare[$c]}" --h $h "${params[@]}")
+        echo "| $label | $(python3 -c "print(f'{$h * 1000:g}')") ms | $(thousands $fmi_i) | $(thousands $bare_i) |" \
+            "$(ratio $fmi_i $bare_i) | $(thousands $fmi_t) | $(thousands $bare_t) | $(thousands $host_i) |" \
+            "$(ratio $fmi_i $host_i) |"
     done
 done
 echo
-echo "## Memory"
+echo "## Memory (resident set growth per instance, 10,000 instances alive, each initialized and stepped)"
 echo
-for fmu in fmu-plant fmu-controller; do
-    echo "- $fmu: $($harness --fmu-dir target/fmu/staging/$fmu --mode memory --instances 10000)"
+for case in "${cases[@]}"; do
+    IFS='|' read -r label c params <<<"$case"
+    # shellcheck disable=SC2206
+    params=($params)
+    echo "- $label: $($harness --fmu-dir "out/bench-fmu/${id[$c]}" --mode memory --instances 10000 "${params[@]}" 2>/dev/null)"
 done
 echo
 echo "## Closed loop through the master (auv_fmu.master.closed_loop: fmpy FMU2Slave instances, Gauss-Seidel, 60 s)"
-echo
-native=""
-for h in 0.001 0.01 0.05; do
-    p=$(ns $harness --fmu-dir target/fmu/staging/fmu-plant --h $h)
-    c=$(ns $harness --fmu-dir target/fmu/staging/fmu-controller --h $h)
-    native="$native $h=$(python3 -c "print($p + $c)")"
+for structure in 1 2; do
+    if [ $structure = 1 ]; then clabel="NnDepthController, cascade"; else clabel="NnDepthController, depth law"; fi
+    echo
+    echo "### AuvDepthPlant (servo off) + $clabel (structure = $structure)"
+    echo
+    native=""
+    for h in 0.001 0.01 0.05; do
+        p=$(ns $harness --fmu-dir out/bench-fmu/AuvDepthPlant --h $h)
+        k=$(ns $harness --fmu-dir out/bench-fmu/NnDepthController --h $h --set structure=$structure)
+        native="$native $h=$(python3 -c "print($p + $k)")"
+    done
+    .venv/bin/python -m auv_fmu bench-cosim $native --controller-start structure=$structure
 done
-.venv/bin/python -m auv_fmu bench-cosim $native
 } | tee out/bench.txt

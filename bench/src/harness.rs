@@ -3,7 +3,7 @@
 use fmi_export::types::*;
 use model_description::{Causality, FmiModelDescription, VariableKind};
 use std::ffi::{c_char, c_void, CStr, CString};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 type Instantiate = unsafe extern "C" fn(
     fmi2String,
@@ -19,6 +19,10 @@ type Setup = unsafe extern "C" fn(fmi2Component, fmi2Boolean, f64, f64, fmi2Bool
 type Phase = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
 type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
 type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
+type GetInteger = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut i32) -> fmi2Status;
+type SetInteger = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32) -> fmi2Status;
+type GetBoolean = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut fmi2Boolean) -> fmi2Status;
+type SetBoolean = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const fmi2Boolean) -> fmi2Status;
 type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
 
 /// The FMU functions the benchmarks call.
@@ -31,7 +35,13 @@ pub struct Library {
     exit: Phase,
     pub get_real: GetReal,
     pub set_real: SetReal,
+    get_integer: GetInteger,
+    set_integer: SetInteger,
+    get_boolean: GetBoolean,
+    set_boolean: SetBoolean,
     pub do_step: DoStep,
+    /// The shared library that was loaded (for the benchmark's report).
+    pub library_path: PathBuf,
     guid: CString,
     /// Value references of the outputs, in ModelVariables order.
     pub outputs: Vec<u32>,
@@ -78,12 +88,19 @@ unsafe fn symbol<T: Copy>(handle: *mut c_void, name: &str) -> Result<T, String> 
 }
 
 impl Library {
-    /// Load from an unpacked FMU directory (modelDescription.xml + binaries/).
-    pub fn load(fmu_dir: &Path) -> Result<Library, String> {
-        let xml = std::fs::read_to_string(fmu_dir.join("modelDescription.xml")).map_err(|e| e.to_string())?;
+    /// Load from an unpacked FMU directory (modelDescription.xml + binaries/):
+    /// its binaries/linux64/<modelIdentifier>.so, or `library` instead (another
+    /// build of the same model, e.g. the host-toolchain one, to compare).
+    pub fn load(fmu_dir: &Path, library: Option<&Path>) -> Result<Library, String> {
+        let md = fmu_dir.join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&md).map_err(|e| format!("{}: {e}", md.display()))?;
         let description = FmiModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
         let id = description.co_simulation.as_ref().ok_or("not a co-simulation FMU")?.model_identifier.clone();
-        let so = fmu_dir.join("binaries/linux64").join(format!("{id}.so"));
+        let so = match library {
+            Some(l) => l.to_path_buf(),
+            None => fmu_dir.join("binaries/linux64").join(format!("{id}.so")),
+        };
+        let so = so.canonicalize().map_err(|e| format!("{}: {e}", so.display()))?;
         let path = CString::new(so.to_string_lossy().as_bytes()).unwrap();
         // SAFETY: dlopen of an FMU binary; its initialisers are Rust statics only.
         let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
@@ -107,7 +124,12 @@ impl Library {
                 exit: symbol(handle, "fmi2ExitInitializationMode")?,
                 get_real: symbol(handle, "fmi2GetReal")?,
                 set_real: symbol(handle, "fmi2SetReal")?,
+                get_integer: symbol(handle, "fmi2GetInteger")?,
+                set_integer: symbol(handle, "fmi2SetInteger")?,
+                get_boolean: symbol(handle, "fmi2GetBoolean")?,
+                set_boolean: symbol(handle, "fmi2SetBoolean")?,
                 do_step: symbol(handle, "fmi2DoStep")?,
+                library_path: so,
                 _handle: handle,
                 guid: CString::new(description.guid.clone()).unwrap(),
                 outputs,
@@ -116,8 +138,74 @@ impl Library {
         }
     }
 
-    /// Instantiate and initialize one instance (start time 0).
-    pub fn initialized_instance(&self, name: &str) -> Instance<'_> {
+    fn variable(&self, name: &str) -> Result<&model_description::ScalarVariable, String> {
+        self.description
+            .model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .ok_or_else(|| format!("no variable {name:?} in the model description"))
+    }
+
+    /// Set `name` to `value` on the instance `c` through fmi2SetReal,
+    /// fmi2SetInteger (Integer and Enumeration) or fmi2SetBoolean, resolved
+    /// from the model description (with `read_back`: check it with the
+    /// matching fmi2GetXXX instead, which the Instantiated state forbids).
+    ///
+    /// # Safety
+    /// `c` must be a live instance of this library.
+    unsafe fn set_or_check(&self, c: fmi2Component, name: &str, value: &str, read_back: bool) -> Result<(), String> {
+        let v = self.variable(name)?;
+        let vr = [v.value_reference];
+        let bad = |e: String| format!("{name} = {value}: {e}");
+        let status = |s: fmi2Status, f: &str| if s == 0 { Ok(()) } else { Err(bad(format!("{f} returned {s}"))) };
+        let differs = |back: String| Err(bad(format!("reads back as {back}")));
+        // SAFETY: live instance; one-element arrays.
+        unsafe {
+            match &v.kind {
+                VariableKind::Real(_) => {
+                    let x: f64 = value.parse().map_err(|e| bad(format!("{e}")))?;
+                    if !read_back {
+                        return status((self.set_real)(c, vr.as_ptr(), 1, &x), "fmi2SetReal");
+                    }
+                    let mut back = f64::NAN;
+                    status((self.get_real)(c, vr.as_ptr(), 1, &mut back), "fmi2GetReal")?;
+                    if back != x {
+                        return differs(back.to_string());
+                    }
+                }
+                VariableKind::Integer(_) | VariableKind::Enumeration(_) => {
+                    let x: i32 = value.parse().map_err(|e| bad(format!("{e}")))?;
+                    if !read_back {
+                        return status((self.set_integer)(c, vr.as_ptr(), 1, &x), "fmi2SetInteger");
+                    }
+                    let mut back = i32::MIN;
+                    status((self.get_integer)(c, vr.as_ptr(), 1, &mut back), "fmi2GetInteger")?;
+                    if back != x {
+                        return differs(back.to_string());
+                    }
+                }
+                VariableKind::Boolean(_) => {
+                    let x = crate::measure::parse_bool(value).map_err(bad)? as fmi2Boolean;
+                    if !read_back {
+                        return status((self.set_boolean)(c, vr.as_ptr(), 1, &x), "fmi2SetBoolean");
+                    }
+                    let mut back = -1;
+                    status((self.get_boolean)(c, vr.as_ptr(), 1, &mut back), "fmi2GetBoolean")?;
+                    if back != x {
+                        return differs(back.to_string());
+                    }
+                }
+                VariableKind::String(_) => return Err(bad("String variables are not supported".into())),
+            }
+        }
+        Ok(())
+    }
+
+    /// Instantiate and initialize one instance (start time 0), with
+    /// `settings` (name, value) applied between fmi2Instantiate and
+    /// fmi2SetupExperiment and read back in Initialization Mode.
+    pub fn initialized_instance(&self, name: &str, settings: &[(String, String)]) -> Result<Instance<'_>, String> {
         let functions = Box::new(fmi2CallbackFunctions {
             logger: logger(),
             allocate_memory: None,
@@ -138,14 +226,25 @@ impl Library {
                 0,
             )
         };
-        assert!(!c.is_null(), "fmi2Instantiate failed");
-        // SAFETY: c is a live instance.
-        unsafe {
-            assert_eq!((self.setup)(c, 0, 0.0, 0.0, 0, 0.0), 0);
-            assert_eq!((self.enter)(c), 0);
-            assert_eq!((self.exit)(c), 0);
+        if c.is_null() {
+            return Err("fmi2Instantiate failed".into());
         }
-        Instance { lib: self, c, _functions: functions, outputs: vec![0.0; self.outputs.len()] }
+        // Owned from here, so an error below frees it.
+        let inst = Instance { lib: self, c, _functions: functions, outputs: vec![0.0; self.outputs.len()] };
+        let ok = |s: fmi2Status, f: &str| if s == 0 { Ok(()) } else { Err(format!("{f} returned {s}")) };
+        // SAFETY: c is a live instance of this library.
+        unsafe {
+            for (n, v) in settings {
+                self.set_or_check(c, n, v, false)?;
+            }
+            ok((self.setup)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")?;
+            ok((self.enter)(c), "fmi2EnterInitializationMode")?;
+            for (n, v) in settings {
+                self.set_or_check(c, n, v, true)?;
+            }
+            ok((self.exit)(c), "fmi2ExitInitializationMode")?;
+        }
+        Ok(inst)
     }
 }
 
@@ -158,14 +257,20 @@ pub struct Instance<'a> {
 
 impl Instance<'_> {
     /// One fmi2DoStep and one fmi2GetReal of all outputs: what a master does
-    /// per communication step.
+    /// per communication step. Returns the worse of the two statuses (a
+    /// failing step must not pass for a cheap one).
     #[inline]
-    pub fn step_and_read(&mut self, t: f64, h: f64) {
+    pub fn step_and_read(&mut self, t: f64, h: f64) -> fmi2Status {
         // SAFETY: live instance; the arrays have outputs.len() elements.
         unsafe {
             let s = (self.lib.do_step)(self.c, t, h, 1);
-            debug_assert_eq!(s, 0);
-            (self.lib.get_real)(self.c, self.lib.outputs.as_ptr(), self.lib.outputs.len(), self.outputs.as_mut_ptr());
+            let g = (self.lib.get_real)(
+                self.c,
+                self.lib.outputs.as_ptr(),
+                self.lib.outputs.len(),
+                self.outputs.as_mut_ptr(),
+            );
+            s.max(g)
         }
     }
 }

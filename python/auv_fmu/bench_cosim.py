@@ -8,7 +8,11 @@ fmi2GetReal at step H, measured by the native harness: the FMUs' own share. The 
 master's ctypes calls of fmi2GetReal/SetReal/DoStep (ctypes plus the FMUs' work) is measured here
 in a second, instrumented run; the wall time per step comes from an uninstrumented one.
 
+--plant-start / --controller-start NAME=VALUE (repeatable) set parameters before initialization,
+e.g. `--controller-start structure=2` for the paper's depth law instead of the default cascade.
+
 Usage: python -m auv_fmu bench-cosim [H=NS ...] [--plant-fmu P] [--controller-fmu C]
+       [--plant-start NAME=VALUE ...] [--controller-start NAME=VALUE ...]
 """
 
 import argparse
@@ -37,7 +41,7 @@ class _Timed:
             self.counter[0] += time.perf_counter() - start
 
 
-def timed_run(plant, controller, h, counter):
+def timed_run(plant, controller, h, counter, plant_start=None, controller_start=None):
     """closed_loop on the (reset) Slaves with every raw FMI call of the hot loop timed into counter[0]."""
     original = Slave.raw_functions
 
@@ -47,7 +51,8 @@ def timed_run(plant, controller, h, counter):
 
     Slave.raw_functions = raw_functions
     try:
-        return closed_loop(plant, controller, stop_time=STOP_TIME, step=h)
+        return closed_loop(plant, controller, stop_time=STOP_TIME, step=h, plant_start=plant_start,
+                           controller_start=controller_start)
     finally:
         Slave.raw_functions = original
 
@@ -57,8 +62,20 @@ def main(argv=None, prog="auv-fmu bench-cosim"):
     ap.add_argument("native", nargs="*", metavar="H=NS", help="native ns per step of both FMUs at step H")
     ap.add_argument("--plant-fmu", default=default_plant_fmu())
     ap.add_argument("--controller-fmu", default=default_controller_fmu())
+    ap.add_argument("--plant-start", action="append", default=[], metavar="NAME=VALUE",
+                    help="a plant parameter set before initialization (repeatable)")
+    ap.add_argument("--controller-start", action="append", default=[], metavar="NAME=VALUE",
+                    help="a controller parameter set before initialization (repeatable)")
     args = ap.parse_args(argv)
     native = {float(h): float(ns) for h, ns in (a.split("=") for a in args.native)}
+    starts = []
+    for given in (args.plant_start, args.controller_start):
+        pairs = [a.split("=", 1) for a in given]
+        bad = [a for a, p in zip(given, pairs) if len(p) != 2]
+        if bad:
+            ap.error(f"expected NAME=VALUE, got {bad[0]!r}")
+        starts.append({name.strip(): value for name, value in pairs} or None)
+    plant_start, controller_start = starts
     print("| h | steps | wall per step | in the FMI calls (ctypes + FMUs) | in the FMUs' own code | FMU share |")
     print("|---|---|---|---|---|---|")
     with Slave(args.plant_fmu, role="plant") as plant, Slave(args.controller_fmu, role="controller") as ctrl:
@@ -66,13 +83,14 @@ def main(argv=None, prog="auv-fmu bench-cosim"):
             plant.reset()
             ctrl.reset()
             start = time.perf_counter()
-            closed_loop(plant, ctrl, stop_time=STOP_TIME, step=h)
+            closed_loop(plant, ctrl, stop_time=STOP_TIME, step=h, plant_start=plant_start,
+                        controller_start=controller_start)
             wall = time.perf_counter() - start
             plant.reset()
             ctrl.reset()
             inside = [0.0]
             start = time.perf_counter()
-            timed_run(plant, ctrl, h, inside)
+            timed_run(plant, ctrl, h, inside, plant_start, controller_start)
             timed_wall = time.perf_counter() - start
             steps = round(STOP_TIME / h)
             per_step = wall / steps * 1e9
