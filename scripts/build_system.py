@@ -73,14 +73,16 @@ Y_CMD_START = 50.0
 SENSORS = ["y_e", "dy_e", "theta", "omega_z1", "v"]
 # further connectors, recorded by simulate_ssp (unconnected outputs are allowed)
 PLANT_EXTRA_OUTPUTS = ["alpha", "x_e", "Theta"]
-CONTROLLER_EXTRA_OUTPUTS = ["e", "S", "y_ref", "k_hat", "norm_W_ih", "norm_W_ho"]
+CONTROLLER_EXTRA_OUTPUTS = ["e", "y_ref", "theta_c", "theta_d", "S_t", "k_hat_t", "S", "k_hat", "norm_W_ih", "norm_W_ho"]
 
-# The case study's key parameters; their values are the FMUs' defaults (read from the
-# model descriptions), written explicitly into the SSP's parameter set.
+# The case study's key parameters, of the default pitch cascade and of the paper's depth law;
+# their values are the FMUs' defaults (read from the model descriptions), written explicitly
+# into the SSP's parameter set.
 CASE_STUDY_PARAMETERS = {
     PLANT: ["v_0", "y_e_0", "theta_0", "delta_max", "k29", "k39"],
     CONTROLLER: ["Gamma_ho", "Gamma_ih", "Gamma_k", "Gamma_w", "lambda", "epsilon", "hidden",
-                 "tau_ref", "delta_max", "k_hat_start", "k_min", "k_max"],
+                 "tau_ref", "delta_max", "k_hat_start", "k_min", "k_max", "k_p", "k_i", "theta_max", "tau_f",
+                 "lambda_t", "Lambda_t", "epsilon_t", "Gamma_ho_t", "Gamma_ih_t", "Gamma_k_t", "k39_prior"],
 }
 
 # Container variables: (container name, component, component variable)
@@ -96,11 +98,12 @@ CONTAINER_OUTPUTS = [
     ("delta_e", CONTROLLER, "delta_e"),
     ("y_ref", CONTROLLER, "y_ref"),
     ("e", CONTROLLER, "e"),
-    ("k_hat", CONTROLLER, "k_hat"),
+    ("theta_d", CONTROLLER, "theta_d"),
+    ("k_hat_t", CONTROLLER, "k_hat_t"),
 ]
 # Container outputs that depend directly on the container input y_cmd (the controller's
 # outputs with a declared dependency on its y_cmd); the plant's outputs change only by a step.
-CONTAINER_FEEDTHROUGH = {"delta_e", "y_ref", "e"}
+CONTAINER_FEEDTHROUGH = {"delta_e", "y_ref", "e", "theta_d"}
 
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"

@@ -16,7 +16,7 @@ bash scripts/venv.sh
 echo "== main-job: build FMUs (cargo run --release -p packaging)"
 cargo run --release -p packaging
 
-echo "== main-job: the closed loop as SSP file and container FMU (target/fmu/AuvDepthLoop.ssp, .fmu)"
+echo "== main-job: the closed loop as SSP file, OSP folder and container FMU (target/fmu/AuvDepthLoop.ssp, AuvDepthLoop-osp/, AuvDepthLoop.fmu)"
 .venv/bin/python scripts/build_system.py --fmu-dir target/fmu --out-dir target/fmu
 
 echo "== main-job: plant doublet response"
