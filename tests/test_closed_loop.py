@@ -299,6 +299,73 @@ def test_case_study_script_end_to_end(tmp_path, plant_fmu, controller_fmu):
     for name in ("fig4_depth.png", "fig5_delta_e.png", "adaptation.png"):
         data = (out / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
+    with open(out / "case_study_paper_law.csv", newline="") as f:
+        paper = list(csv.reader(f))
+    assert paper[0] == header and len(paper) == 1 + 501
+    assert paper[1:] != rows[1:]  # another controller structure, another run
+    assert "case study: pitch cascade (default)" in proc.stdout
+    assert "case study: paper's law (structure 2)" in proc.stdout
+    assert proc.stdout.count("sign reversals/s") == 2 and "side by side:" in proc.stdout
+
+
+def test_case_study_script_without_the_paper_law(tmp_path, plant_fmu, controller_fmu):
+    out = tmp_path / "out"
+    proc = subprocess.run([*CASE_STUDY, "--stop-time", "1", "--out", str(out), "--no-paper-law",
+                           "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (out / "case_study.csv").is_file() and not (out / "case_study_paper_law.csv").exists()
+    assert "paper's law" not in proc.stdout and "side by side" not in proc.stdout
+
+
+def _printed(block, pattern):
+    import re
+
+    found = re.search(pattern, block)
+    assert found, f"{pattern!r} not in\n{block}"
+    return found.groups()
+
+
+def _smoothness_from_csv(path):
+    """The smoothness of delta_e from the CSV, computed here from the definitions: sign changes between
+    consecutive samples over 50-60 s (samples with |delta_e| <= 1e-6 rad have no sign) per second, share of
+    the samples at |delta_e| >= 30 deg, max |difference quotient| over the samples at or after 10 s."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    col = {name: i for i, name in enumerate(rows[0])}
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    t, d = data[:, col["time"]], data[:, col["controller.delta_e"]]
+    late = (t >= 50.0 - 1e-9) & (t <= 60.0 + 1e-9)
+    x = d[late][np.abs(d[late]) > 1e-6]
+    reversals = int(np.sum(np.sign(x[1:]) != np.sign(x[:-1])))
+    after = t >= 10.0 - 1e-9
+    rate = math.degrees(float(np.max(np.abs(np.diff(d[after]) / np.diff(t[after])))))
+    share = float(np.mean(np.abs(d[late]) >= DELTA_MAX * (1 - 1e-9)))
+    return reversals / 10.0, share, rate
+
+
+def test_case_study_prints_the_smoothness_of_both_structures(tmp_path, plant_fmu, controller_fmu):
+    """The full 60 s case study: the printed smoothness figures of delta_e equal those computed here from the
+    two CSVs; the pitch cascade is smooth, the paper's law chatters (spec section 4)."""
+    out = tmp_path / "out"
+    proc = subprocess.run([*CASE_STUDY, "--out", str(out), "--plant-fmu", plant_fmu, "--controller-fmu",
+                           controller_fmu], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    blocks = proc.stdout.split("\n\n")
+    for block, csv_name, smooth in ((blocks[0], "case_study.csv", True),
+                                    (blocks[1], "case_study_paper_law.csv", False)):
+        per_s, share, rate = _smoothness_from_csv(out / csv_name)
+        rev_txt, share_txt = _printed(block, r"delta_e, 50-60 s: +([0-9.]+) sign reversals/s, at \+-delta_max "
+                                             r"([0-9.]+) % of the time")
+        (rate_txt,) = _printed(block, r"max fin rate after 10 s: +([0-9.e+-]+) deg/s")
+        (smooth_txt,) = _printed(block, r"smooth: +(yes|no) ")
+        assert float(rev_txt) == pytest.approx(per_s, abs=0.05)
+        assert float(share_txt) == pytest.approx(100 * share, abs=0.05)
+        assert float(rate_txt) == pytest.approx(rate, rel=1e-3)
+        assert smooth_txt == ("yes" if smooth else "no")
+        assert (per_s <= 1.0 and rate <= 60.0) is smooth
+    per_s, share, rate = _smoothness_from_csv(out / "case_study_paper_law.csv")
+    assert per_s > 20 and share > 0.9  # the paper's law: a band of +-30 deg (README)
 
 
 def test_case_study_script_fails_when_the_simulation_raises(tmp_path, plant_fmu, controller_fmu):

@@ -78,6 +78,59 @@ def test_any_step_that_divides_the_interval(plant_fmu, controller_fmu):
     assert np.all(np.isfinite(r["plant.y_e"]))
 
 
+def prefilter_response(t, schedule, tau):
+    """The controller's critically damped prefilter (y_em'' = (y_cmd - y_em)/tau^2 - 2 y_em'/tau), at rest
+    at 0, driven by a piecewise constant command [(t_k, value)] (value from t_k on): superposition of
+    the step responses c (1 - (1 + s/tau) e^(-s/tau)), s = t - t_k."""
+    y, previous = np.zeros_like(t), 0.0
+    for tk, value in schedule:
+        s = np.clip(t - tk, 0.0, None)
+        y += (value - previous) * (1.0 - (1.0 + s / tau) * np.exp(-s / tau))
+        previous = value
+    return y
+
+
+SCHEDULE = [(0.0, 10.0), (1.5, 4.0), (2.25, 12.0)]  # switches on communication points of h = 10 ms and 25 ms
+
+
+@pytest.mark.parametrize("master, step", [("gauss-seidel", 0.01), ("jacobi", 0.01), ("gauss-seidel", 0.025)])
+def test_input_schedule_drives_the_command_between_steps(plant_fmu, controller_fmu, master, step):
+    """y_cmd = f(t) set by the master at every communication point: the controller's reference y_ref is
+    the prefilter's response to the piecewise-constant command held over each step (closed form here),
+    with either master; the schedule overrides the start value; the record holds f(t_i)."""
+    from auv_fmu.master import piecewise_constant
+
+    f = piecewise_constant(SCHEDULE)
+    tau = 0.7
+    r = closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=step, master=master,
+                    controller_start={"y_cmd": 99.0, "tau_ref": tau}, input_schedule={"y_cmd": f})
+    t = r["time"]
+    assert np.array_equal(r["controller.y_cmd"], [f(x) for x in t])
+    assert r["controller.y_cmd"][0] == 10.0 and r["controller.y_cmd"][-1] == 12.0
+    assert np.max(np.abs(r["controller.y_ref"] - prefilter_response(t, SCHEDULE, tau))) < 1e-9
+
+
+def test_a_constant_schedule_equals_the_start_value(plant_fmu, controller_fmu):
+    record = ["plant.y_e", "controller.delta_e", "controller.y_ref"]
+    plain = closed_loop(plant_fmu, controller_fmu, stop_time=2.0, controller_start={"y_cmd": 30.0}, record=record)
+    sched = closed_loop(plant_fmu, controller_fmu, stop_time=2.0, input_schedule={"y_cmd": lambda t: 30.0},
+                        record=record + ["controller.y_cmd"])
+    for key in record:
+        assert np.array_equal(plain[key], sched[key]), key
+    assert list(sched) == ["time"] + record + ["controller.y_cmd"]
+
+
+@pytest.mark.parametrize("schedule, error, text", [
+    ({"nope": lambda t: 0.0}, MissingVariable, "has no variable 'nope'"),
+    ({"y_e": lambda t: 0.0}, FmuError, "input y_e is fed by the plant"),
+    ({"delta_e": lambda t: 0.0}, FmuError, "delta_e is a Real output"),
+    ({"y_cmd": 50.0}, TypeError, "expected a function of time"),
+])
+def test_bad_input_schedules_are_refused(plant_fmu, controller_fmu, schedule, error, text):
+    with pytest.raises(error, match=text):
+        closed_loop(plant_fmu, controller_fmu, stop_time=0.1, input_schedule=schedule)
+
+
 def run(*cmd):
     return subprocess.run([sys.executable, *map(str, cmd)], capture_output=True, text=True, timeout=120,
                           cwd=REPO_ROOT)

@@ -32,65 +32,99 @@ def moving_average(t, x, window):
     return out
 
 
-def plot_depth(result, m, path, subtitle):
+RUN_COLORS = ("C0", "C3", "C2", "C1", "C4", "C5")
+
+
+def plot_depth(runs, path, subtitle):
+    """The paper's Fig. 4 for one or more runs side by side: runs = [(label, result, metrics)], the
+    metrics of case_study.summary_metrics (y_cmd). Top: y_e of each run, the filtered reference
+    y_ref (of the first run; the prefilter is the same in every structure) and the command; bottom:
+    the tracking error y_e - y_ref of each run."""
     plt = _pyplot()
-    t = result["time"]
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    ax.plot(t, result[PLANT_PREFIX + "y_e"], label="y_e (depth)", color="C0")
-    ax.plot(t, result[CONTROLLER_PREFIX + "y_ref"], label="y_ref (filtered reference y_em)", color="C1", linestyle="--")
-    ax.axhline(m["y_cmd"], color="0.5", linewidth=0.8, linestyle=":", label=f"command {m['y_cmd']:g} m")
-    ax.set_xlabel("time [s]")
+    fig, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6.5), gridspec_kw={"height_ratios": [3, 2]})
+    for k, (label, result, _) in enumerate(runs):
+        t = result["time"]
+        ax.plot(t, result[PLANT_PREFIX + "y_e"], label=f"y_e: {label}", color=RUN_COLORS[k % len(RUN_COLORS)],
+                linewidth=1.6 if k == 0 else 1.0)
+        ax2.plot(t, result[PLANT_PREFIX + "y_e"] - result[CONTROLLER_PREFIX + "y_ref"], label=label,
+                 color=RUN_COLORS[k % len(RUN_COLORS)], linewidth=1.0)
+    first = runs[0][1]
+    ax.plot(first["time"], first[CONTROLLER_PREFIX + "y_ref"], label="y_ref (filtered reference y_em)", color="k",
+            linestyle="--", linewidth=0.8)
+    y_cmd = runs[0][2]["y_cmd"]
+    ax.axhline(y_cmd, color="0.5", linewidth=0.8, linestyle=":", label=f"command {y_cmd:g} m")
     ax.set_ylabel("depth y_e [m] (positive down)")
     ax.set_title("Depth response of the AUV (cf. the paper's Fig. 4)\n" + subtitle, fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best")
+    ax.legend(loc="lower right", fontsize=8)
+    ax2.axhline(0.0, color="0.5", linewidth=0.8)
+    ax2.set_ylabel("y_e - y_ref [m]")
+    ax2.set_xlabel("time [s]")
+    ax2.legend(loc="best", fontsize=8)
+    for a in (ax, ax2):
+        a.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def plot_delta_e(result, path, subtitle):
+def _smoothness_text(m):
+    if m.get("reversals_per_s") is None or m["reversals_per_s"] != m["reversals_per_s"]:
+        return ""
+    return (f"{m['window'][0]:g}-{m['window'][1]:g} s: {m['reversals_per_s']:.1f} sign reversals/s, "
+            f"{100.0 * m['saturated_share']:.1f} % at +-delta_max; max rate after {m['rate_after']:g} s "
+            f"{m['max_rate_deg_s']:.4g} deg/s: {'smooth' if m['smooth'] else 'NOT smooth'}")
+
+
+def plot_delta_e(runs, path, subtitle):
+    """The paper's Fig. 5, one panel per run (runs = [(label, result, metrics)]): delta_e held over
+    each step and its 1 s moving average, each panel titled with its smoothness figures."""
     plt = _pyplot()
-    t = result["time"]
-    d = result[CONTROLLER_PREFIX + "delta_e"] * DEG
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    ax.step(t, d, where="post", color="k", linewidth=0.6, label="delta_e (held over each step)")
-    ax.plot(t, moving_average(t, d, 1.0), color="C3", linewidth=1.5, label="1 s moving average")
-    lim = float(max(abs(d.min()), abs(d.max())))
-    for s in (-1, 1):
-        ax.axhline(s * lim, color="0.5", linewidth=0.8, linestyle=":")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("delta_e [deg]")
-    ax.set_title("Control input: depth-plane deflection (cf. the paper's Fig. 5)\n" + subtitle, fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", framealpha=0.9)
+    fig, axes = plt.subplots(len(runs), 1, sharex=True, figsize=(8, 1.0 + 3.2 * len(runs)), squeeze=False)
+    for ax, (label, result, m) in zip(axes[:, 0], runs):
+        t = result["time"]
+        d = result[CONTROLLER_PREFIX + "delta_e"] * DEG
+        ax.step(t, d, where="post", color="k", linewidth=0.6, label="delta_e (held over each step)")
+        ax.plot(t, moving_average(t, d, 1.0), color="C3", linewidth=1.5, label="1 s moving average")
+        lim = float(max(abs(d.min()), abs(d.max())))
+        for s in (-1, 1):
+            ax.axhline(s * lim, color="0.5", linewidth=0.8, linestyle=":")
+        ax.set_ylabel("delta_e [deg]")
+        text = _smoothness_text(m)
+        ax.set_title(label + ("\n" + text if text else ""), fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", framealpha=0.9, fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle("Control input: depth-plane deflection (cf. the paper's Fig. 5)\n" + subtitle, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def plot_adaptation(result, path, subtitle, k_bounds=None, epsilon=None):
+def plot_adaptation(result, path, subtitle, k_bounds=None, epsilon=None, k_name="k_hat", s_name="S",
+                    k_unit="1/m", s_unit="m/s"):
+    """k_hat, the weight norms, b_hat and the sliding surface of the ACTIVE structure (depth law:
+    k_hat, S; pitch cascade: k_hat_t, S_t)."""
     plt = _pyplot()
     t = result["time"]
     c = lambda name: result[CONTROLLER_PREFIX + name]  # noqa: E731
     fig, ax = plt.subplots(4, 1, sharex=True, figsize=(8, 10))
-    ax[0].plot(t, c("k_hat"), color="C0", label="k_hat")
+    ax[0].plot(t, c(k_name), color="C0", label=k_name)
     if k_bounds:
-        for b, lab in zip(k_bounds, ("k_min", "k_max")):
+        for b, lab in zip(k_bounds, ("lower bound", "upper bound")):
             ax[0].axhline(b, color="0.5", linewidth=0.8, linestyle=":")
             ax[0].annotate(lab, (t[-1], b), fontsize=8, ha="right", va="bottom", color="0.4")
-    ax[0].set_ylabel("k_hat [1/m]")
+    ax[0].set_ylabel(f"{k_name} [{k_unit}]")
     ax[1].plot(t, c("norm_W_ih"), label="||W_ih||")
     ax[1].plot(t, c("norm_W_ho"), label="||W_ho||")
     ax[1].set_ylabel("weight norms")
     for i in range(1, 5):
         ax[2].plot(t, c(f"b_hat_{i}"), label=f"b_hat_{i}")
     ax[2].set_ylabel("b_hat")
-    ax[3].plot(t, c("S"), color="C4", linewidth=0.8, label="S")
+    ax[3].plot(t, c(s_name), color="C4", linewidth=0.8, label=s_name)
     if epsilon:
         for s in (-1, 1):
             ax[3].axhline(s * epsilon, color="0.5", linewidth=0.8, linestyle=":")
-    ax[3].set_ylabel("S [m/s]")
+    ax[3].set_ylabel(f"{s_name} [{s_unit}]")
     ax[3].set_xlabel("time [s]")
     for a in ax:
         a.grid(True, alpha=0.3)

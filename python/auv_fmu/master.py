@@ -103,7 +103,8 @@ def _time_args(times):
 
 
 def closed_loop(plant, controller, stop_time=60.0, step=0.01, master="gauss-seidel", plant_start=None,
-                controller_start=None, mapping=None, progress=None, start_time=0.0, record=None):
+                controller_start=None, mapping=None, progress=None, start_time=0.0, record=None,
+                input_schedule=None):
     """Fixed-step co-simulation of a plant FMU and a controller FMU.
 
     plant, controller: .fmu paths (instantiated here and freed at the end) or Slaves in the
@@ -111,7 +112,13 @@ def closed_loop(plant, controller, stop_time=60.0, step=0.01, master="gauss-seid
     (see connections(); mapping renames controller variables into the plant's names): the sensors
     from plant outputs to controller inputs, the actuators (delta_e) from controller outputs to plant
     inputs. Controller inputs that are no plant output (y_cmd) keep their start values (set them
-    through controller_start).
+    through controller_start), unless input_schedule drives them.
+
+    input_schedule: None or {controller input: f(t)} for Real controller inputs that no plant output
+    feeds (e.g. {"y_cmd": piecewise_constant([(0, 50), (60, 20)])}). The master sets f(t_i) at every
+    communication point t_i together with the sensors (so over [t_i, t_i+1] the controller holds
+    f(t_i), with either master), and f(t_0) in initialization mode, after controller_start (which it
+    overrides). The result holds "controller.<input>": f(t_i) at every communication point.
 
     Initialization: both FMUs enter initialization mode with their start values, the plant's
     outputs are copied to the controller's sensor inputs and the controller's outputs to the plant's
@@ -139,7 +146,8 @@ def closed_loop(plant, controller, stop_time=60.0, step=0.01, master="gauss-seid
     every communication step (the last call is 1.0).
 
     A failed FMI call raises FmiError naming the FMU, the function and the time (with the FMU's
-    message); a missing mapped variable MissingVariable."""
+    message); a missing mapped or scheduled variable MissingVariable; a scheduled variable that is no
+    unconnected Real controller input FmuError; a schedule entry that is not callable TypeError."""
     master = normalize_master(master)
     times = communication_points(start_time, stop_time, step)
     owned = []
@@ -150,27 +158,52 @@ def closed_loop(plant, controller, stop_time=60.0, step=0.01, master="gauss-seid
         if not isinstance(controller, Slave):
             controller = Slave(controller, role="controller")
             owned.append(controller)
-        return _run(plant, controller, times, master, plant_start, controller_start, mapping, progress, record)
+        return _run(plant, controller, times, master, plant_start, controller_start, mapping, progress, record,
+                    input_schedule)
     finally:
         for s in reversed(owned):
             s.close()
 
 
-def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, progress, record):
+def scheduled_inputs(ctrl, sensors, input_schedule):
+    """The names and functions of input_schedule ({controller input: f(t)}), checked: each a Real
+    input of the controller that no sensor connection feeds, each f callable."""
+    names, functions = [], []
+    fed = {c for _, c in sensors}
+    for name, f in dict(input_schedule or {}).items():
+        v = ctrl.variables.get(name)
+        if v is None:
+            raise MissingVariable(f"{ctrl.label} has no variable {name!r} (in the input schedule)")
+        if v.causality != "input" or v.type != "Real":
+            raise FmuError(f"{ctrl.label}: {name} is a {v.type} {v.causality}; the input schedule drives Real inputs")
+        if name in fed:
+            raise FmuError(f"{ctrl.label}: input {name} is fed by the plant; it cannot also be scheduled")
+        if not callable(f):
+            raise TypeError(f"input schedule of {name}: expected a function of time, got {type(f).__name__}")
+        names.append(name)
+        functions.append(f)
+    return names, functions
+
+
+def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, progress, record, input_schedule):
     n = len(times) - 1
     sensors, actuators = connections(plant, ctrl, mapping)
+    s_names, s_funcs = scheduled_inputs(ctrl, sensors, input_schedule)
     p_out = [v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"]
     c_out = [v.name for v in ctrl.md.modelVariables if v.causality == "output" and v.type == "Real"]
     if record is None:
-        p_rec, c_rec = p_out, c_out
+        p_rec, c_rec, s_rec = p_out, c_out, s_names
     else:
         record = list(record)
         bad = [k for k in record if not ((k.startswith(PLANT_PREFIX) and k[len(PLANT_PREFIX):] in p_out)
-                                         or (k.startswith(CONTROLLER_PREFIX) and k[len(CONTROLLER_PREFIX):] in c_out))]
+                                         or (k.startswith(CONTROLLER_PREFIX)
+                                             and k[len(CONTROLLER_PREFIX):] in c_out + s_names))]
         if bad:
-            raise MissingVariable(f"cannot record {bad}: not an output of the plant or the controller")
+            raise MissingVariable(f"cannot record {bad}: not an output of the plant or the controller "
+                                  "(nor a scheduled input)")
         p_rec = [n_ for n_ in p_out if PLANT_PREFIX + n_ in record]
         c_rec = [n_ for n_ in c_out if CONTROLLER_PREFIX + n_ in record]
+        s_rec = [n_ for n_ in s_names if CONTROLLER_PREFIX + n_ in record]
     # One fmi2GetReal per FMU and step reads into that step's row of the record: first the values
     # the other FMU is given (in the order of its value references), then the other recorded
     # outputs; so each fmi2SetReal passes a pointer to the start of the row just read.
@@ -193,6 +226,18 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
     ns_, na_, npr_, ncr_ = (ctypes.c_size_t(k) for k in (ns, na, npr, ncr))
     t_args, h_args = _time_args(times)
     true_ = ctypes.c_int(1)
+    # the scheduled inputs: one fmi2SetReal of f(t_i) per step, recorded in rec_s
+    nsch = len(s_names)
+    rec_s = np.zeros((n + 1, nsch))
+    sch_vr, sch_buf, nsch_ = ctrl.vrs(s_names), (ctypes.c_double * max(nsch, 1))(), ctypes.c_size_t(nsch)
+
+    def set_scheduled(i):
+        t = times[i]
+        for k, f in enumerate(s_funcs):
+            sch_buf[k] = rec_s[i, k] = float(f(t))
+        s = c_set(cc, sch_vr, nsch_, sch_buf)
+        if s > FMI2_WARNING:
+            raise ctrl.error("fmi2SetReal", s, t)
 
     def check(inst, function, status, t):
         if status > FMI2_WARNING:
@@ -202,6 +247,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
     plant.enter_initialization(times[0], stop_time, plant_start)
     ctrl.enter_initialization(times[0], stop_time, controller_start)
     t0 = times[0]
+    if nsch:
+        set_scheduled(0)
     check(plant, "fmi2GetReal", p_get(pc, p_vr, npr_, prow), t0)
     check(ctrl, "fmi2SetReal", c_set(cc, s_vr, ns_, prow), t0)
     check(ctrl, "fmi2GetReal", c_get(cc, c_vr, ncr_, crow), t0)
@@ -220,6 +267,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
         if s > FMI2_WARNING:
             raise plant.error("fmi2GetReal", s, t)
         if gauss_seidel:
+            if nsch and i > 0:  # (row 0: set in initialization)
+                set_scheduled(i)
             s = c_set(cc, s_vr, ns_, prow)
             if s > FMI2_WARNING:
                 raise ctrl.error("fmi2SetReal", s, t)
@@ -234,6 +283,10 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
                 s = c_set(cc, s_vr, ns_, prow)
                 if s > FMI2_WARNING:
                     raise ctrl.error("fmi2SetReal", s, t)
+                if nsch and i > 0:
+                    set_scheduled(i)
+            elif nsch:  # the last row: recorded, not applied to any step
+                rec_s[i] = [float(f(t)) for f in s_funcs]
         if i == n:
             break
         s = p_set(pc, a_vr, na_, crow)
@@ -254,6 +307,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
         result[PLANT_PREFIX + name] = rec_p[:, p_read.index(name)].copy()
     for name in c_rec:
         result[CONTROLLER_PREFIX + name] = rec_c[:, c_read.index(name)].copy()
+    for name in s_rec:
+        result[CONTROLLER_PREFIX + name] = rec_s[:, s_names.index(name)].copy()
     return result
 
 
