@@ -1,16 +1,21 @@
 """auv_fmu.monte_carlo (python -m auv_fmu monte-carlo): the Monte Carlo robustness study on Dask
-(small sweeps, like CI's).
+(small sweeps, like CI's: 8 runs each).
 
 Each sweep runs the command in a subprocess (its own LocalCluster, or --scheduler with a cluster
 this module starts); the CSV is checked against the study's definition: the draws, the ranges,
-and one settled and one unsettled row re-simulated here, in this process, with
-auv_fmu.master.closed_loop on fresh instances from the CSV's factors.
+and rows re-simulated here, in this process, with auv_fmu.master.closed_loop on fresh instances
+from the CSV's factors, their figures (settling and the smoothness of delta_e) computed here from
+the definitions. Sweeps: the forward vehicle with the default controller (the pitch cascade), the
+stern vehicle with the fin servo (the same draws), the paper's law (--controller-parameters
+paper-law.json: it chatters) and the depth law with known terms (depth-known-terms.json).
 """
 
 import csv
+import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +24,10 @@ from auv_fmu.case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
 from conftest import REPO_ROOT
 
 STUDY = [sys.executable, "-m", "auv_fmu", "monte-carlo"]
+CONTROLLER_SETS = REPO_ROOT / "target" / "fmu" / "parameter-sets" / "NnDepthController"
+DELTA_MAX = math.radians(30.0)
+OUTCOMES = ["settled", "final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg",
+            "reversals_per_s", "saturated_share", "max_rate_deg_s", "smooth"]
 SPREAD = 0.3
 SEED = 7
 NONZERO_K = ["k11", "k18", "k21", "k22", "k232", "k29", "k31", "k32", "k37", "k39"]
@@ -50,16 +59,14 @@ def factor_columns():
 
 
 @pytest.fixture(scope="module")
-def plant_defaults(plant_fmu):
-    from fmpy import read_model_description
-
-    return {v.name: float(v.start) for v in read_model_description(plant_fmu).modelVariables
-            if v.start is not None and v.type == "Real"}
+def fin_servo(stern_plane_path):
+    with open(Path(stern_plane_path).parent / "fin-servo.json", encoding="utf-8") as f:
+        return json.load(f)
 
 
 @pytest.fixture(scope="module")
 def sweep(plant_fmu, controller_fmu, tmp_path_factory):
-    """8 runs, 2 workers, seed 7 (the paper's law)."""
+    """8 runs, 2 workers, seed 7 (the forward vehicle, the controller's defaults: the pitch cascade)."""
     out = tmp_path_factory.mktemp("mc_sweep")
     proc = run_study(out, "--runs", 8, "--workers", 2, "--seed", SEED)
     return out, proc, read_csv(out / "runs.csv")
@@ -97,39 +104,108 @@ def test_sweep_draws_are_in_range_and_from_the_seed(sweep, mc):
     assert all(len({r[c] for r in rows}) == 8 for c in factor_columns())
 
 
-def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, plant_defaults, row):
+def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, base, row, controller_start=CASE_STUDY_CONTROLLER,
+                              extra_plant=None):
+    """Row `row` re-simulated: base {k: nominal} (a vehicle's parameter set) scaled by the row's factors,
+    its disturbances, extra_plant (the fin servo) over it; figures from the definitions (settled: |y_e - 50|
+    <= 0.1 m over 50-60 s; sign changes of delta_e between consecutive samples over 50-60 s, samples with
+    |delta_e| <= 1e-6 rad having no sign, per second; share of samples at |delta_e| >= 30 deg; max
+    |difference quotient| of delta_e over the samples from 10 s; smooth: <= 1/s and <= 60 deg/s)."""
     start = dict(CASE_STUDY_PLANT)
+    start.update(base)
+    start.update(extra_plant or {})
     for k in NONZERO_K:
-        start[k] = plant_defaults[k] * float(row[f"factor_{k}"])
+        start[k] = base[k] * float(row[f"factor_{k}"])
     start["k28"], start["k38"] = float(row["k28"]), float(row["k38"])
     res = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=60.0, step=0.01, master="gauss-seidel",
-                            plant_start=start, controller_start=CASE_STUDY_CONTROLLER)
-    t, y = res["time"], res["plant.y_e"]
+                            plant_start=start, controller_start=controller_start)
+    t, y, d = res["time"], res["plant.y_e"], res["controller.delta_e"]
     late = t >= 50.0 - 1e-9
     max_err = float(np.max(np.abs(y[late] - 50.0)))
+    signed = d[late][np.abs(d[late]) > 1e-6]
+    reversals = int(np.sum(np.sign(signed[1:]) != np.sign(signed[:-1]))) / 10.0
+    after = t >= 10.0 - 1e-9
+    rate = float(np.max(np.abs(np.diff(d[after]) / np.diff(t[after])))) * 180.0 / math.pi
     return {
         "settled": max_err <= 0.1,
         "final_error_m": float(y[-1] - 50.0),
         "max_err_50_60_m": max_err,
         "max_abs_theta_deg": float(np.max(np.abs(res["plant.theta"]))) * 180.0 / math.pi,
-        "max_abs_delta_e_deg": float(np.max(np.abs(res["controller.delta_e"]))) * 180.0 / math.pi,
+        "max_abs_delta_e_deg": float(np.max(np.abs(d))) * 180.0 / math.pi,
+        "reversals_per_s": reversals,
+        "saturated_share": float(np.mean(np.abs(d[late]) >= DELTA_MAX * (1 - 1e-9))),
+        "max_rate_deg_s": rate,
+        "smooth": reversals <= 1.0 and rate <= 60.0,
     }
 
 
-def test_rows_match_closed_loop_rerun(sweep, cosim, plant_fmu, controller_fmu, plant_defaults):
+def _assert_row_is(row, ref):
+    for flag in ("settled", "smooth"):
+        assert row[flag] == ("1" if ref[flag] else "0"), (row["run"], flag)
+    assert float(row["final_error_m"]) == ref["final_error_m"], row["run"]
+    assert float(row["max_err_50_60_m"]) == ref["max_err_50_60_m"], row["run"]
+    for key in ("max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share", "max_rate_deg_s"):
+        assert float(row[key]) == pytest.approx(ref[key], rel=1e-12, abs=1e-12), (row["run"], key)
+
+
+def test_rows_match_closed_loop_rerun(sweep, cosim, plant_fmu, controller_fmu, forward_plane):
     """The first settled and the first unsettled row (where the sweep has them), re-simulated in
     this process with cosim.closed_loop from the CSV's factors: the same outcome, bit for bit."""
     _, _, rows = sweep
+    assert list(rows[0])[1 + len(NONZERO_K) + 2:] == OUTCOMES + ["error"]
     picked = [next((r for r in rows if r["settled"] == flag), None) for flag in ("1", "0")]
     picked = [r for r in picked if r is not None]
     assert picked
     for row in picked:
-        ref = _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, plant_defaults, row)
-        assert row["settled"] == ("1" if ref["settled"] else "0"), row["run"]
-        assert float(row["final_error_m"]) == ref["final_error_m"], row["run"]
-        assert float(row["max_err_50_60_m"]) == ref["max_err_50_60_m"], row["run"]
-        assert float(row["max_abs_theta_deg"]) == pytest.approx(ref["max_abs_theta_deg"], rel=1e-12, abs=0)
-        assert float(row["max_abs_delta_e_deg"]) == pytest.approx(ref["max_abs_delta_e_deg"], rel=1e-12, abs=0)
+        _assert_row_is(row, _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, forward_plane, row))
+
+
+@pytest.fixture(scope="module")
+def stern_servo_sweep(sweep, scheduler, tmp_path_factory):
+    """The same 8 draws (seed 7) on the stern vehicle with the fin servo."""
+    out = tmp_path_factory.mktemp("mc_stern_servo")
+    proc = run_study(out, "--runs", 8, "--seed", SEED, "--scheduler", scheduler, "--vehicle", "stern", "--fin-servo")
+    return out, proc, read_csv(out / "runs.csv")
+
+
+def test_draws_do_not_depend_on_the_vehicle(sweep, stern_servo_sweep):
+    drawn = ["run"] + factor_columns() + list(DISTURBANCES)
+    forward, stern = sweep[2], stern_servo_sweep[2]
+    assert [[r[c] for c in drawn] for r in forward] == [[r[c] for c in drawn] for r in stern]
+    # ... but another vehicle: the outcomes differ
+    assert [r["final_error_m"] for r in forward] != [r["final_error_m"] for r in stern]
+    assert "vehicle:        stern (stern-plane.json) + fin servo" in stern_servo_sweep[1].stdout
+    assert "vehicle:        forward (forward-plane.json), no fin servo" in sweep[1].stdout
+
+
+def test_stern_servo_rows_match_closed_loop_rerun(stern_servo_sweep, cosim, plant_fmu, controller_fmu, stern_plane,
+                                                  forward_plane, fin_servo):
+    """Two rows of the stern + servo sweep re-simulated here from the stern-plane set (k29 > 0, the
+    forward set's opposite) and fin-servo.json; every run of the default controller settles and is smooth."""
+    _, proc, rows = stern_servo_sweep
+    assert stern_plane["k29"] == -forward_plane["k29"] > 0
+    for row in (rows[0], rows[5]):
+        _assert_row_is(row, _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, stern_plane, row,
+                                                      extra_plant=fin_servo))
+    assert all(r["settled"] == "1" and r["smooth"] == "1" and r["error"] == "" for r in rows), proc.stdout
+    assert "both:           8/8 settled and smooth (100.0 %)" in proc.stdout
+
+
+def test_paper_law_chatters(scheduler, tmp_path, cosim, plant_fmu, controller_fmu, forward_plane):
+    """--controller-parameters paper-law.json ({"structure": 2}): delta_e is a +-30 deg band in every
+    run (spec section 4), so no run is smooth; one row re-simulated here."""
+    paper_law = CONTROLLER_SETS / "paper-law.json"
+    proc = run_study(tmp_path, "--runs", 8, "--seed", SEED, "--scheduler", scheduler,
+                     "--controller-parameters", paper_law)
+    rows = read_csv(tmp_path / "runs.csv")
+    assert all(r["smooth"] == "0" and r["error"] == "" for r in rows)
+    # the settled ones chatter (a run that does not settle may instead sit at one limit)
+    assert all(float(r["reversals_per_s"]) > 20 and float(r["saturated_share"]) > 0.9 for r in rows
+               if r["settled"] == "1")
+    assert "smooth:         0/8 smooth (0.0 %)" in proc.stdout and "controller:     paper-law.json" in proc.stdout
+    row = next(r for r in rows if r["settled"] == "1")
+    _assert_row_is(row, _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, forward_plane, row,
+                                                  controller_start={**CASE_STUDY_CONTROLLER, "structure": 2}))
 
 
 def test_same_seed_one_worker_gives_identical_rows(sweep, tmp_path):
@@ -161,12 +237,15 @@ def test_different_seed_on_existing_cluster_gives_different_factors(sweep, sched
 
 
 def test_known_terms_settles_all(scheduler, tmp_path):
+    """The depth law with known terms (depth-known-terms.json; --controller over the file): settles and is
+    smooth (spec section 4)."""
     proc = run_study(tmp_path, "--runs", 8, "--seed", SEED, "--scheduler", scheduler,
+                     "--controller-parameters", CONTROLLER_SETS / "depth-known-terms.json",
                      "--controller", "known_terms=true")
     rows = read_csv(tmp_path / "runs.csv")
     assert len(rows) == 8
-    assert all(r["settled"] == "1" and r["error"] == "" for r in rows), proc.stdout
-    assert "--controller known_terms=true" in proc.stdout
+    assert all(r["settled"] == "1" and r["smooth"] == "1" and r["error"] == "" for r in rows), proc.stdout
+    assert "depth-known-terms.json --controller known_terms=true" in proc.stdout
     assert (tmp_path / "monte_carlo.png").is_file()
 
 
@@ -194,8 +273,12 @@ def test_options_are_typed_by_the_model_description(mc, controller_md, plant_md)
 
 
 @pytest.mark.parametrize("args", [["--controller", "hidden=1.5"], ["--plant", "k28=0.1"], ["--plant", "nope=1"],
-                                  ["--spread", "1.5"], ["--runs", "0"]])
+                                  ["--spread", "1.5"], ["--runs", "0"], ["--controller-parameters", "missing.json"],
+                                  ["--controller-parameters", "BAD_NAME"], ["--controller-parameters", "BAD_TYPE"]])
 def test_bad_options_exit_2_before_starting_a_cluster(tmp_path, args):
+    (tmp_path / "BAD_NAME").write_text('{"structure": 2, "no_such_gain": 1.0}')
+    (tmp_path / "BAD_TYPE").write_text('{"hidden": 2.5}')
+    args = [str(tmp_path / a) if a.startswith("BAD_") else a for a in args]
     proc = run_study(tmp_path, "--runs", 2, *args, check=False)
     assert proc.returncode == 2, proc.stderr
     assert "monte_carlo:" in proc.stderr

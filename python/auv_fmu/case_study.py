@@ -136,8 +136,8 @@ def summary(m, args, label=None):
         f"  max |theta|:                {m['max_abs_theta_deg']:.2f} deg",
         f"  max |delta_e|:              {m['max_abs_delta_e_deg']:.2f} deg",
         f"  {'delta_e, ' + format(w0, 'g') + '-' + format(w1, 'g') + ' s:':<28}"
-        f"{fmt(m['reversals_per_s'], '', 1)} sign reversals/s, at +-delta_max {fmt(100.0 * m['saturated_share'], '', 1)} "
-        "% of the time",
+        f"{fmt(m['reversals_per_s'], '', 1)} sign reversals/s, "
+        f"at +-delta_max {fmt(100.0 * m['saturated_share'], '', 1)} % of the time",
         f"  {'max fin rate after ' + format(m['rate_after'], 'g') + ' s:':<28}{m['max_rate_deg_s']:.4g} deg/s",
         f"  smooth:                     {'yes' if m['smooth'] else 'no'} (criterion: <= {mt.SMOOTH_REVERSALS_PER_S:g} "
         f"reversal/s and <= {mt.SMOOTH_RATE_DEG_S:g} deg/s)",

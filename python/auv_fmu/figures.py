@@ -165,15 +165,22 @@ def plot_doublet(result, path, title):
     plt.close(fig)
 
 
-def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolerance):
+def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolerance, settled=None):
+    """passed: the runs that passed (settled and smooth); settled (optional): those that settled, so
+    that a settled run that failed (chattered) is shown apart from one that did not settle."""
     plt = _pyplot()
     passed = np.asarray(passed, dtype=bool)
     errored = np.asarray(errored, dtype=bool)
+    settled = passed if settled is None else np.asarray(settled, dtype=bool)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5))
     cx, cy = ranked[0][2], ranked[1][2] if len(ranked) > 1 else ranked[0][2]
     x, y = np.asarray(table[cx]), np.asarray(table[cy])
-    failed = ~passed & ~errored
-    ax1.scatter(x[passed], y[passed], s=14, c="tab:green", marker="o", label=f"settled ({passed.sum()})")
+    failed = ~settled & ~errored
+    rough = settled & ~passed & ~errored
+    ax1.scatter(x[passed], y[passed], s=14, c="tab:green", marker="o",
+                label=f"{'settled' if settled is passed else 'settled and smooth'} ({passed.sum()})")
+    if rough.any():
+        ax1.scatter(x[rough], y[rough], s=18, c="tab:orange", marker="^", label=f"settled, not smooth ({rough.sum()})")
     ax1.scatter(x[failed], y[failed], s=22, c="tab:red", marker="x", label=f"not settled ({failed.sum()})")
     if errored.any():
         ax1.scatter(x[errored], y[errored], s=22, c="k", marker="s", label=f"raised ({errored.sum()})")
@@ -188,7 +195,7 @@ def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolera
     if math.isnan(ranked[0][1]):
         ax1.set_title("pass/fail over the first two factors\n(one outcome for all runs: no correlation)", fontsize=10)
     else:
-        ax1.set_title("pass/fail over the two drawn quantities most correlated\nwith settling (point-biserial r)",
+        ax1.set_title("pass/fail over the two drawn quantities most correlated\nwith passing (point-biserial r)",
                       fontsize=10)
     ax1.grid(True, alpha=0.3)
     ax1.legend(loc="best", fontsize=8, framealpha=0.9)
@@ -201,8 +208,7 @@ def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolera
         if hi <= lo:
             lo, hi = lo / 2, hi * 2
         bins = np.logspace(np.log10(lo), np.log10(hi), 40)
-        data = [np.abs(np.asarray(table["final_error_m"]))[passed & ok & (err > 0)],
-                np.abs(np.asarray(table["final_error_m"]))[~passed & ok & (err > 0)]]
+        data = [err[settled & ok & (err > 0)], err[~settled & ok & (err > 0)]]
         ax2.hist(data, bins=bins, stacked=True, color=["tab:green", "tab:red"], label=["settled", "not settled"])
         ax2.set_xscale("log")
         ax2.axvline(settled_tolerance, color="0.3", linestyle=":", linewidth=1,

@@ -1,17 +1,24 @@
 """Monte Carlo robustness study of the depth loop: many random vehicles, the 60 s case study each.
 
-Each run scales every nonzero plant coefficient k (the plant's nonzero default start values of
-k11..k39: k11, k18, k21, k22, k232, k29, k31, k32, k37, k39) by its own factor drawn from
-U[1 - spread, 1 + spread], sets the constant disturbances k28 ~ U[-0.5, 0.5] and k38 ~ U[-0.2, 0.2]
-(0 by default), co-simulates the paper's case study (auv_fmu.case_study's start values, 60 s,
-Gauss-Seidel, h = 10 ms) with target/fmu/AuvDepthPlant.fmu and target/fmu/NnDepthController.fmu,
-and records: settled (|y_e - y_cmd| <= 0.1 m over 50-60 s, y_cmd = 50 m), the final error
-y_e(60 s) - y_cmd, max |theta| and max |delta_e|. A run that raises counts as not settled; its
-message goes into the CSV and the study goes on.
+The base vehicle is the plant FMU's parameter set forward-plane.json (--vehicle forward, the
+defaults) or stern-plane.json (--vehicle stern: only the plane's force coefficient k29 differs), plus
+fin-servo.json's values (tau_delta, delta_rate_max) with --fin-servo. Each run scales every plant
+coefficient k that is nonzero by default (k11, k18, k21, k22, k232, k29, k31, k32, k37, k39) by its
+own factor drawn from U[1 - spread, 1 + spread] (k = the base vehicle's value times the factor), sets
+the constant disturbances k28 ~ U[-0.5, 0.5] and k38 ~ U[-0.2, 0.2] (0 by default), co-simulates the
+paper's case study (auv_fmu.case_study's start values, 60 s, Gauss-Seidel, h = 10 ms) with
+target/fmu/AuvDepthPlant.fmu and target/fmu/NnDepthController.fmu (the controller's defaults, the
+pitch cascade, or --controller-parameters FILE.json and --controller NAME=VALUE over them), and
+records: settled (|y_e - y_cmd| <= 0.1 m over 50-60 s, y_cmd = 50 m), the final error
+y_e(60 s) - y_cmd, max |theta|, max |delta_e| and the smoothness of the fin command delta_e
+(auv_fmu.metrics): sign reversals/s and share at +-delta_max over 50-60 s, max fin command rate
+after 10 s, smooth (<= 1 reversal/s and <= 60 deg/s). A run that raises counts as neither settled
+nor smooth; its message goes into the CSV and the study goes on.
 
 All random numbers are drawn up front in this process from numpy.random.default_rng(seed): one
 row of 12 uniforms per run (the 10 factors in the order above, then k28, then k38), so run i is
-the same vehicle whatever the number of runs, workers or the scheduling.
+the same vehicle whatever the number of runs, workers or the scheduling, and has the same factors
+and disturbances whatever --vehicle and --fin-servo.
 
 The runs execute on Dask distributed: a LocalCluster of W single-threaded worker processes, or
 the existing cluster at --scheduler ADDRESS (the FMUs, and this package where a worker lacks it,
@@ -20,15 +27,18 @@ worker) and reuses them across runs with fmi2Reset; each run is master.closed_lo
 recording only what the study needs.
 
 Writes to --out (default out/monte_carlo):
-  runs.csv         one row per run: run index, factors, disturbances, settled, errors, message
-  monte_carlo.png  pass/fail over the two drawn quantities most correlated with failure, and a
-                   histogram of |final error| (log axis)
-and prints a summary (pass rate, runs/s, wall time, workers, options). A progress bar goes to
-stderr. Exit code 0 when the study completed (whatever the pass rate), 2 on bad options.
+  runs.csv         one row per run: run index, factors, disturbances, settled, errors, max |theta|,
+                   max |delta_e|, reversals/s, share at the limit, max fin rate, smooth, message
+  monte_carlo.png  pass (settled and smooth) / fail over the two drawn quantities most correlated
+                   with failure, and a histogram of |final error| (log axis)
+and prints a summary (settled %, smooth %, both %, worst final error, worst fin rate, max |theta|,
+max |delta_e|, runs/s, wall time, workers, options). A progress bar goes to stderr. Exit code 0
+when the study completed (whatever the pass rate), 2 on bad options.
 
 Usage: python -m auv_fmu monte-carlo --runs 1000 --spread 0.3 --seed 1 --workers 2
-           [--scheduler tcp://HOST:PORT] [--controller known_terms=true] [--controller sigma=0.1]
-           [--plant key=value ...] [--out DIR] [--batch-size B] [--step 0.01]
+           [--vehicle forward|stern] [--fin-servo] [--scheduler tcp://HOST:PORT]
+           [--controller-parameters target/fmu/parameter-sets/NnDepthController/paper-law.json]
+           [--controller NAME=VALUE ...] [--plant NAME=VALUE ...] [--out DIR] [--batch-size B] [--step 0.01]
 """
 
 import argparse
@@ -53,7 +63,8 @@ from .case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
 from .figures import plot_monte_carlo
 from .fmu import FmiError, Slave
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop
-from .util import BUILD_HINT, default_controller_fmu, default_plant_fmu, parse_assignments  # noqa: F401
+from .util import (BUILD_HINT, check_start_values, default_controller_fmu, default_plant_fmu,  # noqa: F401
+                   load_json, parameter_set, parse_assignments)
 
 DEFAULT_PLANT_FMU = default_plant_fmu()
 DEFAULT_CONTROLLER_FMU = default_controller_fmu()
@@ -63,11 +74,24 @@ SETTLE_FROM = 50.0  # s
 STOP_TIME = 60.0
 DEFAULT_STEP = 0.01
 RECORD = (PLANT_PREFIX + "y_e", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e")  # what a run needs
+VEHICLES = {"forward": "forward-plane", "stern": "stern-plane"}  # --vehicle: the plant FMU's parameter set
+FIN_SERVO = "fin-servo"  # --fin-servo: the plant FMU's parameter set added to every run
+DEFAULT_DELTA_MAX = math.radians(30.0)  # rad, the controller's default (the share at the limit uses its value)
+OUTCOME_COLUMNS = ["settled", "final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg",
+                   "reversals_per_s", "saturated_share", "max_rate_deg_s", "smooth"]
 
 
 # ---------------------------------------------------------------------------
 # Model descriptions, options, draws (client side)
 # ---------------------------------------------------------------------------
+
+
+def _start(md, name):
+    """The start value of md's variable name as a float (None if it has none or no such variable)."""
+    for v in md.modelVariables:
+        if v.name == name:
+            return float(v.start) if v.start is not None else None
+    return None
 
 
 def scaled_coefficients(plant_md):
@@ -157,15 +181,23 @@ class _Pair:
         self.ctrl.forget_messages()
 
 
-def run_outcome(result, y_cmd):
+def run_outcome(result, y_cmd, delta_max=DEFAULT_DELTA_MAX):
     """The study's record of one simulation result (closed_loop's, with at least RECORD): settled,
-    final error, max |y_e - y_cmd| over 50-60 s, max |theta| and max |delta_e| in degrees."""
+    final error, max |y_e - y_cmd| over 50-60 s, max |theta| and max |delta_e| in degrees, and the
+    smoothness of delta_e (auv_fmu.metrics): sign reversals/s and share at +-delta_max over 50-60 s,
+    max fin command rate after 10 s (deg/s), smooth."""
     t, y = result["time"], result[PLANT_PREFIX + "y_e"]
-    max_err = mt.max_abs_error(t, y, y_cmd, (SETTLE_FROM, STOP_TIME))
+    d = result[CONTROLLER_PREFIX + "delta_e"]
+    window = (SETTLE_FROM, STOP_TIME)
+    max_err = mt.max_abs_error(t, y, y_cmd, window)
     settled = max_err is not None and bool(max_err <= SETTLED_TOLERANCE)
+    reversals = mt.reversals_per_second(t, d, window)
+    rate = mt.max_rate_deg_s(t, d, mt.RATE_AFTER)
     return {"settled": settled, "final_error_m": float(y[-1] - y_cmd), "max_err_50_60_m": max_err,
             "max_abs_theta_deg": mt.max_abs(result[PLANT_PREFIX + "theta"]) * mt.DEG,
-            "max_abs_delta_e_deg": mt.max_abs(result[CONTROLLER_PREFIX + "delta_e"]) * mt.DEG}
+            "max_abs_delta_e_deg": mt.max_abs(d) * mt.DEG,
+            "reversals_per_s": reversals, "saturated_share": mt.saturated_share(t, d, delta_max, window),
+            "max_rate_deg_s": rate, "smooth": mt.is_smooth(reversals, rate)}
 
 
 def _extract_once(key, plant_fmu, controller_fmu):
@@ -207,7 +239,8 @@ def _pair_for(key, plant_fmu, controller_fmu):
     return pair
 
 
-def run_batch(runs, study, plant_fmu, controller_fmu, controller_start, y_cmd, stop_time=STOP_TIME, step=DEFAULT_STEP):
+def run_batch(runs, study, plant_fmu, controller_fmu, controller_start, y_cmd, stop_time=STOP_TIME, step=DEFAULT_STEP,
+              delta_max=DEFAULT_DELTA_MAX):
     """Simulate [(run index, plant start values), ...] on this thread's reused pair of instances.
     Returns [(run index, outcome dict with "error": "" or the message, and "cpu_s": the thread's
     CPU time for the run), ...]; never raises for a failing run."""
@@ -219,7 +252,7 @@ def run_batch(runs, study, plant_fmu, controller_fmu, controller_start, y_cmd, s
             pair.prepare()
             result = closed_loop(pair.plant, pair.ctrl, stop_time=stop_time, step=step, master="gauss-seidel",
                                  plant_start=plant_start, controller_start=controller_start, record=RECORD)
-            outcome = run_outcome(result, y_cmd)
+            outcome = run_outcome(result, y_cmd, delta_max)
             outcome["error"] = ""
         except Exception as exc:  # the run failed: recorded, not settled; the next run resets
             outcome = failed_outcome(f"{type(exc).__name__}: {exc}")
@@ -231,7 +264,8 @@ def run_batch(runs, study, plant_fmu, controller_fmu, controller_start, y_cmd, s
 def failed_outcome(message):
     nan = float("nan")
     return {"settled": False, "final_error_m": nan, "max_err_50_60_m": nan, "max_abs_theta_deg": nan,
-            "max_abs_delta_e_deg": nan, "error": " ".join(str(message).split())}
+            "max_abs_delta_e_deg": nan, "reversals_per_s": nan, "saturated_share": nan, "max_rate_deg_s": nan,
+            "smooth": False, "error": " ".join(str(message).split())}
 
 
 def free_all(key=None):
@@ -350,14 +384,14 @@ def _ship_package(client):
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def execute(client, batches, key, args, controller_start, y_cmd, progress):
+def execute(client, batches, key, args, controller_start, y_cmd, progress, delta_max=DEFAULT_DELTA_MAX):
     """Submit the batches, collect [(run index, outcome)]; a batch whose task fails (e.g. a worker
     died) records its runs as failed with the task's error."""
     from distributed import as_completed
 
     futures = client.map(run_batch, batches, study=key, plant_fmu=os.path.abspath(args.plant_fmu),
                          controller_fmu=os.path.abspath(args.controller_fmu), controller_start=controller_start,
-                         y_cmd=y_cmd, stop_time=STOP_TIME, step=args.step, pure=False)
+                         y_cmd=y_cmd, stop_time=STOP_TIME, step=args.step, delta_max=delta_max, pure=False)
     batch_of = {f.key: b for f, b in zip(futures, batches)}
     results = []
     for future in as_completed(futures):
@@ -418,14 +452,22 @@ def parse_args(argv=None, prog=None):
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="--controller/--plant: name=value start values, typed per the FMU's "
                                         "model description (Real, Integer, Boolean true/false), applied over "
-                                        "the case study's; the defaults are the paper's law.")
+                                        "the case study's and --controller-parameters; the controller's default "
+                                        "is the pitch cascade (paper-law.json: the paper's depth law).")
     ap.add_argument("--runs", type=int, default=100, help="number of random vehicles (default 100)")
     ap.add_argument("--spread", type=float, default=0.3, help="factors ~ U[1-spread, 1+spread] (default 0.3)")
     ap.add_argument("--seed", type=int, default=0, help="seed of numpy.random.default_rng (default 0)")
     ap.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
     ap.add_argument("--scheduler", help="address of an existing Dask scheduler (then --workers is ignored)")
+    ap.add_argument("--vehicle", choices=sorted(VEHICLES), default="forward",
+                    help="the base vehicle: the plant FMU's parameter set forward-plane (default) or stern-plane")
+    ap.add_argument("--fin-servo", action="store_true",
+                    help="add the plant FMU's parameter set fin-servo (tau_delta, delta_rate_max) to every run")
+    ap.add_argument("--controller-parameters", metavar="FILE.json",
+                    help="JSON {name: value} of controller start values, e.g. "
+                         "target/fmu/parameter-sets/NnDepthController/paper-law.json")
     ap.add_argument("--controller", action="append", default=[], metavar="NAME=VALUE",
-                    help="controller start value, e.g. known_terms=true or sigma=0.1 (repeatable)")
+                    help="controller start value over --controller-parameters, e.g. sigma=0.1 (repeatable)")
     ap.add_argument("--plant", action="append", default=[], metavar="NAME=VALUE",
                     help="plant start value (repeatable); a scaled k's value is its nominal one")
     ap.add_argument("--out", default=os.path.join("out", "monte_carlo"), help="output directory")
@@ -462,20 +504,36 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     try:
         plant_opts = parse_assignments(args.plant, plant_md, "plant")
         controller_opts = parse_assignments(args.controller, controller_md, "controller")
-    except ValueError as exc:
+        vehicle = check_start_values(parameter_set(args.plant_fmu, VEHICLES[args.vehicle]), plant_md, "plant",
+                                     f"--vehicle {args.vehicle}")
+        servo = check_start_values(parameter_set(args.plant_fmu, FIN_SERVO), plant_md, "plant", "--fin-servo") \
+            if args.fin_servo else {}
+        controller_file = {}
+        if args.controller_parameters:
+            controller_file = check_start_values(load_json(args.controller_parameters), controller_md, "controller",
+                                                 f"--controller-parameters {args.controller_parameters}")
+    except (ValueError, OSError, zipfile.BadZipFile) as exc:
+        return bad(str(exc))
+    except SystemExit as exc:  # load_json: an unreadable file
         return bad(str(exc))
     drawn = [name for name, _, _ in DISTURBANCES if name in plant_opts]
     if drawn:
         return bad(f"--plant {', '.join(drawn)}: drawn by the study, cannot be set")
 
+    # the factors scale the base vehicle's coefficients; which ones are scaled (and so the draws) does not
+    # depend on the vehicle: the plant's nonzero defaults
     coefficient_names = scaled_coefficients(plant_md)
-    defaults = {v.name: float(v.start) for v in plant_md.modelVariables if v.name in coefficient_names}
-    nominal = {name: float(plant_opts.get(name, defaults[name])) for name in coefficient_names}
     base_plant = dict(CASE_STUDY_PLANT)
+    base_plant.update(vehicle)
+    base_plant.update(servo)
     base_plant.update(plant_opts)
+    nominal = {name: float(base_plant[name]) if name in base_plant else float(_start(plant_md, name))
+               for name in coefficient_names}
     controller_start = dict(CASE_STUDY_CONTROLLER)
+    controller_start.update(controller_file)
     controller_start.update(controller_opts)
     y_cmd = float(controller_start["y_cmd"])
+    delta_max = float(controller_start.get("delta_max", _start(controller_md, "delta_max") or DEFAULT_DELTA_MAX))
 
     factors, disturbances = draw_runs(args.runs, args.spread, args.seed, coefficient_names)
     runs = [(i, run_plant_start(base_plant, nominal, coefficient_names, factors[i], disturbances[i]))
@@ -513,7 +571,7 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         t_ready = time.monotonic()
         progress = Progress(args.runs)
         try:
-            results = execute(client, batches, key, args, controller_start, y_cmd, progress)
+            results = execute(client, batches, key, args, controller_start, y_cmd, progress, delta_max)
         finally:
             progress.close()
         t_done = time.monotonic()
@@ -530,7 +588,7 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     outcomes = dict(results)
     factor_cols = [f"factor_{name}" for name in coefficient_names]
     dist_cols = [name for name, _, _ in DISTURBANCES]
-    result_cols = ["settled", "final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg", "error"]
+    result_cols = OUTCOME_COLUMNS + ["error"]
     header = ["run"] + factor_cols + dist_cols + result_cols
     rows = []
     for i in range(args.runs):
@@ -545,42 +603,82 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     csv_path = os.path.join(args.out, "runs.csv")
     write_runs_csv(csv_path, header, rows)
 
-    passed = np.array([r["settled"] for r in rows], dtype=bool)
+    settled = np.array([r["settled"] for r in rows], dtype=bool)
+    smooth = np.array([r["smooth"] for r in rows], dtype=bool)
+    both = settled & smooth
     errored = np.array([bool(r["error"]) for r in rows], dtype=bool)
-    table = {c: np.array([r[c] for r in rows], dtype=float) for c in factor_cols + dist_cols + ["final_error_m"]}
-    ranked = ranking(factor_cols + dist_cols, table, passed)
-    options = " ".join([f"--controller {s}" for s in args.controller] + [f"--plant {s}" for s in args.plant]) \
-        or "none (the paper's law)"
+    numeric = ["final_error_m", "max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share",
+               "max_rate_deg_s"]
+    table = {c: np.array([r[c] for r in rows], dtype=float) for c in factor_cols + dist_cols + numeric}
+    ranked = ranking(factor_cols + dist_cols, table, both)
+    vehicle_text = f"{args.vehicle} ({VEHICLES[args.vehicle]}.json)" + (
+        f" + fin servo ({FIN_SERVO}.json: " + ", ".join(f"{k} {v:g}" for k, v in servo.items()) + ")"
+        if servo else ", no fin servo")
+    controller_text = " ".join(([os.path.basename(args.controller_parameters)] if args.controller_parameters else [])
+                               + [f"--controller {x}" for x in args.controller]) or "defaults (pitch cascade)"
+    options = f"vehicle {args.vehicle}{' + fin servo' if servo else ''}; controller {controller_text}" + (
+        "; " + " ".join(f"--plant {x}" for x in args.plant) if args.plant else "")
     png_path = os.path.join(args.out, "monte_carlo.png")
-    plot_monte_carlo(png_path, table, passed, errored, ranked,
+    plot_monte_carlo(png_path, table, both, errored, ranked,
                      f"Monte Carlo: {args.runs} runs, spread {args.spread:g}, seed {args.seed}, "
-                     f"{int(passed.sum())} settled; options: {options}", SETTLED_TOLERANCE)
+                     f"{int(settled.sum())} settled, {int(smooth.sum())} smooth, {int(both.sum())} both\n{options}",
+                     SETTLED_TOLERANCE, settled=settled)
     t_end = time.monotonic()
 
     compute = t_done - t_ready
     cpu = sum(o.get("cpu_s", 0.0) for o in outcomes.values())
     wall = t_end - t_start
-    finite = np.isfinite(table["final_error_m"])
     where = f"scheduler {args.scheduler}" if args.scheduler else "LocalCluster"
+
+    def share(mask, what):
+        return f"{int(mask.sum())}/{args.runs} {what} ({100.0 * mask.mean():.1f} %)"
+
+    def worst(col, unit, digits=3, absolute=False, scale=1.0):
+        x = table[col] * scale
+        x = np.abs(x) if absolute else x
+        ok = np.isfinite(x)
+        if not ok.any():
+            return "n/a"
+        i = int(np.nanargmax(np.where(ok, x, -np.inf)))
+        return f"{x[i]:.{digits}g} {unit} (run {i})"
+
+    def correlated(outcome, what):
+        r = ranking(factor_cols + dist_cols, table, outcome)
+        if math.isnan(r[0][1]):
+            return f"  most correlated with {what}: n/a (all runs had the same outcome)"
+        return f"  most correlated with {what}: " + ", ".join(
+            f"{col} {rr:+.2f}" for _, rr, col in r[:4] if not math.isnan(rr))
+
+    finite = np.isfinite(table["final_error_m"])
+    first_error = int(np.argmax(errored))
     lines = [
         f"monte carlo: {args.runs} runs, spread {args.spread:g}, seed {args.seed}, h = {args.step:g} s, "
         f"{STOP_TIME:g} s, gauss-seidel",
+        f"  vehicle:        {vehicle_text}",
+        f"  controller:     {controller_text}",
         f"  options:        {options}",
         f"  workers:        {n_workers} ({n_threads} threads, {where}), {len(batches)} tasks of up to {size} runs",
-        f"  pass rate:      {int(passed.sum())}/{args.runs} settled ({100.0 * passed.mean():.1f} %; "
-        f"|y_e - {y_cmd:g}| <= {SETTLED_TOLERANCE:g} m over {SETTLE_FROM:g}-{STOP_TIME:g} s)",
-        f"  raised:         {int(errored.sum())}" + (f" (first: run {int(np.argmax(errored))}: "
-                                                     f"{rows[int(np.argmax(errored))]['error']})" if errored.any() else ""),
-        f"  |final error|:  median {np.median(np.abs(table['final_error_m'][finite])):.3g} m, "
-        f"max {np.max(np.abs(table['final_error_m'][finite])):.3g} m" if finite.any() else "  |final error|:  n/a",
+        f"  pass rate:      {share(settled, 'settled')}; |y_e - {y_cmd:g}| <= {SETTLED_TOLERANCE:g} m over "
+        f"{SETTLE_FROM:g}-{STOP_TIME:g} s",
+        f"  smooth:         {share(smooth, 'smooth')}; delta_e: <= {mt.SMOOTH_REVERSALS_PER_S:g} sign reversal/s "
+        f"over {SETTLE_FROM:g}-{STOP_TIME:g} s and fin command rate after {mt.RATE_AFTER:g} s "
+        f"<= {mt.SMOOTH_RATE_DEG_S:g} deg/s",
+        f"  both:           {share(both, 'settled and smooth')}",
+        f"  raised:         {int(errored.sum())}"
+        + (f" (first: run {first_error}: {rows[first_error]['error']})" if errored.any() else ""),
+        (f"  |final error|:  median {np.median(np.abs(table['final_error_m'][finite])):.3g} m, worst "
+         + worst("final_error_m", "m", absolute=True)) if finite.any() else "  |final error|:  n/a",
+        f"  fin command:    worst rate after {mt.RATE_AFTER:g} s {worst('max_rate_deg_s', 'deg/s', digits=4)}, "
+        f"most reversals {worst('reversals_per_s', '/s')}, "
+        f"most time at +-delta_max {worst('saturated_share', '%', scale=100.0)}",
+        f"  max |theta|:    {worst('max_abs_theta_deg', 'deg')}; max |delta_e|: {worst('max_abs_delta_e_deg', 'deg')}",
         f"  throughput:     {args.runs / compute:.2f} runs/s ({compute:.2f} s computing)",
         f"  worker CPU:     {cpu:.2f} s in the runs ({1000.0 * cpu / args.runs:.1f} ms/run), "
         f"{100.0 * cpu / (compute * max(n_threads, 1)):.0f} % of {n_threads} worker thread(s) x the computing time"
         + (" (a low share: the machine was busy with other work)" if cpu < 0.75 * compute * max(n_threads, 1) else ""),
         f"  wall time:      {wall:.2f} s (cluster start and stop, CSV and figure included)",
-        "  most correlated with settling: " + ", ".join(
-            f"{col} {rr:+.2f}" for _, rr, col in ranked[:4] if not math.isnan(rr)) if not math.isnan(ranked[0][1])
-        else "  most correlated with settling: n/a (all runs had the same outcome)",
+        correlated(settled, "settling"),
+        correlated(smooth, "smoothness"),
         f"wrote {csv_path}",
         f"wrote {png_path}",
     ]

@@ -6,6 +6,7 @@ import json
 import os
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 from .fmu import convert
@@ -46,6 +47,51 @@ def load_json(path):
     return data
 
 
+PARAMETER_SETS = "resources/parameter-sets/"  # where packaging puts an FMU's parameter sets
+
+
+def parameter_set(fmu_path, name):
+    """The parameter set `name` ({name: value}) shipped in the FMU (resources/parameter-sets/name.json);
+    ValueError naming the sets it has when it has no such set."""
+    with zipfile.ZipFile(fmu_path) as zf:
+        member = f"{PARAMETER_SETS}{name}.json"
+        try:
+            data = json.loads(zf.read(member))
+        except KeyError:
+            have = sorted(Path(n).stem for n in zf.namelist() if n.startswith(PARAMETER_SETS) and n.endswith(".json"))
+            raise ValueError(f"{fmu_path} has no parameter set {name!r} (it has: {', '.join(have) or 'none'})") \
+                from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{fmu_path}: parameter set {name!r} is not a JSON object")
+    return data
+
+
+def _settable(variables, name, what, source):
+    v = variables.get(name)
+    if v is None:
+        settable = sorted(n for n, x in variables.items() if x.causality in ("parameter", "input"))
+        raise ValueError(f"{source}: the {what} has no variable {name!r} "
+                         f"(parameters and inputs: {', '.join(settable)})")
+    if v.causality not in ("parameter", "input") or v.variability == "constant":
+        raise ValueError(f"{source}: {name} is a {v.variability} {v.causality}, not settable")
+    return v
+
+
+def check_start_values(values, md, what, source):
+    """{name: value} (e.g. a JSON parameter set) typed per the model description, like
+    parse_assignments; ValueError naming source and the variable for an unknown or unsettable name or
+    a value of the wrong type."""
+    variables = {v.name: v for v in md.modelVariables}
+    out = {}
+    for name, value in values.items():
+        v = _settable(variables, name, what, source)
+        try:
+            out[name] = convert(v, value)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{source}: {name} is {v.type}: {exc}") from None
+    return out
+
+
 def parse_assignments(items, md, what):
     """['name=value', ...] -> {name: value} typed per the model description (Real -> float,
     Integer/Enumeration -> int, Boolean -> bool, String -> str). Only parameters and inputs
@@ -58,13 +104,7 @@ def parse_assignments(items, md, what):
         name, text = name.strip(), text.strip()
         if not sep or not name:
             raise ValueError(f"--{what} {item!r}: expected name=value")
-        v = variables.get(name)
-        if v is None:
-            settable = sorted(n for n, x in variables.items() if x.causality in ("parameter", "input"))
-            raise ValueError(f"--{what} {item!r}: the {what} has no variable {name!r} "
-                             f"(parameters and inputs: {', '.join(settable)})")
-        if v.causality not in ("parameter", "input") or v.variability == "constant":
-            raise ValueError(f"--{what} {item!r}: {name} is a {v.variability} {v.causality}, not settable")
+        v = _settable(variables, name, what, f"--{what} {item!r}")
         try:
             out[name] = convert(v, text)
         except ValueError as exc:
