@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The main job: build the FMUs, run the plant's open-loop doublet and the closed-loop case study
-# (the headline result: out/case_study.csv, fig4_depth.png, fig5_delta_e.png, adaptation.png).
+# The main job: build the FMUs, run the plant's open-loop doublet, the closed-loop case study (the
+# headline result: out/case_study.csv and case_study_paper_law.csv, fig4_depth.png, fig5_delta_e.png with
+# the default pitch cascade beside the paper's law, adaptation.png) and the mission profile (out/mission.csv,
+# mission.png: 50, 20, 80 m over 180 s, both vehicles, with and without the fin servo).
 # Usage: bash scripts/main-job.sh   (from anywhere; results in <repo>/out)
 set -euo pipefail
 
@@ -22,7 +24,10 @@ echo "== main-job: the closed loop as SSP file and container FMU (target/fmu/Auv
 echo "== main-job: plant doublet response"
 .venv/bin/python -m auv_fmu doublet --out out
 
-echo "== main-job: closed-loop case study (paper section 5; Gauss-Seidel, h = 10 ms, 60 s)"
+echo "== main-job: closed-loop case study (paper section 5; Gauss-Seidel, h = 10 ms, 60 s; default and paper's law)"
 .venv/bin/python -m auv_fmu case-study --out out
+
+echo "== main-job: mission profile (50 m, 20 m at 60 s, 80 m at 120 s; Gauss-Seidel, h = 10 ms; both vehicles, fin servo)"
+.venv/bin/python -m auv_fmu mission --out out
 
 echo "== main-job: done; results in $ROOT/out"

@@ -139,7 +139,7 @@ def run(*cmd):
 def test_cli_lists_its_subcommands_and_refuses_unknown_ones():
     proc = run("-m", "auv_fmu", "--help")
     assert proc.returncode == 0
-    for name in ("case-study", "doublet", "monte-carlo", "check", "bench-cosim"):
+    for name in ("case-study", "doublet", "mission", "monte-carlo", "check", "bench-cosim"):
         assert f"  {name} " in proc.stdout
     proc = run("-m", "auv_fmu", "frobnicate")
     assert proc.returncode == 2 and "unknown subcommand 'frobnicate'" in proc.stderr

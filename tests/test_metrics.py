@@ -95,6 +95,14 @@ def test_a_jump_after_10_s_is_its_size_over_the_step():
     assert mt.max_rate_deg_s(t, d) == pytest.approx(300.0, rel=1e-9)
 
 
+def test_rate_until_ignores_what_happens_after_the_window():
+    t = np.arange(6001) * 0.01
+    d = np.where(t < 40.0 - 1e-9, 0.0, math.radians(3.0)) + math.radians(2.0) * t  # 2 deg/s, 3 deg jump at 40 s
+    assert mt.max_rate_deg_s(t, d, after=10.0, until=39.99) == pytest.approx(2.0, rel=1e-9)
+    assert mt.max_rate_deg_s(t, d, after=10.0, until=40.0) == pytest.approx(302.0, rel=1e-9)  # the jump's pair
+    assert mt.max_rate_deg_s(t, d, after=40.0, until=60.0) == pytest.approx(2.0, rel=1e-9)
+
+
 def test_smooth_needs_few_reversals_and_a_slow_rate():
     assert mt.is_smooth(0.0, 10.0)
     assert mt.is_smooth(1.0, 60.0)  # both limits inclusive

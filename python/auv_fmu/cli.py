@@ -7,6 +7,7 @@ import sys
 COMMANDS = {
     "case-study": ("case_study", "the paper's case study: closed-loop dive to 50 m, CSV, figures, summary"),
     "doublet": ("doublet", "the plant's open-loop response to a depth-plane doublet"),
+    "mission": ("mission", "mission profile: depth commands 50, 20, 80 m over 180 s, both vehicles, CSV, figure"),
     "monte-carlo": ("monte_carlo", "Monte Carlo robustness study on Dask (random vehicles)"),
     "check": ("check", "co-simulation check of any plant and controller FMU (CI, JUnit XML)"),
     "bench-cosim": ("bench_cosim", "wall time per step of the closed loop through the master"),

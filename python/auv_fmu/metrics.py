@@ -125,12 +125,14 @@ def saturated_share(t, d, delta_max, window=SETTLE_WINDOW):
     return float(np.mean(np.abs(x) >= delta_max * (1.0 - AT_LIMIT))) if len(x) else float("nan")
 
 
-def max_rate_deg_s(t, d, after=RATE_AFTER):
+def max_rate_deg_s(t, d, after=RATE_AFTER, until=None):
     """max |d delta/dt| in deg/s, from finite differences of consecutive samples, over the pairs of
-    samples both at or after `after` (0 if there is no such pair)."""
+    samples both at or after `after` (and at or before `until`, when given; 0 if there is no such pair)."""
     t = np.asarray(t, dtype=float)
     d = np.asarray(d, dtype=float)
     keep = t >= after - TIME_TOL
+    if until is not None:
+        keep &= t <= until + TIME_TOL
     t, d = t[keep], d[keep]
     if len(t) < 2:
         return 0.0

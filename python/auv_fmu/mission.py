@@ -1,0 +1,204 @@
+"""Mission profile: a sequence of depth commands flown by the closed loop, for both vehicles.
+
+The depth command y_cmd (the controller's input) is 50 m from t = 0 (the vehicle starts at 0 m),
+20 m from 60 s and 80 m from 120 s, 180 s in all; the master changes it between communication steps
+(master.closed_loop's input_schedule). Gauss-Seidel, h = 10 ms, the controller's defaults (the pitch
+cascade, or --controller-parameters), four runs: the forward-plane and the stern-plane vehicle (the
+plant FMU's parameter sets), each without and with the fin servo (fin-servo.json). Writes to <out>:
+  mission.csv   time, y_cmd, and per run <run>.y_e, .y_ref, .theta, .delta_e, .delta_applied (SI units)
+  mission.png   depth and command, pitch, delta_e vs. time (one color per vehicle; the servo runs dashed)
+and prints per run and leg: max |y_e - cmd| over the last 10 s of the leg, max |theta| over the leg,
+sign reversals/s of delta_e over the last 10 s of the leg, max fin command rate over the leg (from
+10 s on, as everywhere), settled (<= 0.1 m) and smooth (<= 1 reversal/s, <= 60 deg/s).
+Exit code 0 when the runs completed (whatever the figures), 1 if a simulation raised, 2 on bad options.
+
+Usage: python -m auv_fmu mission [--out out] [--step 0.01] [--master gauss-seidel|jacobi]
+           [--runs forward,stern,forward_servo,stern_servo] [--controller-parameters JSON]
+           [--plant-fmu PATH] [--controller-fmu PATH]
+"""
+
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+
+from . import metrics as mt
+from .case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop, piecewise_constant
+from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, parameter_set
+
+LEGS = ((0.0, 50.0), (60.0, 20.0), (120.0, 80.0))  # (from t [s], depth command [m])
+STOP_TIME = 180.0
+DEFAULT_STEP = 0.01
+TAIL = 10.0  # s: the settling and reversal figures of a leg are taken over its last TAIL seconds
+SETTLED = 0.1  # m
+# run name -> (vehicle parameter set of the plant FMU, fin servo)
+RUNS = {"forward": ("forward-plane", False), "stern": ("stern-plane", False),
+        "forward_servo": ("forward-plane", True), "stern_servo": ("stern-plane", True)}
+FIN_SERVO = "fin-servo"
+SIGNALS = (PLANT_PREFIX + "y_e", CONTROLLER_PREFIX + "y_ref", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e",
+           PLANT_PREFIX + "delta_applied")
+DEFAULT_DELTA_MAX = math.radians(30.0)
+
+
+def leg_windows(legs=LEGS, stop_time=STOP_TIME):
+    """[(t_start, t_end, command)] of the legs."""
+    ends = [t for t, _ in legs[1:]] + [stop_time]
+    return [(float(t0), float(t1), float(cmd)) for (t0, cmd), t1 in zip(legs, ends)]
+
+
+def fly(plant, controller, plant_start, controller_start=None, legs=LEGS, stop_time=STOP_TIME, step=DEFAULT_STEP,
+        master="gauss-seidel", progress=None, record=SIGNALS):
+    """One mission: closed_loop with y_cmd = the legs' piecewise-constant command (held over each
+    step, changed by the master at the legs' start times). Returns closed_loop's dict (record and
+    controller.y_cmd)."""
+    start = dict(CASE_STUDY_CONTROLLER)
+    start.update(controller_start or {})
+    return closed_loop(plant, controller, stop_time=stop_time, step=step, master=master,
+                       plant_start=dict(CASE_STUDY_PLANT, **plant_start), controller_start=start,
+                       input_schedule={"y_cmd": piecewise_constant(list(legs))}, progress=progress,
+                       record=list(record) + [CONTROLLER_PREFIX + "y_cmd"])
+
+
+def leg_metrics(t, y_e, theta, delta_e, legs=LEGS, stop_time=STOP_TIME):
+    """Per leg (leg_windows) a dict: t0, t1, cmd, max_err (max |y_e - cmd| over [t1 - 10 s, t1], m),
+    max_abs_theta_deg (over [t0, t1]), reversals_per_s (of delta_e over [t1 - 10 s, t1]),
+    max_rate_deg_s (over the sample pairs in [max(t0, 10 s), t1]), settled (max_err <= 0.1 m), smooth."""
+    out = []
+    for t0, t1, cmd in leg_windows(legs, stop_time):
+        tail = (t1 - TAIL, t1)
+        err = mt.max_abs_error(t, y_e, cmd, tail)
+        rev = mt.reversals_per_second(t, delta_e, tail)
+        rate = mt.max_rate_deg_s(t, delta_e, max(t0, mt.RATE_AFTER), t1)
+        out.append({"t0": t0, "t1": t1, "cmd": cmd, "max_err": err,
+                    "max_abs_theta_deg": mt.max_abs(theta, t, (t0, t1)) * mt.DEG,
+                    "reversals_per_s": rev, "max_rate_deg_s": rate,
+                    "settled": err is not None and err <= SETTLED, "smooth": mt.is_smooth(rev, rate)})
+    return out
+
+
+def parse_args(argv=None, prog=None):
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="out", help="output directory (default: out)")
+    ap.add_argument("--step", type=float, default=DEFAULT_STEP, help="communication step h [s] (default 0.01)")
+    ap.add_argument("--master", choices=MASTERS, default="gauss-seidel")
+    ap.add_argument("--runs", default=",".join(RUNS),
+                    help=f"comma-separated runs out of {', '.join(RUNS)} (default: all)")
+    ap.add_argument("--controller-parameters", help="JSON {name: value} of controller start values")
+    ap.add_argument("--plant-fmu", default=default_plant_fmu())
+    ap.add_argument("--controller-fmu", default=default_controller_fmu())
+    return ap.parse_args(argv)
+
+
+def table(per_run):
+    """The printed figures: per_run = [(run name, [leg dict])]."""
+    lines = [f"{'run':<14} {'leg':<16} {'max|y_e-cmd|':>12} {'max|theta|':>10} {'rev/s':>6} {'max rate':>10} "
+             f"{'settled':>7} {'smooth':>6}",
+             f"{'':<14} {'':<16} {'last 10 s':>12} {'deg':>10} {'10 s':>6} {'deg/s':>10}"]
+    for name, legs in per_run:
+        for m in legs:
+            leg = f"{m['t0']:g}-{m['t1']:g} s {m['cmd']:g} m"
+            lines.append(f"{name:<14} {leg:<16} {m['max_err']:>10.4f} m {m['max_abs_theta_deg']:>10.2f} "
+                         f"{m['reversals_per_s']:>6.1f} {m['max_rate_deg_s']:>10.4g} "
+                         f"{'yes' if m['settled'] else 'NO':>7} {'yes' if m['smooth'] else 'NO':>6}")
+    return "\n".join(lines)
+
+
+def plot(path, results, subtitle):
+    """mission.png: depth and command, theta, delta_e; one color per vehicle, the servo runs dashed."""
+    from .figures import _pyplot
+
+    plt = _pyplot()
+    colors = {"forward-plane": "C0", "stern-plane": "C3"}
+    fig, ax = plt.subplots(3, 1, sharex=True, figsize=(9, 9.5))
+    first = next(iter(results.values()))
+    ax[0].step(first["time"], first[CONTROLLER_PREFIX + "y_cmd"], where="post", color="k", linewidth=0.9,
+               linestyle=":", label="command y_cmd")
+    for name, r in results.items():
+        vehicle, servo = RUNS[name]
+        style = {"color": colors.get(vehicle, "C2"), "linestyle": "--" if servo else "-",
+                 "linewidth": 1.0 if servo else 1.5, "label": name.replace("_", " + ").replace("servo", "fin servo")}
+        t = r["time"]
+        ax[0].plot(t, r[PLANT_PREFIX + "y_e"], **style)
+        ax[1].plot(t, r[PLANT_PREFIX + "theta"] * mt.DEG, **style)
+        ax[2].plot(t, r[CONTROLLER_PREFIX + "delta_e"] * mt.DEG, **style)
+    ax[0].invert_yaxis()
+    ax[0].set_ylabel("depth y_e [m] (down)")
+    ax[1].set_ylabel("pitch theta [deg]")
+    ax[2].set_ylabel("delta_e [deg]")
+    ax[2].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize=8)
+    fig.suptitle("Mission profile: 0 -> 50 m, 20 m at 60 s, 80 m at 120 s\n" + subtitle, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_csv(path, results):
+    import csv
+
+    names = list(results)
+    first = results[names[0]]
+    columns = [("time", first["time"]), ("y_cmd", first[CONTROLLER_PREFIX + "y_cmd"])]
+    for name in names:
+        for key in SIGNALS:
+            columns.append((f"{name}.{key.split('.', 1)[1]}", results[name][key]))
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow([c for c, _ in columns])
+        for row in zip(*(v for _, v in columns)):
+            w.writerow([repr(float(x)) for x in row])
+
+
+def main(argv=None, prog="auv-fmu mission"):
+    args = parse_args(argv, prog)
+    names = [n.strip() for n in args.runs.split(",") if n.strip()]
+    unknown = [n for n in names if n not in RUNS]
+    if unknown or not names:
+        print(f"mission: --runs {args.runs!r}: expected names out of {', '.join(RUNS)}", file=sys.stderr)
+        return 2
+    for path, what in ((args.plant_fmu, "plant"), (args.controller_fmu, "controller")):
+        if not os.path.isfile(path):
+            print(f"mission: the {what} FMU {path} is missing: {BUILD_HINT}", file=sys.stderr)
+            return 2
+    controller_start = load_json(args.controller_parameters) if args.controller_parameters else {}
+    try:
+        sets = {s: parameter_set(args.plant_fmu, s) for s in {RUNS[n][0] for n in names} | {FIN_SERVO}}
+    except ValueError as exc:
+        print(f"mission: {exc}", file=sys.stderr)
+        return 2
+    os.makedirs(args.out, exist_ok=True)
+    results = {}
+    for name in names:
+        vehicle, servo = RUNS[name]
+        plant_start = dict(sets[vehicle], **(sets[FIN_SERVO] if servo else {}))
+        bar = ProgressBar(f"mission {name}, {args.master} h={args.step:g}s")
+        try:
+            results[name] = fly(args.plant_fmu, args.controller_fmu, plant_start, controller_start, step=args.step,
+                                master=args.master, progress=bar)
+        except Exception as exc:  # the FMUs or the master raised: report it and fail
+            bar.close()
+            print(f"mission: simulation failed ({name}): {exc}", file=sys.stderr)
+            return 1
+        bar.close()
+    per_run = [(name, leg_metrics(r["time"], r[PLANT_PREFIX + "y_e"], r[PLANT_PREFIX + "theta"],
+                                  r[CONTROLLER_PREFIX + "delta_e"])) for name, r in results.items()]
+    csv_path, png_path = os.path.join(args.out, "mission.csv"), os.path.join(args.out, "mission.png")
+    write_csv(csv_path, results)
+    controller = os.path.basename(args.controller_parameters) if args.controller_parameters else "controller defaults"
+    subtitle = f"{args.master}, h = {args.step:g} s, {controller}"
+    plot(png_path, results, subtitle)
+    print(f"mission: {', '.join(f'{cmd:g} m from {t:g} s' for t, cmd in LEGS)}, {STOP_TIME:g} s; {subtitle}")
+    print(table(per_run))
+    ok = all(m["settled"] and m["smooth"] for _, legs in per_run for m in legs)
+    print(f"every leg settled (<= {SETTLED:g} m over its last {TAIL:g} s) and smooth: {'yes' if ok else 'NO'}")
+    print(f"wrote {csv_path}\nwrote {png_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
