@@ -181,9 +181,9 @@ def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolera
                 label=f"{'settled' if settled is passed else 'settled and smooth'} ({passed.sum()})")
     if rough.any():
         ax1.scatter(x[rough], y[rough], s=18, c="tab:orange", marker="^", label=f"settled, not smooth ({rough.sum()})")
-    ax1.scatter(x[failed], y[failed], s=22, c="tab:red", marker="x", label=f"not settled ({failed.sum()})")
+    ax1.scatter(x[failed], y[failed], s=40, c="tab:red", marker="x", label=f"not settled ({failed.sum()})", zorder=3)
     if errored.any():
-        ax1.scatter(x[errored], y[errored], s=22, c="k", marker="s", label=f"raised ({errored.sum()})")
+        ax1.scatter(x[errored], y[errored], s=30, c="k", marker="s", label=f"raised ({errored.sum()})", zorder=3)
     r = {col: rr for _, rr, col in ranked}
 
     def label(col):
@@ -198,9 +198,11 @@ def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolera
         ax1.set_title("pass/fail over the two drawn quantities most correlated\nwith passing (point-biserial r)",
                       fontsize=10)
     ax1.grid(True, alpha=0.3)
-    ax1.legend(loc="best", fontsize=8, framealpha=0.9)
+    ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=4, fontsize=8, framealpha=0.9)
 
-    err = np.abs(np.asarray(table["final_error_m"], dtype=float))
+    # the settling criterion's figure when the table has it, else the final error
+    err_col = "max_err_50_60_m" if "max_err_50_60_m" in table else "final_error_m"
+    err = np.abs(np.asarray(table[err_col], dtype=float))
     ok = np.isfinite(err)
     pos = err[ok & (err > 0)]
     if len(pos):
@@ -211,14 +213,20 @@ def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolera
         data = [err[settled & ok & (err > 0)], err[~settled & ok & (err > 0)]]
         ax2.hist(data, bins=bins, stacked=True, color=["tab:green", "tab:red"], label=["settled", "not settled"])
         ax2.set_xscale("log")
+        ax2.set_yscale("log")  # so that a few failing runs show beside hundreds of passing ones
         ax2.axvline(settled_tolerance, color="0.3", linestyle=":", linewidth=1,
                     label=f"{settled_tolerance:g} m")
         ax2.legend(loc="best", fontsize=8)
     else:
-        ax2.text(0.5, 0.5, "no finite final error", ha="center", va="center", transform=ax2.transAxes)
-    ax2.set_xlabel("|y_e(60 s) - y_cmd| [m]")
-    ax2.set_ylabel("runs")
-    ax2.set_title("final error" + (f" ({(~ok).sum()} runs without one)" if (~ok).any() else ""), fontsize=10)
+        ax2.text(0.5, 0.5, "no finite error", ha="center", va="center", transform=ax2.transAxes)
+    if err_col == "max_err_50_60_m":
+        ax2.set_xlabel("max |y_e - y_cmd| over 50-60 s [m]")
+        what = "settling error"
+    else:
+        ax2.set_xlabel("|y_e(60 s) - y_cmd| [m]")
+        what = "final error"
+    ax2.set_ylabel("runs (log)")
+    ax2.set_title(what + (f" ({(~ok).sum()} runs without one)" if (~ok).any() else ""), fontsize=10)
     ax2.grid(True, alpha=0.3)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()

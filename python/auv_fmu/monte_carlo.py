@@ -607,7 +607,7 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     smooth = np.array([r["smooth"] for r in rows], dtype=bool)
     both = settled & smooth
     errored = np.array([bool(r["error"]) for r in rows], dtype=bool)
-    numeric = ["final_error_m", "max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share",
+    numeric = ["final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share",
                "max_rate_deg_s"]
     table = {c: np.array([r[c] for r in rows], dtype=float) for c in factor_cols + dist_cols + numeric}
     ranked = ranking(factor_cols + dist_cols, table, both)
