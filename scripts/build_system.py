@@ -40,7 +40,7 @@ Notes on fmpy (0.3.32) that shape what is written here:
   and delta_e last, and the controller's delta_e depends directly on its inputs, so the
   delta_e given to the plant is the controller's response to the current sensors: a
   Gauss-Seidel step (plant outputs -> controller -> plant input). Its results equal a
-  Gauss-Seidel master's (scripts/cosim.py, master="gauss-seidel"), not a Jacobi master's
+  Gauss-Seidel master's (auv_fmu.master.closed_loop, master="gauss-seidel"), not a Jacobi master's
   (tests/test_container_coupling.py).
 * The OSP system structure (OSP-IS, namespace OSP_NS, format version 0.1) runs in libcosim's
   fixedStep algorithm, which is a Jacobi master: all simulators step, then every connection

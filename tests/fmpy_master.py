@@ -2,7 +2,7 @@
 closed depth loop (tests/test_libcosim.py, test_ecos.py, test_container_coupling.py).
 
 Written from the FMI 2.0 co-simulation API directly (fmpy.fmi2.FMU2Slave), not from
-scripts/cosim.py, so that it is a second implementation of the same two coupling schemes:
+auv_fmu.master, so that it is a second implementation of the same two coupling schemes:
 
 * "jacobi": at t_i read the plant's sensors and the controller's delta_e (computed from the
   sensors of t_i-1), then set both inputs, then step both: a one-step delay on delta_e.
@@ -69,7 +69,7 @@ def closed_loop(plant_fmu, controller_fmu, times, steps=None, master="jacobi", p
     """Run the loop over the communication points `times` (steps[i] is the step passed to
     fmi2DoStep at times[i]; default times[i+1] - times[i]).
 
-    Initialization as scripts/cosim.py and libcosim do it: both FMUs in initialization mode,
+    Initialization as auv_fmu.master and libcosim do it: both FMUs in initialization mode,
     the plant's sensors copied to the controller and its delta_e to the plant, then both exit.
 
     Returns {"time", "plant.<name>" for name in record, "delta_e" (the value the plant was given

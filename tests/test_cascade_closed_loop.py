@@ -1,5 +1,5 @@
 """Closed loop with the pitch cascade (the controller's default structure), issue 8: the forward- and
-stern-plane vehicles, with and without the plant's fin servo, co-simulated by scripts/cosim.py (closed_loop)
+stern-plane vehicles, with and without the plant's fin servo, co-simulated by auv_fmu.master.closed_loop
 for 60 s with the command 50 m; and the depth structure ({"structure": 2}) reproducing the paper's case study.
 
 Acceptance (spec section 5): max |y_e - 50| over 50-60 s <= 0.1 m, max |theta| <= 30 deg, no sign reversal of
