@@ -23,6 +23,9 @@ cargo run --release -p packaging
 echo "== test-all: Rust tests (cargo test --workspace --release)"
 cargo test --workspace --release
 
+echo "== test-all: Rust tests in debug (cargo test --workspace: what a developer types first; debug assertions on)"
+cargo test --workspace
+
 echo "== test-all: export layer and FMU hardening tests under valgrind (scripts/sanitize.sh)"
 bash scripts/sanitize.sh
 

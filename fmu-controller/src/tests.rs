@@ -320,6 +320,8 @@ fn cascade_and_structure_validation_at_initialization() {
 fn cascade_state_round_trips_bit_for_bit_and_continues() {
     let mut c = cascade_flying();
     c.cascade.tau_f = 0.25;
+    // A parameter changed behind the export layer's back: refresh the outputs, as a set would.
+    c.update_outputs();
     for i in 0..70 {
         c.do_step(i as f64 * 0.01, 0.01).unwrap();
     }
