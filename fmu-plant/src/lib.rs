@@ -102,59 +102,68 @@ pub const MIN_SERVO_TIME_CONSTANT: f64 = dynamics::MAX_INTERNAL_STEP;
 type Getter = fn(&AuvDepthPlant) -> f64;
 type Setter = fn(&mut AuvDepthPlant, f64);
 
-/// (name, getter, setter) of each coefficient, in the paper's order.
+/// One coefficient of eq. (1) as a parameter: its value reference (fixed:
+/// SSP files and masters address it by it), unit, role and accessors.
+struct Coefficient {
+    name: &'static str,
+    value_reference: u32,
+    unit: &'static str,
+    description: &'static str,
+    get: Getter,
+    set: Setter,
+}
+
+/// Every coefficient once, in the paper's order: `name = value reference, unit, role;`.
 macro_rules! coefficient_table {
-    ($($k:ident),* $(,)?) => {
-        const COEFFICIENTS: &[(&str, Getter, Setter)] = &[
-            $((stringify!($k), |m| m.k.$k, |m, v| m.k.$k = v)),*
+    ($($k:ident = $vr:literal, $unit:literal, $doc:literal;)*) => {
+        const COEFFICIENTS: &[Coefficient] = &[
+            $(Coefficient {
+                name: stringify!($k),
+                value_reference: $vr,
+                unit: $unit,
+                description: $doc,
+                get: |m| m.k.$k,
+                set: |m, v| m.k.$k = v,
+            }),*
         ];
     };
 }
+#[rustfmt::skip]
 coefficient_table!(
-    k11, k14, k18, k21, k22, k231, k232, k24, k25, k26, k27, k28, k29, k301, k302, k31, k32, k34, k35, k36, k37, k38,
-    k39
+    k11 = 10, "1/m", "k11: drag, dv/dt term k11 v^2 (eq. 1)";
+    k14 = 11, "m/s2", "k14: weight along the path, dv/dt term k14 sin(Theta) (eq. 1)";
+    k18 = 12, "m/s2", "k18: thrust, dv/dt term k18 cos(alpha) (eq. 1)";
+    k21 = 13, "1/m", "k21: lift slope, dalpha/dt term k21 v alpha (eq. 1)";
+    k22 = 14, "1", "k22: pitch-rate coupling, dalpha/dt term k22 omega_z1 (eq. 1)";
+    k231 = 15, "m/s2", "k231: dalpha/dt term k231 alpha cos(alpha)/v (eq. 1)";
+    k232 = 16, "m/s2", "k232: thrust normal component, dalpha/dt term k232 sin(alpha)/v (eq. 1)";
+    k24 = 17, "m/s2", "k24: dalpha/dt term k24 alpha sin(Theta)/v (eq. 1)";
+    k25 = 18, "m/s2", "k25: weight normal to the path, dalpha/dt term k25 cos(Theta)/v (eq. 1)";
+    k26 = 19, "m/s2", "k26: dalpha/dt term k26 cos(theta)/v (eq. 1)";
+    k27 = 20, "m/s2", "k27: dalpha/dt term k27 sin(theta)/v (eq. 1)";
+    k28 = 21, "m/s2", "k28: constant normal force (disturbance), dalpha/dt term k28/v (eq. 1)";
+    k29 = 22, "1/m", "k29: plane force, dalpha/dt term k29 v delta_e (eq. 1); g(x) of eq. (2)";
+    k301 = 23, "1/s2", "k301: domega_z1/dt term k301 sin(alpha) (eq. 1)";
+    k302 = 24, "1/s2", "k302: domega_z1/dt term k302 alpha cos(alpha) (eq. 1)";
+    k31 = 25, "1/m2", "k31: static pitch moment, domega_z1/dt term k31 v^2 alpha (eq. 1)";
+    k32 = 26, "1/m", "k32: pitch damping, domega_z1/dt term k32 v omega_z1 (eq. 1)";
+    k34 = 27, "1/s2", "k34: domega_z1/dt term k34 alpha sin(Theta) (eq. 1)";
+    k35 = 28, "1/s2", "k35: domega_z1/dt term k35 cos(Theta) (eq. 1)";
+    k36 = 29, "1/s2", "k36: domega_z1/dt term k36 cos(theta) (eq. 1)";
+    k37 = 30, "1/s2", "k37: metacentric restoring moment, domega_z1/dt term k37 sin(theta) (eq. 1)";
+    k38 = 31, "1/s2", "k38: constant pitch moment (disturbance), domega_z1/dt term k38 (eq. 1)";
+    k39 = 32, "1/m2", "k39: plane moment, domega_z1/dt term k39 v^2 delta_e (eq. 1)";
 );
 
-/// Unit and role of each coefficient in eq. (1) (v in m/s, angles in rad).
-fn coefficient_doc(name: &str) -> (&'static str, &'static str) {
-    match name {
-        "k11" => ("1/m", "k11: drag, dv/dt term k11 v^2 (eq. 1)"),
-        "k14" => ("m/s2", "k14: weight along the path, dv/dt term k14 sin(Theta) (eq. 1)"),
-        "k18" => ("m/s2", "k18: thrust, dv/dt term k18 cos(alpha) (eq. 1)"),
-        "k21" => ("1/m", "k21: lift slope, dalpha/dt term k21 v alpha (eq. 1)"),
-        "k22" => ("1", "k22: pitch-rate coupling, dalpha/dt term k22 omega_z1 (eq. 1)"),
-        "k231" => ("m/s2", "k231: dalpha/dt term k231 alpha cos(alpha)/v (eq. 1)"),
-        "k232" => ("m/s2", "k232: thrust normal component, dalpha/dt term k232 sin(alpha)/v (eq. 1)"),
-        "k24" => ("m/s2", "k24: dalpha/dt term k24 alpha sin(Theta)/v (eq. 1)"),
-        "k25" => ("m/s2", "k25: weight normal to the path, dalpha/dt term k25 cos(Theta)/v (eq. 1)"),
-        "k26" => ("m/s2", "k26: dalpha/dt term k26 cos(theta)/v (eq. 1)"),
-        "k27" => ("m/s2", "k27: dalpha/dt term k27 sin(theta)/v (eq. 1)"),
-        "k28" => ("m/s2", "k28: constant normal force (disturbance), dalpha/dt term k28/v (eq. 1)"),
-        "k29" => ("1/m", "k29: plane force, dalpha/dt term k29 v delta_e (eq. 1); g(x) of eq. (2)"),
-        "k301" => ("1/s2", "k301: domega_z1/dt term k301 sin(alpha) (eq. 1)"),
-        "k302" => ("1/s2", "k302: domega_z1/dt term k302 alpha cos(alpha) (eq. 1)"),
-        "k31" => ("1/m2", "k31: static pitch moment, domega_z1/dt term k31 v^2 alpha (eq. 1)"),
-        "k32" => ("1/m", "k32: pitch damping, domega_z1/dt term k32 v omega_z1 (eq. 1)"),
-        "k34" => ("1/s2", "k34: domega_z1/dt term k34 alpha sin(Theta) (eq. 1)"),
-        "k35" => ("1/s2", "k35: domega_z1/dt term k35 cos(Theta) (eq. 1)"),
-        "k36" => ("1/s2", "k36: domega_z1/dt term k36 cos(theta) (eq. 1)"),
-        "k37" => ("1/s2", "k37: metacentric restoring moment, domega_z1/dt term k37 sin(theta) (eq. 1)"),
-        "k38" => ("1/s2", "k38: constant pitch moment (disturbance), domega_z1/dt term k38 (eq. 1)"),
-        "k39" => ("1/m2", "k39: plane moment, domega_z1/dt term k39 v^2 delta_e (eq. 1)"),
-        _ => ("1", "coefficient of eq. (1)"),
-    }
-}
-
-/// Value references: input 1, outputs 2-9, coefficients 10-32, delta_max 33,
-/// initial conditions 34-39, servo parameters 40-41, output delta_applied 42.
-const FIRST_COEFFICIENT_VR: u32 = 10;
+// Value references: input 1, outputs 2-9, coefficients 10-32 (in the table above), delta_max 33,
+// initial conditions 34-39, servo parameters 40-41, output delta_applied 42.
 
 fn coefficient_set(name: &'static str, description: &'static str, vehicle: Vehicle) -> ParameterSet {
     let plant = AuvDepthPlant { k: vehicle.coefficients(), ..AuvDepthPlant::default() };
     ParameterSet {
         name,
         description,
-        values: COEFFICIENTS.iter().map(|(n, get, _)| (*n, ParameterValue::Real(get(&plant)))).collect(),
+        values: COEFFICIENTS.iter().map(|c| (c.name, ParameterValue::Real((c.get)(&plant)))).collect(),
     }
 }
 
@@ -192,9 +201,8 @@ impl FmuModel for AuvDepthPlant {
         t.output("Theta", 9, "rad", "Path angle Theta = theta - alpha", &[], |m| m.state.path_angle())
             .initially(&[])
             .initially(&["alpha_0", "theta_0"]);
-        for (i, &(name, get, set)) in COEFFICIENTS.iter().enumerate() {
-            let (unit, description) = coefficient_doc(name);
-            t.parameter(name, FIRST_COEFFICIENT_VR + i as u32, unit, description, get, set);
+        for c in COEFFICIENTS {
+            t.parameter(c.name, c.value_reference, c.unit, c.description, c.get, c.set);
         }
         t.parameter("delta_max", 33, "rad", "Depth-plane deflection limit", |m| m.delta_max, |m, v| m.delta_max = v)
             .range(Some(0.0), Some(std::f64::consts::FRAC_PI_2));
@@ -320,7 +328,7 @@ impl FmuModel for AuvDepthPlant {
     }
 
     fn save_state(&self, out: &mut StateWriter) {
-        let k: Vec<f64> = COEFFICIENTS.iter().map(|(_, get, _)| get(self)).collect();
+        let k: Vec<f64> = COEFFICIENTS.iter().map(|c| (c.get)(self)).collect();
         out.f64s(&k);
         out.f64(self.delta_max);
         out.f64s(&self.initial.to_array());
@@ -331,8 +339,8 @@ impl FmuModel for AuvDepthPlant {
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
         let k = input.f64s_exact(COEFFICIENTS.len())?;
-        for ((_, _, set), value) in COEFFICIENTS.iter().zip(k) {
-            set(self, value);
+        for (c, value) in COEFFICIENTS.iter().zip(k) {
+            (c.set)(self, value);
         }
         self.delta_max = input.f64()?;
         let six = |r: &mut StateReader| -> Result<[f64; 6], DecodeError> { Ok(r.f64s_exact(6)?.try_into().unwrap()) };

@@ -119,3 +119,51 @@ fn delta_applied_is_declared_with_its_direct_dependency_on_delta_e() {
         assert_eq!(info.by_name(name).unwrap().value_reference, vr, "{name}");
     }
 }
+
+#[test]
+fn coefficient_value_references_are_the_published_ones() {
+    // SSP files, OSP files and masters address the coefficients by these numbers: they are part
+    // of the interface and must not follow the table's order.
+    let published = [
+        ("k11", 10),
+        ("k14", 11),
+        ("k18", 12),
+        ("k21", 13),
+        ("k22", 14),
+        ("k231", 15),
+        ("k232", 16),
+        ("k24", 17),
+        ("k25", 18),
+        ("k26", 19),
+        ("k27", 20),
+        ("k28", 21),
+        ("k29", 22),
+        ("k301", 23),
+        ("k302", 24),
+        ("k31", 25),
+        ("k32", 26),
+        ("k34", 27),
+        ("k35", 28),
+        ("k36", 29),
+        ("k37", 30),
+        ("k38", 31),
+        ("k39", 32),
+    ];
+    let info = AuvDepthPlant::info();
+    for (name, vr) in published {
+        assert_eq!(info.by_name(name).map(|v| v.value_reference), Some(vr), "{name}");
+    }
+    // And each reaches its own coefficient: set all to distinct values, then read each back.
+    let accessors = |name: &str| match info.by_name(name).unwrap().access {
+        fmi_export::Access::Real { get, set: Some(set) } => (get, set),
+        _ => panic!("{name} is not a settable Real"),
+    };
+    let mut m = AuvDepthPlant::default();
+    for (name, vr) in published {
+        (accessors(name).1)(&mut m, vr as f64);
+    }
+    for (name, vr) in published {
+        assert_eq!((accessors(name).0)(&m), vr as f64, "{name}");
+    }
+    assert_eq!((m.k.k29, m.k.k39), (22.0, 32.0));
+}
