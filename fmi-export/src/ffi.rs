@@ -417,6 +417,8 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
             if state.is_null() {
                 return null_argument(inst, F, "FMUstate");
             }
+            // A saved state carries outputs that match its inputs.
+            inst.refresh_outputs();
             let snapshot = Snapshot::of(inst);
             if (*state).is_null() {
                 *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;

@@ -29,6 +29,11 @@ pub struct Instance<M: FmuModel> {
     pub(crate) time: f64,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
+    /// Set by fmi2SetXXX: the outputs are recomputed (`update_outputs`) once,
+    /// when something next needs them — a get, a step, a saved state — rather
+    /// than after every set (a master that sets six inputs one call each pays
+    /// one evaluation, not six), as the Reference FMUs' dirty flag does.
+    pub(crate) outputs_stale: bool,
 }
 
 /// A per-model tag: a hash of the modelIdentifier.
@@ -52,6 +57,17 @@ impl<M: FmuModel> Instance<M> {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            outputs_stale: false,
+        }
+    }
+
+    /// Bring the outputs up to date with the inputs and parameters set since
+    /// they were last computed.
+    #[inline]
+    pub fn refresh_outputs(&mut self) {
+        if self.outputs_stale {
+            self.model.update_outputs();
+            self.outputs_stale = false;
         }
     }
 
@@ -135,6 +151,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = MachineState::InitializationMode;
         self.model.update_initial_unknowns();
         self.model.update_outputs();
+        self.outputs_stale = false;
         self.log_event("fmi2EnterInitializationMode");
         Ok(())
     }
@@ -147,6 +164,7 @@ impl<M: FmuModel> Instance<M> {
             Ok(()) => {
                 self.model = candidate;
                 self.model.update_outputs();
+                self.outputs_stale = false;
                 self.state = MachineState::StepComplete;
                 self.log_event(F);
                 Ok(())
@@ -165,6 +183,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn reset(&mut self) -> CallResult {
         self.begin(Function::Reset, "fmi2Reset")?;
         self.model = M::default();
+        self.outputs_stale = false;
         self.state = MachineState::Instantiated;
         self.time = 0.0;
         self.start_time = 0.0;
@@ -189,6 +208,8 @@ impl<M: FmuModel> Instance<M> {
                 return self.error(format!("{F}: step to {} passes the stop time {stop}", t + h));
             }
         }
+        // The model steps from outputs that match its inputs.
+        self.refresh_outputs();
         match self.model.do_step(t, h) {
             Ok(()) => {
                 self.time = t + h;
@@ -240,6 +261,7 @@ impl<M: FmuModel> Instance<M> {
         getter: impl Fn(&Access<M>) -> Option<fn(&M) -> T>,
     ) -> CallResult {
         self.begin(Function::GetValues, f)?;
+        self.refresh_outputs();
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let var = self.lookup(f, vr)?;
             match getter(&var.access) {
@@ -253,6 +275,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
         // Fast path: every reference a Real (what masters ask for each step).
         if Function::GetValues.allows(self.state) {
+            self.refresh_outputs();
             let info = self.info;
             let mut all = true;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
@@ -419,7 +442,7 @@ impl<M: FmuModel> Instance<M> {
         if self.state == MachineState::InitializationMode {
             self.model.update_initial_unknowns();
         }
-        self.model.update_outputs();
+        self.outputs_stale = true;
     }
 
     /// A capability this FMU does not declare: fmi2Error with a message.

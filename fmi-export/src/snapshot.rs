@@ -67,6 +67,8 @@ impl<M: FmuModel> Snapshot<M> {
         instance.time = self.time;
         instance.start_time = self.start_time;
         instance.stop_time = self.stop_time;
+        // Saved after a refresh, or rebuilt by load_state: current.
+        instance.outputs_stale = false;
     }
 
     /// Envelope: magic, format, GUID, payload, FNV-1a checksum of all before.
