@@ -466,6 +466,50 @@ impl Fmu {
     pub fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { (self.api.de_serialize_fmu_state)(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), s) }
     }
+    pub fn set_integers(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        assert_eq!(vrs.len(), values.len());
+        unsafe { (self.api.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    /// This instance's current state, serialized (fmi2GetFMUstate + fmi2SerializeFMUstate).
+    pub fn current_state_bytes(&self) -> Result<Vec<u8>, String> {
+        let mut s = ptr::null_mut();
+        self.ok(self.get_state(&mut s), "fmi2GetFMUstate")?;
+        let bytes = self.serialize(s);
+        self.free_state(&mut s);
+        bytes
+    }
+
+    /// Require fmi2DeSerializeFMUstate of `bytes` to return fmi2Error with no
+    /// state, to log an error naming the function and containing `fragment`,
+    /// and to leave the instance as it was (its serialized state unchanged).
+    pub fn expect_state_rejected(&self, bytes: &[u8], fragment: &str) -> Result<(), String> {
+        let before = self.current_state_bytes()?;
+        self.log.clear();
+        let mut d = ptr::null_mut();
+        let st = self.deserialize(bytes, &mut d);
+        let made_state = !d.is_null();
+        if made_state {
+            self.free_state(&mut d);
+        }
+        if st != ERROR || made_state {
+            return Err(format!("fmi2DeSerializeFMUstate returned {st} (made a state: {made_state}), not fmi2Error"));
+        }
+        let errors: Vec<LogEntry> = self.log.entries().into_iter().filter(|e| e.status == ERROR).collect();
+        match errors.last() {
+            Some(e) if e.message.contains("fmi2DeSerializeFMUstate") && e.message.contains(fragment) => {}
+            _ => return Err(format!("no error message with {fragment:?}: {:?}", self.log.entries())),
+        }
+        // fmi2Error moves the instance to the error state (FMI 2.0 4.2.4):
+        // everything else (times, the model) must be as before.
+        let after = self.current_state_bytes()?;
+        let state_byte = SerialLayout::parse(&before).ok_or("unknown state layout")?.state;
+        let without_state = |b: &[u8]| [&b[..state_byte], &b[state_byte + 1..b.len() - 8]].concat();
+        if without_state(&after) != without_state(&before) {
+            return Err("the rejected restore changed the instance".into());
+        }
+        Ok(())
+    }
 }
 
 impl Drop for Fmu {
@@ -837,6 +881,28 @@ impl SerialLayout {
             model,
             checksum,
         })
+    }
+
+    /// `bytes` (a serialized state of this layout) with the model part
+    /// replaced by `model`: the lengths and the checksum recomputed, so
+    /// that only the model's own checks can reject it.
+    pub fn with_model(&self, bytes: &[u8], model: &[u8]) -> Vec<u8> {
+        let mut b = bytes[..self.model_len].to_vec();
+        b.extend_from_slice(&(model.len() as u64).to_le_bytes());
+        b.extend_from_slice(model);
+        let payload_len = (b.len() - self.state) as u64;
+        b[self.payload_len..self.payload_len + 8].copy_from_slice(&payload_len.to_le_bytes());
+        let sum = crate::bytes::fnv1a64(&b);
+        b.extend_from_slice(&sum.to_le_bytes());
+        b
+    }
+
+    /// `bytes` with the f64 at byte `offset` of the model part replaced by
+    /// `value`, the checksum recomputed.
+    pub fn with_model_f64(&self, bytes: &[u8], offset: usize, value: f64) -> Vec<u8> {
+        let mut model = bytes[self.model.clone()].to_vec();
+        model[offset..offset + 8].copy_from_slice(&value.to_bits().to_le_bytes());
+        self.with_model(bytes, &model)
     }
 
     /// Recompute the checksum after a patch.
