@@ -1036,7 +1036,29 @@ impl FmuModel for NnDepthController {
         if STRUCTURE.item(self.structure).is_none() {
             return Err(DecodeError(format!("structure {} is not one of {}", self.structure, STRUCTURE.listing())));
         }
+        self.check_reachable()?;
         self.update_outputs();
+        Ok(())
+    }
+}
+
+impl NnDepthController {
+    /// Reject a restored adaptive state that do_step could never leave
+    /// behind, whatever the parameters were set to before initialization.
+    /// (k_hat's range and the network's size are not checked: a state saved
+    /// while stepping may be restored with its machine state edited to
+    /// Initialization Mode, where the bounds and `hidden` may change, and
+    /// every state the FMU saves must restore.)
+    fn check_reachable(&self) -> Result<(), DecodeError> {
+        let a = &self.adaptive;
+        // (19): b_hat += h Gamma_w (|S_Delta| w - sigma b_hat) with w >= 0,
+        // from 0: never negative while h Gamma_w sigma <= 1/2 (h at most
+        // MAX_ADAPTATION_STEP; the margin covers rounding).
+        if self.gains.gamma_w * self.gains.sigma * MAX_ADAPTATION_STEP <= 0.5 {
+            if let Some(b) = a.b_hat.iter().find(|b| !(**b >= 0.0)) {
+                return Err(DecodeError(format!("b_hat = {b} is negative: eq. (19) never decreases it below 0")));
+            }
+        }
         Ok(())
     }
 }
