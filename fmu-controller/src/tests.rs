@@ -383,3 +383,20 @@ fn parameter_sets_are_admissible_and_as_the_contract_lists() {
     assert!(cascade.contains(&("theta_max", ParameterValue::Real(0.3490658503988659))));
     assert!(cascade.contains(&("Gamma_k_t", ParameterValue::Real(0.5))));
 }
+
+#[test]
+fn adaptation_substeps_are_at_most_10_ms() {
+    // The documented bound, for both structures: a 20 ms step is two Euler substeps of 10 ms, bit
+    // for bit the same as two 10 ms steps, and not one of 20 ms.
+    for structure in [1, DEPTH] {
+        let mut start = NnDepthController { structure, ..cascade_flying() };
+        start.update_outputs();
+        let mut once = start.clone();
+        once.do_step(0.0, 0.02).unwrap();
+        let mut twice = start.clone();
+        twice.do_step(0.0, 0.01).unwrap();
+        twice.do_step(0.01, 0.01).unwrap();
+        assert_eq!(once, twice, "structure {structure}");
+        assert_ne!(once.adaptive, start.adaptive, "structure {structure}: the step must adapt");
+    }
+}

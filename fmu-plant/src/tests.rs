@@ -167,3 +167,19 @@ fn coefficient_value_references_are_the_published_ones() {
     }
     assert_eq!((m.k.k29, m.k.k39), (22.0, 32.0));
 }
+
+#[test]
+fn internal_steps_are_at_most_10_ms() {
+    // The documented bound: a 20 ms communication step is two RK4 steps of 10 ms, bit for bit,
+    // and not one of 20 ms (which differs by far more than rounding).
+    use crate::dynamics::{integrate, rk4_step};
+    let k = crate::coefficients::Vehicle::FORWARD_PLANE.coefficients();
+    let x = crate::dynamics::State { alpha: 0.05, theta: 0.2, omega_z1: 0.03, ..crate::dynamics::State::AT_REST_30 };
+    let delta = 0.2;
+    let once = integrate(&k, &x, delta, 0.02).unwrap();
+    let twice = integrate(&k, &integrate(&k, &x, delta, 0.01).unwrap(), delta, 0.01).unwrap();
+    assert_eq!(once, twice);
+    assert_eq!(once, rk4_step(&k, &rk4_step(&k, &x, delta, 0.01), delta, 0.01));
+    let single = rk4_step(&k, &x, delta, 0.02);
+    assert!((single.omega_z1 - once.omega_z1).abs() > 1e-12, "a 20 ms RK4 step must differ from two of 10 ms");
+}
