@@ -52,7 +52,7 @@ for line in sys.stdin:
         print(crate + "/" + m["target"]["name"], m["executable"])
 '
 }
-hardening_tests=(--test fmi_random_calls --test fmi_parallel --test fmi_memory --test fmi_sweeps)
+hardening_tests=(--test fmi_random_calls --test fmi_parallel --test fmi_memory --test fmi_sweeps --test state_fields)
 json="$(mktemp)"
 trap 'rm -f "$json"' EXIT
 echo "sanitize: building test binaries ($profile)"

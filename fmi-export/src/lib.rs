@@ -15,9 +15,6 @@ pub mod logging;
 pub mod model;
 pub mod snapshot;
 pub mod state_machine;
-/// Shared code of the model crates' hardening tests (dev-dependency feature).
-#[cfg(feature = "test-support")]
-pub mod test_support;
 pub mod types;
 pub mod units;
 pub mod variables;

@@ -2,3 +2,4 @@
 //! of the model crates; no FMU contains it).
 
 pub mod dependencies;
+pub mod harness;

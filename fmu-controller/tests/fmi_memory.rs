@@ -9,7 +9,7 @@
 //! FMU_HARDENING_CYCLES changes the number of cycles (sanitize.sh lowers it
 //! under valgrind); FMU_HARDENING_SKIP_RSS skips the RSS bound.
 
-use fmi_export::test_support::{self as ts, CountingAlloc, Profile};
+use fmi_testing::harness::{self as ts, CountingAlloc, Profile};
 use fmu_controller::NnDepthController;
 
 #[global_allocator]
@@ -17,7 +17,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 
 #[test]
 fn hardening_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
-    let api = fmi_export::fmi2_api!(fmu_controller::__fmi2_exports);
+    let api = fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports);
     let p = Profile::of::<NnDepthController>()
         .good("v", 5.0, 40.0)
         .good("theta", -0.4, 0.4)

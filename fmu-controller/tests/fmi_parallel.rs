@@ -7,7 +7,7 @@
 //! instance-specific profile); each thread interleaves its three instances
 //! step by step.
 
-use fmi_export::test_support::{self as ts, Profile};
+use fmi_testing::harness::{self as ts, Profile};
 use fmu_controller::NnDepthController;
 
 const H: f64 = 0.01;
@@ -28,7 +28,7 @@ fn sensors(i: usize, k: usize) -> [f64; 6] {
 #[test]
 fn hardening_parallel_instances_match_sequential_bit_for_bit() {
     ts::parallel_matches_sequential(
-        &fmi_export::fmi2_api!(fmu_controller::__fmi2_exports),
+        &fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports),
         &Profile::of::<NnDepthController>(),
         (4, 3, 2000, H),
         |p, i| vec![(p.by_name("y_e").vr, sensors(i, 0)[0])],

@@ -1,20 +1,20 @@
 //! Hardening: random call sequences through the C API of NnDepthController.
 //!
 //! Every returned status is checked against the FMI 2.0 reference model of
-//! `fmi_export::test_support` (state machine, bad arguments, FMU states with
+//! `fmi_testing::harness` (state machine, bad arguments, FMU states with
 //! corrupted bytes), and after each sequence no allocation may be left.
 //! Cases: 2048 random sequences, 1024 mostly valid ones, 512 state round
 //! trips, unless PROPTEST_CASES says otherwise (a failure prints the shrunk
 //! sequence; PROPTEST_RNG_SEED reproduces a run).
 
-use fmi_export::test_support::{self as ts, CountingAlloc, Mix, Profile};
+use fmi_testing::harness::{self as ts, CountingAlloc, Mix, Profile};
 use fmu_controller::NnDepthController;
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
 
 fn api() -> ts::Fmi2Api {
-    fmi_export::fmi2_api!(fmu_controller::__fmi2_exports)
+    fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports)
 }
 
 /// Sensor values of a vehicle in normal operation: for them the law and its

@@ -9,11 +9,11 @@
 //!
 //! Each reports every violation it finds, not only the first.
 
-use fmi_export::test_support::{self as ts, Profile};
+use fmi_testing::harness::{self as ts, Profile};
 use fmu_controller::NnDepthController;
 
 fn api() -> ts::Fmi2Api {
-    fmi_export::fmi2_api!(fmu_controller::__fmi2_exports)
+    fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports)
 }
 
 #[test]

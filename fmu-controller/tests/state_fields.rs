@@ -4,12 +4,12 @@
 //! rejected by fmi2DeSerializeFMUstate with fmi2Error and a message, the
 //! instance unchanged. Both structures (the depth law and the pitch cascade).
 
-use fmi_export::test_support::{self as ts, Fmu, Profile, SerialLayout, Sim};
 use fmi_export::StateReader;
+use fmi_testing::harness::{self as ts, Fmu, Profile, SerialLayout, Sim};
 use fmu_controller::{NnDepthController, DEPTH, PITCH_CASCADE};
 
 fn api() -> ts::Fmi2Api {
-    fmi_export::fmi2_api!(fmu_controller::__fmi2_exports)
+    fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports)
 }
 
 const STRUCTURE: u32 = 52;

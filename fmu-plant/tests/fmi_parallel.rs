@@ -5,7 +5,7 @@
 //! its own delta_e sequence and initial depth; each thread interleaves its
 //! three instances step by step.
 
-use fmi_export::test_support::{self as ts, Profile};
+use fmi_testing::harness::{self as ts, Profile};
 use fmu_plant::AuvDepthPlant;
 
 const H: f64 = 0.01;
@@ -22,7 +22,7 @@ fn delta_e(i: usize, k: usize) -> f64 {
 #[test]
 fn hardening_parallel_instances_match_sequential_bit_for_bit() {
     ts::parallel_matches_sequential(
-        &fmi_export::fmi2_api!(fmu_plant::__fmi2_exports),
+        &fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports),
         &Profile::of::<AuvDepthPlant>(),
         (4, 3, 2000, H),
         |p, i| vec![(p.by_name("y_e_0").vr, 10.0 * i as f64)],

@@ -5,12 +5,12 @@
 //! unchanged. (The settable values are checked like fmi2SetReal by the
 //! export layer; see fmi-export's tests.)
 
-use fmi_export::test_support::{self as ts, Profile, SerialLayout, Sim};
 use fmi_export::StateReader;
+use fmi_testing::harness::{self as ts, Profile, SerialLayout, Sim};
 use fmu_plant::AuvDepthPlant;
 
 fn api() -> ts::Fmi2Api {
-    fmi_export::fmi2_api!(fmu_plant::__fmi2_exports)
+    fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)
 }
 
 const DELTA_E: u32 = 1;

@@ -1,11 +1,10 @@
-//! Test support for FMUs exported with this crate (cargo feature
-//! `test-support`, enabled only through the model crates' dev-dependencies,
-//! so no FMU binary contains it).
+//! Test support for FMUs exported with `fmi-export` (this dev-only crate is a
+//! dev-dependency of the model crates, so no FMU binary contains it).
 //!
 //! The hardening tests of every model crate share this code:
 //!
 //! * [`Fmi2Api`] and [`fmi2_api!`](crate::fmi2_api): a table of the
-//!   `extern "C"` functions that [`export_fmu!`](crate::export_fmu) defined
+//!   `extern "C"` functions that [`export_fmu!`](fmi_export::export_fmu) defined
 //!   in a model crate, so generic code calls the real C symbols. Each test
 //!   binary links exactly one model crate (two would define every `fmi2*`
 //!   symbol twice).
@@ -35,9 +34,9 @@
     clippy::nonminimal_bool
 )]
 
-use crate::types::*;
-use crate::variables::{Access, Causality, Initial, Variability};
-use crate::FmuModel;
+use fmi_export::types::*;
+use fmi_export::variables::{Access, Causality, Initial, Variability};
+use fmi_export::FmuModel;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::{c_char, CStr, CString};
@@ -124,11 +123,11 @@ pub struct Fmi2Api {
 }
 
 /// The [`Fmi2Api`] of the functions that `export_fmu!` defined in a module,
-/// e.g. `fmi_export::fmi2_api!(fmu_plant::__fmi2_exports)`.
+/// e.g. `fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)`.
 #[macro_export]
 macro_rules! fmi2_api {
     ($($m:ident)::+) => {
-        $crate::test_support::Fmi2Api {
+        $crate::harness::Fmi2Api {
             get_types_platform: $($m)::+::fmi2GetTypesPlatform,
             get_version: $($m)::+::fmi2GetVersion,
             set_debug_logging: $($m)::+::fmi2SetDebugLogging,
@@ -241,7 +240,7 @@ unsafe extern "C" fn logger_fixed(
             problems.push("category is NULL".into());
             String::new()
         });
-        if !crate::logging::CATEGORIES.iter().any(|(c, _)| *c == category) {
+        if !fmi_export::logging::CATEGORIES.iter().any(|(c, _)| *c == category) {
             problems.push(format!("category {category:?} is not declared in the modelDescription"));
         }
         let message = match text(format).as_deref() {
@@ -853,7 +852,7 @@ fn f64_at(b: &[u8], i: usize) -> f64 {
 
 impl SerialLayout {
     pub fn parse(b: &[u8]) -> Option<SerialLayout> {
-        if b.get(..8)? != crate::snapshot::SERIAL_MAGIC {
+        if b.get(..8)? != fmi_export::snapshot::SERIAL_MAGIC {
             return None;
         }
         let guid_len = usize::try_from(u64_at(b, 12)?).ok()?;
@@ -892,7 +891,7 @@ impl SerialLayout {
         b.extend_from_slice(model);
         let payload_len = (b.len() - self.state) as u64;
         b[self.payload_len..self.payload_len + 8].copy_from_slice(&payload_len.to_le_bytes());
-        let sum = crate::bytes::fnv1a64(&b);
+        let sum = fmi_export::bytes::fnv1a64(&b);
         b.extend_from_slice(&sum.to_le_bytes());
         b
     }
@@ -907,7 +906,7 @@ impl SerialLayout {
 
     /// Recompute the checksum after a patch.
     pub fn fix_checksum(&self, b: &mut [u8]) {
-        let sum = crate::bytes::fnv1a64(&b[..self.checksum]);
+        let sum = fmi_export::bytes::fnv1a64(&b[..self.checksum]);
         b[self.checksum..].copy_from_slice(&sum.to_le_bytes());
     }
 
@@ -1906,7 +1905,7 @@ impl<'a> Driver<'a> {
         let n = pk.pick(4);
         let names: Vec<Option<CString>> = (0..n)
             .map(|_| match pk.pick(8) {
-                0..=4 => Some(CString::new(pk.one_of(crate::logging::CATEGORIES).0).unwrap()),
+                0..=4 => Some(CString::new(pk.one_of(fmi_export::logging::CATEGORIES).0).unwrap()),
                 5 => Some(CString::new("logNothing").unwrap()),
                 6 => Some(CString::new("").unwrap()),
                 _ => None,
@@ -1914,7 +1913,7 @@ impl<'a> Driver<'a> {
             .collect();
         let ptrs: Vec<fmi2String> = names.iter().map(|s| s.as_ref().map_or(ptr::null(), |s| s.as_ptr())).collect();
         let null_array = n > 0 && pk.rare(1, 8);
-        let known = |s: &CString| crate::logging::CATEGORIES.iter().any(|(c, _)| c.as_bytes() == s.as_bytes());
+        let known = |s: &CString| fmi_export::logging::CATEGORIES.iter().any(|(c, _)| c.as_bytes() == s.as_bytes());
         let bad = null_array || names.iter().any(|s| s.as_ref().is_none_or(|s| !known(s)));
         let exp = self.expect(Call::SetDebugLogging, bad);
         let st = unsafe {
@@ -2044,7 +2043,7 @@ impl<'a> Driver<'a> {
         for (i, w) in b.iter_mut().enumerate() {
             *w = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(i as u32) ^ i as u64;
         }
-        if b[0] == crate::instance::INSTANCE_MAGIC || b[0] == crate::snapshot::SNAPSHOT_MAGIC {
+        if b[0] == fmi_export::instance::INSTANCE_MAGIC || b[0] == fmi_export::snapshot::SNAPSHOT_MAGIC {
             b[0] = !b[0];
         }
         let p = b.as_mut_ptr() as *mut std::ffi::c_void;
