@@ -60,8 +60,10 @@ cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmi-export --l
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${hardening_tests[@]}" >>"$json"
 mapfile -t binaries < <(list_executables <"$json" | sort -u)  # "crate/target path"
-if [ "${#binaries[@]}" -ne 9 ]; then
-    printf 'sanitize: expected 9 test binaries, found %s:\n' "${#binaries[@]}" >&2
+# the export layer's library tests, and each hardening test of each of the two FMU crates
+expected=$((1 + 2 * ${#hardening_tests[@]} / 2))
+if [ "${#binaries[@]}" -ne "$expected" ]; then
+    printf 'sanitize: expected %s test binaries, found %s:\n' "$expected" "${#binaries[@]}" >&2
     printf '  %s\n' "${binaries[@]}" >&2
     exit 2
 fi
