@@ -19,6 +19,22 @@ def _pyplot():
     return plt
 
 
+def save(fig, path, dpi=120):
+    """Lay out, write and close a figure."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    _pyplot().close(fig)
+
+
+def finish(fig, axes, title, path, dpi=120):
+    """Grid and legend on every axis, the figure's title, then save."""
+    for a in axes:
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    save(fig, path, dpi)
+
+
 def moving_average(t, x, window):
     if len(t) < 2:
         return x
@@ -62,9 +78,7 @@ def plot_depth(runs, path, subtitle):
     ax2.legend(loc="best", fontsize=8)
     for a in (ax, ax2):
         a.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _smoothness_text(m):
@@ -95,9 +109,7 @@ def plot_delta_e(runs, path, subtitle):
         ax.legend(loc="upper right", framealpha=0.9, fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle("Control input: depth-plane deflection (cf. the paper's Fig. 5)\n" + subtitle, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def plot_adaptation(result, path, subtitle, k_bounds=None, epsilon=None, k_name="k_hat", s_name="S",
@@ -126,13 +138,7 @@ def plot_adaptation(result, path, subtitle, k_bounds=None, epsilon=None, k_name=
             ax[3].axhline(s * epsilon, color="0.5", linewidth=0.8, linestyle=":")
     ax[3].set_ylabel(f"{s_name} [{s_unit}]")
     ax[3].set_xlabel("time [s]")
-    for a in ax:
-        a.grid(True, alpha=0.3)
-        a.legend(loc="best", fontsize=8)
-    fig.suptitle("Adaptation: k_hat, NN weight norms, b_hat, sliding surface\n" + subtitle, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "Adaptation: k_hat, NN weight norms, b_hat, sliding surface\n" + subtitle, path)
 
 
 def plot_doublet(result, path, title):
@@ -160,9 +166,7 @@ def plot_doublet(result, path, title):
     for a in ax:
         a.grid(True, alpha=0.3)
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolerance, settled=None):
@@ -229,6 +233,4 @@ def plot_monte_carlo(path, table, passed, errored, ranked, title, settled_tolera
     ax2.set_title(what + (f" ({(~ok).sum()} runs without one)" if (~ok).any() else ""), fontsize=10)
     ax2.grid(True, alpha=0.3)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path, dpi=110)

@@ -28,6 +28,7 @@ from . import metrics as mt
 from .case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
 from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop, piecewise_constant
 from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, parameter_set
+from .util import write_csv as util_write_csv
 
 LEGS = ((0.0, 50.0), (60.0, 20.0), (120.0, 80.0))  # (from t [s], depth command [m])
 STOP_TIME = 180.0
@@ -108,7 +109,7 @@ def table(per_run):
 
 def plot(path, results, subtitle):
     """mission.png: depth and command, theta, delta_e; one color per vehicle, the servo runs dashed."""
-    from .figures import _pyplot
+    from .figures import _pyplot, finish
 
     plt = _pyplot()
     colors = {"forward-plane": "C0", "stern-plane": "C3"}
@@ -129,29 +130,17 @@ def plot(path, results, subtitle):
     ax[1].set_ylabel("pitch theta [deg]")
     ax[2].set_ylabel("delta_e [deg]")
     ax[2].set_xlabel("time [s]")
-    for a in ax:
-        a.grid(True, alpha=0.3)
-        a.legend(loc="best", fontsize=8)
-    fig.suptitle("Mission profile: 0 -> 50 m, 20 m at 60 s, 80 m at 120 s\n" + subtitle, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    finish(fig, ax, "Mission profile: 0 -> 50 m, 20 m at 60 s, 80 m at 120 s\n" + subtitle, path, dpi=110)
 
 
 def write_csv(path, results):
-    import csv
-
-    names = list(results)
-    first = results[names[0]]
-    columns = [("time", first["time"]), ("y_cmd", first[CONTROLLER_PREFIX + "y_cmd"])]
-    for name in names:
+    """mission.csv: time, y_cmd, then SIGNALS of each run as <run>.<signal> (util.write_csv)."""
+    first = results[next(iter(results))]
+    columns = {"time": first["time"], "y_cmd": first[CONTROLLER_PREFIX + "y_cmd"]}
+    for name, r in results.items():
         for key in SIGNALS:
-            columns.append((f"{name}.{key.split('.', 1)[1]}", results[name][key]))
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow([c for c, _ in columns])
-        for row in zip(*(v for _, v in columns)):
-            w.writerow([repr(float(x)) for x in row])
+            columns[f"{name}.{key.split('.', 1)[1]}"] = r[key]
+    util_write_csv(path, columns, list(columns))
 
 
 def main(argv=None, prog="auv-fmu mission"):
