@@ -85,23 +85,30 @@ def forward_plane(plant_fmu):
 _plant_names = itertools.count()
 
 
+def freed_after(create):
+    """A fixture body: yields a factory that calls create(*args, **kwargs) and frees every instance
+    it made when the test ends (a test that already freed one, or whose FMU failed, is fine)."""
+    made = []
+
+    def make(*args, **kwargs):
+        instance = create(*args, **kwargs)
+        made.append(instance)
+        return instance
+
+    yield make
+    for instance in made:
+        try:
+            instance.free()
+        except Exception:
+            pass
+
+
 @pytest.fixture
 def new_plant(plant_dir, plant_md):
     """Factory of plant instances (auv_fmu.Slave on the extracted FMU), freed after the test."""
-    made = []
-
-    def make(logging_on=False, name=None):
-        p = Slave(plant_dir, plant_md, instance_name=name or f"plant{next(_plant_names)}", role="plant",
-                  logging_on=logging_on)
-        made.append(p)
-        return p
-
-    yield make
-    for p in made:
-        try:
-            p.free()
-        except Exception:
-            pass
+    yield from freed_after(lambda logging_on=False, name=None: Slave(
+        plant_dir, plant_md, instance_name=name or f"plant{next(_plant_names)}", role="plant",
+        logging_on=logging_on))
 
 
 @pytest.fixture(scope="session")
@@ -171,17 +178,6 @@ def controller_dir(controller_fmu, tmp_path_factory):
 @pytest.fixture
 def new_controller(controller_dir, controller_md):
     """Factory of controller instances (auv_fmu.Slave on the extracted FMU), freed after the test."""
-    made = []
-
-    def make(logging_on=False, name=None):
-        c = Slave(controller_dir, controller_md, instance_name=name or f"controller{next(_controller_names)}",
-                  role="controller", logging_on=logging_on)
-        made.append(c)
-        return c
-
-    yield make
-    for c in made:
-        try:
-            c.free()
-        except Exception:
-            pass
+    yield from freed_after(lambda logging_on=False, name=None: Slave(
+        controller_dir, controller_md, instance_name=name or f"controller{next(_controller_names)}",
+        role="controller", logging_on=logging_on))

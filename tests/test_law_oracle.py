@@ -23,10 +23,12 @@ Two facts that come from neither implementation anchor the oracle itself: the pr
 closed-form step response, and hand-computed first evaluations and steps from zero weights.
 """
 
+import itertools
 import math
 
 import pytest
 
+from conftest import freed_after
 from fmu_util import TypedSlave as Controller, has_structure, start_values
 import law_oracle
 from law_oracle import DEG
@@ -41,21 +43,12 @@ K39 = 0.0126885
 # The FMU, driven directly (fmu_util.TypedSlave: FMU2Slave with typed parameter sets)
 # ---------------------------------------------------------------------------------------------
 
+_oracle_names = itertools.count()
+
+
 @pytest.fixture
 def make_controller(controller_dir, controller_md):
-    made = []
-
-    def make():
-        c = Controller(controller_dir, controller_md, f"oracle{len(made)}")
-        made.append(c)
-        return c
-
-    yield make
-    for c in made:
-        try:
-            c.free()
-        except Exception:
-            pass
+    yield from freed_after(lambda: Controller(controller_dir, controller_md, f"oracle{next(_oracle_names)}"))
 
 
 # ---------------------------------------------------------------------------------------------
