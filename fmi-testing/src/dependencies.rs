@@ -88,7 +88,7 @@ fn fresh<M: FmuModel>(point: &OperatingPoint) -> Instance<M> {
     inst
 }
 
-/// What each unknown changes with, at one point; `mode` picks the phase.
+/// What each unknown changes with, at one point, in Initialization Mode or after it.
 fn observe<M: FmuModel>(point: &OperatingPoint, initialization: bool) -> Observed {
     let vars = M::info().variables();
     let unknowns: Vec<&'static Variable<M>> =
@@ -98,10 +98,8 @@ fn observe<M: FmuModel>(point: &OperatingPoint, initialization: bool) -> Observe
         .filter(|v| if initialization { v.is_initial_known() } else { v.causality == fmi_export::Causality::Input })
         .collect();
     let prepare = |inst: &mut Instance<M>| {
-        if initialization {
-            inst.enter_initialization_mode().expect("fmi2EnterInitializationMode");
-        } else {
-            inst.enter_initialization_mode().expect("fmi2EnterInitializationMode");
+        inst.enter_initialization_mode().expect("fmi2EnterInitializationMode");
+        if !initialization {
             inst.exit_initialization_mode().unwrap_or_else(|_| panic!("{}: initialization fails", point.name));
             for k in 0..point.steps {
                 inst.do_step(k as f64 * point.step, point.step).expect("fmi2DoStep");
