@@ -2,6 +2,7 @@
 //! output reads, called directly on the model without the FMI layer.
 
 use crate::measure::{arg, ns_per_iteration, parameter_settings, parse_bool};
+use fmi_export::integrator::{self, SolverState, Workspace};
 use fmi_export::{Access, Causality, FmuModel};
 
 /// Set the variable `name` of `m` to `value` through the model's variable
@@ -59,10 +60,27 @@ pub fn output_getters<M: FmuModel>() -> Vec<fn(&M) -> f64> {
         .collect()
 }
 
-/// One step and one read of every output.
+/// The model and what the layer's co-simulation step needs beside it.
+pub struct Stepper<M: FmuModel> {
+    pub model: M,
+    solver: SolverState,
+    work: Workspace,
+}
+
+impl<M: FmuModel> Stepper<M> {
+    pub fn new(mut model: M) -> Self {
+        let mut solver = SolverState::new::<M>();
+        integrator::start(&mut model, &mut solver, 0.0);
+        Stepper { model, solver, work: Workspace::new::<M>() }
+    }
+}
+
+/// One step (the model's own, or the layer's integrator over its equations)
+/// and one read of every output.
 #[inline]
-pub fn step_and_read<M: FmuModel>(m: &mut M, getters: &[fn(&M) -> f64], out: &mut [f64], t: f64, h: f64) {
-    m.do_step(t, h).expect("the step succeeds");
+pub fn step_and_read<M: FmuModel>(s: &mut Stepper<M>, getters: &[fn(&M) -> f64], out: &mut [f64], t: f64, h: f64) {
+    integrator::communication_step(&mut s.model, &mut s.solver, &mut s.work, 0.0, t, h).expect("the step succeeds");
+    let m = &s.model;
     for (o, get) in out.iter_mut().zip(getters) {
         *o = get(m);
     }
@@ -74,7 +92,7 @@ pub fn main<M: FmuModel>() {
     let steps: usize = arg("--steps", 10_000);
     let mode: String = arg("--mode", "time".to_string());
     let mut m = match parameter_settings().and_then(|s| initialized::<M>(&s)) {
-        Ok(m) => m,
+        Ok(m) => Stepper::new(m),
         Err(e) => {
             eprintln!("{}: {e}", M::MODEL_IDENTIFIER);
             std::process::exit(2);

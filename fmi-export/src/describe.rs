@@ -88,13 +88,15 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
             }
         }
         if let Some(deps) = v.depends_on {
-            if v.causality != Causality::Output {
-                return Err(format!("'{}': only outputs declare dependencies", v.name));
+            if v.causality != Causality::Output && v.derivative_of.is_none() {
+                return Err(format!("'{}': only outputs and state derivatives declare dependencies", v.name));
             }
             for d in deps {
                 match vars.iter().find(|x| x.name == *d) {
                     Some(x) if x.causality == Causality::Input => {}
-                    _ => return Err(format!("'{}' depends on '{d}', which is not an input", v.name)),
+                    // A derivative depends on states and inputs (ModelStructure/Derivatives).
+                    Some(x) if v.derivative_of.is_some() && is_state(vars, x.name) => {}
+                    _ => return Err(format!("'{}' depends on '{d}', which is not an input or a state", v.name)),
                 }
             }
         } else if v.causality == Causality::Output {
@@ -122,8 +124,41 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
             }
             (None, false) => {}
         }
+        if let Some(of) = v.derivative_of {
+            match vars.iter().find(|x| x.name == of) {
+                Some(x)
+                    if matches!(x.access, Access::Real { .. })
+                        && x.variability == Variability::Continuous
+                        && x.derivative_of.is_none() => {}
+                _ => return Err(format!("'{}' is the derivative of '{of}', which is not a continuous Real", v.name)),
+            }
+            if vars.iter().filter(|x| x.derivative_of == Some(of)).count() > 1 {
+                return Err(format!("state '{of}' has more than one derivative"));
+            }
+        }
+    }
+    let derivatives = vars.iter().filter(|v| v.derivative_of.is_some()).count();
+    if derivatives != M::CONTINUOUS_STATES {
+        return Err(format!(
+            "the table has {derivatives} state derivatives, the model {} continuous states",
+            M::CONTINUOUS_STATES
+        ));
+    }
+    if M::CONTINUOUS_STATES > 0 && !M::MODEL_EXCHANGE {
+        return Err("a model with continuous states must offer Model Exchange".into());
     }
     Ok(())
+}
+
+/// Is `name` a continuous state (the variable some derivative is of)?
+pub fn is_state<M>(vars: &[Variable<M>], name: &str) -> bool {
+    vars.iter().any(|v| v.derivative_of == Some(name))
+}
+
+/// The continuous states' table indices, in the order of their derivatives
+/// (the order of fmi2GetContinuousStates).
+pub fn state_indices<M>(vars: &[Variable<M>]) -> Vec<usize> {
+    vars.iter().filter_map(|v| v.derivative_of).filter_map(|of| vars.iter().position(|x| x.name == of)).collect()
 }
 
 fn validate_enumeration(e: &EnumerationType) -> Result<(), String> {
@@ -174,7 +209,8 @@ fn type_definitions<M>(vars: &[Variable<M>]) -> Option<md::TypeDefinitions> {
     (!simple_types.is_empty()).then_some(md::TypeDefinitions { simple_types })
 }
 
-fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M) -> md::VariableKind {
+/// `index_of` gives a variable's 1-based ScalarVariable index by name.
+fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M, index_of: impl Fn(&str) -> Option<u32>) -> md::VariableKind {
     let start = v.has_start();
     if let (Some(e), Access::Integer { get, .. }) = (v.enumeration, &v.access) {
         // The type holds the items; min and max follow from them.
@@ -191,6 +227,7 @@ fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M) -> md::VariableKind {
             min: v.min,
             max: v.max,
             start: start.then(|| get(defaults)),
+            derivative: v.derivative_of.and_then(index_of),
             ..Default::default()
         }),
         Access::Integer { get, .. } => md::VariableKind::Integer(md::IntegerVariable {
@@ -224,7 +261,7 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
                 variability: Some(v.variability),
                 initial: v.initial,
                 can_handle_multiple_set_per_time_instant: None,
-                kind: start_of(v, &defaults),
+                kind: start_of(v, &defaults, index_of),
             })
             .collect(),
     };
@@ -246,7 +283,14 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, v)| unknown(i, v.depends_on.unwrap_or_default()))
         .collect();
-    // Initial unknowns: outputs that are not exact, and calculated parameters.
+    let derivatives: Vec<md::Unknown> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.derivative_of.is_some())
+        .map(|(i, v)| unknown(i, v.depends_on.unwrap_or_default()))
+        .collect();
+    // Initial unknowns: outputs that are not exact, calculated parameters,
+    // continuous states and their derivatives.
     let initial_unknowns: Vec<md::Unknown> = vars
         .iter()
         .enumerate()
@@ -261,7 +305,17 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
         description: Some(M::DESCRIPTION.into()),
         generation_tool: Some(format!("fmi-export {}", env!("CARGO_PKG_VERSION"))),
         variable_naming_convention: Some("flat".into()),
-        number_of_event_indicators: Some(0),
+        number_of_event_indicators: Some(M::EVENT_INDICATORS as u32),
+        model_exchange: M::MODEL_EXCHANGE.then(|| md::ModelExchange {
+            model_identifier: M::MODEL_IDENTIFIER.into(),
+            needs_execution_tool: Some(false),
+            completed_integrator_step_not_needed: Some(true),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_not_use_memory_management_functions: Some(true),
+            can_get_and_set_fmu_state: Some(true),
+            can_serialize_fmu_state: Some(true),
+            provides_directional_derivative: Some(false),
+        }),
         co_simulation: Some(md::CoSimulation {
             model_identifier: M::MODEL_IDENTIFIER.into(),
             needs_execution_tool: Some(false),
@@ -292,7 +346,7 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
         model_variables,
         model_structure: md::ModelStructure {
             outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
-            derivatives: None,
+            derivatives: (!derivatives.is_empty()).then_some(md::Unknowns { unknowns: derivatives }),
             initial_unknowns: (!initial_unknowns.is_empty()).then_some(md::Unknowns { unknowns: initial_unknowns }),
         },
         ..Default::default()

@@ -3,7 +3,7 @@
 //! panic becomes fmi2Fatal instead of crossing the C boundary.
 //! [`export_fmu!`](crate::export_fmu) wraps these in `#[no_mangle] extern "C"` symbols.
 
-use crate::instance::{model_tag, CallResult, Instance, INSTANCE_MAGIC};
+use crate::instance::{model_tag, CallResult, Instance, Interface, INSTANCE_MAGIC};
 use crate::logging::Logger;
 use crate::model::FmuModel;
 use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
@@ -136,17 +136,26 @@ pub unsafe fn instantiate<M: FmuModel>(
         }
         // SAFETY: checked non-NULL, NUL-terminated per the contract.
         let name = unsafe { CStr::from_ptr(instance_name) }.to_owned();
-        if fmu_type != FMI2_CO_SIMULATION {
-            logger.log(
-                &name,
-                Status::Error,
-                &format!(
-                    "fmi2Instantiate: fmuType {fmu_type} is not supported: {} is a co-simulation FMU only",
-                    M::MODEL_IDENTIFIER
-                ),
-            );
-            return ptr::null_mut();
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE if M::MODEL_EXCHANGE => Interface::ModelExchange,
+            _ => {
+                let offered = if M::MODEL_EXCHANGE {
+                    "fmi2ModelExchange (0) and fmi2CoSimulation (1)"
+                } else {
+                    "fmi2CoSimulation (1) only: it is a co-simulation FMU"
+                };
+                logger.log(
+                    &name,
+                    Status::Error,
+                    &format!(
+                        "fmi2Instantiate: fmuType {fmu_type} is not supported: {} offers {offered}",
+                        M::MODEL_IDENTIFIER
+                    ),
+                );
+                return ptr::null_mut();
+            }
+        };
         let expected = &M::info().guid;
         let given = if fmu_guid.is_null() {
             None
@@ -162,7 +171,7 @@ pub unsafe fn instantiate<M: FmuModel>(
             );
             return ptr::null_mut();
         }
-        let instance = Instance::<M>::new(name, logger);
+        let instance = Instance::<M>::new(name, logger, interface);
         instance.log_event("fmi2Instantiate");
         Box::into_raw(Box::new(instance)) as fmi2Component
     }));
@@ -468,6 +477,11 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) 
         with_instance::<M>(c, F, |inst| {
             inst.begin(Function::FmuState, F)?;
             let snapshot = snapshot_ref(inst, F, state)?;
+            if snapshot.interface != inst.interface() {
+                let msg =
+                    format!("{F}: a state of a {:?} instance, this is {:?}", snapshot.interface, inst.interface());
+                return Err(inst.fail(Status::Error, &msg));
+            }
             snapshot.restore_into(inst);
             inst.log_event(F);
             Ok(())
@@ -694,10 +708,10 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    // The slave never asks to terminate the simulation.
+    // fmi2Terminated: whether the model asked to stop (a step that returned fmi2Discard).
     unsafe {
-        get_status::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |_, k| {
-            (k == FMI2_TERMINATED).then_some(FMI2_FALSE)
+        get_status::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |i, k| {
+            (k == FMI2_TERMINATED).then_some(if i.terminate_requested() { FMI2_TRUE } else { FMI2_FALSE })
         })
     }
 }
@@ -710,4 +724,142 @@ pub unsafe fn get_string_status<M: FmuModel>(
     value: *mut fmi2String,
 ) -> fmi2Status {
     unsafe { get_status::<M, fmi2String>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
+}
+
+// ---------------------------------------------------------------------------
+// Model Exchange
+// ---------------------------------------------------------------------------
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn enter_event_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2EnterEventMode", |i| i.enter_event_mode()) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `info` NULL or writable.
+pub unsafe fn new_discrete_states<M: FmuModel>(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
+    const F: &str = "fmi2NewDiscreteStates";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if info.is_null() {
+                inst.begin(Function::NewDiscreteStates, F)?;
+                return null_argument(inst, F, "fmi2eventInfo");
+            }
+            let (update, next) = inst.new_discrete_states()?;
+            let b = |x: bool| if x { FMI2_TRUE } else { FMI2_FALSE };
+            *info = fmi2EventInfo {
+                new_discrete_states_needed: b(update.new_discrete_states_needed),
+                terminate_simulation: b(update.terminate_simulation),
+                nominals_of_continuous_states_changed: FMI2_FALSE,
+                values_of_continuous_states_changed: b(update.values_of_continuous_states_changed),
+                next_event_time_defined: b(next.is_some()),
+                next_event_time: next.unwrap_or(0.0),
+            };
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn enter_continuous_time_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2EnterContinuousTimeMode", |i| i.enter_continuous_time_mode()) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `enter_event_mode` and `terminate` NULL or writable.
+pub unsafe fn completed_integrator_step<M: FmuModel>(
+    c: fmi2Component,
+    _no_set_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    const F: &str = "fmi2CompletedIntegratorStep";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            let (event, stop) = inst.completed_integrator_step()?;
+            if enter_event_mode.is_null() {
+                return null_argument(inst, F, "enterEventMode");
+            }
+            if terminate.is_null() {
+                return null_argument(inst, F, "terminateSimulation");
+            }
+            *enter_event_mode = if event { FMI2_TRUE } else { FMI2_FALSE };
+            *terminate = if stop { FMI2_TRUE } else { FMI2_FALSE };
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+    unsafe { with_instance::<M>(c, "fmi2SetTime", |i| i.set_time(t)) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; `x` must point to `nx` elements when `nx > 0`.
+pub unsafe fn set_continuous_states<M: FmuModel>(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    const F: &str = "fmi2SetContinuousStates";
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            let Some(x) = slice(x, nx) else { return null_argument(inst, F, "x") };
+            inst.set_continuous_states(x)
+        })
+    }
+}
+
+/// Shared by the Model Exchange getters of a Real array.
+///
+/// # Safety
+/// `c` as for [`free_instance`]; `out` must point to `n` writable elements when `n > 0`.
+unsafe fn get_array<M: FmuModel>(
+    c: fmi2Component,
+    f: &'static str,
+    arg: &str,
+    out: *mut fmi2Real,
+    n: usize,
+    get: impl FnOnce(&mut Instance<M>, &mut [f64]) -> CallResult,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, f, |inst| {
+            let Some(out) = slice_mut(out, n) else { return null_argument(inst, f, arg) };
+            get(inst, out)
+        })
+    }
+}
+
+/// # Safety
+/// As [`get_array`].
+pub unsafe fn get_derivatives<M: FmuModel>(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status {
+    unsafe { get_array::<M>(c, "fmi2GetDerivatives", "derivatives", dx, nx, |i, out| i.get_derivatives(out)) }
+}
+
+/// # Safety
+/// As [`get_array`].
+pub unsafe fn get_event_indicators<M: FmuModel>(c: fmi2Component, z: *mut fmi2Real, ni: usize) -> fmi2Status {
+    unsafe {
+        get_array::<M>(c, "fmi2GetEventIndicators", "eventIndicators", z, ni, |i, out| i.get_event_indicators(out))
+    }
+}
+
+/// # Safety
+/// As [`get_array`].
+pub unsafe fn get_continuous_states<M: FmuModel>(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    unsafe { get_array::<M>(c, "fmi2GetContinuousStates", "x", x, nx, |i, out| i.get_continuous_states(out)) }
+}
+
+/// # Safety
+/// As [`get_array`].
+pub unsafe fn get_nominals_of_continuous_states<M: FmuModel>(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    unsafe {
+        get_array::<M>(c, "fmi2GetNominalsOfContinuousStates", "x_nominal", x_nominal, nx, |i, out| {
+            i.get_nominals_of_continuous_states(out)
+        })
+    }
 }

@@ -1711,6 +1711,12 @@ mod fmu_state {
         p.bool(stop.is_some());
         p.f64(stop.unwrap_or(0.0));
         p.raw(&m.bytes);
+        p.u8(1); // co-simulation
+                 // The solver state (no continuous states, no event indicators).
+        p.u64(0);
+        p.f64(start);
+        p.bool(false);
+        p.f64s(&[]);
         p.bytes.extend_from_slice(trailing);
         p.bytes
     }
@@ -1737,14 +1743,14 @@ mod fmu_state {
     fn a_hand_built_envelope_matches_the_serialization() {
         let rig = Rig::new();
         let guid = Decay::info().guid.as_bytes();
-        let p = payload(MachineState::StepComplete.bit(), rig_time(), 0.0, None, &rig_model(&rig), &[]);
+        let p = payload(MachineState::StepComplete.code(), rig_time(), 0.0, None, &rig_model(&rig), &[]);
         assert_eq!(envelope(SERIAL_FORMAT, guid, &p), rig.good, "the test's layout is out of date");
     }
 
     #[test]
     fn a_state_of_another_model_is_rejected_despite_a_correct_checksum() {
         let rig = Rig::new();
-        let p = payload(MachineState::StepComplete.bit(), rig_time(), 0.0, None, &rig_model(&rig), &[]);
+        let p = payload(MachineState::StepComplete.code(), rig_time(), 0.0, None, &rig_model(&rig), &[]);
         let foreign = b"{01234567-89ab-cdef-0123-456789abcdef}";
         let msg = rig.expect_rejected(&envelope(SERIAL_FORMAT, foreign, &p), "foreign GUID");
         assert!(msg.contains("GUID"), "{msg}");
@@ -1757,7 +1763,7 @@ mod fmu_state {
     fn a_wrong_format_version_is_rejected_despite_a_correct_checksum() {
         let rig = Rig::new();
         let guid = Decay::info().guid.as_bytes();
-        let p = payload(MachineState::StepComplete.bit(), rig_time(), 0.0, None, &rig_model(&rig), &[]);
+        let p = payload(MachineState::StepComplete.code(), rig_time(), 0.0, None, &rig_model(&rig), &[]);
         for format in [0, SERIAL_FORMAT + 1, u32::MAX] {
             let msg = rig.expect_rejected(&envelope(format, guid, &p), &format!("format {format}"));
             assert!(msg.contains(&format!("format version {format}")), "{msg}");
@@ -1769,11 +1775,15 @@ mod fmu_state {
         let rig = Rig::new();
         let guid = Decay::info().guid.as_bytes();
         let m = rig_model(&rig);
-        let sc = MachineState::StepComplete.bit();
+        let sc = MachineState::StepComplete.code();
         let cases = [
             ("trailing payload bytes", payload(sc, rig_time(), 0.0, None, &m, &[0])),
-            ("fatal machine state", payload(MachineState::Fatal.bit(), rig_time(), 0.0, None, &m, &[])),
-            ("machine state 3", payload(3, rig_time(), 0.0, None, &m, &[])),
+            ("fatal machine state", payload(MachineState::Fatal.code(), rig_time(), 0.0, None, &m, &[])),
+            ("machine state 99", payload(99, rig_time(), 0.0, None, &m, &[])),
+            (
+                "Event Mode in a co-simulation state",
+                payload(MachineState::EventMode.code(), rig_time(), 0.0, None, &m, &[]),
+            ),
             ("NaN time", payload(sc, f64::NAN, 0.0, None, &m, &[])),
             ("infinite start time", payload(sc, rig_time(), f64::INFINITY, None, &m, &[])),
             ("NaN stop time", payload(sc, rig_time(), 0.0, Some(f64::NAN), &m, &[])),
@@ -1791,7 +1801,7 @@ mod fmu_state {
     fn values_that_set_would_reject_are_rejected_despite_a_correct_checksum() {
         let rig = Rig::new();
         let guid = Decay::info().guid.as_bytes();
-        let sc = MachineState::StepComplete.bit();
+        let sc = MachineState::StepComplete.code();
         let cases: [(&str, fn(&mut Decay)); 6] = [
             ("NaN parameter", |m| m.a = f64::NAN),
             ("parameter below its minimum", |m| m.a = -1.0),

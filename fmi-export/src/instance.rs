@@ -3,6 +3,7 @@
 //! `extern "C"` shims in `ffi` only convert pointers and call these.
 
 use crate::info::ModelInfo;
+use crate::integrator::{self, SolverState, StepEnd, Workspace};
 use crate::logging::Logger;
 use crate::model::FmuModel;
 use crate::state_machine::{Function, MachineState};
@@ -15,6 +16,13 @@ pub const INSTANCE_MAGIC: u64 = 0x4655_4d49_4e53_5432; // "FUMINST2"
 
 /// A call's outcome: `Err` carries the status to return after escalation.
 pub type CallResult<T = ()> = Result<T, Status>;
+
+/// The interface an instance was created for (fmi2Type).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
 
 #[repr(C)]
 pub struct Instance<M: FmuModel> {
@@ -34,6 +42,10 @@ pub struct Instance<M: FmuModel> {
     /// than after every set (a master that sets six inputs one call each pays
     /// one evaluation, not six), as the Reference FMUs' dirty flag does.
     pub(crate) outputs_stale: bool,
+    pub(crate) interface: Interface,
+    /// The co-simulation integrator's clock and event indicators (continuous models).
+    pub(crate) solver: SolverState,
+    pub(crate) work: Workspace,
 }
 
 /// A per-model tag: a hash of the modelIdentifier.
@@ -45,7 +57,7 @@ pub fn model_tag<M: FmuModel>() -> u64 {
 const TIME_TOLERANCE: f64 = 1e-9;
 
 impl<M: FmuModel> Instance<M> {
-    pub fn new(name: CString, logger: Logger) -> Self {
+    pub fn new(name: CString, logger: Logger, interface: Interface) -> Self {
         Instance {
             magic: INSTANCE_MAGIC,
             tag: model_tag::<M>(),
@@ -58,7 +70,14 @@ impl<M: FmuModel> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             outputs_stale: false,
+            interface,
+            solver: SolverState::new::<M>(),
+            work: Workspace::new::<M>(),
         }
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     /// Bring the outputs up to date with the inputs and parameters set since
@@ -102,6 +121,14 @@ impl<M: FmuModel> Instance<M> {
     /// Check the call sequence; the error names the function.
     pub fn begin(&mut self, function: Function, name: &str) -> CallResult {
         if function.allows(self.state) {
+            let wrong_interface = match self.interface {
+                Interface::CoSimulation => function.model_exchange_only(),
+                Interface::ModelExchange => function.co_simulation_only(),
+            };
+            if wrong_interface {
+                let msg = format!("{name}: not available in an instance created for {:?}", self.interface);
+                return Err(self.fail(Status::Error, &msg));
+            }
             Ok(())
         } else {
             let msg = format!("{name}: illegal call sequence (instance is in state {:?})", self.state);
@@ -165,7 +192,11 @@ impl<M: FmuModel> Instance<M> {
                 self.model = candidate;
                 self.model.update_outputs();
                 self.outputs_stale = false;
-                self.state = MachineState::StepComplete;
+                integrator::start(&mut self.model, &mut self.solver, self.start_time);
+                self.state = match self.interface {
+                    Interface::CoSimulation => MachineState::StepComplete,
+                    Interface::ModelExchange => MachineState::EventMode,
+                };
                 self.log_event(F);
                 Ok(())
             }
@@ -184,6 +215,7 @@ impl<M: FmuModel> Instance<M> {
         self.begin(Function::Reset, "fmi2Reset")?;
         self.model = M::default();
         self.outputs_stale = false;
+        self.solver = SolverState::new::<M>();
         self.state = MachineState::Instantiated;
         self.time = 0.0;
         self.start_time = 0.0;
@@ -210,10 +242,20 @@ impl<M: FmuModel> Instance<M> {
         }
         // The model steps from outputs that match its inputs.
         self.refresh_outputs();
-        match self.model.do_step(t, h) {
-            Ok(()) => {
+        let end =
+            integrator::communication_step(&mut self.model, &mut self.solver, &mut self.work, self.start_time, t, h);
+        match end {
+            Ok(StepEnd::Completed) => {
                 self.time = t + h;
                 Ok(())
+            }
+            Ok(StepEnd::Terminated) => {
+                // fmi2Discard: the step ended early at the solver's time,
+                // where the model asked to stop (fmi2GetBooleanStatus(fmi2Terminated)).
+                self.time = self.solver.time;
+                self.state = MachineState::StepFailed;
+                let msg = format!("{F}: the model requested termination at t = {}", self.solver.time);
+                Err(self.fail(Status::Discard, &msg))
             }
             Err(e) => self.error(format!("{F}: at t = {t}: {e}")),
         }
@@ -223,6 +265,7 @@ impl<M: FmuModel> Instance<M> {
         match self.state {
             MachineState::Instantiated => SetPhase::BeforeInitialization,
             MachineState::InitializationMode => SetPhase::Initialization,
+            MachineState::ContinuousTimeMode => SetPhase::ContinuousTime,
             _ => SetPhase::Stepping,
         }
     }

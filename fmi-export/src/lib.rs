@@ -1,4 +1,4 @@
-//! Generic FMI 2.0 co-simulation export layer.
+//! Generic FMI 2.0 export layer: co-simulation and Model Exchange.
 //!
 //! A model crate implements [`FmuModel`] (its variable table and equations)
 //! and calls [`export_fmu!`] once; this crate owns the C API, the call-sequence
@@ -11,8 +11,10 @@ pub mod describe;
 pub mod ffi;
 mod info;
 pub mod instance;
+pub mod integrator;
 pub mod logging;
 pub mod model;
+mod model_exchange;
 pub mod snapshot;
 pub mod state_machine;
 pub mod types;
@@ -21,7 +23,8 @@ pub mod variables;
 
 pub use bytes::{DecodeError, StateReader, StateWriter};
 pub use info::ModelInfo;
-pub use model::{Experiment, FmuModel, ModelError, ParameterSet, ParameterValue};
+pub use instance::Interface;
+pub use model::{CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue};
 pub use variables::{Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable};
 
 #[cfg(test)]
@@ -365,6 +368,87 @@ macro_rules! export_fmu {
                 v: *mut fmi2String,
             ) -> fmi2Status {
                 unsafe { ffi::get_string_status::<M>(c, k, v) }
+            }
+            /// # Safety
+            /// See [`ffi::enter_event_mode`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { ffi::enter_event_mode::<M>(c) }
+            }
+            /// # Safety
+            /// See [`ffi::new_discrete_states`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
+                unsafe { ffi::new_discrete_states::<M>(c, info) }
+            }
+            /// # Safety
+            /// See [`ffi::enter_continuous_time_mode`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { ffi::enter_continuous_time_mode::<M>(c) }
+            }
+            /// # Safety
+            /// See [`ffi::completed_integrator_step`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_set_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { ffi::completed_integrator_step::<M>(c, no_set_prior, enter_event_mode, terminate) }
+            }
+            /// # Safety
+            /// See [`ffi::set_time`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                unsafe { ffi::set_time::<M>(c, t) }
+            }
+            /// # Safety
+            /// See [`ffi::set_continuous_states`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { ffi::set_continuous_states::<M>(c, x, nx) }
+            }
+            /// # Safety
+            /// See [`ffi::get_derivatives`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status {
+                unsafe { ffi::get_derivatives::<M>(c, dx, nx) }
+            }
+            /// # Safety
+            /// See [`ffi::get_event_indicators`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                unsafe { ffi::get_event_indicators::<M>(c, z, ni) }
+            }
+            /// # Safety
+            /// See [`ffi::get_continuous_states`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { ffi::get_continuous_states::<M>(c, x, nx) }
+            }
+            /// # Safety
+            /// See [`ffi::get_nominals_of_continuous_states`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { ffi::get_nominals_of_continuous_states::<M>(c, x, nx) }
             }
         }
     };

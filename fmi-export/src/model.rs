@@ -59,8 +59,46 @@ pub struct Experiment {
     pub step_size: f64,
 }
 
-/// A co-simulation model. The export layer owns the C API, the call sequence,
-/// logging and FMU state; the model owns values and equations.
+/// How fmi2DoStep advances a model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CoSimulation {
+    /// The model's own [`FmuModel::do_step`] (a sampled, discrete-time model).
+    ModelStep,
+    /// The layer integrates the model's continuous states (its Model Exchange
+    /// part) with forward Euler at a fixed solver step on the grid
+    /// start + n step, and handles state and time events after each solver
+    /// step, as the Reference FMUs' `cosimulation.c` does.
+    Euler { step: f64 },
+    /// The layer integrates the continuous states with classical RK4 in the
+    /// fewest equal substeps of at most `max_step` covering each
+    /// communication step (no events), so results hardly depend on the
+    /// master's step.
+    Rk4 { max_step: f64 },
+}
+
+/// What an event update (fmi2NewDiscreteStates) found.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventUpdate {
+    /// Another event iteration is needed at the same time instant.
+    pub new_discrete_states_needed: bool,
+    /// The model asks the master to stop.
+    pub terminate_simulation: bool,
+    /// The update changed continuous states (e.g. a bounce reinitialised v).
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
+/// A model for FMI export. The export layer owns the C API, the call
+/// sequence, logging, FMU state and (for continuous models) the
+/// co-simulation integrator; the model owns values and equations.
+///
+/// A discrete-time model implements [`FmuModel::do_step`]. A continuous
+/// model declares its states ([`FmuModel::CONTINUOUS_STATES`]) and event
+/// indicators and implements the Model Exchange hooks
+/// ([`FmuModel::continuous_states`], [`FmuModel::derivatives`], ...); it is
+/// then exported for Model Exchange and, through
+/// [`FmuModel::CO_SIMULATION`], for co-simulation from the same equations.
 pub trait FmuModel: Default + Clone + Send + 'static {
     /// modelIdentifier: the name of the shared library and of the .fmu.
     const MODEL_IDENTIFIER: &'static str;
@@ -98,8 +136,69 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
 
     /// Advance from `t` by `h > 0` with the inputs held, leaving the outputs
-    /// current. On error the model's state must be left as it was.
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
+    /// current. On error the model's state must be left as it was. Only
+    /// called with [`CoSimulation::ModelStep`].
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
+        Err(ModelError(format!("{} has no co-simulation step of its own", Self::MODEL_IDENTIFIER)))
+    }
+
+    /// How co-simulation advances this model.
+    const CO_SIMULATION: CoSimulation = CoSimulation::ModelStep;
+
+    /// Whether the FMU offers Model Exchange (the model then implements the
+    /// continuous-time hooks below, with no states if it has none).
+    const MODEL_EXCHANGE: bool = false;
+
+    /// The number of continuous states, in the order of the table's state
+    /// derivatives (ModelStructure/Derivatives).
+    const CONTINUOUS_STATES: usize = 0;
+
+    /// The number of event indicators (state events where one changes sign).
+    const EVENT_INDICATORS: usize = 0;
+
+    /// fmi2SetTime and every solver step of the layer's integrator: models
+    /// whose equations read time keep it.
+    fn set_time(&mut self, _t: f64) {}
+
+    /// Write the continuous states into `x` (`CONTINUOUS_STATES` long).
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    /// Take the continuous states from `x` (finite, `CONTINUOUS_STATES` long).
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    /// The state derivatives at the current time, states and inputs. An
+    /// error (e.g. a state where the equations are undefined) reaches the
+    /// master as fmi2Error naming the call.
+    fn derivatives(&self, _dx: &mut [f64]) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// The event indicators (`EVENT_INDICATORS` long).
+    fn event_indicators(&self, _z: &mut [f64]) {}
+
+    /// Nominal values of the continuous states (all 1 unless said otherwise).
+    fn nominals(&self, x: &mut [f64]) {
+        x.fill(1.0);
+    }
+
+    /// The states after a solver step of the layer's integrator: a model
+    /// rejects a state where its equations break down (e.g. v <= 0), before
+    /// the next step integrates through it.
+    fn check_states(&self) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// The next time event, if any (the model keeps it in its state).
+    fn next_event_time(&self) -> Option<f64> {
+        None
+    }
+
+    /// Event Mode (after initialization, at a state or time event): update
+    /// the discrete states. Called until it no longer asks for another
+    /// iteration.
+    fn event_update(&mut self, _t: f64) -> Result<EventUpdate, ModelError> {
+        Ok(EventUpdate::default())
+    }
 
     /// Write everything needed to continue bit for bit.
     fn save_state(&self, out: &mut StateWriter);

@@ -2,7 +2,8 @@
 //! form (versioned bytes without pointers, checked on load).
 
 use crate::bytes::{fnv1a64, DecodeError, StateReader, StateWriter};
-use crate::instance::{model_tag, Instance};
+use crate::instance::{model_tag, Instance, Interface};
+use crate::integrator::SolverState;
 use crate::model::FmuModel;
 use crate::state_machine::MachineState;
 
@@ -46,6 +47,8 @@ pub struct Snapshot<M: FmuModel> {
     pub(crate) time: f64,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
+    pub(crate) interface: Interface,
+    pub(crate) solver: SolverState,
 }
 
 impl<M: FmuModel> Snapshot<M> {
@@ -58,6 +61,8 @@ impl<M: FmuModel> Snapshot<M> {
             time: instance.time,
             start_time: instance.start_time,
             stop_time: instance.stop_time,
+            interface: instance.interface,
+            solver: instance.solver.clone(),
         }
     }
 
@@ -67,6 +72,7 @@ impl<M: FmuModel> Snapshot<M> {
         instance.time = self.time;
         instance.start_time = self.start_time;
         instance.stop_time = self.stop_time;
+        instance.solver.clone_from(&self.solver);
         // Saved after a refresh, or rebuilt by load_state: current.
         instance.outputs_stale = false;
     }
@@ -74,7 +80,7 @@ impl<M: FmuModel> Snapshot<M> {
     /// Envelope: magic, format, GUID, payload, FNV-1a checksum of all before.
     pub fn serialize(&self) -> Vec<u8> {
         let mut payload = StateWriter::default();
-        payload.u8(self.state.bit());
+        payload.u8(self.state.code());
         payload.f64(self.time);
         payload.f64(self.start_time);
         payload.bool(self.stop_time.is_some());
@@ -82,6 +88,15 @@ impl<M: FmuModel> Snapshot<M> {
         let mut model = StateWriter::default();
         self.model.save_state(&mut model);
         payload.raw(&model.bytes);
+        // The layer's own part after the model's: interface and solver.
+        payload.u8(match self.interface {
+            Interface::ModelExchange => 0,
+            Interface::CoSimulation => 1,
+        });
+        payload.u64(self.solver.steps);
+        payload.f64(self.solver.time);
+        payload.bool(self.solver.terminate_requested);
+        payload.f64s(&self.solver.previous_indicators);
 
         let mut w = StateWriter::default();
         w.bytes.extend_from_slice(SERIAL_MAGIC);
@@ -123,17 +138,37 @@ impl<M: FmuModel> Snapshot<M> {
         r.finish()?;
         let mut p = StateReader::new(payload);
         let state_bit = p.u8()?;
-        let state = MachineState::from_u8(state_bit)
+        let state = MachineState::from_code(state_bit)
             .filter(|s| *s != MachineState::Fatal)
             .ok_or_else(|| DecodeError(format!("invalid machine state {state_bit}")))?;
         let time = p.f64()?;
         let start_time = p.f64()?;
         let has_stop = p.bool()?;
         let stop = p.f64()?;
+        let model_bytes = p.raw()?;
+        let interface = match p.u8()? {
+            0 => Interface::ModelExchange,
+            1 => Interface::CoSimulation,
+            other => return Err(DecodeError(format!("invalid interface {other}"))),
+        };
+        use MachineState as S;
+        let foreign = match interface {
+            Interface::CoSimulation => matches!(state, S::EventMode | S::ContinuousTimeMode),
+            Interface::ModelExchange => matches!(state, S::StepComplete | S::StepFailed | S::StepCanceled),
+        };
+        if foreign {
+            return Err(DecodeError(format!("machine state {state:?} does not occur in {interface:?}")));
+        }
+        let solver_steps = p.u64()?;
+        let solver_time = p.f64()?;
+        let terminate_requested = p.bool()?;
+        let previous_indicators = p.f64s_exact(M::EVENT_INDICATORS)?;
+        if !solver_time.is_finite() || previous_indicators.iter().any(|z| !z.is_finite()) {
+            return Err(DecodeError("non-finite solver state".into()));
+        }
         if !time.is_finite() || !start_time.is_finite() || (has_stop && !stop.is_finite()) {
             return Err(DecodeError("non-finite time".into()));
         }
-        let model_bytes = p.raw()?;
         p.finish()?;
         let mut model = template.clone();
         let mut mr = StateReader::new(model_bytes);
@@ -148,6 +183,8 @@ impl<M: FmuModel> Snapshot<M> {
             time,
             start_time,
             stop_time: has_stop.then_some(stop),
+            interface,
+            solver: SolverState { steps: solver_steps, time: solver_time, previous_indicators, terminate_requested },
         })
     }
 }

@@ -1,10 +1,12 @@
-//! The FMI 2.0 co-simulation call sequence (standard section 4.2.4, state
-//! machine of the slave), as bit masks in the style of the Reference FMUs.
+//! The FMI 2.0 call sequences as bit masks in the style of the Reference
+//! FMUs: co-simulation (standard section 4.2.4) and Model Exchange (section
+//! 3.2.3) share Instantiated, InitializationMode, Terminated, Error and Fatal;
+//! an instance of one interface never reaches the other's own states.
 
-/// The states of a co-simulation slave. `StepInProgress` never occurs: DoStep
-/// always completes synchronously.
+/// The states of an instance. `StepInProgress` never occurs: DoStep always
+/// completes synchronously.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
+#[repr(u16)]
 pub enum MachineState {
     Instantiated = 1 << 0,
     InitializationMode = 1 << 1,
@@ -14,33 +16,63 @@ pub enum MachineState {
     Terminated = 1 << 5,
     Error = 1 << 6,
     Fatal = 1 << 7,
+    /// Model Exchange: discrete states are updated (events, after initialization).
+    EventMode = 1 << 8,
+    /// Model Exchange: the master integrates the continuous states.
+    ContinuousTimeMode = 1 << 9,
 }
 
+const ALL_STATES: [MachineState; 10] = {
+    use MachineState::*;
+    [
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+        Fatal,
+        EventMode,
+        ContinuousTimeMode,
+    ]
+};
+
 impl MachineState {
-    pub fn bit(self) -> u8 {
-        self as u8
+    pub fn bit(self) -> u16 {
+        self as u16
     }
-    pub fn from_u8(b: u8) -> Option<Self> {
-        use MachineState::*;
-        [Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal]
-            .into_iter()
-            .find(|s| s.bit() == b)
+
+    /// The state's number in serialized FMU states (its bit position).
+    pub fn code(self) -> u8 {
+        self.bit().trailing_zeros() as u8
+    }
+
+    pub fn from_code(code: u8) -> Option<Self> {
+        ALL_STATES.into_iter().find(|s| s.code() == code)
     }
 }
 
 use MachineState as S;
 
-const INSTANTIATED: u8 = S::Instantiated as u8;
-const INIT: u8 = S::InitializationMode as u8;
-const STEP_COMPLETE: u8 = S::StepComplete as u8;
-const STEP_FAILED: u8 = S::StepFailed as u8;
-const STEP_CANCELED: u8 = S::StepCanceled as u8;
-const TERMINATED: u8 = S::Terminated as u8;
-const ERROR: u8 = S::Error as u8;
-const FATAL: u8 = S::Fatal as u8;
+const INSTANTIATED: u16 = S::Instantiated as u16;
+const INIT: u16 = S::InitializationMode as u16;
+const STEP_COMPLETE: u16 = S::StepComplete as u16;
+const STEP_FAILED: u16 = S::StepFailed as u16;
+const STEP_CANCELED: u16 = S::StepCanceled as u16;
+const TERMINATED: u16 = S::Terminated as u16;
+const ERROR: u16 = S::Error as u16;
+const FATAL: u16 = S::Fatal as u16;
+const EVENT: u16 = S::EventMode as u16;
+const CONTINUOUS: u16 = S::ContinuousTimeMode as u16;
 
 /// Every state but Fatal: after fmi2Fatal only fmi2FreeInstance is allowed.
-const ALIVE: u8 = INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+const ALIVE: u16 =
+    INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | EVENT | CONTINUOUS;
+
+/// Where values can be read: after initialization started, until freed
+/// (an instance in the error state still shows its last values).
+const READABLE: u16 = INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | EVENT | CONTINUOUS;
 
 /// The functions of the API that take an instance, each with the states in
 /// which it may be called.
@@ -63,31 +95,73 @@ pub enum Function {
     DoStep,
     CancelStep,
     GetStatus,
+    // Model Exchange
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetDerivatives,
+    GetNominalsOfContinuousStates,
 }
 
 impl Function {
-    pub fn allowed_states(self) -> u8 {
+    pub fn allowed_states(self) -> u16 {
         use Function::*;
         match self {
             SetDebugLogging => ALIVE,
             FreeInstance => ALIVE | FATAL,
             SetupExperiment | EnterInitializationMode => INSTANTIATED,
             ExitInitializationMode => INIT,
-            Terminate => STEP_COMPLETE | STEP_FAILED,
+            Terminate => STEP_COMPLETE | STEP_FAILED | EVENT | CONTINUOUS,
             Reset => ALIVE,
-            GetValues => INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR,
-            SetValues => INSTANTIATED | INIT | STEP_COMPLETE,
+            GetValues => READABLE,
+            SetValues => INSTANTIATED | INIT | STEP_COMPLETE | EVENT | CONTINUOUS,
             FmuState => ALIVE,
             // Freeing memory is always allowed, so a fatal instance leaks nothing.
             FreeFmuState => ALIVE | FATAL,
-            GetDirectionalDerivative => INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR,
+            GetDirectionalDerivative => READABLE,
             SetRealInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
             GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR,
             DoStep => STEP_COMPLETE,
             // Only while a step is in progress, which never happens here.
             CancelStep => 0,
             GetStatus => STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED,
+            EnterEventMode => EVENT | CONTINUOUS,
+            NewDiscreteStates | EnterContinuousTimeMode => EVENT,
+            CompletedIntegratorStep | SetContinuousStates => CONTINUOUS,
+            SetTime => EVENT | CONTINUOUS,
+            GetEventIndicators | GetContinuousStates => INIT | EVENT | CONTINUOUS | TERMINATED | ERROR,
+            GetDerivatives => INIT | EVENT | CONTINUOUS | TERMINATED | ERROR,
+            GetNominalsOfContinuousStates => INSTANTIATED | INIT | EVENT | CONTINUOUS | TERMINATED | ERROR,
         }
+    }
+
+    /// The Model Exchange functions: a co-simulation instance rejects them.
+    pub fn model_exchange_only(self) -> bool {
+        use Function::*;
+        matches!(
+            self,
+            EnterEventMode
+                | NewDiscreteStates
+                | EnterContinuousTimeMode
+                | CompletedIntegratorStep
+                | SetTime
+                | SetContinuousStates
+                | GetEventIndicators
+                | GetContinuousStates
+                | GetDerivatives
+                | GetNominalsOfContinuousStates
+        )
+    }
+
+    /// The co-simulation functions: a Model Exchange instance rejects them.
+    pub fn co_simulation_only(self) -> bool {
+        use Function::*;
+        matches!(self, DoStep | CancelStep | GetStatus | SetRealInputDerivatives | GetRealOutputDerivatives)
     }
 
     pub fn allows(self, state: MachineState) -> bool {
@@ -112,7 +186,11 @@ mod tests {
                 Function::FmuState,
                 Function::FreeFmuState,
                 Function::GetDirectionalDerivative,
-                Function::GetRealOutputDerivatives
+                Function::GetRealOutputDerivatives,
+                Function::GetEventIndicators,
+                Function::GetContinuousStates,
+                Function::GetDerivatives,
+                Function::GetNominalsOfContinuousStates,
             ]
         );
     }
@@ -132,23 +210,40 @@ mod tests {
     }
 
     #[test]
-    fn state_bits_round_trip() {
-        for s in [
-            S::Instantiated,
-            S::InitializationMode,
-            S::StepComplete,
-            S::StepFailed,
-            S::StepCanceled,
-            S::Terminated,
-            S::Error,
-            S::Fatal,
-        ] {
-            assert_eq!(MachineState::from_u8(s.bit()), Some(s));
+    fn state_codes_round_trip() {
+        for s in ALL_STATES {
+            assert_eq!(MachineState::from_code(s.code()), Some(s));
         }
-        assert_eq!(MachineState::from_u8(3), None);
+        assert_eq!(MachineState::from_code(10), None);
     }
 
-    const ALL: [Function; 17] = [
+    #[test]
+    fn co_simulation_and_model_exchange_functions_stay_in_their_own_states() {
+        for f in [Function::DoStep, Function::GetStatus, Function::GetRealOutputDerivatives] {
+            assert!(!f.allows(S::EventMode) && !f.allows(S::ContinuousTimeMode), "{f:?}");
+        }
+        for f in ALL.iter().copied().filter(|f| {
+            matches!(
+                f,
+                Function::EnterEventMode
+                    | Function::NewDiscreteStates
+                    | Function::EnterContinuousTimeMode
+                    | Function::CompletedIntegratorStep
+                    | Function::SetTime
+                    | Function::SetContinuousStates
+            )
+        }) {
+            for s in [S::StepComplete, S::StepFailed, S::StepCanceled, S::Instantiated, S::InitializationMode] {
+                assert!(!f.allows(s), "{f:?} in {s:?}");
+            }
+        }
+        assert!(Function::SetContinuousStates.allows(S::ContinuousTimeMode));
+        assert!(!Function::SetContinuousStates.allows(S::EventMode));
+        assert!(Function::NewDiscreteStates.allows(S::EventMode));
+        assert!(!Function::NewDiscreteStates.allows(S::ContinuousTimeMode));
+    }
+
+    const ALL: [Function; 27] = [
         Function::SetDebugLogging,
         Function::FreeInstance,
         Function::SetupExperiment,
@@ -166,5 +261,15 @@ mod tests {
         Function::DoStep,
         Function::CancelStep,
         Function::GetStatus,
+        Function::EnterEventMode,
+        Function::NewDiscreteStates,
+        Function::EnterContinuousTimeMode,
+        Function::CompletedIntegratorStep,
+        Function::SetTime,
+        Function::SetContinuousStates,
+        Function::GetEventIndicators,
+        Function::GetContinuousStates,
+        Function::GetDerivatives,
+        Function::GetNominalsOfContinuousStates,
     ];
 }

@@ -55,6 +55,18 @@ pub const FMI2_CO_SIMULATION: fmi2Type = 1;
 
 /// fmi2StatusKind (an int in the ABI).
 pub type fmi2StatusKind = c_int;
+
+/// fmi2EventInfo of fmi2FunctionTypes.h (Model Exchange).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    pub new_discrete_states_needed: fmi2Boolean,
+    pub terminate_simulation: fmi2Boolean,
+    pub nominals_of_continuous_states_changed: fmi2Boolean,
+    pub values_of_continuous_states_changed: fmi2Boolean,
+    pub next_event_time_defined: fmi2Boolean,
+    pub next_event_time: fmi2Real,
+}
 pub const FMI2_DO_STEP_STATUS: fmi2StatusKind = 0;
 pub const FMI2_PENDING_STATUS: fmi2StatusKind = 1;
 pub const FMI2_LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;

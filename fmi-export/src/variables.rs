@@ -91,6 +91,11 @@ pub struct Variable<M> {
     pub initial_depends_on: Option<&'static [&'static str]>,
     /// For an Enumeration (Integer access): its type.
     pub enumeration: Option<&'static EnumerationType>,
+    /// For a state derivative: the continuous state (by name) it is the
+    /// derivative of (`<Real derivative=...>`, ModelStructure/Derivatives).
+    /// The table's derivatives are in the order of the model's
+    /// `continuous_states`.
+    pub derivative_of: Option<&'static str>,
     pub access: Access<M>,
 }
 
@@ -150,6 +155,12 @@ impl<M> Variable<M> {
                 self.causality == Causality::Input
                     || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
             }
+            // Model Exchange, Continuous-Time Mode: only continuous inputs
+            // (tunable parameters change in Event Mode, states through
+            // fmi2SetContinuousStates).
+            SetPhase::ContinuousTime => {
+                self.causality == Causality::Input && self.variability == Variability::Continuous
+            }
         }
     }
 }
@@ -159,7 +170,10 @@ impl<M> Variable<M> {
 pub enum SetPhase {
     BeforeInitialization,
     Initialization,
+    /// Co-simulation between steps; Model Exchange in Event Mode.
     Stepping,
+    /// Model Exchange in Continuous-Time Mode.
+    ContinuousTime,
 }
 
 /// Builds a variable table one line per variable; the receiver fixes the
@@ -211,6 +225,7 @@ impl<M> Table<M> {
             depends_on: None,
             initial_depends_on: None,
             enumeration: None,
+            derivative_of: None,
             access: Access::Real { get, set },
         })
     }
@@ -281,6 +296,60 @@ impl<M> Table<M> {
         v
     }
 
+    /// The derivative `name` of the continuous state `of` (a local,
+    /// calculated variable), depending on the named states and inputs; the
+    /// derivatives' order in the table is the order of the states. Its
+    /// dependencies in Initialization Mode follow with [`Variable::initially`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn derivative(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        of: &'static str,
+        depends_on: &'static [&'static str],
+        get: fn(&M) -> f64,
+    ) -> &mut Variable<M> {
+        let v = self.real(
+            name,
+            vr,
+            unit,
+            description,
+            Causality::Local,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            get,
+            None,
+        );
+        v.derivative_of = Some(of);
+        v.depends_on = Some(depends_on);
+        v
+    }
+
+    /// A continuous state that is not an output (a local, calculated
+    /// variable, e.g. an actuator's position).
+    pub fn local_state(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+    ) -> &mut Variable<M> {
+        self.real(
+            name,
+            vr,
+            unit,
+            description,
+            Causality::Local,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            get,
+            None,
+        )
+    }
+
     /// A fixed parameter of a non-Real type (no unit).
     fn fixed_parameter(
         &mut self,
@@ -303,6 +372,7 @@ impl<M> Table<M> {
             depends_on: None,
             initial_depends_on: None,
             enumeration: None,
+            derivative_of: None,
             access,
         })
     }
@@ -363,6 +433,9 @@ impl<M> Variable<M> {
     pub fn is_initial_unknown(&self) -> bool {
         (self.causality == Causality::Output && self.initial != Some(Initial::Exact))
             || self.causality == Causality::CalculatedParameter
+            || (self.causality == Causality::Local
+                && self.variability == Variability::Continuous
+                && matches!(self.initial, Some(Initial::Calculated) | Some(Initial::Approx)))
     }
 
     /// Is this a known in Initialization Mode (an input, or a variable with

@@ -62,7 +62,8 @@ impl FmuModel for Counted {
 }
 
 fn running() -> Instance<Counted> {
-    let mut inst = Instance::<Counted>::new(CString::new("lazy").unwrap(), Logger::silent());
+    let mut inst =
+        Instance::<Counted>::new(CString::new("lazy").unwrap(), Logger::silent(), fmi_export::Interface::CoSimulation);
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.set_real(&[1], &[2.0]).unwrap();
     inst.enter_initialization_mode().unwrap();
@@ -100,7 +101,8 @@ fn a_step_after_sets_starts_from_current_outputs() {
 
 #[test]
 fn in_initialization_mode_a_get_sees_every_set() {
-    let mut inst = Instance::<Counted>::new(CString::new("lazy").unwrap(), Logger::silent());
+    let mut inst =
+        Instance::<Counted>::new(CString::new("lazy").unwrap(), Logger::silent(), fmi_export::Interface::CoSimulation);
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();
     inst.set_real(&[1, 2], &[3.0, 5.0]).unwrap();

@@ -2,8 +2,9 @@
 //! really reads, by perturbation through the export layer's own instance API
 //! (the code path fmi2SetXXX/fmi2GetXXX take):
 //!
-//! * Outputs: after initialization and a few steps, each input in turn is
-//!   perturbed; an output that changes depends on it.
+//! * Outputs (and state derivatives): after initialization and a few steps,
+//!   each input in turn is perturbed; an output that changes depends on it.
+//!   (A derivative's dependencies on states are not probed.)
 //! * InitialUnknowns: in Initialization Mode, each known (input or parameter)
 //!   in turn is perturbed; an initial unknown that changes depends on it.
 //!
@@ -13,7 +14,7 @@
 
 use fmi_export::instance::Instance;
 use fmi_export::logging::Logger;
-use fmi_export::{Access, FmuModel, Variable};
+use fmi_export::{Access, Causality, FmuModel, Variable};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ffi::CString;
 
@@ -80,7 +81,8 @@ fn perturbations<M>(v: &Variable<M>, x: f64) -> Vec<f64> {
 }
 
 fn fresh<M: FmuModel>(point: &OperatingPoint) -> Instance<M> {
-    let mut inst = Instance::<M>::new(CString::new("probe").unwrap(), Logger::silent());
+    let mut inst =
+        Instance::<M>::new(CString::new("probe").unwrap(), Logger::silent(), fmi_export::Interface::CoSimulation);
     inst.setup_experiment(None, 0.0, None).expect("fmi2SetupExperiment");
     for &(name, value) in &point.values {
         assert!(write(&mut inst, var::<M>(name), value), "{}: cannot set {name} = {value}", point.name);
@@ -135,7 +137,11 @@ fn declared<M: FmuModel>(initialization: bool) -> Observed {
         .iter()
         .filter_map(|v| {
             let deps = if initialization { v.initial_depends_on } else { v.depends_on };
-            deps.map(|d| (v.name, d.iter().copied().collect()))
+            // At communication points only inputs are perturbed: a state
+            // derivative's dependencies on states are not probed here.
+            let probed =
+                |d: &&str| initialization || M::info().by_name(d).is_some_and(|x| x.causality == Causality::Input);
+            deps.map(|d| (v.name, d.iter().copied().filter(probed).collect()))
         })
         .collect()
 }

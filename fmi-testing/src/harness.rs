@@ -556,6 +556,9 @@ pub struct Profile {
     pub unknown_vrs: Vec<u32>,
     /// Step sizes (s) for which a step from a good state must succeed.
     pub good_steps: Vec<f64>,
+    /// Whether fmi2Instantiate accepts fmi2ModelExchange (the FMU declares
+    /// `<ModelExchange>`; this co-simulation driver frees such instances at once).
+    pub model_exchange: bool,
 }
 
 impl Profile {
@@ -604,6 +607,7 @@ impl Profile {
             vars,
             unknown_vrs,
             good_steps: vec![1e-3, 0.01, 0.02, 0.05, 0.1, 0.25, 0.5, 1.0],
+            model_exchange: M::MODEL_EXCHANGE,
         }
     }
 
@@ -671,9 +675,9 @@ impl RefState {
     }
 
     /// The encoding of the state in a serialized FMU state (a format detail
-    /// of this exporter: bit i for the i-th state above).
+    /// of this exporter: number i for the i-th state above).
     pub fn from_serialized(b: u8) -> Option<RefState> {
-        ALL_STATES.iter().copied().find(|s| 1u8 << s.index() == b)
+        ALL_STATES.iter().copied().find(|s| s.index() as u8 == b)
     }
 }
 
@@ -864,7 +868,10 @@ impl SerialLayout {
         let mlen = usize::try_from(u64_at(b, model_len)?).ok()?;
         let model = model_len + 8..(model_len + 8).checked_add(mlen)?;
         let checksum = p.checked_add(plen)?;
-        if model.end != checksum || checksum + 8 != b.len() {
+        // After the model: the interface (1 byte), the solver's steps, time,
+        // termination flag and event indicators (a counted f64 array).
+        let indicators = usize::try_from(u64_at(b, model.end + 18)?).ok()?;
+        if model.end + 26 + 8 * indicators != checksum || checksum + 8 != b.len() {
             return None;
         }
         Some(SerialLayout {
@@ -889,6 +896,7 @@ impl SerialLayout {
         let mut b = bytes[..self.model_len].to_vec();
         b.extend_from_slice(&(model.len() as u64).to_le_bytes());
         b.extend_from_slice(model);
+        b.extend_from_slice(&bytes[self.model.end..self.checksum]);
         let payload_len = (b.len() - self.state) as u64;
         b[self.payload_len..self.payload_len + 8].copy_from_slice(&payload_len.to_le_bytes());
         let sum = fmi_export::bytes::fnv1a64(&b);
@@ -1443,7 +1451,8 @@ impl<'a> Driver<'a> {
                 logging_on as fmi2Boolean,
             )
         };
-        let args_valid = kind == FMI2_CO_SIMULATION && guid_variant == 0 && callbacks_variant == 0;
+        let me = kind == FMI2_MODEL_EXCHANGE && self.p.model_exchange;
+        let args_valid = (kind == FMI2_CO_SIMULATION || me) && guid_variant == 0 && callbacks_variant == 0;
         let valid = args_valid && name.is_some_and(|n| !n.is_empty());
         // An empty instanceName is not forbidden by the standard: either outcome.
         let may = valid || args_valid && name.is_some();
@@ -1460,6 +1469,12 @@ impl<'a> Driver<'a> {
         }
         if !may {
             self.fail(format!("{what} returned an instance for invalid arguments"));
+        }
+        if me {
+            // A Model Exchange instance: not what this driver's reference models.
+            unsafe { (self.api.free_instance)(c) };
+            self.old_logs.push(log);
+            return;
         }
         let slot = Slot { c, log, _functions: functions, r: RefMeta::instantiated() };
         if self.slot.is_none() {

@@ -1,5 +1,6 @@
-//! Eq. (1): the AUV's depth dynamics, and the fixed-step RK4 integrator that
-//! advances it between communication points.
+//! Eq. (1): the AUV's depth dynamics and the fin servo's rate. The export
+//! layer integrates them (Model Exchange: the master's solver; co-simulation:
+//! the layer's RK4 in substeps of at most [`MAX_INTERNAL_STEP`]).
 
 use crate::coefficients::Coefficients;
 
@@ -41,7 +42,7 @@ impl State {
         State { v: a[0], alpha: a[1], omega_z1: a[2], theta: a[3], y_e: a[4], x_e: a[5] }
     }
 
-    fn axpy(self, h: f64, d: &State) -> State {
+    pub fn axpy(self, h: f64, d: &State) -> State {
         State {
             v: self.v + h * d.v,
             alpha: self.alpha + h * d.alpha,
@@ -95,32 +96,6 @@ pub fn derivative(k: &Coefficients, x: &State, delta_e: f64) -> State {
     }
 }
 
-/// A state that RK4 can advance: `self + h d`.
-pub trait Rk4State: Copy {
-    fn axpy(self, h: f64, d: &Self) -> Self;
-}
-
-impl Rk4State for State {
-    fn axpy(self, h: f64, d: &State) -> State {
-        State::axpy(self, h, d)
-    }
-}
-
-/// One classical RK4 step of length h of x' = f(x).
-pub fn rk4<S: Rk4State>(f: impl Fn(&S) -> S, x: &S, h: f64) -> S {
-    let k1 = f(x);
-    let k2 = f(&x.axpy(0.5 * h, &k1));
-    let k3 = f(&x.axpy(0.5 * h, &k2));
-    let k4 = f(&x.axpy(h, &k3));
-    let w = h / 6.0;
-    x.axpy(w, &k1).axpy(2.0 * w, &k2).axpy(2.0 * w, &k3).axpy(w, &k4)
-}
-
-/// One classical RK4 step of length h of eq. (1) with `delta_e` held.
-pub fn rk4_step(k: &Coefficients, x: &State, delta_e: f64, h: f64) -> State {
-    rk4(|s| derivative(k, s, delta_e), x, h)
-}
-
 /// The optional fin servo between the command and the plane: a first-order
 /// lag of time constant `tau` (s, > 0) with an optional rate limit (rad/s,
 /// 0 = none), delta' = clamp((command - delta)/tau, +-rate_max).
@@ -143,96 +118,13 @@ impl Servo {
     }
 }
 
-/// Eq. (1) with the servo: the fin position delta is a fifth continuous
-/// state, and the plane acts with it instead of the command.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ServoedState {
-    pub body: State,
-    /// The applied deflection (the servo's position), rad.
-    pub delta: f64,
-}
-
-impl Rk4State for ServoedState {
-    fn axpy(self, h: f64, d: &ServoedState) -> ServoedState {
-        ServoedState { body: self.body.axpy(h, &d.body), delta: self.delta + h * d.delta }
-    }
-}
-
-/// The internal step bound: one RK4 step per 10 ms is accurate to about
-/// 2e-9 m in y_e over 20 s, so results do not depend on the master's step.
+/// The internal step bound of co-simulation (the export layer's RK4): one
+/// RK4 step per 10 ms is accurate to about 2e-9 m in y_e over 20 s, so
+/// results do not depend on the master's step.
 pub const MAX_INTERNAL_STEP: f64 = 0.01;
 
-/// The most substeps one communication step may take (10,000 s of
-/// simulated time), so that an absurd step is refused at once instead of
-/// blocking the master for minutes.
-pub const MAX_SUBSTEPS: f64 = 1e6;
-
-/// The fewest equal substeps of at most [`MAX_INTERNAL_STEP`] covering `h`.
-fn substeps(h: f64) -> Result<f64, String> {
-    // Round so that h = 0.1 gives 10 substeps, not 11 from 0.1/0.01 = 10.000000000000002.
-    let n = ((h / MAX_INTERNAL_STEP) * (1.0 - 1e-12)).ceil().max(1.0);
-    if n > MAX_SUBSTEPS {
-        return Err(format!(
-            "step {h} s is too long: more than {MAX_SUBSTEPS:e} internal steps of {MAX_INTERNAL_STEP} s (use steps up to {} s)",
-            MAX_SUBSTEPS * MAX_INTERNAL_STEP
-        ));
-    }
-    Ok(n)
-}
-
-fn speed_error(v: f64) -> String {
+pub fn speed_error(v: f64) -> String {
     format!("speed v = {v} m/s reached zero or below: eq. (1) divides by v")
-}
-
-/// RK4 in `n` substeps of `h / n`; `body` gives the eq. (1) part of the
-/// state, which is checked for v > 0 and finiteness around every substep.
-fn integrate_substeps<S: Rk4State>(
-    f: impl Fn(&S) -> S,
-    body: impl Fn(&S) -> &State,
-    x: &S,
-    h: f64,
-    finite: impl Fn(&S) -> bool,
-) -> Result<S, String> {
-    let n = substeps(h)?;
-    let sub = h / n;
-    let mut s = *x;
-    for _ in 0..n as u64 {
-        if !(body(&s).v > 0.0) {
-            return Err(speed_error(body(&s).v));
-        }
-        s = rk4(&f, &s, sub);
-        if !finite(&s) {
-            return Err("the state became non-finite".into());
-        }
-    }
-    if !(body(&s).v > 0.0) {
-        return Err(speed_error(body(&s).v));
-    }
-    Ok(s)
-}
-
-/// Integrate over `h` in the fewest equal RK4 substeps of at most
-/// [`MAX_INTERNAL_STEP`], with `delta_e` held.
-pub fn integrate(k: &Coefficients, x: &State, delta_e: f64, h: f64) -> Result<State, String> {
-    integrate_substeps(|s| derivative(k, s, delta_e), |s| s, x, h, State::is_finite)
-}
-
-/// [`integrate`] with the fin servo: eq. (1) and the servo state in the same
-/// RK4 substeps, the (clamped) command held; eq. (1) sees the servo's position.
-pub fn integrate_with_servo(
-    k: &Coefficients,
-    x: &ServoedState,
-    servo: &Servo,
-    command: f64,
-    h: f64,
-) -> Result<ServoedState, String> {
-    integrate_substeps(
-        |s: &ServoedState| ServoedState { body: derivative(k, &s.body, s.delta), delta: servo.rate(command, s.delta) },
-        |s| &s.body,
-        x,
-        h,
-        |s| s.body.is_finite() && s.delta.is_finite(),
-    )
 }
 
 #[cfg(test)]
@@ -306,48 +198,6 @@ mod tests {
         assert!((base.x_e - v * t.cos()).abs() < 1e-15);
     }
 
-    #[test]
-    fn rk4_is_fourth_order() {
-        // Halving the step divides the error of y_e at 2 s by about 16.
-        let x0 = State { omega_z1: 0.02, ..State::AT_REST_30 };
-        let run = |h: f64| {
-            let mut s = x0;
-            for _ in 0..(2.0 / h).round() as usize {
-                s = rk4_step(&k(), &s, 0.05, h);
-            }
-            s.y_e
-        };
-        let reference = run(0.0005);
-        let e1 = (run(0.04) - reference).abs();
-        let e2 = (run(0.02) - reference).abs();
-        let ratio = e1 / e2;
-        assert!((12.0..20.0).contains(&ratio), "ratio {ratio}");
-    }
-
-    #[test]
-    fn substeps_make_the_result_independent_of_the_step() {
-        let x0 = State::AT_REST_30;
-        let run = |h: f64| {
-            let mut s = x0;
-            for i in 0..(20.0 / h).round() as usize {
-                let t = i as f64 * h;
-                let d = if (1.0..3.0).contains(&t) { 0.1 } else { 0.0 };
-                s = integrate(&k(), &s, d, h).unwrap();
-            }
-            s.y_e
-        };
-        let (a, b) = (run(0.001), run(0.1));
-        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
-        assert!(a.abs() > 1.0, "the doublet must move the depth: {a}");
-    }
-
-    #[test]
-    fn an_absurdly_long_step_is_refused_at_once() {
-        let err = integrate(&k(), &State::AT_REST_30, 0.0, 1e5).unwrap_err();
-        assert!(err.contains("too long") && err.contains("10000"), "{err}");
-        assert!(integrate(&k(), &State::AT_REST_30, 0.0, 100.0).is_ok());
-    }
-
     const SERVO: Servo = Servo { tau: 0.1, rate_max: 0.0 };
 
     #[test]
@@ -357,60 +207,5 @@ mod tests {
         assert_eq!(limited.rate(0.2, 0.05), 0.5);
         assert_eq!(limited.rate(-0.2, 0.05), -0.5);
         assert!((limited.rate(0.06, 0.05) - 0.1).abs() < 1e-15, "inside the limit: the lag");
-    }
-
-    #[test]
-    fn servo_without_rate_limit_is_the_first_order_lag() {
-        // delta' = (c - delta)/tau does not depend on the body: delta = c (1 - e^(-t/tau)).
-        let (c, mut x) = (0.2, ServoedState { body: State::AT_REST_30, delta: 0.0 });
-        for i in 1..=50 {
-            x = integrate_with_servo(&k(), &x, &SERVO, c, 0.01).unwrap();
-            let want = c * (1.0 - (-(i as f64) * 0.01 / 0.1).exp());
-            assert!((x.delta - want).abs() < 1e-7, "t = {}: {} vs {want}", i as f64 * 0.01, x.delta);
-        }
-    }
-
-    #[test]
-    fn rate_limited_servo_ramps_then_lags() {
-        let servo = Servo { tau: 0.1, rate_max: 0.5235987755982988 };
-        let c = 0.3;
-        let mut x = ServoedState { body: State::AT_REST_30, delta: 0.0 };
-        // Rate-limited while (c - delta)/tau > rate, i.e. up to delta = c - rate tau, at t = 0.4730 s.
-        x = integrate_with_servo(&k(), &x, &servo, c, 0.3).unwrap();
-        assert!((x.delta - 0.3 * servo.rate_max).abs() < 1e-14, "{}", x.delta);
-        let t1 = (c - servo.rate_max * servo.tau) / servo.rate_max;
-        x = integrate_with_servo(&k(), &x, &servo, c, 2.0 - 0.3).unwrap();
-        let want = c - servo.rate_max * servo.tau * (-(2.0 - t1) / servo.tau).exp();
-        assert!((x.delta - want).abs() < 1e-6, "{} vs {want}", x.delta);
-    }
-
-    #[test]
-    fn eq_1_sees_the_servo_position_not_the_command() {
-        // Reference: eq. (1) with the lag's closed form delta(t) = c (1 - e^(-t/tau))
-        // as a time-varying input, integrated by the midpoint rule at 0.1 ms.
-        let (c, tau, t_end): (f64, f64, f64) = (0.1, 0.1, 3.0);
-        let delta = |t: f64| c * (1.0 - (-t / tau).exp());
-        let h = 1e-4;
-        let mut r = State::AT_REST_30;
-        for i in 0..(t_end / h).round() as usize {
-            let t = i as f64 * h;
-            let mid = r.axpy(0.5 * h, &derivative(&k(), &r, delta(t)));
-            r = r.axpy(h, &derivative(&k(), &mid, delta(t + 0.5 * h)));
-        }
-        let mut x = ServoedState { body: State::AT_REST_30, delta: 0.0 };
-        for _ in 0..(t_end / 0.05).round() as usize {
-            x = integrate_with_servo(&k(), &x, &SERVO, c, 0.05).unwrap();
-        }
-        let without = integrate(&k(), &State::AT_REST_30, c, t_end).unwrap();
-        for (got, want) in x.body.to_array().iter().zip(r.to_array()) {
-            assert!((got - want).abs() < 1e-5 * want.abs().max(1.0), "{got} vs {want}");
-        }
-        assert!((without.theta - r.theta).abs() > 1e-3, "the servo's lag must show: {} vs {}", without.theta, r.theta);
-    }
-
-    #[test]
-    fn zero_speed_is_an_error_not_a_nan() {
-        let x = State { v: 0.0, ..State::AT_REST_30 };
-        assert!(integrate(&k(), &x, 0.0, 0.01).unwrap_err().contains("v ="));
     }
 }

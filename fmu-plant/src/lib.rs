@@ -6,10 +6,10 @@ pub mod dynamics;
 
 use coefficients::{Coefficients, Vehicle};
 
-use dynamics::{Servo, ServoedState, State};
+use dynamics::{Servo, State};
 use fmi_export::{
-    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue, StateReader,
-    StateWriter, Table, Variable,
+    export_fmu, model_info, CoSimulation, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue,
+    StateReader, StateWriter, Table, Variable,
 };
 
 /// The plant: coefficients, limits, initial conditions, state and input.
@@ -69,6 +69,19 @@ impl AuvDepthPlant {
         }
     }
 
+    /// The right-hand side of eq. (1) and of the servo, in the order of
+    /// [`AuvDepthPlant::continuous_states`]: eq. (1) sees the deflection that
+    /// acts (`delta_applied`); without the servo its position stays put.
+    pub fn state_derivatives(&self) -> [f64; 7] {
+        let body = dynamics::derivative(&self.k, &self.state, self.delta_applied());
+        let servo_rate = match self.servo() {
+            Some(servo) => servo.rate(self.applied_deflection(), self.servo_position),
+            None => 0.0,
+        };
+        let d = body.to_array();
+        [d[0], d[1], d[2], d[3], d[4], d[5], servo_rate]
+    }
+
     /// Parameter checks of fmi2ExitInitializationMode, each with a clear message.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.initial.v > 0.0) {
@@ -116,6 +129,9 @@ struct Coefficient {
 /// Every coefficient once, in the paper's order: `name = value reference, unit, role;`.
 macro_rules! coefficient_table {
     ($($k:ident = $vr:literal, $unit:literal, $doc:literal;)*) => {
+        /// The coefficients' names (the knowns the derivatives depend on in Initialization Mode).
+        #[allow(dead_code)]
+        const COEFFICIENT_NAMES: &[&str] = &[$(stringify!($k)),*];
         const COEFFICIENTS: &[Coefficient] = &[
             $(Coefficient {
                 name: stringify!($k),
@@ -156,7 +172,54 @@ coefficient_table!(
 );
 
 // Value references: input 1, outputs 2-9, coefficients 10-32 (in the table above), delta_max 33,
-// initial conditions 34-39, servo parameters 40-41, output delta_applied 42.
+// initial conditions 34-39, servo parameters 40-41, output delta_applied 42, state derivatives 43-48,
+// servo position 49 and its derivative 50.
+
+/// What the derivatives depend on at continuous time: the states, the
+/// command (delta_e acts without the servo, servo_position with it).
+const BODY_STATES: &[&str] = &["v", "alpha", "theta"];
+const FORCE_DEPENDENCIES: &[&str] = &["v", "alpha", "omega_z1", "theta", "delta_e", "servo_position"];
+/// ... and in Initialization Mode (where the states are their initial values).
+const INITIAL_BODY: &[&str] = &["v_0", "alpha_0", "theta_0"];
+const INITIAL_SPEED: &[&str] = &["v_0", "alpha_0", "theta_0", "k11", "k14", "k18"];
+const INITIAL_ALPHA: &[&str] = &[
+    "v_0",
+    "alpha_0",
+    "omega_z1_0",
+    "theta_0",
+    "k21",
+    "k22",
+    "k231",
+    "k232",
+    "k24",
+    "k25",
+    "k26",
+    "k27",
+    "k28",
+    "k29",
+    "delta_e",
+    "delta_max",
+    "tau_delta",
+];
+const INITIAL_PITCH: &[&str] = &[
+    "v_0",
+    "alpha_0",
+    "omega_z1_0",
+    "theta_0",
+    "k301",
+    "k302",
+    "k31",
+    "k32",
+    "k34",
+    "k35",
+    "k36",
+    "k37",
+    "k38",
+    "k39",
+    "delta_e",
+    "delta_max",
+    "tau_delta",
+];
 
 fn coefficient_set(name: &'static str, description: &'static str, vehicle: Vehicle) -> ParameterSet {
     let plant = AuvDepthPlant { k: vehicle.coefficients(), ..AuvDepthPlant::default() };
@@ -262,6 +325,47 @@ impl FmuModel for AuvDepthPlant {
             |m| m.delta_applied(),
         )
         .initially(&["delta_e", "delta_max", "tau_delta"]);
+        // The state derivatives of eq. (1), in the order of continuous_states.
+        t.derivative("der(v)", 43, "m/s2", "dv/dt (eq. 1)", "v", BODY_STATES, |m| m.state_derivatives()[0])
+            .initially(INITIAL_SPEED);
+        t.derivative("der(alpha)", 44, "rad/s", "dalpha/dt (eq. 1)", "alpha", FORCE_DEPENDENCIES, |m| {
+            m.state_derivatives()[1]
+        })
+        .initially(INITIAL_ALPHA);
+        t.derivative("der(omega_z1)", 45, "rad/s2", "domega_z1/dt (eq. 1)", "omega_z1", FORCE_DEPENDENCIES, |m| {
+            m.state_derivatives()[2]
+        })
+        .initially(INITIAL_PITCH);
+        t.derivative("der(theta)", 46, "rad/s", "dtheta/dt = omega_z1 (eq. 1)", "theta", &["omega_z1"], |m| {
+            m.state_derivatives()[3]
+        })
+        .initially(&["omega_z1_0"]);
+        t.derivative("der(y_e)", 47, "m/s", "dy_e/dt = v sin(Theta) (eq. 1)", "y_e", BODY_STATES, |m| {
+            m.state_derivatives()[4]
+        })
+        .initially(INITIAL_BODY);
+        t.derivative("der(x_e)", 48, "m/s", "dx_e/dt = v cos(Theta) (eq. 1)", "x_e", BODY_STATES, |m| {
+            m.state_derivatives()[5]
+        })
+        .initially(INITIAL_BODY);
+        t.local_state(
+            "servo_position",
+            49,
+            "rad",
+            "Fin servo position (a state; starts at 0; stays 0 while tau_delta = 0)",
+            |m| m.servo_position,
+        )
+        .initially(&[]);
+        t.derivative(
+            "der(servo_position)",
+            50,
+            "rad/s",
+            "Fin servo rate: (clamped delta_e - servo_position)/tau_delta, rate-limited; 0 without the servo",
+            "servo_position",
+            &["delta_e", "servo_position"],
+            |m| m.state_derivatives()[6],
+        )
+        .initially(&["delta_e", "delta_max", "tau_delta", "delta_rate_max"]);
         t.into_vec()
     }
 
@@ -309,22 +413,39 @@ impl FmuModel for AuvDepthPlant {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
-        match self.servo() {
-            None => {
-                let next =
-                    dynamics::integrate(&self.k, &self.state, self.applied_deflection(), h).map_err(ModelError)?;
-                self.state = next;
-            }
-            Some(servo) => {
-                let x = ServoedState { body: self.state, delta: self.servo_position };
-                let next = dynamics::integrate_with_servo(&self.k, &x, &servo, self.applied_deflection(), h)
-                    .map_err(ModelError)?;
-                self.state = next.body;
-                self.servo_position = next.delta;
-            }
+    const MODEL_EXCHANGE: bool = true;
+    /// v, alpha, omega_z1, theta, y_e, x_e of eq. (1) and the servo position.
+    const CONTINUOUS_STATES: usize = 7;
+    /// RK4 in substeps of at most 10 ms, accurate to about 2e-9 m in y_e over
+    /// 20 s, so results do not depend on the master's step.
+    const CO_SIMULATION: CoSimulation = CoSimulation::Rk4 { max_step: dynamics::MAX_INTERNAL_STEP };
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        let s = self.state.to_array();
+        x[..6].copy_from_slice(&s);
+        x[6] = self.servo_position;
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.state = State { v: x[0], alpha: x[1], omega_z1: x[2], theta: x[3], y_e: x[4], x_e: x[5] };
+        self.servo_position = x[6];
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), ModelError> {
+        // Eq. (1) divides by v.
+        if !(self.state.v > 0.0) {
+            return Err(ModelError(dynamics::speed_error(self.state.v)));
         }
+        dx.copy_from_slice(&self.state_derivatives());
         Ok(())
+    }
+
+    fn check_states(&self) -> Result<(), ModelError> {
+        if self.state.v > 0.0 {
+            Ok(())
+        } else {
+            Err(ModelError(dynamics::speed_error(self.state.v)))
+        }
     }
 
     fn save_state(&self, out: &mut StateWriter) {

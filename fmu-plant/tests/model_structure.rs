@@ -1,5 +1,5 @@
-//! The plant's declared ModelStructure dependencies (Outputs and
-//! InitialUnknowns) against what it really reads, by perturbation.
+//! The plant's declared ModelStructure dependencies (Outputs, state
+//! derivatives and InitialUnknowns) against what it really reads, by perturbation.
 
 use fmi_testing::dependencies::{check, OperatingPoint};
 use fmu_plant::AuvDepthPlant;
@@ -18,6 +18,9 @@ fn declared_dependencies_are_what_the_plant_reads() {
             "rate-limited fin servo",
             &[("tau_delta", 0.1), ("delta_rate_max", 0.5), ("delta_e", 0.1), ("theta_0", 0.1)],
         ),
+        OperatingPoint::new("saturated fin servo", &[("tau_delta", 0.1), ("delta_e", 1.0)]),
+        // The weight terms are 0 for the default vehicle: with them, the pitch enters dv/dt and dalpha/dt.
+        OperatingPoint::new("weight terms", &[("k14", -0.5), ("k25", 0.3), ("theta_0", 0.1), ("alpha_0", 0.02)]),
     ];
     check::<AuvDepthPlant>(&points).unwrap_or_else(|e| panic!("{e}"));
 }

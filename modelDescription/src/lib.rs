@@ -81,8 +81,7 @@ impl From<serde_xml_rs::Error> for Error {
 /// Root element `<fmiModelDescription>` (fmi2ModelDescription.xsd).
 ///
 /// Field order is the XSD sequence, so child elements are written in schema
-/// order. `<ModelExchange>` and `<VendorAnnotations>` are not modelled; they are
-/// skipped when parsing.
+/// order. `<VendorAnnotations>` is not modelled; it is skipped when parsing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "fmiModelDescription")]
 pub struct FmiModelDescription {
@@ -122,6 +121,9 @@ pub struct FmiModelDescription {
     /// `@numberOfEventIndicators`.
     #[serde(rename = "@numberOfEventIndicators", default, skip_serializing_if = "Option::is_none")]
     pub number_of_event_indicators: Option<u32>,
+    /// `<ModelExchange>`.
+    #[serde(rename = "ModelExchange", default, skip_serializing_if = "Option::is_none")]
+    pub model_exchange: Option<ModelExchange>,
     /// `<CoSimulation>`.
     #[serde(rename = "CoSimulation", default, skip_serializing_if = "Option::is_none")]
     pub co_simulation: Option<CoSimulation>,
@@ -161,6 +163,7 @@ impl Default for FmiModelDescription {
             generation_date_and_time: None,
             variable_naming_convention: None,
             number_of_event_indicators: None,
+            model_exchange: None,
             co_simulation: None,
             unit_definitions: None,
             type_definitions: None,
@@ -238,6 +241,37 @@ pub struct CoSimulation {
     /// `@maxOutputDerivativeOrder`.
     #[serde(rename = "@maxOutputDerivativeOrder", default, skip_serializing_if = "Option::is_none")]
     pub max_output_derivative_order: Option<u32>,
+}
+
+/// `<ModelExchange>`: capabilities of the Model Exchange interface
+/// (fmi2ModelDescription.xsd). Absent flags mean the XSD default `false`.
+/// `<SourceFiles>` is not modelled and skipped when parsing.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ModelExchange {
+    /// `@modelIdentifier`: the shared library's base name and the C symbol prefix.
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    /// `@needsExecutionTool`.
+    #[serde(rename = "@needsExecutionTool", default, skip_serializing_if = "Option::is_none")]
+    pub needs_execution_tool: Option<bool>,
+    /// `@completedIntegratorStepNotNeeded`.
+    #[serde(rename = "@completedIntegratorStepNotNeeded", default, skip_serializing_if = "Option::is_none")]
+    pub completed_integrator_step_not_needed: Option<bool>,
+    /// `@canBeInstantiatedOnlyOncePerProcess`.
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default, skip_serializing_if = "Option::is_none")]
+    pub can_be_instantiated_only_once_per_process: Option<bool>,
+    /// `@canNotUseMemoryManagementFunctions`.
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default, skip_serializing_if = "Option::is_none")]
+    pub can_not_use_memory_management_functions: Option<bool>,
+    /// `@canGetAndSetFMUstate`.
+    #[serde(rename = "@canGetAndSetFMUstate", default, skip_serializing_if = "Option::is_none")]
+    pub can_get_and_set_fmu_state: Option<bool>,
+    /// `@canSerializeFMUstate`.
+    #[serde(rename = "@canSerializeFMUstate", default, skip_serializing_if = "Option::is_none")]
+    pub can_serialize_fmu_state: Option<bool>,
+    /// `@providesDirectionalDerivative`.
+    #[serde(rename = "@providesDirectionalDerivative", default, skip_serializing_if = "Option::is_none")]
+    pub provides_directional_derivative: Option<bool>,
 }
 
 /// `<LogCategories>`: the categories accepted by `fmi2SetDebugLogging`.

@@ -32,6 +32,7 @@ fn full_description() -> FmiModelDescription {
         generation_date_and_time: Some("2024-05-01T12:00:00Z".into()),
         variable_naming_convention: Some("structured".into()),
         number_of_event_indicators: Some(0),
+        model_exchange: None,
         co_simulation: Some(CoSimulation {
             model_identifier: "auv_depth".into(),
             needs_execution_tool: Some(false),

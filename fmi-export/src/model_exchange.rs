@@ -1,0 +1,125 @@
+//! The Model Exchange calls of an instance (FMI 2.0 section 3.2): time,
+//! continuous states, derivatives, event indicators and the event
+//! iteration, checked and forwarded to the model's continuous-time hooks.
+
+use crate::instance::{CallResult, Instance};
+use crate::model::{EventUpdate, FmuModel};
+use crate::state_machine::{Function, MachineState};
+use crate::types::Status;
+
+impl<M: FmuModel> Instance<M> {
+    /// An array argument must have the model's length; the error names it.
+    fn check_length(&mut self, f: &str, arg: &str, given: usize, expected: usize) -> CallResult {
+        if given == expected {
+            Ok(())
+        } else {
+            let msg = format!("{f}: {arg} = {given}, but {} has {expected}", M::MODEL_IDENTIFIER);
+            Err(self.fail(Status::Error, &msg))
+        }
+    }
+
+    pub fn set_time(&mut self, t: f64) -> CallResult {
+        const F: &str = "fmi2SetTime";
+        self.begin(Function::SetTime, F)?;
+        if !t.is_finite() {
+            return Err(self.fail(Status::Error, &format!("{F}: time {t} is not finite")));
+        }
+        self.time = t;
+        self.model.set_time(t);
+        self.outputs_stale = true;
+        Ok(())
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> CallResult {
+        const F: &str = "fmi2SetContinuousStates";
+        self.begin(Function::SetContinuousStates, F)?;
+        self.check_length(F, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let msg = format!("{F}: x[{i}] = {} rejected: states must be finite (kept the previous states)", x[i]);
+            return Err(self.fail(Status::Error, &msg));
+        }
+        self.model.set_continuous_states(x);
+        self.outputs_stale = true;
+        Ok(())
+    }
+
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> CallResult {
+        const F: &str = "fmi2GetContinuousStates";
+        self.begin(Function::GetContinuousStates, F)?;
+        self.check_length(F, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        self.model.continuous_states(x);
+        Ok(())
+    }
+
+    pub fn get_nominals_of_continuous_states(&mut self, x: &mut [f64]) -> CallResult {
+        const F: &str = "fmi2GetNominalsOfContinuousStates";
+        self.begin(Function::GetNominalsOfContinuousStates, F)?;
+        self.check_length(F, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        self.model.nominals(x);
+        Ok(())
+    }
+
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> CallResult {
+        const F: &str = "fmi2GetDerivatives";
+        self.begin(Function::GetDerivatives, F)?;
+        self.check_length(F, "nx", dx.len(), M::CONTINUOUS_STATES)?;
+        self.refresh_outputs();
+        match self.model.derivatives(dx) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                let msg = format!("{F}: at t = {}: {e}", self.time);
+                Err(self.fail(Status::Error, &msg))
+            }
+        }
+    }
+
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> CallResult {
+        const F: &str = "fmi2GetEventIndicators";
+        self.begin(Function::GetEventIndicators, F)?;
+        self.check_length(F, "ni", z.len(), M::EVENT_INDICATORS)?;
+        self.refresh_outputs();
+        self.model.event_indicators(z);
+        Ok(())
+    }
+
+    pub fn enter_event_mode(&mut self) -> CallResult {
+        self.begin(Function::EnterEventMode, "fmi2EnterEventMode")?;
+        self.state = MachineState::EventMode;
+        Ok(())
+    }
+
+    /// One event iteration; the answer and the next time event for fmi2EventInfo.
+    pub fn new_discrete_states(&mut self) -> CallResult<(EventUpdate, Option<f64>)> {
+        const F: &str = "fmi2NewDiscreteStates";
+        self.begin(Function::NewDiscreteStates, F)?;
+        self.refresh_outputs();
+        match self.model.event_update(self.time) {
+            Ok(update) => {
+                self.outputs_stale = true;
+                Ok((update, self.model.next_event_time()))
+            }
+            Err(e) => {
+                let msg = format!("{F}: at t = {}: {e}", self.time);
+                Err(self.fail(Status::Error, &msg))
+            }
+        }
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> CallResult {
+        self.begin(Function::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode")?;
+        self.state = MachineState::ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// fmi2CompletedIntegratorStep: (enterEventMode, terminateSimulation).
+    /// No model here needs step events.
+    pub fn completed_integrator_step(&mut self) -> CallResult<(bool, bool)> {
+        self.begin(Function::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")?;
+        Ok((false, false))
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated): did the model ask to stop?
+    pub fn terminate_requested(&self) -> bool {
+        self.solver.terminate_requested
+    }
+}
