@@ -1700,8 +1700,69 @@ mod fmu_state {
         w.bytes
     }
 
-    /// The payload of snapshot.rs: machine state, times, model bytes.
+    /// A saved settable value, as snapshot.rs tags it.
+    #[derive(Clone, Copy)]
+    enum Saved {
+        R(f64),
+        I(i32),
+        B(bool),
+    }
+
+    /// Decay's settable variables, written out by hand in its table's order
+    /// (outputs x and y have no setter): (value reference, value).
+    fn settables(m: &Decay) -> Vec<(u32, Saved)> {
+        vec![
+            (VR_A, Saved::R(m.a)),
+            (VR_X0, Saved::R(m.x0)),
+            (VR_U, Saved::R(m.u)),
+            (VR_GAIN, Saved::R(m.tunable_gain)),
+            (VR_N, Saved::I(m.n)),
+            (VR_MODE, Saved::I(m.mode)),
+            (VR_FLAG, Saved::B(m.flag)),
+        ]
+    }
+
+    /// The variables part of snapshot.rs: a count, then per variable its
+    /// value reference, a type tag and the value.
+    fn variables_part(vars: &[(u32, Saved)]) -> Vec<u8> {
+        let mut w = StateWriter::default();
+        w.u32(vars.len() as u32);
+        for &(vr, value) in vars {
+            w.u32(vr);
+            match value {
+                Saved::R(x) => {
+                    w.u8(b'R');
+                    w.f64(x);
+                }
+                Saved::I(k) => {
+                    w.u8(b'I');
+                    w.i32(k);
+                }
+                Saved::B(b) => {
+                    w.u8(b'B');
+                    w.bool(b);
+                }
+            }
+        }
+        w.bytes
+    }
+
+    /// The payload of snapshot.rs: machine state, times, the settable
+    /// variables of `model`, its internal state.
     fn payload(state: u8, time: f64, start: f64, stop: Option<f64>, model: &Decay, trailing: &[u8]) -> Vec<u8> {
+        payload_with(state, time, start, stop, &variables_part(&settables(model)), model, trailing)
+    }
+
+    /// As [`payload`], with the variables part given.
+    fn payload_with(
+        state: u8,
+        time: f64,
+        start: f64,
+        stop: Option<f64>,
+        variables: &[u8],
+        model: &Decay,
+        trailing: &[u8],
+    ) -> Vec<u8> {
         let mut m = StateWriter::default();
         model.save_state(&mut m);
         let mut p = StateWriter::default();
@@ -1710,6 +1771,7 @@ mod fmu_state {
         p.f64(start);
         p.bool(stop.is_some());
         p.f64(stop.unwrap_or(0.0));
+        p.raw(variables);
         p.raw(&m.bytes);
         p.bytes.extend_from_slice(trailing);
         p.bytes
@@ -1805,6 +1867,98 @@ mod fmu_state {
             corrupt(&mut m);
             rig.expect_rejected(&envelope(SERIAL_FORMAT, guid, &payload(sc, rig_time(), 0.0, None, &m, &[])), what);
         }
+    }
+
+    #[test]
+    fn saved_variables_that_do_not_match_the_table_are_rejected_naming_the_difference() {
+        let rig = Rig::new();
+        let guid = Decay::info().guid.as_bytes();
+        let sc = MachineState::StepComplete.bit();
+        let m = rig_model(&rig);
+        let good = settables(&m);
+        let edit = |f: &dyn Fn(&mut Vec<(u32, Saved)>)| {
+            let mut v = good.clone();
+            f(&mut v);
+            variables_part(&v)
+        };
+        let mut wrong_tag = variables_part(&good);
+        wrong_tag[4 + 4] = b'X'; // the first entry's tag
+        let cases: Vec<(&str, Vec<u8>, &[&str])> = vec![
+            (
+                "a value reference changed",
+                edit(&|v| v[1].0 = 99),
+                &["position 1", "99", "'x0' (1)", "unknown value references: 99"],
+            ),
+            (
+                "two variables swapped",
+                edit(&|v| v.swap(0, 2)),
+                &["position 0", "value reference 2", "'a' (value reference 0)"],
+            ),
+            (
+                "a variable missing",
+                edit(&|v| {
+                    v.remove(3);
+                }),
+                &["6 saved, 7 in its table", "missing: 'gain' (5)"],
+            ),
+            (
+                "a variable added",
+                edit(&|v| v.push((42, Saved::R(1.0)))),
+                &["8 saved", "position 7", "unknown value references: 42"],
+            ),
+            (
+                "a Real saved as an Integer",
+                edit(&|v| v[0].1 = Saved::I(1)),
+                &["'a' (value reference 0) is Real", "Integer"],
+            ),
+            (
+                "an Integer saved as a Boolean",
+                edit(&|v| v[4].1 = Saved::B(true)),
+                &["'n' (value reference 6) is Integer"],
+            ),
+            ("an unknown type tag", wrong_tag, &["unknown type tag 88"]),
+            (
+                "a count beyond the entries",
+                {
+                    let mut b = variables_part(&good);
+                    b[..4].copy_from_slice(&8u32.to_le_bytes());
+                    b
+                },
+                &["truncated"],
+            ),
+        ];
+        for (what, vars, fragments) in cases {
+            let p = payload_with(sc, rig_time(), 0.0, None, &vars, &m, &[]);
+            let msg = rig.expect_rejected(&envelope(SERIAL_FORMAT, guid, &p), what);
+            for f in fragments {
+                assert!(msg.contains(f), "{what}: {f:?} not in {msg:?}");
+            }
+        }
+        // Trailing bytes after the last entry.
+        let mut vars = variables_part(&good);
+        vars.push(0);
+        rig.expect_rejected(
+            &envelope(SERIAL_FORMAT, guid, &payload_with(sc, rig_time(), 0.0, None, &vars, &m, &[])),
+            "trailing variable bytes",
+        );
+    }
+
+    #[test]
+    fn a_state_restores_every_saved_settable_value_into_another_instance() {
+        // Every settable value differs from the defaults of the instance
+        // restoring it; the output y = gain x follows from them.
+        let guid = Decay::info().guid.as_bytes();
+        let m = Decay { a: 0.7, x0: 0.4, x: 0.25, u: -0.5, n: 42, flag: true, tunable_gain: 3.5, mode: 3 };
+        let p = payload(MachineState::StepComplete.bit(), rig_time(), 0.0, None, &m, &[]);
+        let h = Harness::new();
+        let mut s = ptr::null_mut();
+        h.expect_ok(h.deserialize(&envelope(SERIAL_FORMAT, guid, &p), &mut s));
+        h.expect_ok(h.set_state(s));
+        for (vr, want) in [(VR_A, 0.7), (VR_X0, 0.4), (VR_U, -0.5), (VR_GAIN, 3.5), (VR_X, 0.25), (VR_Y, 0.875)] {
+            assert_eq!(h.get(vr), want, "value reference {vr}");
+        }
+        assert_eq!((h.get_int(VR_N), h.get_int(VR_MODE), h.get_bool(VR_FLAG)), (42, 3, true));
+        h.expect_ok(h.free_state(&mut s));
     }
 
     #[test]

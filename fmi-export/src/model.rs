@@ -101,12 +101,18 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// current. On error the model's state must be left as it was.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
-    /// Write everything needed to continue bit for bit.
+    /// Write the internal state: what, beyond the settable variables, is
+    /// needed to continue bit for bit (states, estimates, filters, modes).
+    /// The export layer saves every variable of the table that has a setter
+    /// (parameters, inputs) itself; values the outputs are computed from need
+    /// not be saved if `load_state` recomputes them.
     fn save_state(&self, out: &mut StateWriter);
 
-    /// Read what `save_state` wrote, into `self` (which is a clone of the
-    /// current model: on error the caller discards it). The export layer
-    /// checks the settable variables afterwards as fmi2SetXXX would; the
-    /// model rejects internal states it could never have reached.
+    /// Read what `save_state` wrote, into `self`: a clone of the current
+    /// model into which the export layer has already written the saved
+    /// settable variables, each checked as fmi2SetXXX would (so the internal
+    /// state may be checked against them); on error the caller discards it.
+    /// Reject internal states the model could never have reached (NaN,
+    /// infinite, out of their range), and leave the outputs current.
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError>;
 }

@@ -1,32 +1,27 @@
 //! FMU state: in-memory snapshots (fmi2Get/SetFMUstate) and their serialized
 //! form (versioned bytes without pointers, checked on load).
+//!
+//! Serialized layout (little-endian, see `bytes.rs`): magic `FMI2STAT`, u32
+//! format [`SERIAL_FORMAT`], GUID (u64 length + bytes), payload (u64 length +
+//! bytes), u64 FNV-1a checksum of everything before it. The payload: u8
+//! machine state, f64 time, f64 start time, bool + f64 stop time, then two
+//! length-prefixed parts:
+//! 1. the settable variables, written by this layer from the variable table:
+//!    u32 count, then for every variable with a setter, in table order, u32
+//!    value reference, u8 type tag ([`TAG_REAL`], [`TAG_INTEGER`] (also
+//!    Enumeration), [`TAG_BOOLEAN`]) and the value (f64, i32, u8 0/1);
+//! 2. the model's internal state, as its `save_state` writes it.
+//!
+//! On load the saved value references must be the table's, in its order, and
+//! each value must pass what fmi2SetXXX checks; the values are written
+//! through the table's setters before the model's `load_state` reads its
+//! internal state (which may then check against them).
 
 use crate::bytes::{fnv1a64, DecodeError, StateReader, StateWriter};
 use crate::instance::{model_tag, Instance};
 use crate::model::FmuModel;
 use crate::state_machine::MachineState;
-
-/// A restored state must satisfy what fmi2SetXXX enforces: every settable
-/// Real finite, every settable value within its range. (Outputs may be
-/// non-finite for extreme admissible inputs, and a state the FMU saved must
-/// restore; each model checks its own internal states in `load_state`.)
-fn check_values<M: FmuModel>(model: &M) -> Result<(), DecodeError> {
-    use crate::variables::Access;
-    for var in M::info().variables() {
-        let value = match var.access {
-            Access::Real { get, set: Some(_) } => get(model),
-            Access::Integer { get, set: Some(_) } => get(model) as f64,
-            _ => continue,
-        };
-        if !value.is_finite() {
-            return Err(DecodeError(format!("'{}' = {value} is not finite", var.name)));
-        }
-        if let Err(allowed) = var.check_value(value) {
-            return Err(DecodeError(format!("'{}' = {value} {allowed}", var.name)));
-        }
-    }
-    Ok(())
-}
+use crate::variables::{Access, Variable};
 
 /// Written first in every snapshot so a foreign pointer is recognised.
 pub const SNAPSHOT_MAGIC: u64 = 0x4655_534e_4150_5332; // "FUSNAPS2"
@@ -34,7 +29,173 @@ pub const SNAPSHOT_MAGIC: u64 = 0x4655_534e_4150_5332; // "FUSNAPS2"
 /// The first bytes of every serialized state.
 pub const SERIAL_MAGIC: &[u8; 8] = b"FMI2STAT";
 /// Bump when the layout changes; older buffers are then rejected, not misread.
-pub const SERIAL_FORMAT: u32 = 1;
+/// (2: the settable variables tagged by value reference, from the table.)
+pub const SERIAL_FORMAT: u32 = 2;
+
+/// Type tags of the saved settable values.
+pub const TAG_REAL: u8 = b'R';
+pub const TAG_INTEGER: u8 = b'I';
+pub const TAG_BOOLEAN: u8 = b'B';
+
+/// The variables a serialized state carries: every one with a setter, in
+/// table order.
+fn settable<M: FmuModel>() -> impl Iterator<Item = &'static Variable<M>> {
+    M::info().variables().iter().filter(|v| match v.access {
+        Access::Real { set, .. } => set.is_some(),
+        Access::Integer { set, .. } => set.is_some(),
+        Access::Boolean { set, .. } => set.is_some(),
+    })
+}
+
+fn write_variables<M: FmuModel>(model: &M, out: &mut StateWriter) {
+    out.u32(settable::<M>().count() as u32);
+    for var in settable::<M>() {
+        out.u32(var.value_reference);
+        match var.access {
+            Access::Real { get, .. } => {
+                out.u8(TAG_REAL);
+                out.f64(get(model));
+            }
+            Access::Integer { get, .. } => {
+                out.u8(TAG_INTEGER);
+                out.i32(get(model));
+            }
+            Access::Boolean { get, .. } => {
+                out.u8(TAG_BOOLEAN);
+                out.bool(get(model));
+            }
+        }
+    }
+}
+
+/// A saved value as read, before it is matched with the table.
+#[derive(Clone, Copy)]
+enum Saved {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl Saved {
+    fn type_name(self) -> &'static str {
+        match self {
+            Saved::Real(_) => "Real",
+            Saved::Integer(_) => "Integer",
+            Saved::Boolean(_) => "Boolean",
+        }
+    }
+}
+
+/// Read the settable variables into `model`, each checked as fmi2SetXXX
+/// checks it (finite, within [min, max], an item of its enumeration).
+fn read_variables<M: FmuModel>(model: &mut M, input: &mut StateReader) -> Result<(), DecodeError> {
+    let n = input.u32()? as usize;
+    // (The smallest entry has 6 bytes: no allocation beyond what the buffer holds.)
+    let mut saved = Vec::with_capacity(n.min(input.remaining() / 6));
+    for _ in 0..n {
+        let vr = input.u32()?;
+        let value = match input.u8()? {
+            TAG_REAL => Saved::Real(input.f64()?),
+            TAG_INTEGER => Saved::Integer(input.i32()?),
+            TAG_BOOLEAN => Saved::Boolean(input.bool()?),
+            tag => return Err(DecodeError(format!("value reference {vr}: unknown type tag {tag}"))),
+        };
+        saved.push((vr, value));
+    }
+    let table: Vec<&Variable<M>> = settable::<M>().collect();
+    match_table(&table, &saved)?;
+    for (var, &(vr, value)) in table.iter().zip(&saved) {
+        let name = var.name;
+        let bad = |why: String| DecodeError(format!("'{name}' (value reference {vr}) = {why}"));
+        match (&var.access, value) {
+            (Access::Real { set: Some(set), .. }, Saved::Real(x)) => {
+                if !x.is_finite() {
+                    return Err(bad(format!("{x} is not finite")));
+                }
+                var.check_value(x).map_err(|allowed| bad(format!("{x} {allowed}")))?;
+                set(model, x);
+            }
+            (Access::Integer { set: Some(set), .. }, Saved::Integer(k)) => {
+                var.check_value(k as f64).map_err(|allowed| bad(format!("{k} {allowed}")))?;
+                set(model, k);
+            }
+            (Access::Boolean { set: Some(set), .. }, Saved::Boolean(b)) => set(model, b),
+            _ => {
+                return Err(DecodeError(format!(
+                    "'{name}' (value reference {vr}) is {} in this FMU, the state holds a {}",
+                    var.base_type().name(),
+                    value.type_name()
+                )))
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The saved value references must be the table's settable ones, in its
+/// order; otherwise say what differs.
+fn match_table<M>(table: &[&Variable<M>], saved: &[(u32, Saved)]) -> Result<(), DecodeError> {
+    let vr_at = |i: usize| saved.get(i).map(|s| s.0);
+    let Some(i) = (0..table.len().max(saved.len())).find(|&i| vr_at(i) != table.get(i).map(|v| v.value_reference))
+    else {
+        return Ok(());
+    };
+    let mut msg = format!(
+        "the saved settable variables are not this FMU's ({} saved, {} in its table): at position {i} the state has ",
+        saved.len(),
+        table.len()
+    );
+    msg += &match vr_at(i) {
+        Some(vr) => format!("value reference {vr}"),
+        None => "none".into(),
+    };
+    msg += &match table.get(i) {
+        Some(v) => format!(", the table '{}' (value reference {})", v.name, v.value_reference),
+        None => ", the table none".into(),
+    };
+    let missing: Vec<String> = table
+        .iter()
+        .filter(|v| !saved.iter().any(|s| s.0 == v.value_reference))
+        .map(|v| format!("'{}' ({})", v.name, v.value_reference))
+        .collect();
+    if !missing.is_empty() {
+        msg += &format!("; missing: {}", missing.join(", "));
+    }
+    let unknown: Vec<String> =
+        saved.iter().filter(|s| !table.iter().any(|v| v.value_reference == s.0)).map(|s| s.0.to_string()).collect();
+    if !unknown.is_empty() {
+        msg += &format!("; unknown value references: {}", unknown.join(", "));
+    }
+    Err(DecodeError(msg))
+}
+
+/// Write the model's part of a serialized state: its settable variables
+/// (from the table), then its internal state (`save_state`), each length-prefixed.
+pub fn save_model<M: FmuModel>(model: &M, out: &mut StateWriter) {
+    let mut variables = StateWriter::default();
+    write_variables(model, &mut variables);
+    out.raw(&variables.bytes);
+    let mut internal = StateWriter::default();
+    model.save_state(&mut internal);
+    out.raw(&internal.bytes);
+}
+
+/// Read what [`save_model`] wrote into a clone of `template` (nothing is
+/// changed on failure): the settable variables, checked as fmi2SetXXX would
+/// and written through the table's setters, then the internal state
+/// (`load_state`, which rejects internal states the model could never reach).
+pub fn load_model<M: FmuModel>(template: &M, input: &mut StateReader) -> Result<M, DecodeError> {
+    let variables = input.raw()?;
+    let internal = input.raw()?;
+    let mut model = template.clone();
+    let mut r = StateReader::new(variables);
+    read_variables(&mut model, &mut r)?;
+    r.finish()?;
+    let mut r = StateReader::new(internal);
+    model.load_state(&mut r)?;
+    r.finish()?;
+    Ok(model)
+}
 
 #[repr(C)]
 #[derive(Clone)]
@@ -79,9 +240,7 @@ impl<M: FmuModel> Snapshot<M> {
         payload.f64(self.start_time);
         payload.bool(self.stop_time.is_some());
         payload.f64(self.stop_time.unwrap_or(0.0));
-        let mut model = StateWriter::default();
-        self.model.save_state(&mut model);
-        payload.raw(&model.bytes);
+        save_model(&self.model, &mut payload);
 
         let mut w = StateWriter::default();
         w.bytes.extend_from_slice(SERIAL_MAGIC);
@@ -133,13 +292,8 @@ impl<M: FmuModel> Snapshot<M> {
         if !time.is_finite() || !start_time.is_finite() || (has_stop && !stop.is_finite()) {
             return Err(DecodeError("non-finite time".into()));
         }
-        let model_bytes = p.raw()?;
+        let model = load_model(template, &mut p)?;
         p.finish()?;
-        let mut model = template.clone();
-        let mut mr = StateReader::new(model_bytes);
-        model.load_state(&mut mr)?;
-        mr.finish()?;
-        check_values(&model)?;
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             tag: model_tag::<M>(),

@@ -82,19 +82,13 @@ impl FmuModel for Decay {
         Ok(())
     }
 
+    /// The state x (the layer saves the parameters and the input).
     fn save_state(&self, out: &mut StateWriter) {
-        out.f64s(&[self.a, self.x0, self.x, self.u, self.tunable_gain]);
-        out.i32(self.n);
-        out.bool(self.flag);
-        out.i32(self.mode);
+        out.f64(self.x);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        let v = input.f64s_exact(5)?;
-        (self.a, self.x0, self.x, self.u, self.tunable_gain) = (v[0], v[1], v[2], v[3], v[4]);
-        self.n = input.i32()?;
-        self.flag = input.bool()?;
-        self.mode = input.i32()?;
+        self.x = input.f64()?;
         if !self.x.is_finite() {
             return Err(DecodeError(format!("state x = {} is not finite", self.x)));
         }

@@ -50,12 +50,11 @@ impl FmuModel for Counted {
     }
 
     fn save_state(&self, out: &mut StateWriter) {
-        out.f64s(&[self.a, self.u, self.x]);
+        out.f64(self.x);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        let v = input.f64s_exact(3)?;
-        (self.a, self.u, self.x) = (v[0], v[1], v[2]);
+        self.x = input.f64()?;
         self.update_outputs();
         Ok(())
     }

@@ -469,6 +469,10 @@ impl Fmu {
         assert_eq!(vrs.len(), values.len());
         unsafe { (self.api.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
+    pub fn get_integers(&self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        assert_eq!(vrs.len(), out.len());
+        unsafe { (self.api.get_integer)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+    }
 
     /// This instance's current state, serialized (fmi2GetFMUstate + fmi2SerializeFMUstate).
     pub fn current_state_bytes(&self) -> Result<Vec<u8>, String> {
@@ -827,7 +831,9 @@ pub const HUGE_STEP: f64 = 1e8;
 // ===========================================================================
 
 /// Offsets of the fields of a serialized state of this exporter
-/// (`snapshot.rs`: magic, format, GUID, payload, FNV-1a checksum).
+/// (`snapshot.rs`: magic, format, GUID, payload, FNV-1a checksum; in the
+/// payload the machine state, the times, the settable variables and the
+/// model's internal state).
 #[derive(Debug, Clone)]
 pub struct SerialLayout {
     pub format: usize,
@@ -838,9 +844,31 @@ pub struct SerialLayout {
     pub start: usize,
     pub has_stop: usize,
     pub stop: usize,
+    /// The settable variables' part: its length, its bytes.
+    pub variables_len: usize,
+    pub variables: std::ops::Range<usize>,
+    /// The model's internal state (what its save_state writes).
     pub model_len: usize,
     pub model: std::ops::Range<usize>,
     pub checksum: usize,
+}
+
+/// One entry of the settable variables' part of a serialized state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SavedVariable {
+    pub value_reference: u32,
+    /// `snapshot::TAG_REAL`, `TAG_INTEGER` or `TAG_BOOLEAN`.
+    pub tag: u8,
+    /// Offset, in the whole buffer, of the entry (its u32 value reference;
+    /// the tag follows, then the value at `at + 5`).
+    pub at: usize,
+}
+
+impl SavedVariable {
+    /// Offset of the value in the whole buffer.
+    pub fn value_at(&self) -> usize {
+        self.at + 5
+    }
 }
 
 fn u64_at(b: &[u8], i: usize) -> Option<u64> {
@@ -860,7 +888,10 @@ impl SerialLayout {
         let payload_len = guid.end;
         let p = payload_len + 8;
         let plen = usize::try_from(u64_at(b, payload_len)?).ok()?;
-        let model_len = p + 26;
+        let variables_len = p + 26;
+        let vlen = usize::try_from(u64_at(b, variables_len)?).ok()?;
+        let variables = variables_len + 8..(variables_len + 8).checked_add(vlen)?;
+        let model_len = variables.end;
         let mlen = usize::try_from(u64_at(b, model_len)?).ok()?;
         let model = model_len + 8..(model_len + 8).checked_add(mlen)?;
         let checksum = p.checked_add(plen)?;
@@ -876,6 +907,8 @@ impl SerialLayout {
             start: p + 9,
             has_stop: p + 17,
             stop: p + 18,
+            variables_len,
+            variables,
             model_len,
             model,
             checksum,
@@ -902,6 +935,43 @@ impl SerialLayout {
         let mut model = bytes[self.model.clone()].to_vec();
         model[offset..offset + 8].copy_from_slice(&value.to_bits().to_le_bytes());
         self.with_model(bytes, &model)
+    }
+
+    /// The entries of the settable variables' part, in order (`None` if it
+    /// does not parse).
+    pub fn saved_variables(&self, b: &[u8]) -> Option<Vec<SavedVariable>> {
+        use fmi_export::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
+        let part = b.get(self.variables.clone())?;
+        let n = u32::from_le_bytes(part.get(..4)?.try_into().ok()?);
+        let mut i = 4;
+        let mut out = Vec::new();
+        for _ in 0..n {
+            let value_reference = u32::from_le_bytes(part.get(i..i + 4)?.try_into().ok()?);
+            let tag = *part.get(i + 4)?;
+            let width = match tag {
+                TAG_REAL => 8,
+                TAG_INTEGER => 4,
+                TAG_BOOLEAN => 1,
+                _ => return None,
+            };
+            out.push(SavedVariable { value_reference, tag, at: self.variables.start + i });
+            i += 5 + width;
+        }
+        (i == part.len()).then_some(out)
+    }
+
+    /// The saved entry of value reference `vr`.
+    pub fn saved_variable(&self, b: &[u8], vr: u32) -> Option<SavedVariable> {
+        self.saved_variables(b)?.into_iter().find(|v| v.value_reference == vr)
+    }
+
+    /// `bytes` with `patch` written at offset `at` (in the whole buffer),
+    /// the checksum recomputed (for edits that keep every length).
+    pub fn patched(&self, bytes: &[u8], at: usize, patch: &[u8]) -> Vec<u8> {
+        let mut b = bytes.to_vec();
+        b[at..at + patch.len()].copy_from_slice(patch);
+        self.fix_checksum(&mut b);
+        b
     }
 
     /// Recompute the checksum after a patch.
@@ -2287,6 +2357,7 @@ impl<'a> Driver<'a> {
                     (layout.format, "format"),
                     (layout.guid.start + 5, "GUID"),
                     (layout.payload_len, "payload length"),
+                    (layout.variables_len, "variables length"),
                     (layout.model_len, "model length"),
                 ]);
                 buf[field] ^= 1 + pk.pick(255) as u8;
@@ -2295,11 +2366,12 @@ impl<'a> Driver<'a> {
                 expect = Some(None);
             }
             _ => {
-                let i = layout.model.start + pk.pick(layout.model.len());
+                // A byte of the settable variables or of the model's internal state.
+                let i = layout.variables.start + pk.pick(layout.model.end - layout.variables.start);
                 let x = 1 + pk.pick(255) as u8;
                 buf[i] ^= x;
                 layout.fix_checksum(&mut buf);
-                name = format!("model byte {i} ^= {x:#x}, checksum fixed");
+                name = format!("variables or model byte {i} ^= {x:#x}, checksum fixed");
                 expect = None;
             }
         }
@@ -2983,7 +3055,7 @@ pub fn extreme_values_sweep(api: &Fmi2Api, p: &Profile) -> Vec<String> {
 }
 
 /// The serialized state of an instance that ran `steps` good steps: every
-/// byte of the model part XOR each of `masks`, the checksum recomputed (as a
+/// byte of the settable variables' and the model's parts XOR each of `masks`, the checksum recomputed (as a
 /// master or tool that edits saved states would). Deserializing may fail
 /// (fmi2Error) or succeed; if it succeeds, setting the state and stepping
 /// may fail with fmi2Error but must never be fatal. Returns every violation
@@ -3008,7 +3080,8 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
     let Some(layout) = SerialLayout::parse(&bytes) else {
         return vec!["the serialized state has an unknown layout".into()];
     };
-    for i in layout.model.clone() {
+    // The settable variables' part, its length-prefix and the model's part.
+    for i in layout.variables.start..layout.model.end {
         for &mask in masks {
             let mut b = bytes.clone();
             b[i] ^= mask;
@@ -3033,7 +3106,14 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
                 Ok(())
             })();
             if let Err(e) = result {
-                failures.push(format!("model byte {} ^ {mask:#04x}: {e}", i - layout.model.start));
+                let at = if i < layout.model_len {
+                    format!("variables byte {}", i - layout.variables.start)
+                } else if i < layout.model.start {
+                    format!("model length byte {}", i - layout.model_len)
+                } else {
+                    format!("model byte {}", i - layout.model.start)
+                };
+                failures.push(format!("{at} ^ {mask:#04x}: {e}"));
                 break;
             }
         }

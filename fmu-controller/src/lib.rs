@@ -952,65 +952,26 @@ impl FmuModel for NnDepthController {
         Ok(())
     }
 
+    /// The internal states: the reference prefilter, the network's weights
+    /// (with its size), k_hat, b_hat, and the cascade's outer integral and
+    /// command filter. The export layer saves the parameters, the structure
+    /// and the inputs from the table; the outputs are recomputed on load.
     fn save_state(&self, out: &mut StateWriter) {
-        let g = &self.gains;
-        out.f64s(&[
-            g.gamma_ho,
-            g.gamma_ih,
-            g.gamma_k,
-            g.gamma_w,
-            g.lambda,
-            g.big_lambda,
-            g.epsilon,
-            g.delta_max,
-            g.k_min,
-            g.k_max,
-            g.sigma,
-        ]);
-        out.bool(g.known_terms);
-        out.i32(self.hidden);
-        out.f64(self.tau_ref);
-        out.f64(self.k_hat_start);
-        out.f64s(&self.scales);
-        let s = &self.sensors;
-        out.f64s(&[s.y_e, s.dy_e, s.theta, s.omega_z1, s.v, self.y_cmd, self.reference.y, self.reference.dy]);
+        out.f64s(&[self.reference.y, self.reference.dy]);
         let net = &self.adaptive.network;
         out.u32(net.hidden() as u32);
         out.f64s(net.w_ih_t.as_slice());
         out.f64s(net.w_ho.as_slice());
         out.f64(self.adaptive.k_hat);
         out.f64s(&self.adaptive.b_hat);
-        // The cascade (appended, so the depth law's layout is unchanged).
-        out.i32(self.structure);
-        out.f64s(&cascade_gains_to_array(&self.cascade));
         out.f64s(&[self.z, self.filter.y, self.filter.dy]);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        let g = input.f64s_exact(11)?;
-        let known_terms = input.bool()?;
-        self.gains = Gains {
-            gamma_ho: g[0],
-            gamma_ih: g[1],
-            gamma_k: g[2],
-            gamma_w: g[3],
-            lambda: g[4],
-            big_lambda: g[5],
-            epsilon: g[6],
-            delta_max: g[7],
-            k_min: g[8],
-            k_max: g[9],
-            sigma: g[10],
-            known_terms,
-        };
-        self.hidden = input.i32()?;
-        self.tau_ref = input.f64()?;
-        self.k_hat_start = input.f64()?;
-        self.scales = input.f64s_exact(7)?.try_into().unwrap();
-        let s = input.f64s_exact(8)?;
-        self.sensors = Sensors { y_e: s[0], dy_e: s[1], theta: s[2], omega_z1: s[3], v: s[4] };
-        self.y_cmd = s[5];
-        self.reference = Reference { y: s[6], dy: s[7] };
+        let r = input.f64s_exact(2)?;
+        self.reference = Reference { y: r[0], dy: r[1] };
+        // (The network's size is its own: `hidden` sizes it only at
+        // fmi2ExitInitializationMode.)
         let p = input.u32()? as usize;
         if p == 0 || p > MAX_HIDDEN as usize {
             return Err(DecodeError(format!("hidden layer of {p} neurons")));
@@ -1020,8 +981,6 @@ impl FmuModel for NnDepthController {
         self.adaptive.network = Network::from_parts(p, &w_ih, &w_ho);
         self.adaptive.k_hat = input.f64()?;
         self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
-        self.structure = input.i32()?;
-        self.cascade = cascade_gains_from_array(input.f64s_exact(N_CASCADE_GAINS)?.try_into().unwrap());
         let c = input.f64s_exact(3)?;
         (self.z, self.filter) = (c[0], Reference { y: c[1], dy: c[2] });
         // do_step never leaves non-finite estimates, reference or cascade states behind.
@@ -1031,11 +990,8 @@ impl FmuModel for NnDepthController {
         if !(self.z.is_finite() && self.filter.y.is_finite() && self.filter.dy.is_finite()) {
             return Err(DecodeError("non-finite outer integral or command filter".into()));
         }
-        // (The export layer checks structure against its items after this;
-        // the outputs below must not see another value first.)
-        if STRUCTURE.item(self.structure).is_none() {
-            return Err(DecodeError(format!("structure {} is not one of {}", self.structure, STRUCTURE.listing())));
-        }
+        // (structure, restored by the export layer before this, is one of
+        // its items, as update_outputs below requires.)
         self.check_reachable()?;
         self.update_outputs();
         Ok(())
@@ -1063,7 +1019,7 @@ impl NnDepthController {
     }
 }
 
-/// The cascade's parameters in the table's order (and the saved state's).
+/// The cascade's parameters in the table's order.
 pub const CASCADE_PARAMETERS: [&str; N_CASCADE_GAINS] = [
     "k_p",
     "k_i",
@@ -1082,46 +1038,6 @@ pub const CASCADE_PARAMETERS: [&str; N_CASCADE_GAINS] = [
     "scale_ddtheta_d",
 ];
 const N_CASCADE_GAINS: usize = 15;
-
-fn cascade_gains_to_array(g: &CascadeGains) -> [f64; N_CASCADE_GAINS] {
-    [
-        g.k_p,
-        g.k_i,
-        g.theta_max,
-        g.tau_f,
-        g.lambda_t,
-        g.big_lambda_t,
-        g.epsilon_t,
-        g.gamma_ho_t,
-        g.gamma_ih_t,
-        g.gamma_k_t,
-        g.k39_prior,
-        g.scale_e_t,
-        g.scale_de_t,
-        g.scale_big_theta,
-        g.scale_ddtheta_d,
-    ]
-}
-
-fn cascade_gains_from_array(a: [f64; N_CASCADE_GAINS]) -> CascadeGains {
-    CascadeGains {
-        k_p: a[0],
-        k_i: a[1],
-        theta_max: a[2],
-        tau_f: a[3],
-        lambda_t: a[4],
-        big_lambda_t: a[5],
-        epsilon_t: a[6],
-        gamma_ho_t: a[7],
-        gamma_ih_t: a[8],
-        gamma_k_t: a[9],
-        k39_prior: a[10],
-        scale_e_t: a[11],
-        scale_de_t: a[12],
-        scale_big_theta: a[13],
-        scale_ddtheta_d: a[14],
-    }
-}
 
 export_fmu!(NnDepthController);
 

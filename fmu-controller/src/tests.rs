@@ -1,6 +1,25 @@
 //! Model-level tests: parameter validation, state save/load, stepping.
 
 use super::*;
+use fmi_export::snapshot::{load_model, save_model};
+
+/// Save through the export layer (the settable variables from the table,
+/// then save_state) and load into `template`.
+fn round_trip(c: &NnDepthController, template: &NnDepthController) -> NnDepthController {
+    let mut w = StateWriter::default();
+    save_model(c, &mut w);
+    let mut r = StateReader::new(&w.bytes);
+    let restored = load_model(template, &mut r).unwrap();
+    r.finish().unwrap();
+    restored
+}
+
+/// The layer's load of `c` as saved: the error.
+fn load_error(c: &NnDepthController) -> String {
+    let mut w = StateWriter::default();
+    save_model(c, &mut w);
+    load_model(&NnDepthController::default(), &mut StateReader::new(&w.bytes)).unwrap_err().0
+}
 
 fn initialized() -> NnDepthController {
     let mut c = NnDepthController::default();
@@ -72,12 +91,7 @@ fn save_and_load_restore_everything_bit_for_bit() {
         c.do_step(i as f64 * 0.01, 0.01).unwrap();
     }
     c.update_outputs();
-    let mut w = StateWriter::default();
-    c.save_state(&mut w);
-    let mut restored = NnDepthController::default();
-    let mut r = StateReader::new(&w.bytes);
-    restored.load_state(&mut r).unwrap();
-    r.finish().unwrap();
+    let restored = round_trip(&c, &NnDepthController::default());
     assert_eq!(restored, c);
     assert!(c.adaptive.network.norms().0 > 0.0, "the test must carry nonzero weights");
 }
@@ -325,12 +339,7 @@ fn cascade_state_round_trips_bit_for_bit_and_continues() {
     for i in 0..70 {
         c.do_step(i as f64 * 0.01, 0.01).unwrap();
     }
-    let mut w = StateWriter::default();
-    c.save_state(&mut w);
-    let mut restored = NnDepthController { structure: DEPTH, ..NnDepthController::default() };
-    let mut r = StateReader::new(&w.bytes);
-    restored.load_state(&mut r).unwrap();
-    r.finish().unwrap();
+    let mut restored = round_trip(&c, &NnDepthController { structure: DEPTH, ..NnDepthController::default() });
     assert_eq!(restored, c);
     assert!(c.z != 0.0 && c.filter.dy != 0.0, "the test must carry cascade states");
     c.do_step(0.7, 0.05).unwrap();
@@ -345,15 +354,13 @@ fn load_rejects_non_finite_cascade_states_and_unknown_structures() {
         (|c| c.z = f64::NAN, "outer integral"),
         (|c| c.filter.y = f64::INFINITY, "command filter"),
         (|c| c.filter.dy = f64::NAN, "command filter"),
-        (|c| c.structure = 0, "structure 0"),
+        (|c| c.structure = 0, "'structure' (value reference 52) = 0 is not one of the items of Structure"),
     ];
     for (break_it, needle) in breaks {
         let mut bad = c.clone();
         break_it(&mut bad);
-        let mut w = StateWriter::default();
-        bad.save_state(&mut w);
-        let err = NnDepthController::default().load_state(&mut StateReader::new(&w.bytes)).unwrap_err();
-        assert!(err.0.contains(needle), "{needle}: {}", err.0);
+        let err = load_error(&bad);
+        assert!(err.contains(needle), "{needle}: {err}");
     }
 }
 

@@ -1,9 +1,12 @@
-//! Restored FMU states: each internal (non-settable) field that save_state
-//! writes, edited in a real serialized state (after adaptation) to a value
-//! the controller could never reach, the checksum recomputed, must be
-//! rejected by fmi2DeSerializeFMUstate with fmi2Error and a message, the
-//! instance unchanged. Both structures (the depth law and the pitch cascade).
+//! Restored FMU states, edited in a real serialized state (after adaptation)
+//! with the checksum recomputed: each internal field that save_state writes
+//! set to a value the controller could never reach, and each kind of bad
+//! settable value the export layer writes from the table (NaN, out of range,
+//! no item of its enumeration, a changed value reference), must be rejected
+//! by fmi2DeSerializeFMUstate with fmi2Error and a message, the instance
+//! unchanged. Both structures (the depth law and the pitch cascade).
 
+use fmi_export::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
 use fmi_export::StateReader;
 use fmi_testing::harness::{self as ts, Fmu, Profile, SerialLayout, Sim};
 use fmu_controller::{NnDepthController, DEPTH, PITCH_CASCADE};
@@ -12,9 +15,14 @@ fn api() -> ts::Fmi2Api {
     fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports)
 }
 
-const STRUCTURE: u32 = 52;
+const Y_E: u32 = 1;
+const GAMMA_HO: u32 = 30;
+const TAU_REF: u32 = 38;
 const K_MIN: u32 = 41;
 const K_MAX: u32 = 42;
+const KNOWN_TERMS: u32 = 50;
+const SIGMA: u32 = 51;
+const STRUCTURE: u32 = 52;
 const K39_PRIOR: u32 = 63;
 const N_INPUTS: usize = 8;
 
@@ -27,10 +35,8 @@ struct Fields {
     f64s: Vec<(String, usize)>,
 }
 
-/// Walk save_state's write order: 11 gains, known_terms, hidden, tau_ref,
-/// k_hat_start, 7 scales, [5 sensors, y_cmd, reference y, dy], p, W_ih
-/// (8 p), W_ho (p), k_hat, b_hat (4), structure, the cascade's gains,
-/// [z, filter y, dy].
+/// Walk save_state's write order: [reference y, dy], p, W_ih (8 p), W_ho
+/// (p), k_hat, b_hat (4), [z, filter y, dy] (arrays with their lengths).
 fn fields(model: &[u8]) -> Fields {
     let mut r = StateReader::new(model);
     let at = |r: &StateReader| model.len() - r.remaining();
@@ -39,16 +45,7 @@ fn fields(model: &[u8]) -> Fields {
         f64s.push((name, at(r)));
         r.f64().unwrap();
     };
-    r.f64s_exact(11).unwrap();
-    r.bool().unwrap();
-    r.i32().unwrap();
-    r.f64().unwrap();
-    r.f64().unwrap();
-    r.f64s_exact(7).unwrap();
     r.u64().unwrap();
-    for _ in 0..6 {
-        r.f64().unwrap();
-    }
     named(&mut r, "reference y".into());
     named(&mut r, "reference dy".into());
     let p_at = at(&r);
@@ -67,11 +64,6 @@ fn fields(model: &[u8]) -> Fields {
     r.u64().unwrap();
     for i in 1..=4 {
         named(&mut r, format!("b_hat_{i}"));
-    }
-    r.i32().unwrap();
-    let n = r.u64().unwrap() as usize;
-    for _ in 0..n {
-        r.f64().unwrap();
     }
     r.u64().unwrap();
     named(&mut r, "z".into());
@@ -100,7 +92,7 @@ fn adapted(structure: i32) -> (Sim, Vec<u8>) {
     (sim, bytes)
 }
 
-fn real(fmu: &Fmu, vr: u32) -> f64 {
+fn real_of(fmu: &Fmu, vr: u32) -> f64 {
     let mut x = [0.0];
     fmu.ok(fmu.get_reals(&[vr], &mut x), "fmi2GetReal").unwrap();
     x[0]
@@ -128,9 +120,9 @@ fn check_structure(structure: i32) -> Vec<String> {
 
     // The projection range of k_hat (depth) or k_hat_t (cascade).
     let (lo, hi) = if structure == DEPTH {
-        (real(&sim.fmu, K_MIN), real(&sim.fmu, K_MAX))
+        (real_of(&sim.fmu, K_MIN), real_of(&sim.fmu, K_MAX))
     } else {
-        let k39 = real(&sim.fmu, K39_PRIOR);
+        let k39 = real_of(&sim.fmu, K39_PRIOR);
         (f64::min(0.5 * k39, 2.0 * k39), f64::max(0.5 * k39, 2.0 * k39))
     };
     let k = value("k_hat");
@@ -168,6 +160,67 @@ fn check_structure(structure: i32) -> Vec<String> {
         }
     }
     failures
+}
+
+/// `bytes` with the saved value of `vr` (of type `tag`) replaced by `value`
+/// (its little-endian bytes).
+fn with_saved(bytes: &[u8], layout: &SerialLayout, vr: u32, tag: u8, value: &[u8]) -> Vec<u8> {
+    let v = layout.saved_variable(bytes, vr).unwrap_or_else(|| panic!("value reference {vr} not saved"));
+    assert_eq!(v.tag, tag, "value reference {vr}");
+    layout.patched(bytes, v.value_at(), value)
+}
+
+#[test]
+fn settable_values_that_fmi2_set_would_reject_are_rejected_on_restore() {
+    let mut failures = Vec::new();
+    for structure in [DEPTH, PITCH_CASCADE] {
+        let (sim, bytes) = adapted(structure);
+        let layout = SerialLayout::parse(&bytes).unwrap();
+        // Every settable variable of the table is saved, in its order: the
+        // inputs, the depth law's parameters, the cascade's.
+        let saved: Vec<u32> = layout.saved_variables(&bytes).unwrap().iter().map(|v| v.value_reference).collect();
+        let expected: Vec<u32> = (1..=6).chain(30..=49).chain([51, 50, 52]).chain(53..=67).collect();
+        assert_eq!(saved, expected);
+        let real = |vr, x: f64| with_saved(&bytes, &layout, vr, TAG_REAL, &x.to_bits().to_le_bytes());
+        let integer = |vr, k: i32| with_saved(&bytes, &layout, vr, TAG_INTEGER, &k.to_le_bytes());
+        let cases = [
+            ("y_e = NaN", real(Y_E, f64::NAN), "'y_e' (value reference 1) = NaN is not finite"),
+            ("tau_ref = inf", real(TAU_REF, f64::INFINITY), "'tau_ref' (value reference 38) = inf is not finite"),
+            ("k39_prior = NaN", real(K39_PRIOR, f64::NAN), "'k39_prior' (value reference 63) = NaN is not finite"),
+            (
+                "Gamma_ho = -1",
+                real(GAMMA_HO, -1.0),
+                "'Gamma_ho' (value reference 30) = -1 is outside its range [0, inf]",
+            ),
+            ("sigma = -0.1", real(SIGMA, -0.1), "'sigma' (value reference 51) = -0.1 is outside its range"),
+            ("structure = 0", integer(STRUCTURE, 0), "'structure' (value reference 52) = 0 is not one of the items"),
+            ("structure = 3", integer(STRUCTURE, 3), "'structure' (value reference 52) = 3 is not one of the items"),
+            ("known_terms = 2", with_saved(&bytes, &layout, KNOWN_TERMS, TAG_BOOLEAN, &[2]), "invalid boolean byte 2"),
+            (
+                "Gamma_ho saved under 29",
+                layout.patched(&bytes, layout.saved_variable(&bytes, GAMMA_HO).unwrap().at, &29u32.to_le_bytes()),
+                "missing: 'Gamma_ho' (30); unknown value references: 29",
+            ),
+        ];
+        for (what, edited, fragment) in cases {
+            if let Err(e) = sim.fmu.expect_state_rejected(&edited, fragment) {
+                failures.push(format!("structure {structure}: {what}: {e}"));
+            }
+        }
+        // Admissible edits restore as the values written.
+        let fresh = Fmu::new(&api(), &Profile::of::<NnDepthController>().guid, false).unwrap();
+        let mut d = std::ptr::null_mut();
+        let other = if structure == DEPTH { PITCH_CASCADE } else { DEPTH };
+        let edited = with_saved(&real(GAMMA_HO, 7.5), &layout, STRUCTURE, TAG_INTEGER, &other.to_le_bytes());
+        assert_eq!(fresh.deserialize(&edited, &mut d), ts::OK, "{}", fresh.log.last());
+        fresh.ok(fresh.set_state(d), "fmi2SetFMUstate").unwrap();
+        fresh.free_state(&mut d);
+        assert_eq!(real_of(&fresh, GAMMA_HO), 7.5);
+        let mut k = [0];
+        fresh.ok(fresh.get_integers(&[STRUCTURE], &mut k), "fmi2GetInteger").unwrap();
+        assert_eq!(k[0], other);
+    }
+    assert!(failures.is_empty(), "accepted or badly rejected:\n{}", failures.join("\n"));
 }
 
 #[test]

@@ -327,34 +327,23 @@ impl FmuModel for AuvDepthPlant {
         Ok(())
     }
 
+    /// The states of eq. (1) and the servo's position; the export layer saves
+    /// the coefficients, limits, initial conditions, servo parameters and
+    /// delta_e from the table.
     fn save_state(&self, out: &mut StateWriter) {
-        let k: Vec<f64> = COEFFICIENTS.iter().map(|c| (c.get)(self)).collect();
-        out.f64s(&k);
-        out.f64(self.delta_max);
-        out.f64s(&self.initial.to_array());
         out.f64s(&self.state.to_array());
-        out.f64(self.delta_e);
-        out.f64s(&[self.tau_delta, self.delta_rate_max, self.servo_position]);
+        out.f64(self.servo_position);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        let k = input.f64s_exact(COEFFICIENTS.len())?;
-        for (c, value) in COEFFICIENTS.iter().zip(k) {
-            (c.set)(self, value);
-        }
-        self.delta_max = input.f64()?;
-        let six = |r: &mut StateReader| -> Result<[f64; 6], DecodeError> { Ok(r.f64s_exact(6)?.try_into().unwrap()) };
-        self.initial = State::from_array(six(input)?);
-        self.state = State::from_array(six(input)?);
-        self.delta_e = input.f64()?;
-        let servo = input.f64s_exact(3)?;
-        (self.tau_delta, self.delta_rate_max, self.servo_position) = (servo[0], servo[1], servo[2]);
+        self.state = State::from_array(input.f64s_exact(6)?.try_into().unwrap());
+        self.servo_position = input.f64()?;
         // The integrator never leaves a non-finite state behind.
         if !self.state.is_finite() {
             return Err(DecodeError("non-finite state of eq. (1)".into()));
         }
-        // (tau_delta and delta_rate_max are range-checked like set values by
-        // the export layer.) The servo's position never leaves +-delta_max:
+        // (delta_max, restored and range-checked by the export layer before
+        // this, is the saved one.) The servo's position never leaves +-delta_max:
         // it moves towards a command clamped to that range, from 0.
         if !self.servo_position.is_finite() || self.servo_position.abs() > self.delta_max * (1.0 + 1e-12) {
             return Err(DecodeError(format!(

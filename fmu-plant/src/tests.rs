@@ -2,6 +2,7 @@
 
 use super::*;
 use fmi_export::describe::check_parameter_set;
+use fmi_export::snapshot::{load_model, save_model};
 
 fn initialized(tau_delta: f64, delta_rate_max: f64) -> AuvDepthPlant {
     let mut p = AuvDepthPlant { tau_delta, delta_rate_max, ..AuvDepthPlant::default() };
@@ -64,18 +65,20 @@ fn servo_validation_messages_name_the_parameter() {
 
 #[test]
 fn save_and_load_carry_the_servo() {
+    // Through the export layer, which saves the parameters and the input;
+    // save_state the states and the servo's position.
     let mut p = initialized(FIN_SERVO_TAU, FIN_SERVO_RATE);
     p.delta_e = -0.2;
     p.do_step(0.0, 0.3).unwrap();
     let mut w = StateWriter::default();
-    p.save_state(&mut w);
-    let mut q = AuvDepthPlant::default();
+    save_model(&p, &mut w);
     let mut r = StateReader::new(&w.bytes);
-    q.load_state(&mut r).unwrap();
+    let q = load_model(&AuvDepthPlant::default(), &mut r).unwrap();
     r.finish().unwrap();
     assert_eq!(q, p);
     assert!(q.servo_position < -0.1, "the test must carry a moved servo: {}", q.servo_position);
     // Continue bit for bit.
+    let mut q = q;
     p.do_step(0.3, 0.3).unwrap();
     q.do_step(0.3, 0.3).unwrap();
     assert_eq!(q, p);

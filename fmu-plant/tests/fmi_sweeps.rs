@@ -3,9 +3,9 @@
 //! * every settable variable at every admissible extreme value (finite, in
 //!   range): no fmi2Fatal, and the FMU can always restore its own
 //!   serialized state;
-//! * every byte of the model part of a serialized state changed, the
-//!   checksum recomputed: rejected with fmi2Error, or accepted and then
-//!   never fatal.
+//! * every byte of the settable variables' and the model's parts of a
+//!   serialized state changed, the checksum recomputed: rejected with
+//!   fmi2Error, or accepted and then never fatal.
 //!
 //! Each reports every violation it finds, not only the first.
 
