@@ -3,6 +3,7 @@
 use super::*;
 use dynamics::{derivative, State};
 use fmi_export::describe::check_parameter_set;
+use fmi_export::snapshot::{load_model, save_model};
 
 /// One co-simulation step of the plant through the export layer's RK4 (as fmi2DoStep does).
 fn step(p: &mut AuvDepthPlant, h: f64) -> Result<(), String> {
@@ -80,18 +81,20 @@ fn servo_validation_messages_name_the_parameter() {
 
 #[test]
 fn save_and_load_carry_the_servo() {
+    // Through the export layer, which saves the parameters and the input;
+    // save_state the states and the servo's position.
     let mut p = initialized(FIN_SERVO_TAU, FIN_SERVO_RATE);
     p.delta_e = -0.2;
     step(&mut p, 0.3).unwrap();
     let mut w = StateWriter::default();
-    p.save_state(&mut w);
-    let mut q = AuvDepthPlant::default();
+    save_model(&p, &mut w);
     let mut r = StateReader::new(&w.bytes);
-    q.load_state(&mut r).unwrap();
+    let q = load_model(&AuvDepthPlant::default(), &mut r).unwrap();
     r.finish().unwrap();
     assert_eq!(q, p);
     assert!(q.servo_position < -0.1, "the test must carry a moved servo: {}", q.servo_position);
     // Continue bit for bit.
+    let mut q = q;
     step(&mut p, 0.3).unwrap();
     step(&mut q, 0.3).unwrap();
     assert_eq!(q, p);
