@@ -53,7 +53,12 @@ def test_plant_initial_unknowns_depend_on_initial_conditions_not_on_delta_e():
     # Only the applied deflection passes the input through (with the fin servo off): the sensors the
     # controller reads do not depend on delta_e at initialization.
     assert deps["delta_applied"] == ["delta_e", "delta_max", "tau_delta"]
-    assert all("delta_e" not in d for name, d in deps.items() if name != "delta_applied")
+    outputs = {u.variable.name for u in md.outputs}
+    assert all("delta_e" not in d for name, d in deps.items() if name in outputs and name != "delta_applied")
+    # The state derivatives (Model Exchange) do see the plane: d alpha/dt and d omega_z1/dt through
+    # k29 and k39 (and the servo's rate through its command).
+    assert "delta_e" in deps["der(alpha)"] and "delta_e" in deps["der(omega_z1)"]
+    assert "delta_e" in deps["der(servo_position)"] and "delta_e" not in deps["der(y_e)"]
     feedthrough = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs if u.dependencies}
     assert feedthrough == {"delta_applied": ["delta_e"]}, "only delta_applied passes delta_e through"
 
