@@ -1,45 +1,16 @@
 //! Load an FMU's shared library with dlopen and drive it through its C API.
 
+use fmi_export::api::Fmi2Api;
 use fmi_export::types::*;
 use model_description::{Causality, FmiModelDescription, VariableKind};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 
-type Instantiate = unsafe extern "C" fn(
-    fmi2String,
-    fmi2Type,
-    fmi2String,
-    fmi2String,
-    *const fmi2CallbackFunctions,
-    fmi2Boolean,
-    fmi2Boolean,
-) -> fmi2Component;
-type Free = unsafe extern "C" fn(fmi2Component);
-type Setup = unsafe extern "C" fn(fmi2Component, fmi2Boolean, f64, f64, fmi2Boolean, f64) -> fmi2Status;
-type Phase = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
-type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
-type GetInteger = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut i32) -> fmi2Status;
-type SetInteger = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32) -> fmi2Status;
-type GetBoolean = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut fmi2Boolean) -> fmi2Status;
-type SetBoolean = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const fmi2Boolean) -> fmi2Status;
-type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
-
-/// The FMU functions the benchmarks call.
+/// An FMU's shared library and its C API (the export layer's one list of
+/// FMI 2.0 functions, resolved with dlsym).
 pub struct Library {
     _handle: *mut c_void,
-    instantiate: Instantiate,
-    free: Free,
-    setup: Setup,
-    enter: Phase,
-    exit: Phase,
-    pub get_real: GetReal,
-    pub set_real: SetReal,
-    get_integer: GetInteger,
-    set_integer: SetInteger,
-    get_boolean: GetBoolean,
-    set_boolean: SetBoolean,
-    pub do_step: DoStep,
+    pub api: Fmi2Api,
     /// The shared library that was loaded (for the benchmark's report).
     pub library_path: PathBuf,
     guid: CString,
@@ -75,18 +46,6 @@ fn logger() -> fmi2CallbackLogger {
     })
 }
 
-/// # Safety
-/// `handle` must be a live dlopen handle.
-unsafe fn symbol<T: Copy>(handle: *mut c_void, name: &str) -> Result<T, String> {
-    let c = CString::new(name).unwrap();
-    // SAFETY: handle is live; the symbol's type is the FMI 2.0 signature.
-    let p = unsafe { libc::dlsym(handle, c.as_ptr()) };
-    if p.is_null() {
-        return Err(format!("symbol {name} not found"));
-    }
-    Ok(unsafe { std::mem::transmute_copy::<*mut c_void, T>(&p) })
-}
-
 impl Library {
     /// Load from an unpacked FMU directory (modelDescription.xml + binaries/):
     /// its binaries/linux64/<modelIdentifier>.so, or `library` instead (another
@@ -115,27 +74,15 @@ impl Library {
             .map(|v| v.value_reference)
             .collect();
         // SAFETY: handle is live; the names are FMI 2.0 functions of these types.
-        unsafe {
-            Ok(Library {
-                instantiate: symbol(handle, "fmi2Instantiate")?,
-                free: symbol(handle, "fmi2FreeInstance")?,
-                setup: symbol(handle, "fmi2SetupExperiment")?,
-                enter: symbol(handle, "fmi2EnterInitializationMode")?,
-                exit: symbol(handle, "fmi2ExitInitializationMode")?,
-                get_real: symbol(handle, "fmi2GetReal")?,
-                set_real: symbol(handle, "fmi2SetReal")?,
-                get_integer: symbol(handle, "fmi2GetInteger")?,
-                set_integer: symbol(handle, "fmi2SetInteger")?,
-                get_boolean: symbol(handle, "fmi2GetBoolean")?,
-                set_boolean: symbol(handle, "fmi2SetBoolean")?,
-                do_step: symbol(handle, "fmi2DoStep")?,
-                library_path: so,
-                _handle: handle,
-                guid: CString::new(description.guid.clone()).unwrap(),
-                outputs,
-                description,
-            })
-        }
+        let api = unsafe { Fmi2Api::load(|name| libc::dlsym(handle, name.as_ptr()))? };
+        Ok(Library {
+            api,
+            library_path: so,
+            _handle: handle,
+            guid: CString::new(description.guid.clone()).unwrap(),
+            outputs,
+            description,
+        })
     }
 
     fn variable(&self, name: &str) -> Result<&model_description::ScalarVariable, String> {
@@ -166,10 +113,10 @@ impl Library {
                 VariableKind::Real(_) => {
                     let x: f64 = value.parse().map_err(|e| bad(format!("{e}")))?;
                     if !read_back {
-                        return status((self.set_real)(c, vr.as_ptr(), 1, &x), "fmi2SetReal");
+                        return status((self.api.set_real)(c, vr.as_ptr(), 1, &x), "fmi2SetReal");
                     }
                     let mut back = f64::NAN;
-                    status((self.get_real)(c, vr.as_ptr(), 1, &mut back), "fmi2GetReal")?;
+                    status((self.api.get_real)(c, vr.as_ptr(), 1, &mut back), "fmi2GetReal")?;
                     if back != x {
                         return differs(back.to_string());
                     }
@@ -177,10 +124,10 @@ impl Library {
                 VariableKind::Integer(_) | VariableKind::Enumeration(_) => {
                     let x: i32 = value.parse().map_err(|e| bad(format!("{e}")))?;
                     if !read_back {
-                        return status((self.set_integer)(c, vr.as_ptr(), 1, &x), "fmi2SetInteger");
+                        return status((self.api.set_integer)(c, vr.as_ptr(), 1, &x), "fmi2SetInteger");
                     }
                     let mut back = i32::MIN;
-                    status((self.get_integer)(c, vr.as_ptr(), 1, &mut back), "fmi2GetInteger")?;
+                    status((self.api.get_integer)(c, vr.as_ptr(), 1, &mut back), "fmi2GetInteger")?;
                     if back != x {
                         return differs(back.to_string());
                     }
@@ -188,10 +135,10 @@ impl Library {
                 VariableKind::Boolean(_) => {
                     let x = crate::measure::parse_bool(value).map_err(bad)? as fmi2Boolean;
                     if !read_back {
-                        return status((self.set_boolean)(c, vr.as_ptr(), 1, &x), "fmi2SetBoolean");
+                        return status((self.api.set_boolean)(c, vr.as_ptr(), 1, &x), "fmi2SetBoolean");
                     }
                     let mut back = -1;
-                    status((self.get_boolean)(c, vr.as_ptr(), 1, &mut back), "fmi2GetBoolean")?;
+                    status((self.api.get_boolean)(c, vr.as_ptr(), 1, &mut back), "fmi2GetBoolean")?;
                     if back != x {
                         return differs(back.to_string());
                     }
@@ -216,7 +163,7 @@ impl Library {
         let name = CString::new(name).unwrap();
         // SAFETY: valid strings and callbacks that outlive the instance.
         let c = unsafe {
-            (self.instantiate)(
+            (self.api.instantiate)(
                 name.as_ptr(),
                 FMI2_CO_SIMULATION,
                 self.guid.as_ptr(),
@@ -237,12 +184,12 @@ impl Library {
             for (n, v) in settings {
                 self.set_or_check(c, n, v, false)?;
             }
-            ok((self.setup)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")?;
-            ok((self.enter)(c), "fmi2EnterInitializationMode")?;
+            ok((self.api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")?;
+            ok((self.api.enter_initialization_mode)(c), "fmi2EnterInitializationMode")?;
             for (n, v) in settings {
                 self.set_or_check(c, n, v, true)?;
             }
-            ok((self.exit)(c), "fmi2ExitInitializationMode")?;
+            ok((self.api.exit_initialization_mode)(c), "fmi2ExitInitializationMode")?;
         }
         Ok(inst)
     }
@@ -263,8 +210,8 @@ impl Instance<'_> {
     pub fn step_and_read(&mut self, t: f64, h: f64) -> fmi2Status {
         // SAFETY: live instance; the arrays have outputs.len() elements.
         unsafe {
-            let s = (self.lib.do_step)(self.c, t, h, 1);
-            let g = (self.lib.get_real)(
+            let s = (self.lib.api.do_step)(self.c, t, h, 1);
+            let g = (self.lib.api.get_real)(
                 self.c,
                 self.lib.outputs.as_ptr(),
                 self.lib.outputs.len(),
@@ -278,6 +225,6 @@ impl Instance<'_> {
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
         // SAFETY: live instance, freed once.
-        unsafe { (self.lib.free)(self.c) };
+        unsafe { (self.lib.api.free_instance)(self.c) };
     }
 }

@@ -96,11 +96,15 @@ fn null_argument<M: FmuModel>(inst: &mut Instance<M>, function: &str, arg: &str)
     Err(inst.fail(Status::Error, &format!("{function}: argument '{arg}' is NULL")))
 }
 
-pub fn get_types_platform() -> fmi2String {
+/// # Safety
+/// Always safe: returns a static string.
+pub unsafe fn get_types_platform<M: FmuModel>() -> fmi2String {
     c"default".as_ptr()
 }
 
-pub fn get_version() -> fmi2String {
+/// # Safety
+/// Always safe: returns a static string.
+pub unsafe fn get_version<M: FmuModel>() -> fmi2String {
     c"2.0".as_ptr()
 }
 
@@ -590,7 +594,15 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn get_directional_derivative<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_directional_derivative<M: FmuModel>(
+    c: fmi2Component,
+    _unknowns: *const fmi2ValueReference,
+    _n_unknowns: usize,
+    _knowns: *const fmi2ValueReference,
+    _n_knowns: usize,
+    _dv_known: *const fmi2Real,
+    _dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
     const F: &str = "fmi2GetDirectionalDerivative";
     unsafe {
         with_instance::<M>(c, F, |i| {
@@ -601,7 +613,13 @@ pub unsafe fn get_directional_derivative<M: FmuModel>(c: fmi2Component) -> fmi2S
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn set_real_input_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn set_real_input_derivatives<M: FmuModel>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _n: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
     const F: &str = "fmi2SetRealInputDerivatives";
     unsafe {
         with_instance::<M>(c, F, |i| {
@@ -612,7 +630,13 @@ pub unsafe fn set_real_input_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2S
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn get_real_output_derivatives<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_real_output_derivatives<M: FmuModel>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _n: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
     const F: &str = "fmi2GetRealOutputDerivatives";
     unsafe {
         with_instance::<M>(c, F, |i| {
@@ -641,7 +665,7 @@ pub unsafe fn cancel_step<M: FmuModel>(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// `c` as for [`free_instance`]; `value` NULL or writable.
-unsafe fn get_status<M: FmuModel, T>(
+unsafe fn status_query<M: FmuModel, T>(
     c: fmi2Component,
     f: &'static str,
     kind: fmi2StatusKind,
@@ -672,37 +696,33 @@ unsafe fn get_status<M: FmuModel, T>(
 }
 
 /// # Safety
-/// As [`get_status`].
-pub unsafe fn get_status_status<M: FmuModel>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Status,
-) -> fmi2Status {
-    unsafe { get_status::<M, fmi2Status>(c, "fmi2GetStatus", kind, value, |_, _| None) }
+/// As [`status_query`].
+pub unsafe fn get_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    unsafe { status_query::<M, fmi2Status>(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
 /// # Safety
-/// As [`get_status`].
+/// As [`status_query`].
 pub unsafe fn get_real_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut f64) -> fmi2Status {
     unsafe {
-        get_status::<M, f64>(c, "fmi2GetRealStatus", kind, value, |i, k| {
+        status_query::<M, f64>(c, "fmi2GetRealStatus", kind, value, |i, k| {
             (k == FMI2_LAST_SUCCESSFUL_TIME).then(|| i.time())
         })
     }
 }
 
 /// # Safety
-/// As [`get_status`].
+/// As [`status_query`].
 pub unsafe fn get_integer_status<M: FmuModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    unsafe { get_status::<M, fmi2Integer>(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
+    unsafe { status_query::<M, fmi2Integer>(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
 }
 
 /// # Safety
-/// As [`get_status`].
+/// As [`status_query`].
 pub unsafe fn get_boolean_status<M: FmuModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -710,20 +730,20 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
 ) -> fmi2Status {
     // fmi2Terminated: whether the model asked to stop (a step that returned fmi2Discard).
     unsafe {
-        get_status::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |i, k| {
+        status_query::<M, fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, value, |i, k| {
             (k == FMI2_TERMINATED).then_some(if i.terminate_requested() { FMI2_TRUE } else { FMI2_FALSE })
         })
     }
 }
 
 /// # Safety
-/// As [`get_status`].
+/// As [`status_query`].
 pub unsafe fn get_string_status<M: FmuModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    unsafe { get_status::<M, fmi2String>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
+    unsafe { status_query::<M, fmi2String>(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }
 
 // ---------------------------------------------------------------------------

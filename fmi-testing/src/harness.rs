@@ -47,125 +47,8 @@ use std::sync::Mutex;
 // The C API of one FMU as a table of function pointers
 // ===========================================================================
 
-/// Every FMI 2.0 co-simulation function of one FMU.
-#[derive(Clone, Copy)]
-pub struct Fmi2Api {
-    pub get_types_platform: unsafe extern "C" fn() -> fmi2String,
-    pub get_version: unsafe extern "C" fn() -> fmi2String,
-    pub set_debug_logging: unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
-    pub instantiate: unsafe extern "C" fn(
-        fmi2String,
-        fmi2Type,
-        fmi2String,
-        fmi2String,
-        *const fmi2CallbackFunctions,
-        fmi2Boolean,
-        fmi2Boolean,
-    ) -> fmi2Component,
-    pub free_instance: unsafe extern "C" fn(fmi2Component),
-    pub setup_experiment:
-        unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status,
-    pub enter_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub exit_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub terminate: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub reset: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub get_real: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status,
-    pub get_integer:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> fmi2Status,
-    pub get_boolean:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Boolean) -> fmi2Status,
-    pub get_string:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> fmi2Status,
-    pub set_real: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> fmi2Status,
-    pub set_integer:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> fmi2Status,
-    pub set_boolean:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> fmi2Status,
-    pub set_string:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2String) -> fmi2Status,
-    pub get_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-    pub set_fmu_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
-    pub free_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-    pub serialized_fmu_state_size: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
-    pub serialize_fmu_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
-    pub de_serialize_fmu_state:
-        unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
-    pub get_directional_derivative: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2Real,
-        *mut fmi2Real,
-    ) -> fmi2Status,
-    pub set_real_input_derivatives: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2Integer,
-        *const fmi2Real,
-    ) -> fmi2Status,
-    pub get_real_output_derivatives: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2Integer,
-        *mut fmi2Real,
-    ) -> fmi2Status,
-    pub do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
-    pub cancel_step: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub get_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status,
-    pub get_real_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status,
-    pub get_integer_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status,
-    pub get_boolean_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status,
-    pub get_string_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status,
-}
-
-/// The [`Fmi2Api`] of the functions that `export_fmu!` defined in a module,
-/// e.g. `fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)`.
-#[macro_export]
-macro_rules! fmi2_api {
-    ($($m:ident)::+) => {
-        $crate::harness::Fmi2Api {
-            get_types_platform: $($m)::+::fmi2GetTypesPlatform,
-            get_version: $($m)::+::fmi2GetVersion,
-            set_debug_logging: $($m)::+::fmi2SetDebugLogging,
-            instantiate: $($m)::+::fmi2Instantiate,
-            free_instance: $($m)::+::fmi2FreeInstance,
-            setup_experiment: $($m)::+::fmi2SetupExperiment,
-            enter_initialization_mode: $($m)::+::fmi2EnterInitializationMode,
-            exit_initialization_mode: $($m)::+::fmi2ExitInitializationMode,
-            terminate: $($m)::+::fmi2Terminate,
-            reset: $($m)::+::fmi2Reset,
-            get_real: $($m)::+::fmi2GetReal,
-            get_integer: $($m)::+::fmi2GetInteger,
-            get_boolean: $($m)::+::fmi2GetBoolean,
-            get_string: $($m)::+::fmi2GetString,
-            set_real: $($m)::+::fmi2SetReal,
-            set_integer: $($m)::+::fmi2SetInteger,
-            set_boolean: $($m)::+::fmi2SetBoolean,
-            set_string: $($m)::+::fmi2SetString,
-            get_fmu_state: $($m)::+::fmi2GetFMUstate,
-            set_fmu_state: $($m)::+::fmi2SetFMUstate,
-            free_fmu_state: $($m)::+::fmi2FreeFMUstate,
-            serialized_fmu_state_size: $($m)::+::fmi2SerializedFMUstateSize,
-            serialize_fmu_state: $($m)::+::fmi2SerializeFMUstate,
-            de_serialize_fmu_state: $($m)::+::fmi2DeSerializeFMUstate,
-            get_directional_derivative: $($m)::+::fmi2GetDirectionalDerivative,
-            set_real_input_derivatives: $($m)::+::fmi2SetRealInputDerivatives,
-            get_real_output_derivatives: $($m)::+::fmi2GetRealOutputDerivatives,
-            do_step: $($m)::+::fmi2DoStep,
-            cancel_step: $($m)::+::fmi2CancelStep,
-            get_status: $($m)::+::fmi2GetStatus,
-            get_real_status: $($m)::+::fmi2GetRealStatus,
-            get_integer_status: $($m)::+::fmi2GetIntegerStatus,
-            get_boolean_status: $($m)::+::fmi2GetBooleanStatus,
-            get_string_status: $($m)::+::fmi2GetStringStatus,
-        }
-    };
-}
-
+/// Every FMI 2.0 function of one FMU: the export layer's one list of the C API.
+pub use fmi_export::api::Fmi2Api;
 pub const OK: fmi2Status = 0;
 pub const WARNING: fmi2Status = 1;
 pub const DISCARD: fmi2Status = 2;
@@ -463,7 +346,7 @@ impl Fmu {
         Ok(buf)
     }
     pub fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
-        unsafe { (self.api.de_serialize_fmu_state)(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), s) }
+        unsafe { (self.api.deserialize_fmu_state)(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), s) }
     }
     pub fn set_integers(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
@@ -2402,7 +2285,7 @@ impl<'a> Driver<'a> {
         let target = (into == 1).then(|| self.snap_index(pk)).flatten();
         let mut out: fmi2FMUstate = target.map_or(ptr::null_mut(), |i| self.snaps[i].ptr);
         let st = unsafe {
-            (self.api.de_serialize_fmu_state)(
+            (self.api.deserialize_fmu_state)(
                 c,
                 if null_bytes { ptr::null() } else { buf.as_ptr() as *const fmi2Byte },
                 buf.len(),

@@ -3,3 +3,7 @@
 
 pub mod dependencies;
 pub mod harness;
+
+/// The [`harness::Fmi2Api`] of the shims `export_fmu!` defined in a module,
+/// e.g. `fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)`.
+pub use fmi_export::fmi2_api;

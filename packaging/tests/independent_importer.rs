@@ -401,7 +401,8 @@ fn model_description_as_parsed_by_the_fmi_crate() {
     assert_eq!(md.fmi_version, "2.0");
     let cs = md.co_simulation.as_ref().expect("the FMU must declare <CoSimulation>");
     assert_eq!(cs.model_identifier, MODEL_IDENTIFIER);
-    assert!(md.model_exchange.is_none(), "a co-simulation-only FMU");
+    let me = md.model_exchange.as_ref().expect("the plant also declares <ModelExchange>");
+    assert_eq!(me.model_identifier, MODEL_IDENTIFIER, "one binary serves both interfaces");
     assert_eq!(cs.can_get_and_set_fmu_state, Some(true));
     assert_eq!(cs.can_serialize_fmu_state, Some(true));
     assert_eq!(cs.can_handle_variable_communication_step_size, Some(true));
@@ -439,10 +440,28 @@ fn model_description_as_parsed_by_the_fmi_crate() {
     for name in COEFFICIENT_NAMES.iter().chain(&["delta_max"]).chain(&INITIAL_CONDITIONS).chain(&SERVO_PARAMETERS) {
         expect(name, Causality::Parameter, Variability::Fixed);
     }
+    // Model Exchange: the six states of eq. (1) and the servo position, each with its derivative.
+    let states = ["v", "alpha", "omega_z1", "theta", "y_e", "x_e", "servo_position"];
+    expect("servo_position", Causality::Local, Variability::Continuous);
+    for s in states {
+        expect(&format!("der({s})"), Causality::Local, Variability::Continuous);
+    }
     assert_eq!(
         md.num_variables(),
-        1 + OUTPUTS.len() + 1 + COEFFICIENT_NAMES.len() + 1 + INITIAL_CONDITIONS.len() + SERVO_PARAMETERS.len()
+        1 + OUTPUTS.len()
+            + 1
+            + COEFFICIENT_NAMES.len()
+            + 1
+            + INITIAL_CONDITIONS.len()
+            + SERVO_PARAMETERS.len()
+            + 1
+            + states.len()
     );
+    let names: Vec<&str> = md.get_model_variables().map(|sv| sv.name.as_str()).collect();
+    let derivatives: Vec<&str> =
+        md.model_structure.derivatives.unknowns.iter().map(|u| names[u.index as usize - 1]).collect();
+    let want: Vec<String> = states.iter().map(|s| format!("der({s})")).collect();
+    assert_eq!(derivatives, want, "ModelStructure/Derivatives in the order of the states");
 
     let d = Description::of(md);
     // Unique value references.
@@ -461,7 +480,6 @@ fn model_description_as_parsed_by_the_fmi_crate() {
 
     // ModelStructure: the eight outputs and delta_applied, in the order of
     // the variable list (indices are 1-based into ModelVariables).
-    let names: Vec<&str> = md.get_model_variables().map(|sv| sv.name.as_str()).collect();
     let listed: Vec<&str> = md.model_structure.outputs.unknowns.iter().map(|u| names[u.index as usize - 1]).collect();
     let mut want = OUTPUTS.to_vec();
     want.push(SERVO_OUTPUT);
