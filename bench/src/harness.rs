@@ -16,6 +16,8 @@ pub struct Library {
     guid: CString,
     /// Value references of the outputs, in ModelVariables order.
     pub outputs: Vec<u32>,
+    /// Value references and start values of the Real inputs, in ModelVariables order.
+    pub inputs: Vec<(u32, f64)>,
     pub description: FmiModelDescription,
 }
 
@@ -73,6 +75,16 @@ impl Library {
             .filter(|v| v.causality == Some(Causality::Output) && matches!(v.kind, VariableKind::Real(_)))
             .map(|v| v.value_reference)
             .collect();
+        let inputs = description
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| v.causality == Some(Causality::Input))
+            .filter_map(|v| match &v.kind {
+                VariableKind::Real(r) => Some((v.value_reference, r.start.unwrap_or(0.0))),
+                _ => None,
+            })
+            .collect();
         // SAFETY: handle is live; the names are FMI 2.0 functions of these types.
         let api = unsafe { Fmi2Api::load(|name| libc::dlsym(handle, name.as_ptr()))? };
         Ok(Library {
@@ -81,6 +93,7 @@ impl Library {
             _handle: handle,
             guid: CString::new(description.guid.clone()).unwrap(),
             outputs,
+            inputs,
             description,
         })
     }
@@ -153,6 +166,22 @@ impl Library {
     /// `settings` (name, value) applied between fmi2Instantiate and
     /// fmi2SetupExperiment and read back in Initialization Mode.
     pub fn initialized_instance(&self, name: &str, settings: &[(String, String)]) -> Result<Instance<'_>, String> {
+        self.initialized_as(name, settings, FMI2_CO_SIMULATION)
+    }
+
+    /// The value reference of the variable `name`.
+    pub fn value_reference(&self, name: &str) -> Result<u32, String> {
+        Ok(self.variable(name)?.value_reference)
+    }
+
+    /// As [`Library::initialized_instance`] for `kind` (fmi2CoSimulation or
+    /// fmi2ModelExchange; an ME instance is left in Continuous-Time Mode).
+    pub fn initialized_as(
+        &self,
+        name: &str,
+        settings: &[(String, String)],
+        kind: fmi2Type,
+    ) -> Result<Instance<'_>, String> {
         let functions = Box::new(fmi2CallbackFunctions {
             logger: logger(),
             allocate_memory: None,
@@ -163,15 +192,7 @@ impl Library {
         let name = CString::new(name).unwrap();
         // SAFETY: valid strings and callbacks that outlive the instance.
         let c = unsafe {
-            (self.api.instantiate)(
-                name.as_ptr(),
-                FMI2_CO_SIMULATION,
-                self.guid.as_ptr(),
-                std::ptr::null(),
-                &*functions,
-                0,
-                0,
-            )
+            (self.api.instantiate)(name.as_ptr(), kind, self.guid.as_ptr(), std::ptr::null(), &*functions, 0, 0)
         };
         if c.is_null() {
             return Err("fmi2Instantiate failed".into());
@@ -190,6 +211,11 @@ impl Library {
                 self.set_or_check(c, n, v, true)?;
             }
             ok((self.api.exit_initialization_mode)(c), "fmi2ExitInitializationMode")?;
+            if kind == FMI2_MODEL_EXCHANGE {
+                let mut info = fmi2EventInfo::default();
+                ok((self.api.new_discrete_states)(c, &mut info), "fmi2NewDiscreteStates")?;
+                ok((self.api.enter_continuous_time_mode)(c), "fmi2EnterContinuousTimeMode")?;
+            }
         }
         Ok(inst)
     }
@@ -219,6 +245,44 @@ impl Instance<'_> {
             );
             s.max(g)
         }
+    }
+}
+
+impl Instance<'_> {
+    /// The closed-loop call pattern of a master: set `values` of the inputs
+    /// `vrs` (in one fmi2SetReal, or one call per input), fmi2DoStep, then
+    /// fmi2GetReal of the one output `out` the other FMU needs.
+    #[inline]
+    pub fn set_step_get(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        one_by_one: bool,
+        t: f64,
+        h: f64,
+        out: u32,
+    ) -> fmi2Status {
+        let api = &self.lib.api;
+        // SAFETY: live instance; the arrays have the lengths passed.
+        unsafe {
+            let mut worst = 0;
+            if one_by_one {
+                for (vr, v) in vrs.iter().zip(values) {
+                    worst = worst.max((api.set_real)(self.c, vr, 1, v));
+                }
+            } else {
+                worst = (api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr());
+            }
+            worst = worst.max((api.do_step)(self.c, t, h, 1));
+            worst.max((api.get_real)(self.c, &out, 1, self.outputs.as_mut_ptr()))
+        }
+    }
+
+    /// One fmi2GetDerivatives of a Model Exchange instance into `dx`.
+    #[inline]
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> fmi2Status {
+        // SAFETY: live instance; dx has dx.len() elements.
+        unsafe { (self.lib.api.get_derivatives)(self.c, dx.as_mut_ptr(), dx.len()) }
     }
 }
 

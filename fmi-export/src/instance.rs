@@ -425,6 +425,32 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        // Fast path: every reference a settable Real and every value
+        // acceptable (what masters send each step): check them all, then
+        // write them all, without allocating. Otherwise the general path,
+        // which also says what is wrong.
+        if Function::SetValues.allows(self.state) {
+            let phase = self.phase();
+            let info = self.info;
+            let acceptable = |(&vr, &x): (&u32, &f64)| match info.variable(vr) {
+                Some(var) => {
+                    matches!(var.access, Access::Real { set: Some(_), .. })
+                        && x.is_finite()
+                        && var.settable(phase)
+                        && var.check_value(x).is_ok()
+                }
+                None => false,
+            };
+            if vrs.iter().zip(values).all(acceptable) {
+                for (&vr, &x) in vrs.iter().zip(values) {
+                    if let Some(Variable { access: Access::Real { set: Some(set), .. }, .. }) = info.variable(vr) {
+                        set(&mut self.model, x);
+                    }
+                }
+                self.after_set();
+                return Ok(());
+            }
+        }
         self.set_values(
             "fmi2SetReal",
             "Real",

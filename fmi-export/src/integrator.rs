@@ -83,12 +83,18 @@ pub fn start<M: FmuModel>(model: &mut M, solver: &mut SolverState, start_time: f
     model.event_indicators(&mut solver.previous_indicators);
 }
 
+#[inline]
 fn check_finite(x: &[f64]) -> Result<(), ModelError> {
     if x.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(ModelError("the continuous state became non-finite".into()))
+        Err(non_finite())
     }
+}
+
+#[cold]
+fn non_finite() -> ModelError {
+    ModelError("the continuous state became non-finite".into())
 }
 
 /// Advance `model` from the communication point `t` by `h` with the
@@ -103,7 +109,7 @@ pub fn communication_step<M: FmuModel>(
     h: f64,
 ) -> Result<StepEnd, ModelError> {
     let saved = (solver.steps, solver.time);
-    model.continuous_states(&mut work.x0);
+    model.continuous_states(&mut work.x0[..M::CONTINUOUS_STATES]);
     let result = match M::CO_SIMULATION {
         CoSimulation::ModelStep => model.do_step(t, h).map(|()| StepEnd::Completed),
         CoSimulation::Rk4 { max_step } => rk4_step(model, solver, work, t, h, max_step),
@@ -158,7 +164,10 @@ fn rk4_step<M: FmuModel>(
 ) -> Result<StepEnd, ModelError> {
     let n = substeps(h, max_step)?;
     let sub = h / n;
+    // Slices of the model's constant length: the loops below unroll.
+    let nx = M::CONTINUOUS_STATES;
     let Workspace { x0, x, k1, k2, k3, k4, .. } = work;
+    let (x0, x, k1, k2, k3, k4) = (&x0[..nx], &mut x[..nx], &mut k1[..nx], &mut k2[..nx], &mut k3[..nx], &mut k4[..nx]);
     x.copy_from_slice(x0);
     let mut time = t;
     for i in 0..n as u64 {

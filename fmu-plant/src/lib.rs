@@ -436,7 +436,8 @@ impl FmuModel for AuvDepthPlant {
         if !(self.state.v > 0.0) {
             return Err(ModelError(dynamics::speed_error(self.state.v)));
         }
-        dx.copy_from_slice(&self.state_derivatives());
+        let d = self.state_derivatives();
+        dx[..7].copy_from_slice(&d);
         Ok(())
     }
 

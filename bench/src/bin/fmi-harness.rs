@@ -9,6 +9,12 @@
 //! - count: just N steps (run under callgrind for instruction counts)
 //! - memory: RSS per instance with --instances M alive at once
 //!
+//! - `--pattern read-all` (default): fmi2DoStep + fmi2GetReal of every Real output;
+//!   `--pattern loop [--get NAME] [--one-by-one]`: a master's closed-loop call pattern:
+//!   fmi2SetReal of every Real input (one call, or one per input), fmi2DoStep,
+//!   fmi2GetReal of the output NAME (default: the first output);
+//!   `--pattern derivatives`: a Model Exchange instance, one fmi2GetDerivatives per iteration
+//!
 //! The library loaded is named on stderr ("fmi-harness: library PATH").
 
 use bench::harness::Library;
@@ -29,7 +35,37 @@ fn main() {
     let settings = parameter_settings().unwrap_or_else(|e| fail(e));
     let lib = Library::load(&dir, library.as_deref()).unwrap_or_else(|e| fail(e));
     eprintln!("fmi-harness: library {}", lib.library_path.display());
-    let instance = |name: &str| lib.initialized_instance(name, &settings).unwrap_or_else(|e| fail(e));
+    let pattern: String = arg("--pattern", "read-all".to_string());
+    let one_by_one = std::env::args().any(|a| a == "--one-by-one");
+    let instance = |name: &str| {
+        let kind = if pattern == "derivatives" {
+            fmi_export::types::FMI2_MODEL_EXCHANGE
+        } else {
+            fmi_export::types::FMI2_CO_SIMULATION
+        };
+        lib.initialized_as(name, &settings, kind).unwrap_or_else(|e| fail(e))
+    };
+    let get: String = arg("--get", String::new());
+    let out_vr = if get.is_empty() { lib.outputs[0] } else { lib.value_reference(&get).unwrap_or_else(|e| fail(e)) };
+    let input_vrs: Vec<u32> = lib.inputs.iter().map(|i| i.0).collect();
+    let n_states = lib.description.model_structure.derivatives.as_ref().map_or(0, |d| d.unknowns.len());
+    let mut values: Vec<f64> = lib.inputs.iter().map(|i| i.1).collect();
+    let mut dx = vec![0.0; n_states];
+    // One iteration of the chosen pattern at step i.
+    let mut iterate = |inst: &mut bench::harness::Instance<'_>, i: usize| -> i32 {
+        let t = i as f64 * h;
+        match pattern.as_str() {
+            "loop" => {
+                // Inputs that move a little every step, as a plant's outputs do.
+                for v in values.iter_mut() {
+                    *v += 1e-9;
+                }
+                inst.set_step_get(&input_vrs, &values, one_by_one, t, h, out_vr)
+            }
+            "derivatives" => inst.derivatives(&mut dx),
+            _ => inst.step_and_read(t, h),
+        }
+    };
     let check = |status: i32, t: f64| {
         if status != 0 {
             fail(format!("step at t = {t} returned status {status}"));
@@ -39,8 +75,7 @@ fn main() {
         "count" => {
             let mut inst = instance("count");
             for i in 0..steps {
-                let t = i as f64 * h;
-                check(inst.step_and_read(t, h), t);
+                check(iterate(&mut inst, i), i as f64 * h);
             }
             println!("{}", inst.outputs[0]);
         }
@@ -57,13 +92,13 @@ fn main() {
         }
         _ => {
             let mut inst = instance("time");
-            let mut t = 0.0;
+            let mut i = 0;
             let mut worst = 0;
             let ns = ns_per_iteration(7, steps, |_| {
-                worst = worst.max(inst.step_and_read(t, h));
-                t += h;
+                worst = worst.max(iterate(&mut inst, i));
+                i += 1;
             });
-            check(worst, t);
+            check(worst, i as f64 * h);
             println!("ns_per_step {ns:.1}");
         }
     }
