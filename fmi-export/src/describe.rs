@@ -47,6 +47,11 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
             Causality::Parameter | Causality::Input if !settable => {
                 return Err(format!("'{}' is a {:?} without a setter", v.name, v.causality));
             }
+            // An output with initial = exact has a settable start value.
+            Causality::Output if settable && v.initial == Some(Initial::Exact) => {}
+            Causality::Independent if settable => {
+                return Err(format!("the independent variable '{}' has a setter", v.name));
+            }
             Causality::Output | Causality::CalculatedParameter if settable => {
                 return Err(format!("'{}' is a {:?} with a setter", v.name, v.causality));
             }
@@ -63,6 +68,7 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
                 | (Causality::Input, Variability::Discrete | Variability::Continuous, None)
                 | (Causality::Output, Variability::Discrete | Variability::Continuous, _)
                 | (Causality::Local, _, _)
+                | (Causality::Independent, Variability::Continuous, None)
         );
         if !ok {
             return Err(format!(

@@ -168,6 +168,8 @@ impl<M: FmuModel> Instance<M> {
         }
         self.start_time = start;
         self.time = start;
+        // A model that reads time (its `time` variable) sees the start time in Initialization Mode.
+        self.model.set_time(start);
         self.stop_time = stop;
         self.log_event(&format!("{F}: start {start}, stop {stop:?}"));
         Ok(())

@@ -148,8 +148,10 @@ impl<M> Variable<M> {
         let start_settable = matches!(self.causality, Causality::Parameter | Causality::Input)
             || matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx));
         match phase {
+            // An output is set before initialization ends only for its start
+            // value (initial = exact: a continuous state that is an output).
             SetPhase::BeforeInitialization | SetPhase::Initialization => {
-                start_settable && self.causality != Causality::Output
+                start_settable && (self.causality != Causality::Output || self.initial == Some(Initial::Exact))
             }
             SetPhase::Stepping => {
                 self.causality == Causality::Input
@@ -296,6 +298,58 @@ impl<M> Table<M> {
         v
     }
 
+    /// A continuous state that is also an output, with a start value the
+    /// master may set before initialization ends (initial = exact, as the
+    /// Reference FMUs' `h` and `v`); no direct feedthrough.
+    pub fn state_output(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> &mut Variable<M> {
+        let v = self.real(
+            name,
+            vr,
+            unit,
+            description,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Exact),
+            get,
+            Some(set),
+        );
+        v.depends_on = Some(&[]);
+        v
+    }
+
+    /// The independent variable (`time`, causality independent): no start
+    /// value, read-only; the model keeps it through [`crate::FmuModel::set_time`].
+    pub fn independent(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+    ) -> &mut Variable<M> {
+        self.real(name, vr, unit, description, Causality::Independent, Variability::Continuous, None, get, None)
+    }
+
+    /// A Real constant (a local variable with variability constant).
+    pub fn constant(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+    ) -> &mut Variable<M> {
+        self.real(name, vr, unit, description, Causality::Local, Variability::Constant, Some(Initial::Exact), get, None)
+    }
+
     /// The derivative `name` of the continuous state `of` (a local,
     /// calculated variable), depending on the named states and inputs; the
     /// derivatives' order in the table is the order of the states. Its
@@ -405,6 +459,36 @@ impl<M> Table<M> {
         v.min = ty.items.iter().map(|i| i.value).min().map(f64::from);
         v.max = ty.items.iter().map(|i| i.value).max().map(f64::from);
         v
+    }
+
+    /// A discrete Integer output that changes at events, with a start value
+    /// the master may set before initialization ends (initial = exact, as the
+    /// Reference FMUs' Stair `counter`); no direct feedthrough.
+    pub fn integer_output(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        description: &'static str,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> &mut Variable<M> {
+        self.push(Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            initial: Some(Initial::Exact),
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            depends_on: Some(&[]),
+            initial_depends_on: None,
+            enumeration: None,
+            derivative_of: None,
+            access: Access::Integer { get, set: Some(set) },
+        })
     }
 
     /// A fixed Boolean parameter.
