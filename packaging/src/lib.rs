@@ -7,8 +7,9 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The FMU crates of the workspace, packed in this order.
-pub const FMU_CRATES: &[&str] = &["fmu-plant", "fmu-controller"];
+/// The FMU crates of the workspace, packed in this order (the last four are the
+/// Reference FMUs ported to the layer, in `examples/`).
+pub const FMU_CRATES: &[&str] = &["fmu-plant", "fmu-controller", "dahlquist", "vanderpol", "bouncing-ball", "stair"];
 
 /// The FMI 2.0 platform folder and shared-library name for the build host
 /// (standard section 2.4: binaries/linux64/<id>.so, win64/<id>.dll,
