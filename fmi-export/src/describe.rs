@@ -605,6 +605,83 @@ mod tests {
         assert!(e.contains("declares no dependencies on inputs"), "{e}");
     }
 
+    /// The Decay table with one variable of each kind the Reference FMUs'
+    /// ports need: the independent time, a state output, an Integer output
+    /// and a constant.
+    fn with_reference_kinds() -> Vec<Variable<Decay>> {
+        let mut t = crate::Table::<Decay>::default();
+        t.independent("time", 20, "s", "simulation time", |_| 0.0);
+        t.state_output("z", 21, "m", "a state that is an output", |m| m.x, |m, v| m.x = v);
+        t.integer_output("k", 22, "a discrete Integer output", |m| m.n, |m, v| m.n = v).range(None, Some(100.0));
+        t.constant("c", 23, "m/s", "a constant", |_| 0.5);
+        let mut vars = Decay::variable_table();
+        vars.extend(t.into_vec());
+        vars
+    }
+
+    #[test]
+    fn independent_state_outputs_integer_outputs_and_constants_are_described() {
+        let vars = with_reference_kinds();
+        assert_eq!(validate_table(&vars), Ok(()));
+        let md = model_description(&vars, "{x}");
+        let by_name = |n: &str| md.model_variables.variables.iter().find(|v| v.name == n).unwrap();
+        let index = |n: &str| md.model_variables.variables.iter().position(|v| v.name == n).unwrap() as u32 + 1;
+        let time = by_name("time");
+        assert_eq!((time.causality, time.initial), (Some(Causality::Independent), None));
+        assert_eq!(
+            time.kind,
+            md::VariableKind::Real(md::RealVariable { unit: Some("s".into()), ..Default::default() })
+        );
+        let z = by_name("z");
+        assert_eq!((z.causality, z.initial), (Some(Causality::Output), Some(Initial::Exact)));
+        assert!(matches!(&z.kind, md::VariableKind::Real(r) if r.start == Some(2.0)));
+        let k = by_name("k");
+        assert_eq!((k.variability, k.initial), (Some(Variability::Discrete), Some(Initial::Exact)));
+        assert!(matches!(&k.kind, md::VariableKind::Integer(i) if i.start == Some(3) && i.max == Some(100)));
+        let c = by_name("c");
+        assert_eq!((c.causality, c.variability), (Some(Causality::Local), Some(Variability::Constant)));
+        assert!(matches!(&c.kind, md::VariableKind::Real(r) if r.start == Some(0.5)));
+        // Outputs with initial = exact are outputs but not initial unknowns; time is neither.
+        let outputs: Vec<u32> = md.model_structure.outputs.unwrap().unknowns.iter().map(|u| u.index).collect();
+        let initial: Vec<u32> = md.model_structure.initial_unknowns.unwrap().unknowns.iter().map(|u| u.index).collect();
+        assert!(outputs.contains(&index("z")) && outputs.contains(&index("k")), "{outputs:?}");
+        for n in ["time", "z", "k", "c"] {
+            assert!(!initial.contains(&index(n)), "{n} listed as an initial unknown: {initial:?}");
+        }
+        assert!(!outputs.contains(&index("time")));
+    }
+
+    #[test]
+    fn a_state_output_is_settable_only_before_initialization_ends() {
+        use crate::variables::SetPhase;
+        let vars = with_reference_kinds();
+        for n in ["z", "k"] {
+            let v = vars.iter().find(|v| v.name == n).unwrap();
+            assert!(v.settable(SetPhase::BeforeInitialization) && v.settable(SetPhase::Initialization), "{n}");
+            assert!(!v.settable(SetPhase::Stepping) && !v.settable(SetPhase::ContinuousTime), "{n}");
+        }
+        // A calculated output stays unsettable.
+        assert!(!vars.iter().find(|v| v.name == "x").unwrap().settable(SetPhase::BeforeInitialization));
+        for n in ["time", "c"] {
+            let v = vars.iter().find(|v| v.name == n).unwrap();
+            assert!(!v.settable(SetPhase::BeforeInitialization), "{n}");
+        }
+    }
+
+    #[test]
+    fn the_independent_variable_and_calculated_outputs_have_no_setter() {
+        let mut vars = with_reference_kinds();
+        let i = vars.iter().position(|v| v.name == "time").unwrap();
+        vars[i].access = Access::Real { get: |_| 0.0, set: Some(|m, v| m.x = v) };
+        let e = validate_table(&vars).unwrap_err();
+        assert!(e.contains("independent variable 'time' has a setter"), "{e}");
+        let mut vars = with_reference_kinds();
+        let i = vars.iter().position(|v| v.name == "z").unwrap();
+        vars[i].initial = Some(Initial::Calculated);
+        let e = validate_table(&vars).unwrap_err();
+        assert!(e.contains("'z' is a Output with a setter"), "{e}");
+    }
+
     #[test]
     fn structure_lists_dependencies_as_ascending_indices_with_kinds() {
         let md = model_description(&Decay::variable_table(), "{x}");
