@@ -2,4 +2,7 @@
 //! of the model crates; no FMU contains it).
 
 pub mod dependencies;
+pub mod description;
+pub mod driver;
 pub mod harness;
+pub mod reference;

@@ -8,7 +8,6 @@
 //! sequence; PROPTEST_RNG_SEED reproduces a run).
 
 use fmi_testing::harness::{self as ts, CountingAlloc, Mix, Profile};
-use fmu_controller::NnDepthController;
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -17,16 +16,19 @@ fn api() -> ts::Fmi2Api {
     fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports)
 }
 
-/// Sensor values of a vehicle in normal operation: for them the law and its
-/// adaptation must stay finite over the sequence's few tens of seconds.
+/// The description the FMU ships, and what it cannot say: sensor values of
+/// a vehicle in normal operation, for which the law and its adaptation must
+/// stay finite over the sequence's few tens of seconds; steps longer than
+/// 10,000 s (1e6 adaptation substeps of 10 ms) are refused.
 fn profile() -> Profile {
-    Profile::of::<NnDepthController>()
+    Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"))
         .good("y_e", -5.0, 80.0)
         .good("dy_e", -3.0, 3.0)
         .good("theta", -0.4, 0.4)
         .good("omega_z1", -0.3, 0.3)
         .good("v", 5.0, 40.0)
         .good("y_cmd", 0.0, 80.0)
+        .max_step(1e4)
 }
 
 #[test]

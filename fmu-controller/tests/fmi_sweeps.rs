@@ -10,7 +10,6 @@
 //! Each reports every violation it finds, not only the first.
 
 use fmi_testing::harness::{self as ts, Profile};
-use fmu_controller::NnDepthController;
 
 fn api() -> ts::Fmi2Api {
     fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports)
@@ -20,7 +19,7 @@ fn api() -> ts::Fmi2Api {
 fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
     ts::assert_no_violations(
         "NnDepthController",
-        ts::extreme_values_sweep(&api(), &Profile::of::<NnDepthController>()),
+        ts::extreme_values_sweep(&api(), &Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"))),
     );
 }
 
@@ -28,6 +27,11 @@ fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
 fn hardening_edited_state_bytes_are_rejected_or_harmless() {
     ts::assert_no_violations(
         "NnDepthController",
-        ts::corrupted_state_sweep(&api(), &Profile::of::<NnDepthController>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]),
+        ts::corrupted_state_sweep(
+            &api(),
+            &Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe")),
+            50,
+            &[0x01, 0x10, 0x40, 0x80, 0xff],
+        ),
     );
 }

@@ -10,7 +10,6 @@
 //! under valgrind); FMU_HARDENING_SKIP_RSS skips the RSS bound.
 
 use fmi_testing::harness::{self as ts, CountingAlloc, Profile};
-use fmu_plant::AuvDepthPlant;
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -18,6 +17,6 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports);
-    let p = Profile::of::<AuvDepthPlant>().good("delta_e", -0.5, 0.5);
+    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe")).good("delta_e", -0.5, 0.5);
     ts::memory_test(&api, &p, 1 << 20);
 }

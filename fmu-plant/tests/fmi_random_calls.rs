@@ -8,7 +8,6 @@
 //! sequence; PROPTEST_RNG_SEED reproduces a run).
 
 use fmi_testing::harness::{self as ts, CountingAlloc, Mix, Profile};
-use fmu_plant::AuvDepthPlant;
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -17,17 +16,21 @@ fn api() -> ts::Fmi2Api {
     fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)
 }
 
-/// The deflection command is clamped to +-delta_max: any value in +-0.5 rad
-/// must keep the vehicle flyable for the sequence's few tens of seconds.
-/// The fin servo: any time constant from 0.05 to 0.2 s must work; a rate
-/// limit is only admissible with the servo on, which a per-variable range
-/// cannot say, so rate limits count as wild values (an error is allowed).
+/// The description the FMU ships, and what it cannot say:
+/// * the deflection command is clamped to +-delta_max: any value in
+///   +-0.5 rad must keep the vehicle flyable for the sequence's few tens of
+///   seconds;
+/// * the fin servo: any time constant from 0.05 to 0.2 s must work; a rate
+///   limit is only admissible with the servo on, which a per-variable range
+///   cannot say, so rate limits count as wild values (an error is allowed,
+///   and must name the variable);
+/// * steps longer than 10,000 s (1e6 internal steps of 10 ms) are refused.
 fn profile() -> Profile {
-    Profile::of::<AuvDepthPlant>().good("delta_e", -0.5, 0.5).good("tau_delta", 0.05, 0.2).good(
-        "delta_rate_max",
-        0.0,
-        0.0,
-    )
+    Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+        .good("delta_e", -0.5, 0.5)
+        .good("tau_delta", 0.05, 0.2)
+        .good("delta_rate_max", 0.0, 0.0)
+        .max_step(1e4)
 }
 
 #[test]

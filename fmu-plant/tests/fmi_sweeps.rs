@@ -10,7 +10,6 @@
 //! Each reports every violation it finds, not only the first.
 
 use fmi_testing::harness::{self as ts, Profile};
-use fmu_plant::AuvDepthPlant;
 
 fn api() -> ts::Fmi2Api {
     fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)
@@ -18,13 +17,21 @@ fn api() -> ts::Fmi2Api {
 
 #[test]
 fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
-    ts::assert_no_violations("AuvDepthPlant", ts::extreme_values_sweep(&api(), &Profile::of::<AuvDepthPlant>()));
+    ts::assert_no_violations(
+        "AuvDepthPlant",
+        ts::extreme_values_sweep(&api(), &Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))),
+    );
 }
 
 #[test]
 fn hardening_edited_state_bytes_are_rejected_or_harmless() {
     ts::assert_no_violations(
         "AuvDepthPlant",
-        ts::corrupted_state_sweep(&api(), &Profile::of::<AuvDepthPlant>(), 50, &[0x01, 0x10, 0x40, 0x80, 0xff]),
+        ts::corrupted_state_sweep(
+            &api(),
+            &Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe")),
+            50,
+            &[0x01, 0x10, 0x40, 0x80, 0xff],
+        ),
     );
 }

@@ -1,0 +1,403 @@
+//! The reference model of an FMI 2.0 instance, written from the standard
+//! (FMI 2.0.4: the state machine and function table of section 4.2.4, the
+//! settability footnotes of that table and the `initial` rules of section
+//! 2.2.7), not from the exporter's `state_machine.rs`.
+//!
+//! The state machine is data: [`RefState`] lists the states, [`CO_SIMULATION`]
+//! is one row per C function with the states that allow it and the state
+//! an fmi2OK leads to, [`SET_RULES`] says per state which variables
+//! fmi2SetXXX may write. Model Exchange adds states (EventMode,
+//! ContinuousTimeMode), a table of its own with its functions, and rows of
+//! [`SET_RULES`]; nothing else here changes.
+//!
+//! Where the standard leaves the FMU a choice, the reference takes one
+//! documented policy (see [`Policy`]) and requires it, so that every call has
+//! exactly one expected status.
+
+use crate::description::{Causality, Initial, Variability};
+
+/// The states of an FMI 2.0 instance (co-simulation slave). StepInProgress
+/// cannot occur: fmi2DoStep never returns fmi2Pending when the description
+/// says canRunAsynchronuously = false (checked before a run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RefState {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+pub const ALL_STATES: [RefState; 8] = [
+    RefState::Instantiated,
+    RefState::InitializationMode,
+    RefState::StepComplete,
+    RefState::StepFailed,
+    RefState::StepCanceled,
+    RefState::Terminated,
+    RefState::Error,
+    RefState::Fatal,
+];
+
+impl RefState {
+    pub fn index(self) -> usize {
+        ALL_STATES.iter().position(|s| *s == self).unwrap()
+    }
+
+    /// The encoding of the state in a serialized FMU state (a format detail
+    /// of this exporter: bit i for the i-th state of [`ALL_STATES`]).
+    pub fn from_serialized(b: u8) -> Option<RefState> {
+        ALL_STATES.iter().copied().find(|s| 1u8 << s.index() == b)
+    }
+}
+
+/// A set of states, one bit per [`ALL_STATES`] index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct States(u32);
+
+impl States {
+    pub const fn of(states: &[RefState]) -> States {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < states.len() {
+            bits |= 1 << states[i] as u32;
+            i += 1;
+        }
+        States(bits)
+    }
+    pub const fn contains(self, s: RefState) -> bool {
+        self.0 & (1 << s as u32) != 0
+    }
+}
+
+/// Every FMI 2.0 function that takes an instance (co-simulation and common
+/// functions; Model Exchange adds its own).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Function {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+/// Where an fmi2OK (or fmi2Warning) leads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Next {
+    Stay,
+    To(RefState),
+    /// fmi2SetFMUstate: the state the FMU state was taken in.
+    Restored,
+}
+
+/// One row of the table of section 4.2.4.
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    pub function: Function,
+    /// The C name, which an error message must contain.
+    pub name: &'static str,
+    pub allowed: States,
+    pub next: Next,
+}
+
+use RefState::*;
+
+/// Every state but Fatal.
+const ALIVE: &[RefState] =
+    &[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error];
+/// Where fmi2GetXXX may read (footnote: in Error only for debugging, which the standard allows).
+const READABLE: &[RefState] = &[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error];
+const WRITABLE: &[RefState] = &[Instantiated, InitializationMode, StepComplete];
+/// fmi2Get*Status: after a step (StepInProgress never occurs).
+const AFTER_STEP: &[RefState] = &[StepComplete, StepFailed, StepCanceled, Terminated];
+
+const fn row(function: Function, name: &'static str, allowed: &[RefState], next: Next) -> Row {
+    Row { function, name, allowed: States::of(allowed), next }
+}
+
+/// FMI 2.0.4, section 4.2.4, the table of the co-simulation slave's calling
+/// sequence ("x": the function may be called in the state). After fmi2Fatal
+/// the standard allows no call; freeing memory is allowed here
+/// ([`Policy::FREE_AFTER_FATAL`]) so that a fatal instance leaks nothing.
+pub const CO_SIMULATION: &[Row] = &[
+    row(Function::SetDebugLogging, "fmi2SetDebugLogging", ALIVE, Next::Stay),
+    row(
+        Function::FreeInstance,
+        "fmi2FreeInstance",
+        &[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal],
+        Next::Stay,
+    ),
+    row(Function::SetupExperiment, "fmi2SetupExperiment", &[Instantiated], Next::Stay),
+    row(
+        Function::EnterInitializationMode,
+        "fmi2EnterInitializationMode",
+        &[Instantiated],
+        Next::To(InitializationMode),
+    ),
+    row(Function::ExitInitializationMode, "fmi2ExitInitializationMode", &[InitializationMode], Next::To(StepComplete)),
+    row(Function::Terminate, "fmi2Terminate", &[StepComplete, StepFailed], Next::To(Terminated)),
+    row(Function::Reset, "fmi2Reset", ALIVE, Next::To(Instantiated)),
+    row(Function::GetReal, "fmi2GetReal", READABLE, Next::Stay),
+    row(Function::GetInteger, "fmi2GetInteger", READABLE, Next::Stay),
+    row(Function::GetBoolean, "fmi2GetBoolean", READABLE, Next::Stay),
+    row(Function::GetString, "fmi2GetString", READABLE, Next::Stay),
+    row(Function::SetReal, "fmi2SetReal", WRITABLE, Next::Stay),
+    row(Function::SetInteger, "fmi2SetInteger", WRITABLE, Next::Stay),
+    row(Function::SetBoolean, "fmi2SetBoolean", WRITABLE, Next::Stay),
+    row(Function::SetString, "fmi2SetString", WRITABLE, Next::Stay),
+    row(Function::GetFMUstate, "fmi2GetFMUstate", ALIVE, Next::Stay),
+    row(Function::SetFMUstate, "fmi2SetFMUstate", ALIVE, Next::Restored),
+    row(
+        Function::FreeFMUstate,
+        "fmi2FreeFMUstate",
+        &[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal],
+        Next::Stay,
+    ),
+    row(Function::SerializedFMUstateSize, "fmi2SerializedFMUstateSize", ALIVE, Next::Stay),
+    row(Function::SerializeFMUstate, "fmi2SerializeFMUstate", ALIVE, Next::Stay),
+    row(Function::DeSerializeFMUstate, "fmi2DeSerializeFMUstate", ALIVE, Next::Stay),
+    row(Function::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", READABLE, Next::Stay),
+    row(Function::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", WRITABLE, Next::Stay),
+    row(
+        Function::GetRealOutputDerivatives,
+        "fmi2GetRealOutputDerivatives",
+        &[StepComplete, StepFailed, StepCanceled, Terminated, Error],
+        Next::Stay,
+    ),
+    row(Function::DoStep, "fmi2DoStep", &[StepComplete], Next::Stay),
+    // Only in StepInProgress, which never occurs.
+    row(Function::CancelStep, "fmi2CancelStep", &[], Next::Stay),
+    row(Function::GetStatus, "fmi2GetStatus", AFTER_STEP, Next::Stay),
+    row(Function::GetRealStatus, "fmi2GetRealStatus", AFTER_STEP, Next::Stay),
+    row(Function::GetIntegerStatus, "fmi2GetIntegerStatus", AFTER_STEP, Next::Stay),
+    row(Function::GetBooleanStatus, "fmi2GetBooleanStatus", AFTER_STEP, Next::Stay),
+    row(Function::GetStringStatus, "fmi2GetStringStatus", AFTER_STEP, Next::Stay),
+];
+
+impl Function {
+    /// This function's row of the co-simulation table.
+    pub fn row(self) -> &'static Row {
+        CO_SIMULATION.iter().find(|r| r.function == self).expect("every function has a row")
+    }
+    pub fn name(self) -> &'static str {
+        self.row().name
+    }
+    pub fn legal_in(self, s: RefState) -> bool {
+        self.row().allowed.contains(s)
+    }
+}
+
+/// Which variables fmi2SetXXX may write in a state (footnotes of the table
+/// in section 4.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetRule {
+    /// Instantiated: variability != constant with initial exact or approx,
+    /// and inputs (whose start value the master may set before
+    /// initialization).
+    StartValues,
+    /// Initialization Mode: variability != constant with initial exact, or causality input.
+    Initialization,
+    /// Step Complete: causality input, or parameter with variability tunable.
+    Stepping,
+    Nothing,
+}
+
+/// The rule of each state in which fmi2SetXXX is legal.
+pub const SET_RULES: &[(RefState, SetRule)] = &[
+    (Instantiated, SetRule::StartValues),
+    (InitializationMode, SetRule::Initialization),
+    (StepComplete, SetRule::Stepping),
+];
+
+pub fn set_rule(s: RefState) -> SetRule {
+    SET_RULES.iter().find(|(t, _)| *t == s).map_or(SetRule::Nothing, |(_, r)| *r)
+}
+
+/// The facts of one variable that the rules need.
+pub trait VarFacts {
+    fn causality(&self) -> Causality;
+    fn variability(&self) -> Variability;
+    fn initial(&self) -> Option<Initial>;
+}
+
+/// The `initial` that applies when the attribute is absent (section 2.2.7, table of defaults).
+pub fn effective_initial(v: &impl VarFacts) -> Option<Initial> {
+    v.initial().or(match (v.causality(), v.variability()) {
+        (Causality::Parameter, _) => Some(Initial::Exact),
+        (Causality::CalculatedParameter, _) => Some(Initial::Calculated),
+        (Causality::Input | Causality::Independent, _) => None,
+        (_, Variability::Constant) => Some(Initial::Exact),
+        _ => Some(Initial::Calculated),
+    })
+}
+
+/// May fmi2Set{Real,...} write `v` in state `s`?
+pub fn settable(v: &impl VarFacts, s: RefState) -> bool {
+    if v.variability() == Variability::Constant {
+        return false;
+    }
+    let initial = effective_initial(v);
+    let input = v.causality() == Causality::Input;
+    match set_rule(s) {
+        SetRule::StartValues => input || matches!(initial, Some(Initial::Exact | Initial::Approx)),
+        SetRule::Initialization => input || initial == Some(Initial::Exact),
+        SetRule::Stepping => {
+            input || (v.causality() == Causality::Parameter && v.variability() == Variability::Tunable)
+        }
+        SetRule::Nothing => false,
+    }
+}
+
+/// The choices the standard leaves to an FMU, as this reference requires them.
+pub struct Policy;
+
+impl Policy {
+    /// fmi2FreeInstance and fmi2FreeFMUstate are accepted after fmi2Fatal.
+    pub const FREE_AFTER_FATAL: bool = true;
+    /// A communication point within this relative distance (of max(1, |t|))
+    /// of the instance's time, or a step ending this close past the stop
+    /// time, is the master's rounding and must be accepted.
+    pub const ROUNDING: f64 = 1e-12;
+    /// Beyond this relative distance a communication point, or the end of a
+    /// step past the stop time, is wrong and must be rejected. (Between the
+    /// two the FMU may decide; the generator never goes there.)
+    pub const WRONG_TIME: f64 = 1e-6;
+    /// fmi2Boolean is a C int: any value other than fmi2False (0) is true
+    /// and reads back as fmi2True (1).
+    pub const NONZERO_IS_TRUE: bool = true;
+    /// fmi2Get*Status: the kinds an FMU without asynchronous steps can
+    /// deliver are fmi2LastSuccessfulTime (fmi2GetRealStatus: the last
+    /// communication point) and fmi2Terminated (fmi2GetBooleanStatus:
+    /// fmi2False, the slave never asks to stop); any other valid kind gives
+    /// fmi2Discard ("the status cannot be retrieved", section 4.2.3).
+    pub const DELIVERABLE_STATUS: &'static [(Function, i32)] = &[
+        (Function::GetRealStatus, crate::harness::FMI2_LAST_SUCCESSFUL_TIME),
+        (Function::GetBooleanStatus, crate::harness::FMI2_TERMINATED),
+    ];
+}
+
+/// How a value relates to a variable's declared range and its profile's good range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Quality {
+    /// Every later call must still succeed.
+    Good,
+    /// Admissible (the set must succeed), but the model may fail later in
+    /// fmi2ExitInitializationMode or fmi2DoStep (its own rules across
+    /// variables and its numerics, which a description cannot state).
+    Wild,
+    /// Not admissible (non-finite, outside [min, max], not an item of the
+    /// enumeration): the set must return fmi2Error.
+    Bad,
+}
+
+/// What a call must return.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Expect {
+    Ok,
+    /// fmi2Discard (a status kind that is not available).
+    Discard,
+    /// fmi2Error, with a logged error message that names the function and,
+    /// if `names` is not empty, at least one of them as a word (the
+    /// offending variable, or an unknown value reference).
+    Error {
+        names: Vec<String>,
+    },
+    /// Either fmi2OK or fmi2Error: only where the model's own numerics or
+    /// cross-variable rules decide (values a profile calls wild, accepted
+    /// model bytes of unknown meaning). On fmi2Error the message must name
+    /// the function and, if `names` is not empty, one of them.
+    OkOrError {
+        names: Vec<String>,
+        why: &'static str,
+    },
+}
+
+impl Expect {
+    pub fn error() -> Expect {
+        Expect::Error { names: Vec::new() }
+    }
+    pub fn error_naming(names: impl IntoIterator<Item = String>) -> Expect {
+        Expect::Error { names: names.into_iter().collect() }
+    }
+    pub fn allows(&self, status: i32) -> bool {
+        use crate::harness::{DISCARD, ERROR, OK};
+        match self {
+            Expect::Ok => status == OK,
+            Expect::Discard => status == DISCARD,
+            Expect::Error { .. } => status == ERROR,
+            Expect::OkOrError { .. } => status == OK || status == ERROR,
+        }
+    }
+}
+
+/// Whether `token` occurs in `text` as a word (not inside a longer
+/// identifier: "v" is not found in "v_0", "fmi2GetReal" not in
+/// "fmi2GetRealStatus").
+pub fn mentions(text: &str, token: &str) -> bool {
+    if token.is_empty() {
+        return true;
+    }
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    text.match_indices(token).any(|(i, _)| {
+        let before = text[..i].chars().next_back();
+        let after = text[i + token.len()..].chars().next();
+        !before.is_some_and(ident) && !after.is_some_and(ident)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_has_one_row_per_function_and_matches_the_standard_on_key_cells() {
+        for r in CO_SIMULATION {
+            assert_eq!(CO_SIMULATION.iter().filter(|q| q.function == r.function).count(), 1, "{}", r.name);
+        }
+        assert!(!Function::Terminate.legal_in(InitializationMode));
+        assert!(Function::Terminate.legal_in(StepFailed));
+        assert!(Function::GetReal.legal_in(Error) && !Function::SetReal.legal_in(Error));
+        assert!(!Function::GetReal.legal_in(Instantiated));
+        assert!(Function::DeSerializeFMUstate.legal_in(Error) && !Function::DeSerializeFMUstate.legal_in(Fatal));
+        assert!(ALL_STATES.iter().all(|s| !Function::CancelStep.legal_in(*s)));
+        assert!(!Function::GetStatus.legal_in(Error));
+    }
+
+    #[test]
+    fn words_are_found_whole() {
+        assert!(mentions("fmi2SetReal: 'v' = NaN rejected", "v"));
+        assert!(!mentions("fmi2SetReal: 'v_0' = NaN", "v"));
+        assert!(!mentions("fmi2GetRealStatus: ...", "fmi2GetReal"));
+        assert!(mentions("unknown value reference 4294967295", "4294967295"));
+        assert!(!mentions("unknown value reference 42", "4"));
+    }
+}
