@@ -1018,9 +1018,10 @@ pub fn lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> {
     };
     if variant == 3 {
         fmu.ok(fmu.set_debug_logging(true, &[c"logAll"]), "fmi2SetDebugLogging")?;
-        if fmu.step(0.0, 0.01) != ERROR {
-            return Err("fmi2DoStep before initialization did not return fmi2Error".into());
-        }
+        let mark = fmu.log.len();
+        let st = fmu.step(0.0, 0.01);
+        fmu.expect_rejected(st, mark, "fmi2DoStep", &[])
+            .map_err(|e| format!("fmi2DoStep before initialization: {e}"))?;
         fmu.ok(fmu.reset(), "fmi2Reset")?;
     }
     init(&fmu)?;
@@ -1046,9 +1047,10 @@ pub fn lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> {
         }
         if k == 4 && variant == 2 {
             let bad = [f64::NAN];
-            if fmu.set_reals(&vrs[..1], &bad) != ERROR {
-                return Err("fmi2SetReal(NaN) did not return fmi2Error".into());
-            }
+            let mark = fmu.log.len();
+            let st = fmu.set_reals(&vrs[..1], &bad);
+            fmu.expect_rejected(st, mark, "fmi2SetReal", &[&inputs[0].name])
+                .map_err(|e| format!("fmi2SetReal({} = NaN): {e}", inputs[0].name))?;
             fmu.ok(fmu.reset(), "fmi2Reset")?;
             init(&fmu)?;
             t = 0.0;
@@ -1248,13 +1250,18 @@ fn own_state_round_trip(fmu: &Fmu) -> Result<(), String> {
 
 /// Every variable that may be set, set to every admissible (finite, in
 /// range) extreme value of [`WILD_REALS`] (integers: 0, -1, 1000,
-/// i32::MAX, i32::MIN): parameters before initialization, inputs after it.
-/// The set must return fmi2OK; initialization and a step may then fail with
-/// fmi2Error but must not be fatal; the instance's own FMU state must
-/// round-trip through its bytes (fmi2OK); a fresh instance must be unaffected.
-/// Returns every violation.
+/// i32::MAX, i32::MIN and the declared bounds): parameters before
+/// initialization, inputs after it. The set must return fmi2OK;
+/// fmi2ExitInitializationMode may then reject the value, with fmi2Error and
+/// a message naming itself and the variable, and a step may fail, with
+/// fmi2Error and a message naming fmi2DoStep; nothing may be fatal. The
+/// instance's own FMU state must round-trip through its bytes (fmi2OK); a
+/// fresh instance must be unaffected. Returns every violation, and prints
+/// which call rejected which value.
 pub fn extreme_values_sweep(api: &Fmi2Api, p: &Profile) -> Vec<String> {
     let mut failures = Vec::new();
+    let mut rejected: Vec<String> = Vec::new();
+    let mut accepted = 0;
     for v in &p.vars {
         let values: Vec<Values> = match v.ty {
             VarType::Real => WILD_REALS
@@ -1284,7 +1291,8 @@ pub fn extreme_values_sweep(api: &Fmi2Api, p: &Profile) -> Vec<String> {
                 _ => unreachable!(),
             };
             let label = format!("{} = {shown}", v.name);
-            let result = (|| -> Result<(), String> {
+            let setter = if v.ty == VarType::Real { "fmi2SetReal" } else { "fmi2SetInteger" };
+            let result = (|| -> Result<Option<String>, String> {
                 let fmu = Fmu::of(api, p, false)?;
                 let set = |fmu: &Fmu| unsafe {
                     match &x {
@@ -1295,40 +1303,136 @@ pub fn extreme_values_sweep(api: &Fmi2Api, p: &Profile) -> Vec<String> {
                 };
                 fmu.ok(fmu.setup(0.0, None), "fmi2SetupExperiment")?;
                 if before_init {
-                    fmu.ok(set(&fmu), "fmi2SetXXX before initialization")?;
+                    fmu.ok(set(&fmu), &format!("{setter} before initialization"))?;
                 }
                 fmu.ok(fmu.enter(), "fmi2EnterInitializationMode")?;
+                let mark = fmu.log.len();
                 let exit = fmu.exit();
-                if exit != OK && exit != ERROR {
-                    return Err(format!("fmi2ExitInitializationMode returned {exit}: {}", fmu.log.last()));
-                }
-                if exit == OK {
+                let mut outcome = None;
+                if exit != OK {
+                    // Only the model's own rules may reject an admissible value here, naming it.
+                    fmu.expect_rejected(exit, mark, "fmi2ExitInitializationMode", &[&v.name])?;
+                    outcome = Some(format!("fmi2ExitInitializationMode: {}", fmu.log.last_error().unwrap_or_default()));
+                } else {
                     if stepping {
-                        fmu.ok(set(&fmu), "fmi2SetXXX in Step Complete")?;
+                        fmu.ok(set(&fmu), &format!("{setter} in Step Complete"))?;
                     }
+                    let mark = fmu.log.len();
                     let st = fmu.step(0.0, 0.01);
-                    if st != OK && st != ERROR {
-                        return Err(format!("fmi2DoStep returned {st}: {}", fmu.log.last()));
+                    if st != OK {
+                        fmu.expect_rejected(st, mark, "fmi2DoStep", &[])?;
+                        outcome = Some(format!("fmi2DoStep: {}", fmu.log.last_error().unwrap_or_default()));
                     }
                 }
                 own_state_round_trip(&fmu)?;
                 let other = initialized(api, p)?;
-                other.ok(other.step(0.0, 0.01), "fmi2DoStep of another instance")
+                other.ok(other.step(0.0, 0.01), "fmi2DoStep of another instance")?;
+                Ok(outcome)
             })();
-            if let Err(e) = result {
-                failures.push(format!("{label}: {e}"));
+            match result {
+                Ok(None) => accepted += 1,
+                Ok(Some(why)) => rejected.push(format!("{label}: {}", why.chars().take(160).collect::<String>())),
+                Err(e) => failures.push(format!("{label}: {e}")),
             }
         }
     }
+    eprintln!(
+        "{}: {} admissible extreme values accepted by every call; {} rejected (which call, what it said):\n  {}",
+        p.model,
+        accepted,
+        rejected.len(),
+        rejected.join("\n  ")
+    );
     failures
+}
+
+/// The call that must reject a bad value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RejectedBy {
+    /// fmi2SetReal / fmi2SetInteger itself (out of the declared range, not finite).
+    Set,
+    /// fmi2ExitInitializationMode (the model's rules across variables).
+    Exit,
+    /// fmi2DoStep.
+    Step,
+}
+
+impl RejectedBy {
+    fn function(self, ty: VarType) -> &'static str {
+        match (self, ty) {
+            (RejectedBy::Set, VarType::Integer) => "fmi2SetInteger",
+            (RejectedBy::Set, VarType::Boolean) => "fmi2SetBoolean",
+            (RejectedBy::Set, _) => "fmi2SetReal",
+            (RejectedBy::Exit, _) => "fmi2ExitInitializationMode",
+            (RejectedBy::Step, _) => "fmi2DoStep",
+        }
+    }
+}
+
+/// A bad-input check: a fresh instance gets `values` (by name, one call
+/// each; parameters before initialization, inputs in Step Complete) and
+/// runs to its first step. Every call must return fmi2OK until the one of
+/// `by`, which must return fmi2Error with a message naming that function
+/// and one of `names` (as words). Returns what went otherwise.
+pub fn expect_rejection(
+    api: &Fmi2Api,
+    p: &Profile,
+    values: &[(&str, f64)],
+    by: RejectedBy,
+    names: &[&str],
+) -> Result<(), String> {
+    let fmu = Fmu::of(api, p, false)?;
+    let vars: Vec<(&VarInfo, f64)> = values.iter().map(|(n, x)| (p.by_name(n), *x)).collect();
+    let set = |v: &VarInfo, x: f64| unsafe {
+        match v.ty {
+            VarType::Integer => (fmu.api.set_integer)(fmu.c, &v.vr, 1, &(x as i32)),
+            VarType::Boolean => (fmu.api.set_boolean)(fmu.c, &v.vr, 1, &(x as i32)),
+            _ => (fmu.api.set_real)(fmu.c, &v.vr, 1, &x),
+        }
+    };
+    // The first call that does not return fmi2OK, and what it was.
+    let mut first: Option<(RejectedBy, &'static str, fmi2Status, usize, String)> = None;
+    let mut run = |call: RejectedBy, f: &'static str, what: String, c: &dyn Fn() -> fmi2Status| -> bool {
+        let mark = fmu.log.len();
+        let st = c();
+        if st != OK && first.is_none() {
+            first = Some((call, f, st, mark, what));
+        }
+        st == OK
+    };
+    let ok = run(RejectedBy::Set, "fmi2SetupExperiment", "fmi2SetupExperiment".into(), &|| fmu.setup(0.0, None))
+        && vars.iter().filter(|(v, _)| v.causality != Causality::Input).all(|&(v, x)| {
+            run(RejectedBy::Set, RejectedBy::Set.function(v.ty), format!("set {} = {x:e}", v.name), &|| set(v, x))
+        })
+        && run(RejectedBy::Exit, "fmi2EnterInitializationMode", "fmi2EnterInitializationMode".into(), &|| fmu.enter())
+        && run(RejectedBy::Exit, "fmi2ExitInitializationMode", "fmi2ExitInitializationMode".into(), &|| fmu.exit())
+        && vars.iter().filter(|(v, _)| v.causality == Causality::Input).all(|&(v, x)| {
+            run(RejectedBy::Set, RejectedBy::Set.function(v.ty), format!("set {} = {x:e}", v.name), &|| set(v, x))
+        })
+        && run(RejectedBy::Step, "fmi2DoStep", "fmi2DoStep".into(), &|| fmu.step(0.0, 0.01));
+    let wanted = by.function(vars.first().map_or(VarType::Real, |(v, _)| v.ty));
+    match first {
+        None if ok => Err(format!("{values:?}: accepted by every call; {wanted} should have rejected it")),
+        None => unreachable!(),
+        Some((call, f, st, mark, what)) => {
+            if call != by || (by == RejectedBy::Set && f != wanted) {
+                return Err(format!(
+                    "{values:?}: {what} returned {st} ({:?}); {wanted} should have rejected it",
+                    fmu.log.last_error().unwrap_or_default()
+                ));
+            }
+            fmu.expect_rejected(st, mark, f, names).map_err(|e| format!("{values:?}: {e}"))
+        }
+    }
 }
 
 /// The serialized state of an instance that ran `steps` good steps: every
 /// byte of the model part XOR each of `masks`, the checksum recomputed (as a
 /// master or tool that edits saved states would). Deserializing may fail
-/// (fmi2Error) or succeed; if it succeeds, setting the state and stepping
-/// may fail with fmi2Error but must never be fatal. Returns every violation
-/// (one per byte position).
+/// (fmi2Error, with a message naming fmi2DeSerializeFMUstate) or succeed;
+/// if it succeeds, setting the state must succeed and stepping may fail
+/// (fmi2Error, with a message naming fmi2DoStep) but must never be fatal.
+/// Returns every violation (one per byte position).
 pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[u8]) -> Vec<String> {
     let mut failures = Vec::new();
     let bytes = (|| -> Result<Vec<u8>, String> {
@@ -1357,9 +1461,10 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
             let result = (|| -> Result<(), String> {
                 let fmu = Fmu::of(api, p, false)?;
                 let mut d = ptr::null_mut();
+                let mark = fmu.log.len();
                 let st = fmu.deserialize(&b, &mut d);
                 if st == ERROR && d.is_null() {
-                    return Ok(());
+                    return fmu.expect_rejected(st, mark, "fmi2DeSerializeFMUstate", &[]);
                 }
                 if st != OK || d.is_null() {
                     return Err(format!("fmi2DeSerializeFMUstate returned {st} and state {d:?}"));
@@ -1367,9 +1472,10 @@ pub fn corrupted_state_sweep(api: &Fmi2Api, p: &Profile, steps: usize, masks: &[
                 let set = fmu.set_state(d);
                 fmu.free_state(&mut d);
                 fmu.ok(set, "fmi2SetFMUstate of an accepted state")?;
+                let mark = fmu.log.len();
                 let st = fmu.step(steps as f64 * 0.01, 0.01);
-                if st != OK && st != ERROR {
-                    return Err(format!("fmi2DoStep after restoring it returned {st}: {}", fmu.log.last()));
+                if st != OK {
+                    fmu.expect_rejected(st, mark, "fmi2DoStep", &[]).map_err(|e| format!("after restoring it: {e}"))?;
                 }
                 Ok(())
             })();

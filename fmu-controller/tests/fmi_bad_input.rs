@@ -1,0 +1,50 @@
+//! Bad input through the C API of NnDepthController: each value is
+//! rejected by the call that must reject it (the set for values outside the
+//! declared range or items, fmi2ExitInitializationMode for the law's rules
+//! across variables), with fmi2Error and a message naming that function and
+//! the variable; every call before it returns fmi2OK.
+
+use fmi_testing::harness::{self as ts, Profile, RejectedBy};
+
+const K29: f64 = -0.0147102;
+
+fn check(cases: &[(&[(&str, f64)], RejectedBy, &[&str])]) {
+    let api = fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports);
+    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"));
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(values, by, names)| ts::expect_rejection(&api, &p, values, *by, names).err())
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn values_outside_the_declared_range_are_rejected_by_the_set() {
+    check(&[
+        (&[("Gamma_ho", -1.0)], RejectedBy::Set, &["Gamma_ho"]),
+        (&[("sigma", -0.1)], RejectedBy::Set, &["sigma"]),
+        (&[("epsilon", f64::NAN)], RejectedBy::Set, &["epsilon"]),
+        // Not an item of the Structure enumeration.
+        (&[("structure", 3.0)], RejectedBy::Set, &["structure"]),
+        (&[("structure", 0.0)], RejectedBy::Set, &["structure"]),
+        // Inputs, set in Step Complete.
+        (&[("y_e", f64::NAN)], RejectedBy::Set, &["y_e"]),
+        (&[("v", f64::INFINITY)], RejectedBy::Set, &["v"]),
+    ]);
+}
+
+#[test]
+fn values_against_the_laws_rules_are_rejected_by_exit_initialization_mode() {
+    check(&[
+        (&[("hidden", 0.0)], RejectedBy::Exit, &["hidden"]),
+        (&[("hidden", 1001.0)], RejectedBy::Exit, &["hidden"]),
+        (&[("epsilon", 0.0)], RejectedBy::Exit, &["epsilon"]),
+        (&[("lambda", -4.0)], RejectedBy::Exit, &["lambda"]),
+        (&[("Lambda", 0.0)], RejectedBy::Exit, &["Lambda"]),
+        (&[("k_min", 0.05 * K29), ("k_max", 5.0 * K29)], RejectedBy::Exit, &["k_min", "k_max"]),
+        (&[("k_hat_start", 10.0 * K29)], RejectedBy::Exit, &["k_hat_start"]),
+        (&[("tau_ref", -1.0)], RejectedBy::Exit, &["tau_ref"]),
+        (&[("delta_max", 0.0)], RejectedBy::Exit, &["delta_max"]),
+        (&[("scale_e", 0.0)], RejectedBy::Exit, &["scale_e"]),
+    ]);
+}
