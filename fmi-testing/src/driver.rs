@@ -450,7 +450,7 @@ const ALL_KINDS: [(Kind, u32); 18] = [
 ];
 
 /// In the Error state (Mix::All): mostly out of it at once.
-const ERROR_KINDS: [(Kind, u32); 2] = [(Kind::Recover, 85), (Kind::InError, 15)];
+const ERROR_KINDS: [(Kind, u32); 2] = [(Kind::Recover, 90), (Kind::InError, 10)];
 
 const VALID_KINDS: [(Kind, u32); 10] = [
     (Kind::Advance, 25),
@@ -1014,6 +1014,8 @@ impl<'a> Driver<'a> {
             time + off,
             time - off,
             time + 1.0 + off,
+            time + off * 1e-2,
+            time - off * 1e-2,
             time * (1.0 + 1e-13),
             0.0,
             f64::NAN,
@@ -1179,6 +1181,54 @@ impl<'a> Driver<'a> {
             }
         };
         self.set(api, Some(vec![v.vr]), 1, Some(values));
+    }
+
+    /// A set of up to three variables that may be set now, exactly one of
+    /// them to a value outside its declared range or items (non-finite, past
+    /// min or max, not an item): the call must be refused naming it.
+    fn set_bad(&mut self, pk: &mut Picker) {
+        let state = self.state();
+        let pool: Vec<&VarInfo> =
+            self.p.vars.iter().filter(|v| settable(*v, state) && v.ty != VarType::String).collect();
+        if pool.is_empty() {
+            return self.set_random(pk);
+        }
+        let v = pool[pk.pick(pool.len())];
+        let bad_ints: Vec<i32> = {
+            let mut xs: Vec<i64> = Vec::new();
+            xs.extend(v.min.map(|m| m as i64 - 1));
+            xs.extend(v.max.map(|m| m as i64 + 1));
+            if let Some(items) = &v.items {
+                xs.extend(
+                    (v.min.unwrap_or(0.0) as i64..=v.max.unwrap_or(0.0) as i64)
+                        .filter(|x| !items.contains(&(*x as i32))),
+                );
+            }
+            xs.into_iter().filter(|x| i32::try_from(*x).is_ok()).map(|x| x as i32).collect()
+        };
+        let api = match v.ty {
+            // A Boolean or an Integer without a range has no bad value of its
+            // own type: the Real API is the wrong one for it.
+            VarType::Boolean => Api::Real,
+            VarType::Integer if bad_ints.is_empty() => Api::Real,
+            ty => Api::of(ty),
+        };
+        let same: Vec<&VarInfo> = pool.iter().copied().filter(|w| w.ty == api.ty()).collect();
+        let n = 1 + pk.pick(3);
+        let at = pk.pick(n);
+        let mut vars: Vec<&VarInfo> =
+            (0..n).map(|_| if same.is_empty() { v } else { same[pk.pick(same.len())] }).collect();
+        vars[at] = v;
+        let vrs: Vec<u32> = vars.iter().map(|w| w.vr).collect();
+        let values = match api {
+            Api::Integer => Values::Integer(
+                (0..n).map(|i| if i == at { pk.one_of(&bad_ints) } else { good_integer(pk, vars[i]) }).collect(),
+            ),
+            _ => Values::Real(
+                (0..n).map(|i| if i == at { pk.one_of(&bad_reals(Some(v))) } else { good_real(pk, vars[i]) }).collect(),
+            ),
+        };
+        self.set(api, Some(vrs), n, Some(values));
     }
 
     fn random_vrs(&self, pk: &mut Picker, n: usize, ty: Option<VarType>) -> Vec<u32> {
@@ -2025,29 +2075,82 @@ impl<'a> Driver<'a> {
         }
     }
 
+    /// Legal calls (fmi2Reset, fmi2SetupExperiment, fmi2Enter/ExitInitializationMode,
+    /// fmi2Terminate) towards `target`; stops where a call does not lead on.
+    fn go_to(&mut self, target: RefState, pk: &mut Picker) {
+        use RefState::*;
+        let order = [Instantiated, InitializationMode, StepComplete, Terminated];
+        let rank = |s: RefState| order.iter().position(|o| *o == s);
+        for _ in 0..6 {
+            let now = self.state();
+            if now == target || self.failure.is_some() {
+                return;
+            }
+            match (rank(now), rank(target)) {
+                (Some(a), Some(b)) if a < b => match now {
+                    Instantiated if !self.meta().setup_done && pk.rare(1, 2) => self.setup_good(pk),
+                    Instantiated => self.enter(),
+                    InitializationMode => self.exit(),
+                    _ => self.terminate(),
+                },
+                _ => self.reset(),
+            }
+        }
+    }
+
+    /// A function of the normal sequence, with good arguments, in a state
+    /// (one of the four main ones, reached by legal calls) whose row of the
+    /// table does not allow it: it must be refused.
+    fn wrong_state_call(&mut self, pk: &mut Picker) {
+        use RefState::*;
+        let target = pk.one_of(&[Instantiated, InitializationMode, StepComplete, Terminated]);
+        self.go_to(target, pk);
+        let state = self.state();
+        let candidates: Vec<Function> = [
+            Function::SetupExperiment,
+            Function::EnterInitializationMode,
+            Function::ExitInitializationMode,
+            Function::Terminate,
+            Function::DoStep,
+            Function::GetReal,
+            Function::SetReal,
+            Function::GetRealStatus,
+        ]
+        .into_iter()
+        .filter(|f| !f.legal_in(state))
+        .collect();
+        if candidates.is_empty() {
+            return self.set_bad(pk);
+        }
+        match pk.one_of(&candidates) {
+            Function::SetupExperiment => self.setup_good(pk),
+            Function::EnterInitializationMode => self.enter(),
+            Function::ExitInitializationMode => self.exit(),
+            Function::Terminate => self.terminate(),
+            Function::DoStep => {
+                let t = self.meta().time;
+                self.step(t, 0.01);
+            }
+            Function::GetReal => self.get_good(pk),
+            Function::SetReal => self.set_good(pk),
+            _ => self.status(pk, true),
+        }
+    }
+
     /// One bad call: wrong values, references, causalities, states or
     /// pointers (or, now and then, a random call that happens to be good).
     fn bad_call(&mut self, pk: &mut Picker) {
-        match pk.pick(16) {
-            0..=2 => self.set_random(pk),
-            3 => self.get_random(pk),
-            4 | 5 => self.step_random(pk),
-            6 => self.setup_random(pk),
-            7 => match pk.pick(5) {
-                // A call of the normal sequence out of its order.
-                0 => self.enter(),
-                1 => self.exit(),
-                2 => self.terminate(),
-                3 => {
-                    let t = self.meta().time;
-                    self.step(t, 0.01);
-                }
-                _ => self.setup_good(pk),
-            },
-            8 => self.status(pk, false),
-            9 => self.debug_logging(pk, false),
-            10 => self.unsupported(pk),
-            11 => {
+        match pk.pick(20) {
+            0..=3 => self.set_bad(pk),
+            4..=7 => self.wrong_state_call(pk),
+            8 | 9 => self.set_random(pk),
+            10 => self.get_random(pk),
+            11 | 12 => self.step_random(pk),
+            13 => self.setup_random(pk),
+            14 => self.status(pk, false),
+            15 => self.debug_logging(pk, false),
+            16 => self.unsupported(pk),
+            17 => {
                 let src = match self.snap_index(pk) {
                     Some(i) => i,
                     None => match self.get_state(None, false) {
@@ -2060,7 +2163,7 @@ impl<'a> Driver<'a> {
                 let into = if pk.rare(1, 4) { 1 + pk.pick(3) } else { 0 };
                 self.serial(src, size_mode, corruption, into, pk);
             }
-            12 => match pk.pick(3) {
+            18 => match pk.pick(3) {
                 0 => {
                     self.get_state(None, true);
                 }
@@ -2070,21 +2173,23 @@ impl<'a> Driver<'a> {
                 }
                 _ => self.free_state(Err(2), pk),
             },
-            13 => self.call_with(ptr::null_mut(), "NULL", pk),
-            14 => {
-                let (c, label) = match self.snap_index(pk) {
-                    Some(i) if pk.rare(1, 2) => (self.snaps[i].ptr, "an FMU state"),
-                    _ => (self.junk(pk), "junk"),
-                };
-                self.call_with(c, label, pk)
-            }
-            _ => {
-                let name = pk.one_of(&[None, Some(c""), Some(c"inst")]);
-                let kind = pk.one_of(&[FMI2_MODEL_EXCHANGE, 2, -1, FMI2_CO_SIMULATION]);
-                let guid_variant = pk.pick(5);
-                let callbacks_variant = pk.pick(3);
-                self.instantiate(name, kind, false, guid_variant, callbacks_variant, false, false);
-            }
+            _ => match pk.pick(3) {
+                0 => self.call_with(ptr::null_mut(), "NULL", pk),
+                1 => {
+                    let (c, label) = match self.snap_index(pk) {
+                        Some(i) if pk.rare(1, 2) => (self.snaps[i].ptr, "an FMU state"),
+                        _ => (self.junk(pk), "junk"),
+                    };
+                    self.call_with(c, label, pk)
+                }
+                _ => {
+                    let name = pk.one_of(&[None, Some(c""), Some(c"inst")]);
+                    let kind = pk.one_of(&[FMI2_MODEL_EXCHANGE, 2, -1, FMI2_CO_SIMULATION]);
+                    let guid_variant = pk.pick(5);
+                    let callbacks_variant = pk.pick(3);
+                    self.instantiate(name, kind, false, guid_variant, callbacks_variant, false, false);
+                }
+            },
         }
     }
 

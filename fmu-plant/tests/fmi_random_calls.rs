@@ -1,11 +1,18 @@
 //! Hardening: random call sequences through the C API of AuvDepthPlant.
 //!
-//! Every returned status is checked against the FMI 2.0 reference model of
-//! `fmi_testing::harness` (state machine, bad arguments, FMU states with
-//! corrupted bytes), and after each sequence no allocation may be left.
+//! Every call is checked against the reference model of `fmi_testing`
+//! (the FMI 2.0 co-simulation state machine from its own table, the FMU's
+//! variables, ranges and log categories from the modelDescription.xml it
+//! ships): one expected status per call (fmi2OK for a legal call with good
+//! arguments, fmi2Error with a message naming the function and the
+//! variable for a bad one), values read back as set, FMU states that
+//! restore bit for bit, corrupted ones rejected, and after each sequence no
+//! allocation left. The run prints the share of calls per state (below
+//! 10 % in the Error state) and of calls whose outcome the model decides.
 //! Cases: 2048 random sequences, 1024 mostly valid ones, 512 state round
 //! trips, unless PROPTEST_CASES says otherwise (a failure prints the shrunk
-//! sequence; PROPTEST_RNG_SEED reproduces a run).
+//! sequence; PROPTEST_RNG_SEED reproduces a run; FMI_HARDENING_COUNT_FAILURES
+//! counts the failing cases instead of shrinking the first).
 
 use fmi_testing::harness::{self as ts, CountingAlloc, Mix, Profile};
 
