@@ -226,7 +226,7 @@ pub struct Coverage {
     pub cases: u64,
     pub calls: u64,
     /// Calls made in each state of [`ALL_STATES`] (the state before the call).
-    pub calls_in: [u64; 8],
+    pub calls_in: [u64; ALL_STATES.len()],
     /// Returned statuses 0..=4.
     pub statuses: [u64; 5],
     /// Calls whose status the reference could not predict (fmi2OK or
@@ -249,8 +249,8 @@ impl Coverage {
     pub fn merge(&mut self, o: &Coverage) {
         self.cases += o.cases;
         self.calls += o.calls;
-        for i in 0..8 {
-            self.calls_in[i] += o.calls_in[i];
+        for (a, b) in self.calls_in.iter_mut().zip(o.calls_in) {
+            *a += b;
         }
         for i in 0..5 {
             self.statuses[i] += o.statuses[i];

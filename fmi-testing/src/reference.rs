@@ -204,9 +204,13 @@ pub const CO_SIMULATION: &[Row] = &[
 ];
 
 impl Function {
+    /// This function's row of `table` (Model Exchange will bring its own).
+    pub fn row_in(self, table: &'static [Row]) -> Option<&'static Row> {
+        table.iter().find(|r| r.function == self)
+    }
     /// This function's row of the co-simulation table.
     pub fn row(self) -> &'static Row {
-        CO_SIMULATION.iter().find(|r| r.function == self).expect("every function has a row")
+        self.row_in(CO_SIMULATION).expect("every function has a row")
     }
     pub fn name(self) -> &'static str {
         self.row().name
