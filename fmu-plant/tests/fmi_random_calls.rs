@@ -1,14 +1,20 @@
 //! Hardening: random call sequences through the C API of AuvDepthPlant.
 //!
-//! Every returned status is checked against the FMI 2.0 reference model of
-//! `fmi_testing::harness` (state machine, bad arguments, FMU states with
-//! corrupted bytes), and after each sequence no allocation may be left.
+//! Every call is checked against the reference model of `fmi_testing`
+//! (the FMI 2.0 co-simulation state machine from its own table, the FMU's
+//! variables, ranges and log categories from the modelDescription.xml it
+//! ships): one expected status per call (fmi2OK for a legal call with good
+//! arguments, fmi2Error with a message naming the function and the
+//! variable for a bad one), values read back as set, FMU states that
+//! restore bit for bit, corrupted ones rejected, and after each sequence no
+//! allocation left. The run prints the share of calls per state (below
+//! 10 % in the Error state) and of calls whose outcome the model decides.
 //! Cases: 2048 random sequences, 1024 mostly valid ones, 512 state round
 //! trips, unless PROPTEST_CASES says otherwise (a failure prints the shrunk
-//! sequence; PROPTEST_RNG_SEED reproduces a run).
+//! sequence; PROPTEST_RNG_SEED reproduces a run; FMI_HARDENING_COUNT_FAILURES
+//! counts the failing cases instead of shrinking the first).
 
 use fmi_testing::harness::{self as ts, CountingAlloc, Mix, Profile};
-use fmu_plant::AuvDepthPlant;
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -17,17 +23,21 @@ fn api() -> ts::Fmi2Api {
     fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports)
 }
 
-/// The deflection command is clamped to +-delta_max: any value in +-0.5 rad
-/// must keep the vehicle flyable for the sequence's few tens of seconds.
-/// The fin servo: any time constant from 0.05 to 0.2 s must work; a rate
-/// limit is only admissible with the servo on, which a per-variable range
-/// cannot say, so rate limits count as wild values (an error is allowed).
+/// The description the FMU ships, and what it cannot say:
+/// * the deflection command is clamped to +-delta_max: any value in
+///   +-0.5 rad must keep the vehicle flyable for the sequence's few tens of
+///   seconds;
+/// * the fin servo: any time constant from 0.05 to 0.2 s must work; a rate
+///   limit is only admissible with the servo on, which a per-variable range
+///   cannot say, so rate limits count as wild values (an error is allowed,
+///   and must name the variable);
+/// * steps longer than 10,000 s (1e6 internal steps of 10 ms) are refused.
 fn profile() -> Profile {
-    Profile::of::<AuvDepthPlant>().good("delta_e", -0.5, 0.5).good("tau_delta", 0.05, 0.2).good(
-        "delta_rate_max",
-        0.0,
-        0.0,
-    )
+    Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+        .good("delta_e", -0.5, 0.5)
+        .good("tau_delta", 0.05, 0.2)
+        .good("delta_rate_max", 0.0, 0.0)
+        .max_step(1e4)
 }
 
 #[test]
