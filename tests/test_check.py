@@ -365,9 +365,10 @@ def test_a_plant_in_place_of_the_controller_is_an_error(plant_fmu, tmp_path):
 
 
 def test_fmu_error_exits_2_naming_the_fmu_and_function(plant_fmu, controller_fmu, tmp_path):
-    """v_0 = -1 is rejected by the plant at fmi2ExitInitializationMode: every scenario reports it."""
+    """A rate limit without the fin servo is rejected by the plant at fmi2ExitInitializationMode (a rule
+    across two parameters; a value outside its own range is refused by the set): every scenario reports it."""
     bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"v_0": -1.0}))
+    bad.write_text(json.dumps({"delta_rate_max": 0.5}))
     junit = tmp_path / "check.xml"
     proc = run_check(plant_fmu, controller_fmu, "--plant-parameters", bad, "--scenario", "gs-10ms", "jacobi-50ms",
                      junit=junit)
@@ -376,7 +377,7 @@ def test_fmu_error_exits_2_naming_the_fmu_and_function(plant_fmu, controller_fmu
     assert len(lines) == 2
     for line, name in zip(lines, ["gs-10ms", "jacobi-50ms"]):
         assert line.startswith(f"check: {name}: plant FMU AuvDepthPlant.fmu: fmi2ExitInitializationMode returned error")
-        assert "v_0" in line
+        assert "delta_rate_max" in line
     cases = read_junit(junit)
     assert [(c, n, k) for c, n, k, _ in cases] == [("check.gs-10ms", "simulation", "error"),
                                                     ("check.jacobi-50ms", "simulation", "error")]

@@ -50,11 +50,14 @@ def drive(c, t0, t1, h=H, **override):
 
 
 # ---------------------------------------------------------------------------
-# Invalid parameters: rejected at fmi2ExitInitializationMode, the message names them
+# Invalid parameters: refused by the set (a value outside its own range) or at
+# fmi2ExitInitializationMode (a rule across parameters); the message names them
 # ---------------------------------------------------------------------------
 
 # (id, real values, integer values, the names one of which the message must contain)
-INVALID_AT_EXIT = [
+# Each parameter's own range is in the variable table (min/max in the XML; "> 0" as min = the
+# smallest positive double): refused by the set, the value kept.
+INVALID_AT_SET = [
     ("hidden=0", {}, {"hidden": 0}, ["hidden"]),
     ("hidden=-1", {}, {"hidden": -1}, ["hidden"]),
     ("hidden=1001", {}, {"hidden": 1001}, ["hidden"]),
@@ -62,6 +65,13 @@ INVALID_AT_EXIT = [
     ("epsilon<0", {"epsilon": -0.3}, {}, ["epsilon"]),
     ("lambda=0", {"lambda": 0.0}, {}, ["lambda"]),
     ("lambda<0", {"lambda": -4.0}, {}, ["lambda"]),
+    ("tau_ref<0", {"tau_ref": -1.0}, {}, ["tau_ref"]),
+    ("delta_max=0", {"delta_max": 0.0}, {}, ["delta_max"]),
+    ("delta_max<0", {"delta_max": -0.1}, {}, ["delta_max"]),
+] + [(f"{s}={v}", {s: v}, {}, [s]) for s in SCALES for v in (0.0, -1.0)]
+
+# Rules across parameters: checked at fmi2ExitInitializationMode.
+INVALID_AT_EXIT = [
     ("k_min>k_max", {"k_min": 0.05 * K29, "k_max": 5.0 * K29}, {}, ["k_min", "k_max"]),
     ("k_min=k_max", {"k_min": K29, "k_max": K29, "k_hat_start": K29}, {}, ["k_min", "k_max"]),
     ("k range contains 0", {"k_min": 5.0 * K29, "k_max": -5.0 * K29}, {}, ["k_min", "k_max"]),
@@ -70,10 +80,19 @@ INVALID_AT_EXIT = [
     ("k_hat_start<k_min", {"k_hat_start": 10.0 * K29}, {}, ["k_hat_start"]),
     ("k_hat_start>k_max", {"k_hat_start": 0.01 * K29}, {}, ["k_hat_start"]),
     ("k_hat_start of the wrong sign", {"k_hat_start": -K29}, {}, ["k_hat_start"]),
-    ("tau_ref<0", {"tau_ref": -1.0}, {}, ["tau_ref"]),
-    ("delta_max=0", {"delta_max": 0.0}, {}, ["delta_max"]),
-    ("delta_max<0", {"delta_max": -0.1}, {}, ["delta_max"]),
-] + [(f"{s}={v}", {s: v}, {}, [s]) for s in SCALES for v in (0.0, -1.0)]
+]
+
+
+@pytest.mark.parametrize("reals,integers,names", [c[1:] for c in INVALID_AT_SET], ids=[c[0] for c in INVALID_AT_SET])
+def test_a_value_outside_its_own_range_is_refused_by_the_set(new_controller, reals, integers, names):
+    c = new_controller()
+    (name, value), = (reals or integers).items()
+    where, exc = fmu_util.initialize_collecting(c, reals, integers)
+    assert where == ("setReal" if reals else "setInteger"), f"rejected in {where} ({exc}), expected the set"
+    assert exc.status == fmi2Error
+    errors = error_messages(c)
+    assert any(mention(n).search(m) for m in errors for n in names), f"no error message names {names}: {errors}"
+    assert c.get1(name) != value, "the refused value must not be kept"
 
 
 @pytest.mark.parametrize("logging_on", [False, True], ids=["loggingOff", "loggingOn"])
@@ -94,13 +113,13 @@ def test_invalid_parameter_is_rejected_at_exit_initialization(new_controller, re
 
 def test_the_instance_works_after_reset_following_a_rejected_initialization(new_controller):
     c = new_controller()
-    where, _ = fmu_util.initialize_collecting(c, {"epsilon": 0.0})
+    where, _ = fmu_util.initialize_collecting(c, {"k_hat_start": -K29})
     assert where == "fmi2ExitInitializationMode"
     c.fmu.reset()
     where, exc = fmu_util.initialize_collecting(c)
     assert exc is None, f"{where}: {exc}"
     drive(c, 0.0, 0.1)
-    assert c.get1("epsilon") == 0.3
+    assert c.get1("k_hat_start") == pytest.approx(K29)
 
 
 @pytest.mark.parametrize("name", GAMMAS)

@@ -67,13 +67,21 @@ def test_simulate_fmu_sets_the_enumeration_from_start_values(controller_dir, con
 
 
 @pytest.mark.parametrize("name, value", [("tau_f", -0.1), ("lambda_t", 0.0), ("Lambda_t", -1.0), ("epsilon_t", 0.0),
-                                         ("k39_prior", 0.0), ("theta_max", 0.0), ("k_p", -0.6), ("k_i", -0.05),
+                                         ("theta_max", 0.0), ("k_p", -0.6), ("k_i", -0.05),
                                          ("scale_e_t", 0.0), ("scale_Theta", -0.2)])
-def test_invalid_cascade_parameters_are_rejected_at_initialization(new_controller, name, value):
+def test_cascade_parameters_outside_their_range_are_refused_by_the_set(new_controller, name, value):
     c = new_controller()
     where, exc = fmu_util.initialize_collecting(c, {name: value})
+    assert where == "setReal", (where, exc)
+    assert any(f"'{name}' = " in m for m in errors(c)), errors(c)
+
+
+def test_a_zero_k39_prior_is_rejected_at_initialization(new_controller):
+    """k39_prior != 0 is no range: checked at fmi2ExitInitializationMode."""
+    c = new_controller()
+    where, exc = fmu_util.initialize_collecting(c, {"k39_prior": 0.0})
     assert where == "fmi2ExitInitializationMode", (where, exc)
-    assert any(re.search(r"(?<![A-Za-z0-9_])" + re.escape(name) + r" = ", m) for m in errors(c)), errors(c)
+    assert any(re.search(r"(?<![A-Za-z0-9_])k39_prior = ", m) for m in errors(c)), errors(c)
 
 
 @pytest.mark.parametrize("name", ["Gamma_ho_t", "Gamma_ih_t", "Gamma_k_t"])

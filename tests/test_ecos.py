@@ -237,10 +237,10 @@ CHILD = textwrap.dedent("""
     import sys
     from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
     EcosLib.set_log_level("debug")  # Ecos logs an FMU's messages at debug level
-    fmu, value = sys.argv[1], float(sys.argv[2])
+    fmu, name, value = sys.argv[1], sys.argv[2], float(sys.argv[3])
     ss = EcosSimulationStructure()
     ss.add_model("plant", fmu)
-    ss.add_parameter_set("p", {"plant::v_0": value})
+    ss.add_parameter_set("p", {"plant::" + name: value})
     sim = EcosSimulation(structure=ss, step_size=0.01)
     print("INIT", sim.init(parameter_set="p"), flush=True)
     sim.set_real("plant::delta_e", 0.1)
@@ -250,26 +250,27 @@ CHILD = textwrap.dedent("""
 """)
 
 
-def run_child(plant_fmu, v_0):
-    return subprocess.run([sys.executable, "-c", CHILD, str(plant_fmu), repr(v_0)], capture_output=True, text=True,
-                          timeout=120, cwd=REPO_ROOT)
+def run_child(plant_fmu, name, value):
+    return subprocess.run([sys.executable, "-c", CHILD, str(plant_fmu), name, repr(value)], capture_output=True,
+                          text=True, timeout=120, cwd=REPO_ROOT)
 
 
 def test_ecos_logs_the_plants_initialization_error_and_the_plant_refuses_to_step(plant_fmu):
     """Ecos does not stop on fmi2Error (init() still returns True; a limitation of Ecos). The
-    plant reports v_0 = -1 with its message, then refuses every further call as an illegal
-    call sequence and never integrates: y_e stays 0 with delta_e = 0.1 rad applied for 1 s."""
-    proc = run_child(plant_fmu, -1.0)
+    plant reports a rate limit without the servo (delta_rate_max = 0.5 with tau_delta = 0) with its
+    message, then refuses every further call as an illegal call sequence and never integrates: y_e
+    stays 0 with delta_e = 0.1 rad applied for 1 s."""
+    proc = run_child(plant_fmu, "delta_rate_max", 0.5)
     log = proc.stdout + proc.stderr
     assert proc.returncode == 0, log
-    assert "fmi2Error fmi2ExitInitializationMode: v_0 = -1 m/s rejected" in log, log
+    assert "fmi2Error fmi2ExitInitializationMode: delta_rate_max = 0.5 rad/s rejected" in log, log
     assert "fmi2DoStep: illegal call sequence (instance is in state Error)" in log, log
-    assert "AFTER t=1.000000 y_e=0.0 v=-1.0" in proc.stdout, proc.stdout
+    assert "AFTER t=1.000000 y_e=0.0 v=30.0" in proc.stdout, proc.stdout
 
 
 def test_the_same_child_with_a_good_v_0_dives(plant_fmu):
     """Control for the test above: v_0 = 30 m/s, the same input, the plant dives."""
-    proc = run_child(plant_fmu, 30.0)
+    proc = run_child(plant_fmu, "v_0", 30.0)
     assert proc.returncode == 0, proc.stderr
     assert "rejected" not in proc.stdout + proc.stderr and "illegal call" not in proc.stdout + proc.stderr
     line = next(x for x in proc.stdout.splitlines() if x.startswith("AFTER"))

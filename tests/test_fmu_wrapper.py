@@ -73,19 +73,19 @@ def test_missing_variable_names_the_fmu_and_the_variable(new_controller):
 def test_failed_call_raises_fmi_error_with_function_and_fmu_message(new_controller):
     c = new_controller()
     with pytest.raises(FmiError) as exc:
-        c.initialize({"epsilon": 0.0})
+        c.initialize({"k_hat_start": 1.0})  # outside [k_min, k_max]: a rule across parameters
     e = exc.value
     assert isinstance(e, FMICallException) and e.status == 3 and e.function == "fmi2ExitInitializationMode"
     text = str(e)
     assert "\n" not in text
     assert text.startswith("controller FMU NnDepthController: fmi2ExitInitializationMode returned error at t = 0 s: ")
-    assert "epsilon" in text  # the FMU's own message
+    assert "k_hat_start" in text  # the FMU's own message
 
 
 def test_reset_gives_a_working_instance_again(new_controller):
     c = new_controller()
     with pytest.raises(FmiError):
-        c.initialize({"epsilon": 0.0})
+        c.initialize({"k_hat_start": 1.0})  # outside [k_min, k_max]: a rule across parameters
     c.reset()
     c.initialize()
     c.set(y_e=0.0, dy_e=0.0, theta=0.0, omega_z1=0.0, v=30.0)

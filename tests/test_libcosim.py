@@ -401,8 +401,9 @@ def run_child(fmu, var, typ, value, steps=100):
 
 
 @pytest.mark.parametrize("which,var,typ,value,message", [
-    ("plant", "v_0", "Real", -1.0, "fmi2ExitInitializationMode: v_0 = -1 m/s rejected"),
-    ("controller", "hidden", "Integer", 0, "fmi2ExitInitializationMode: hidden = 0 rejected"),
+    # Rules across parameters (a value outside its own range is refused by the set already).
+    ("plant", "delta_rate_max", "Real", 0.5, "fmi2ExitInitializationMode: delta_rate_max = 0.5 rad/s rejected"),
+    ("controller", "k_hat_start", "Real", 1.0, "fmi2ExitInitializationMode: k_hat_start = 1 is outside"),
 ])
 def test_initialization_error_aborts_the_libcosim_process_with_the_fmus_message(
         plant_fmu, controller_fmu, which, var, typ, value, message):

@@ -250,12 +250,13 @@ def test_known_terms_settles_all(scheduler, tmp_path):
 
 
 def test_a_run_that_raises_is_recorded_and_the_study_completes(tmp_path):
-    proc = run_study(tmp_path, "--runs", 2, "--workers", 1, "--seed", SEED, "--plant", "v_0=-1")
+    proc = run_study(tmp_path, "--runs", 2, "--workers", 1, "--seed", SEED, "--plant", "delta_rate_max=0.5")
     rows = read_csv(tmp_path / "runs.csv")
     assert len(rows) == 2
     for r in rows:
         assert r["settled"] == "0"
-        assert "v_0" in r["error"] and "rejected" in r["error"], r["error"]
+        # A rate limit without the servo: a rule across parameters, rejected at initialization.
+        assert "delta_rate_max" in r["error"] and "rejected" in r["error"], r["error"]
         assert math.isnan(float(r["final_error_m"]))
     assert "0/2 settled" in proc.stdout
     assert (tmp_path / "monte_carlo.png").is_file()
@@ -289,7 +290,7 @@ def test_reused_instances_recover_after_a_failed_run(mc, cosim, plant_fmu, contr
     """run_batch in this process: a run that fails in initialization, then a normal one on the same
     (reset) instances: the second equals a fresh closed_loop, bit for bit."""
     good = dict(CASE_STUDY_PLANT, k22=0.8, k28=0.1)
-    bad = dict(good, v_0=-1.0)
+    bad = dict(good, delta_rate_max=0.5)  # a rate limit without the servo: refused at initialization
     try:
         out = mc.run_batch([(0, bad), (1, good), (2, good)], "test-recover", plant_fmu, controller_fmu,
                            CASE_STUDY_CONTROLLER, 50.0)

@@ -3,6 +3,10 @@
 
 pub use model_description::{Causality, Initial, Variability};
 
+/// The `min` of a variable that must be positive ([`Variable::positive`]):
+/// the smallest positive (subnormal) double, so `x >= min` is `x > 0`.
+pub const SMALLEST_POSITIVE: f64 = 5e-324;
+
 /// How a variable's value is read from and written to the model.
 pub enum Access<M> {
     Real { get: fn(&M) -> f64, set: Option<fn(&mut M, f64)> },
@@ -128,6 +132,9 @@ impl<M> Variable<M> {
             if !(value.fract() == 0.0 && e.item(value as i32).is_some()) {
                 return Err(format!("is not one of the items of {}: {}", e.name, e.listing()));
             }
+        }
+        if self.min == Some(SMALLEST_POSITIVE) && !(value > 0.0) {
+            return Err("is not positive (the variable's min is the smallest positive double)".to_string());
         }
         if self.min.is_some_and(|min| value < min) || self.max.is_some_and(|max| value > max) {
             Err(format!(
@@ -528,6 +535,14 @@ impl<M> Variable<M> {
         self.causality == Causality::Input
             || (self.causality == Causality::Parameter && matches!(self.initial, None | Some(Initial::Exact)))
             || self.initial == Some(Initial::Exact)
+    }
+
+    /// Admit positive values only: `min` is the smallest positive double,
+    /// so the inclusive FMI `min` says exactly "> 0" (checked on every set,
+    /// written to the XML).
+    pub fn positive(&mut self) -> &mut Self {
+        self.min = Some(SMALLEST_POSITIVE);
+        self
     }
 
     /// Restrict the admissible range (checked on every set, written to the XML).

@@ -89,48 +89,16 @@ impl CascadeGains {
         }
     }
 
-    /// Parameter checks of fmi2ExitInitializationMode, each naming the parameter.
+    /// The cascade's rule that no range expresses, checked at
+    /// fmi2ExitInitializationMode (each parameter's range is in the variable
+    /// table and checked on every set).
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.tau_f >= 0.0) {
-            return Err(format!("tau_f = {:?} rejected: must be >= 0 (0 = no command filter)", self.tau_f));
-        }
-        for (name, value, why) in [
-            ("lambda_t", self.lambda_t, "the inner surface S_t = de_t + lambda_t e_t needs lambda_t > 0"),
-            ("Lambda_t", self.big_lambda_t, "the inner S-dynamics gain must be positive"),
-            ("epsilon_t", self.epsilon_t, "the inner boundary layer must be positive (S_t/epsilon_t)"),
-            ("theta_max", self.theta_max, "the pitch command bound must be positive"),
-        ] {
-            if !(value > 0.0) {
-                return Err(format!("{name} = {value:?} rejected: {why}"));
-            }
-        }
-        for (name, value) in [
-            ("Gamma_ho_t", self.gamma_ho_t),
-            ("Gamma_ih_t", self.gamma_ih_t),
-            ("Gamma_k_t", self.gamma_k_t),
-            ("k_p", self.k_p),
-            ("k_i", self.k_i),
-        ] {
-            if !(value >= 0.0) {
-                return Err(format!("{name} = {value:?} rejected: gains must not be negative"));
-            }
-        }
         if !(self.k39_prior != 0.0 && self.k39_prior.is_finite()) {
             return Err(format!(
                 "k39_prior = {:?} rejected: the prior of k39 must be nonzero and finite (g_hat = k_hat_t v^2 is \
                  inverted; k_hat_t stays in [0.5, 2] k39_prior)",
                 self.k39_prior
             ));
-        }
-        for (name, value) in [
-            ("scale_e_t", self.scale_e_t),
-            ("scale_de_t", self.scale_de_t),
-            ("scale_Theta", self.scale_big_theta),
-            ("scale_ddtheta_d", self.scale_ddtheta_d),
-        ] {
-            if !(value > 0.0) {
-                return Err(format!("{name} = {value:?} rejected: NN input scales must be positive"));
-            }
         }
         Ok(())
     }

@@ -219,46 +219,13 @@ impl NnDepthController {
         }
     }
 
-    /// Parameter checks of fmi2ExitInitializationMode, each with a clear
-    /// message. Both structures' parameters are checked, whichever is active.
+    /// The rules across parameters, checked at fmi2ExitInitializationMode
+    /// with a clear message (each parameter's own range is in the variable
+    /// table and checked on every set). Both structures' parameters are
+    /// checked, whichever is active.
     pub fn validate(&self) -> Result<(), String> {
-        if STRUCTURE.item(self.structure).is_none() {
-            return Err(format!("structure = {} rejected: must be one of {}", self.structure, STRUCTURE.listing()));
-        }
         self.cascade.validate()?;
         let g = &self.gains;
-        if !(1..=MAX_HIDDEN).contains(&self.hidden) {
-            return Err(format!("hidden = {} rejected: the hidden layer needs 1 to {MAX_HIDDEN} neurons", self.hidden));
-        }
-        if !(g.epsilon > 0.0) {
-            return Err(format!("epsilon = {} rejected: the boundary layer must be positive (S/epsilon)", g.epsilon));
-        }
-        if !(g.lambda > 0.0) {
-            return Err(format!(
-                "lambda = {} rejected: the sliding surface S = de/dt + lambda e needs lambda > 0",
-                g.lambda
-            ));
-        }
-        if !(g.big_lambda > 0.0) {
-            return Err(format!("Lambda = {} rejected: it must be positive (eq. 6)", g.big_lambda));
-        }
-        for (name, value) in [
-            ("Gamma_ho", g.gamma_ho),
-            ("Gamma_ih", g.gamma_ih),
-            ("Gamma_k", g.gamma_k),
-            ("Gamma_w", g.gamma_w),
-            ("sigma", g.sigma),
-        ] {
-            if value < 0.0 {
-                return Err(format!("{name} = {value} rejected: adaptation gains must not be negative"));
-            }
-        }
-        if self.tau_ref < 0.0 {
-            return Err(format!("tau_ref = {} rejected: must be >= 0 (0 = raw step)", self.tau_ref));
-        }
-        if !(g.delta_max > 0.0) {
-            return Err(format!("delta_max = {} rejected: must be positive", g.delta_max));
-        }
         if !(g.k_min < g.k_max) {
             return Err(format!("k_min = {} must be below k_max = {}", g.k_min, g.k_max));
         }
@@ -273,11 +240,6 @@ impl NnDepthController {
                 "k_hat_start = {} is outside [k_min, k_max] = [{}, {}]",
                 self.k_hat_start, g.k_min, g.k_max
             ));
-        }
-        for (name, s) in SCALE_NAMES.iter().zip(&self.scales) {
-            if !(*s > 0.0) {
-                return Err(format!("{name} = {s} rejected: NN input scales must be positive"));
-            }
         }
         Ok(())
     }
@@ -303,7 +265,8 @@ impl NnDepthController {
             "Cascade: proportional gain of the outer path-angle PI, u_o = (dy_em - k_p e - k_i z)/v",
             |m| m.cascade.k_p,
             |m, v| m.cascade.k_p = v,
-        );
+        )
+        .range(Some(0.0), None);
         t.parameter(
             "k_i",
             54,
@@ -311,7 +274,8 @@ impl NnDepthController {
             "Cascade: integral gain of the outer PI (z' = e, frozen while winding up against +-theta_max)",
             |m| m.cascade.k_i,
             |m, v| m.cascade.k_i = v,
-        );
+        )
+        .range(Some(0.0), None);
         t.parameter(
             "theta_max",
             55,
@@ -319,7 +283,8 @@ impl NnDepthController {
             "Cascade: bound of the pitch command, theta_c = clamp(u_o, +-theta_max)",
             |m| m.cascade.theta_max,
             |m, v| m.cascade.theta_max = v,
-        );
+        )
+        .positive();
         t.parameter(
             "tau_f",
             56,
@@ -327,7 +292,8 @@ impl NnDepthController {
             "Cascade: time constant of the critically damped command filter theta_c -> theta_d (0 = no filter)",
             |m| m.cascade.tau_f,
             |m, v| m.cascade.tau_f = v,
-        );
+        )
+        .range(Some(0.0), None);
         t.parameter(
             "lambda_t",
             57,
@@ -335,7 +301,8 @@ impl NnDepthController {
             "Cascade: slope of the inner sliding surface S_t = de_t + lambda_t e_t",
             |m| m.cascade.lambda_t,
             |m, v| m.cascade.lambda_t = v,
-        );
+        )
+        .positive();
         t.parameter(
             "Lambda_t",
             58,
@@ -343,7 +310,8 @@ impl NnDepthController {
             "Cascade: known inner S-dynamics gain; Y_hat_t = NN + Lambda_t S_t + lambda_t de_t - theta_d''",
             |m| m.cascade.big_lambda_t,
             |m, v| m.cascade.big_lambda_t = v,
-        );
+        )
+        .positive();
         t.parameter(
             "epsilon_t",
             59,
@@ -351,7 +319,8 @@ impl NnDepthController {
             "Cascade: boundary-layer width of the inner S_Delta",
             |m| m.cascade.epsilon_t,
             |m, v| m.cascade.epsilon_t = v,
-        );
+        )
+        .positive();
         t.parameter(
             "Gamma_ho_t",
             60,
@@ -394,7 +363,8 @@ impl NnDepthController {
             "Cascade: scale of NN input e_t",
             |m| m.cascade.scale_e_t,
             |m, v| m.cascade.scale_e_t = v,
-        );
+        )
+        .positive();
         t.parameter(
             "scale_de_t",
             65,
@@ -402,7 +372,8 @@ impl NnDepthController {
             "Cascade: scale of NN input de_t",
             |m| m.cascade.scale_de_t,
             |m, v| m.cascade.scale_de_t = v,
-        );
+        )
+        .positive();
         t.parameter(
             "scale_Theta",
             66,
@@ -410,7 +381,8 @@ impl NnDepthController {
             "Cascade: scale of NN input Theta = asin(dy_e/v)",
             |m| m.cascade.scale_big_theta,
             |m, v| m.cascade.scale_big_theta = v,
-        );
+        )
+        .positive();
         t.parameter(
             "scale_ddtheta_d",
             67,
@@ -418,7 +390,8 @@ impl NnDepthController {
             "Cascade: scale of NN input theta_d''",
             |m| m.cascade.scale_ddtheta_d,
             |m, v| m.cascade.scale_ddtheta_d = v,
-        );
+        )
+        .positive();
         t.output(
             "theta_c",
             70,
@@ -699,7 +672,8 @@ impl FmuModel for NnDepthController {
             "lambda: slope of the sliding surface S = de/dt + lambda e (paper: 4)",
             |m| m.gains.lambda,
             |m, v| m.gains.lambda = v,
-        );
+        )
+        .positive();
         t.parameter(
             "Lambda",
             35,
@@ -707,7 +681,8 @@ impl FmuModel for NnDepthController {
             "Lambda of eq. (6): the S-dynamics the NN's Y of eq. (7) contains; used by the law only with known_terms",
             |m| m.gains.big_lambda,
             |m, v| m.gains.big_lambda = v,
-        );
+        )
+        .positive();
         t.parameter(
             "epsilon",
             36,
@@ -715,14 +690,16 @@ impl FmuModel for NnDepthController {
             "epsilon: boundary-layer width of S_Delta (paper: 0.3)",
             |m| m.gains.epsilon,
             |m, v| m.gains.epsilon = v,
-        );
+        )
+        .positive();
         t.integer_parameter(
             "hidden",
             37,
             "p: number of hidden neurons of the NN, eq. (3) (paper: 10)",
             |m| m.hidden,
             |m, v| m.hidden = v,
-        );
+        )
+        .range(Some(1.0), Some(MAX_HIDDEN as f64));
         t.parameter(
             "tau_ref",
             38,
@@ -730,7 +707,8 @@ impl FmuModel for NnDepthController {
             "Time constant of the critically damped reference prefilter (0 = raw step)",
             |m| m.tau_ref,
             |m, v| m.tau_ref = v,
-        );
+        )
+        .range(Some(0.0), None);
         t.parameter(
             "delta_max",
             39,
@@ -738,7 +716,8 @@ impl FmuModel for NnDepthController {
             "delta_max: deflection limit; delta_e is clamped to +-delta_max",
             |m| m.gains.delta_max,
             |m, v| m.gains.delta_max = v,
-        );
+        )
+        .positive();
         t.parameter(
             "k_hat_start",
             40,
@@ -756,9 +735,11 @@ impl FmuModel for NnDepthController {
             |m, v| m.gains.k_min = v,
         );
         t.parameter("k_max", 42, "1/m", "Upper projection bound of k_hat", |m| m.gains.k_max, |m, v| m.gains.k_max = v);
-        t.parameter("scale_e", 43, "m", "Scale of NN input e", |m| m.scales[0], |m, v| m.scales[0] = v);
-        t.parameter("scale_de", 44, "m/s", "Scale of NN input de/dt", |m| m.scales[1], |m, v| m.scales[1] = v);
-        t.parameter("scale_theta", 45, "rad", "Scale of NN input theta", |m| m.scales[2], |m, v| m.scales[2] = v);
+        t.parameter("scale_e", 43, "m", "Scale of NN input e", |m| m.scales[0], |m, v| m.scales[0] = v).positive();
+        t.parameter("scale_de", 44, "m/s", "Scale of NN input de/dt", |m| m.scales[1], |m, v| m.scales[1] = v)
+            .positive();
+        t.parameter("scale_theta", 45, "rad", "Scale of NN input theta", |m| m.scales[2], |m, v| m.scales[2] = v)
+            .positive();
         t.parameter(
             "scale_omega_z1",
             46,
@@ -766,9 +747,11 @@ impl FmuModel for NnDepthController {
             "Scale of NN input omega_z1",
             |m| m.scales[3],
             |m, v| m.scales[3] = v,
-        );
-        t.parameter("scale_v", 47, "m/s", "Scale of NN input v", |m| m.scales[4], |m, v| m.scales[4] = v);
-        t.parameter("scale_dy_ref", 48, "m/s", "Scale of NN input dy_em/dt", |m| m.scales[5], |m, v| m.scales[5] = v);
+        )
+        .positive();
+        t.parameter("scale_v", 47, "m/s", "Scale of NN input v", |m| m.scales[4], |m, v| m.scales[4] = v).positive();
+        t.parameter("scale_dy_ref", 48, "m/s", "Scale of NN input dy_em/dt", |m| m.scales[5], |m, v| m.scales[5] = v)
+            .positive();
         t.parameter(
             "scale_ddy_ref",
             49,
@@ -776,7 +759,8 @@ impl FmuModel for NnDepthController {
             "Scale of NN input d2y_em/dt2",
             |m| m.scales[6],
             |m, v| m.scales[6] = v,
-        );
+        )
+        .positive();
         t.parameter("sigma", 51, "1", "sigma-modification (leakage) of eqs. (16), (17), (19): adds -sigma Gamma W to each law (0: the paper's laws)",
                     |m| m.gains.sigma, |m, v| m.gains.sigma = v)
             .range(Some(0.0), None);

@@ -40,15 +40,54 @@ fn defaults_are_the_papers_case_study() {
     assert!((g.k_min - 5.0 * K29_NOMINAL).abs() < 1e-15 && (g.k_max - 0.05 * K29_NOMINAL).abs() < 1e-15);
 }
 
+/// Why the variable table refuses `value` for `name` (what fmi2SetXXX and a
+/// restored state report), or None when it admits it.
+fn table_refuses(name: &str, value: f64) -> Option<String> {
+    let var = NnDepthController::info().by_name(name).unwrap_or_else(|| panic!("no variable {name}"));
+    var.check_value(value).err()
+}
+
 #[test]
-fn invalid_parameters_are_rejected_with_a_message_naming_them() {
+fn each_parameters_own_range_is_in_the_table() {
+    let refused = [
+        ("hidden", 0.0),
+        ("hidden", 1_000_000.0),
+        ("epsilon", 0.0),
+        ("epsilon", -1.0),
+        ("lambda", 0.0),
+        ("Lambda", -1.0),
+        ("Gamma_w", -0.1),
+        ("sigma", -0.1),
+        ("tau_ref", -1.0),
+        ("scale_omega_z1", 0.0),
+        ("delta_max", 0.0),
+        ("delta_max", -0.1),
+        ("structure", 3.0),
+        ("tau_f", -1.0),
+        ("epsilon_t", 0.0),
+        ("lambda_t", 0.0),
+        ("Lambda_t", -1.0),
+        ("theta_max", 0.0),
+        ("k_p", -0.1),
+        ("k_i", -0.1),
+        ("Gamma_ho_t", -1.0),
+        ("scale_Theta", 0.0),
+        ("scale_ddtheta_d", -1.0),
+    ];
+    for (name, value) in refused {
+        assert!(table_refuses(name, value).is_some(), "{name} = {value} must be refused");
+    }
+    // The admissible edges.
+    for (name, value) in [("hidden", 1.0), ("hidden", 1000.0), ("tau_ref", 0.0), ("epsilon", 1e-300), ("k_p", 0.0)] {
+        assert_eq!(table_refuses(name, value), None, "{name} = {value}");
+    }
+    assert!(table_refuses("epsilon", 0.0).unwrap().contains("not positive"));
+}
+
+#[test]
+fn rules_across_parameters_are_checked_at_initialization_with_a_message_naming_them() {
     type Edit = fn(&mut NnDepthController);
     let cases: Vec<(Edit, &str)> = vec![
-        (|c| c.hidden = 0, "hidden"),
-        (|c| c.hidden = 1_000_000, "hidden"),
-        (|c| c.gains.epsilon = 0.0, "epsilon"),
-        (|c| c.gains.epsilon = -1.0, "epsilon"),
-        (|c| c.gains.lambda = 0.0, "lambda"),
         (|c| c.gains.k_min = c.gains.k_max, "k_min"),
         (
             |c| {
@@ -59,10 +98,15 @@ fn invalid_parameters_are_rejected_with_a_message_naming_them() {
             "contain 0",
         ),
         (|c| c.k_hat_start = 1.0, "k_hat_start"),
-        (|c| c.gains.gamma_w = -0.1, "Gamma_w"),
-        (|c| c.tau_ref = -1.0, "tau_ref"),
-        (|c| c.scales[3] = 0.0, "scale_omega_z1"),
-        (|c| c.gains.delta_max = 0.0, "delta_max"),
+        (|c| c.cascade.k39_prior = 0.0, "k39_prior"),
+        // The cascade's rule is checked with the depth law active too.
+        (
+            |c| {
+                c.structure = DEPTH;
+                c.cascade.k39_prior = 0.0
+            },
+            "k39_prior",
+        ),
     ];
     for (break_it, word) in cases {
         let mut c = NnDepthController::default();
@@ -127,14 +171,6 @@ fn one_long_step_stays_finite_and_close_to_many_short_ones() {
     let huge = run(1000.0, 1);
     assert!(huge.adaptive.network.is_finite() && huge.eval.delta_e.is_finite());
     assert!(huge.eval.delta_e.abs() <= huge.gains.delta_max);
-}
-
-#[test]
-fn a_negative_deflection_limit_is_rejected_at_initialization_not_by_a_panic() {
-    let mut c = NnDepthController::default();
-    c.gains.delta_max = -0.1;
-    c.update_outputs();
-    assert!(c.exit_initialization(0.0).unwrap_err().0.contains("delta_max"));
 }
 
 #[test]
@@ -303,31 +339,6 @@ fn without_speed_the_cascade_commands_nothing_and_holds_z_and_the_estimates() {
             .advance(0.0, 0.3, 0.01)
             .advance(0.0, 0.3, 0.01)
     );
-}
-
-#[test]
-fn cascade_and_structure_validation_at_initialization() {
-    let cases: Vec<(fn(&mut NnDepthController), &str)> = vec![
-        (|c| c.structure = 3, "structure = 3 rejected"),
-        (|c| c.cascade.tau_f = -1.0, "tau_f"),
-        (|c| c.cascade.k39_prior = 0.0, "k39_prior"),
-        (|c| c.cascade.epsilon_t = 0.0, "epsilon_t"),
-        // The depth law's parameters are checked in the cascade too (and the reverse).
-        (|c| c.gains.epsilon = 0.0, "epsilon"),
-        (
-            |c| {
-                c.structure = DEPTH;
-                c.cascade.lambda_t = 0.0
-            },
-            "lambda_t",
-        ),
-    ];
-    for (break_it, word) in cases {
-        let mut c = NnDepthController::default();
-        break_it(&mut c);
-        let err = c.exit_initialization(0.0).unwrap_err().0;
-        assert!(err.contains(word), "{word}: {err}");
-    }
 }
 
 #[test]

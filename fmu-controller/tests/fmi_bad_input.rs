@@ -27,6 +27,18 @@ fn values_outside_the_declared_range_are_rejected_by_the_set() {
         // Not an item of the Structure enumeration.
         (&[("structure", 3.0)], RejectedBy::Set, &["structure"]),
         (&[("structure", 0.0)], RejectedBy::Set, &["structure"]),
+        // Each parameter's own range is in the table, "> 0" and integer ranges included.
+        (&[("hidden", 0.0)], RejectedBy::Set, &["hidden"]),
+        (&[("hidden", 1001.0)], RejectedBy::Set, &["hidden"]),
+        (&[("epsilon", 0.0)], RejectedBy::Set, &["epsilon"]),
+        (&[("lambda", -4.0)], RejectedBy::Set, &["lambda"]),
+        (&[("Lambda", 0.0)], RejectedBy::Set, &["Lambda"]),
+        (&[("tau_ref", -1.0)], RejectedBy::Set, &["tau_ref"]),
+        (&[("delta_max", 0.0)], RejectedBy::Set, &["delta_max"]),
+        (&[("scale_e", 0.0)], RejectedBy::Set, &["scale_e"]),
+        (&[("tau_f", -1.0)], RejectedBy::Set, &["tau_f"]),
+        (&[("epsilon_t", 0.0)], RejectedBy::Set, &["epsilon_t"]),
+        (&[("k_p", -0.1)], RejectedBy::Set, &["k_p"]),
         // Inputs, set in Step Complete.
         (&[("y_e", f64::NAN)], RejectedBy::Set, &["y_e"]),
         (&[("v", f64::INFINITY)], RejectedBy::Set, &["v"]),
@@ -36,15 +48,8 @@ fn values_outside_the_declared_range_are_rejected_by_the_set() {
 #[test]
 fn values_against_the_laws_rules_are_rejected_by_exit_initialization_mode() {
     check(&[
-        (&[("hidden", 0.0)], RejectedBy::Exit, &["hidden"]),
-        (&[("hidden", 1001.0)], RejectedBy::Exit, &["hidden"]),
-        (&[("epsilon", 0.0)], RejectedBy::Exit, &["epsilon"]),
-        (&[("lambda", -4.0)], RejectedBy::Exit, &["lambda"]),
-        (&[("Lambda", 0.0)], RejectedBy::Exit, &["Lambda"]),
         (&[("k_min", 0.05 * K29), ("k_max", 5.0 * K29)], RejectedBy::Exit, &["k_min", "k_max"]),
         (&[("k_hat_start", 10.0 * K29)], RejectedBy::Exit, &["k_hat_start"]),
-        (&[("tau_ref", -1.0)], RejectedBy::Exit, &["tau_ref"]),
-        (&[("delta_max", 0.0)], RejectedBy::Exit, &["delta_max"]),
-        (&[("scale_e", 0.0)], RejectedBy::Exit, &["scale_e"]),
+        (&[("k39_prior", 0.0)], RejectedBy::Exit, &["k39_prior"]),
     ]);
 }

@@ -82,14 +82,12 @@ impl AuvDepthPlant {
         [d[0], d[1], d[2], d[3], d[4], d[5], servo_rate]
     }
 
-    /// Parameter checks of fmi2ExitInitializationMode, each with a clear message.
+    /// The rules no single range expresses, checked at
+    /// fmi2ExitInitializationMode with a clear message (each parameter's own
+    /// range, v_0 > 0 included, is in the variable table and checked on
+    /// every set): tau_delta is 0 or at least the RK4 substep, and a rate
+    /// limit needs the servo.
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.initial.v > 0.0) {
-            return Err(format!(
-                "v_0 = {} m/s rejected: the speed must be positive because eq. (1) divides by v",
-                self.initial.v
-            ));
-        }
         if self.tau_delta > 0.0 && self.tau_delta < MIN_SERVO_TIME_CONSTANT {
             return Err(format!(
                 "tau_delta = {:?} s rejected: a servo faster than the {MIN_SERVO_TIME_CONSTANT} s internal RK4 step \
@@ -276,7 +274,8 @@ impl FmuModel for AuvDepthPlant {
             "Initial speed v(0); must be positive (eq. 1 divides by v)",
             |m| m.initial.v,
             |m, v| m.initial.v = v,
-        );
+        )
+        .positive();
         t.parameter(
             "alpha_0",
             35,

@@ -27,6 +27,9 @@ fn values_outside_the_declared_range_are_rejected_by_the_set() {
         (&[("tau_delta", -1.0)], RejectedBy::Set, &["tau_delta"]),
         (&[("delta_rate_max", -1.0)], RejectedBy::Set, &["delta_rate_max"]),
         (&[("v_0", f64::INFINITY)], RejectedBy::Set, &["v_0"]),
+        // v_0 > 0 (eq. 1 divides by v): the table's min is the smallest positive double.
+        (&[("v_0", 0.0)], RejectedBy::Set, &["v_0"]),
+        (&[("v_0", -5.0)], RejectedBy::Set, &["v_0"]),
         // An input, set in Step Complete.
         (&[("delta_e", f64::NAN)], RejectedBy::Set, &["delta_e"]),
     ]);
@@ -35,8 +38,6 @@ fn values_outside_the_declared_range_are_rejected_by_the_set() {
 #[test]
 fn values_against_the_models_rules_are_rejected_by_exit_initialization_mode() {
     check(&[
-        (&[("v_0", 0.0)], RejectedBy::Exit, &["v_0"]),
-        (&[("v_0", -5.0)], RejectedBy::Exit, &["v_0"]),
         (&[("tau_delta", 0.005)], RejectedBy::Exit, &["tau_delta"]),
         (&[("delta_rate_max", 0.5)], RejectedBy::Exit, &["delta_rate_max"]),
     ]);

@@ -227,31 +227,11 @@ fn k_hat_t_stays_in_half_to_twice_the_prior_either_sign() {
 }
 
 #[test]
-fn validation_names_each_parameter() {
-    let cases: Vec<(fn(&mut CascadeGains), &str)> = vec![
-        (|g| g.tau_f = -0.1, "tau_f = -0.1 rejected"),
-        (|g| g.lambda_t = 0.0, "lambda_t = 0.0 rejected"),
-        (|g| g.big_lambda_t = -1.0, "Lambda_t = -1.0 rejected"),
-        (|g| g.epsilon_t = 0.0, "epsilon_t = 0.0 rejected"),
-        (|g| g.theta_max = 0.0, "theta_max = 0.0 rejected"),
-        (|g| g.gamma_ho_t = -1.0, "Gamma_ho_t = -1.0 rejected"),
-        (|g| g.gamma_ih_t = -1.0, "Gamma_ih_t = -1.0 rejected"),
-        (|g| g.gamma_k_t = -1.0, "Gamma_k_t = -1.0 rejected"),
-        (|g| g.k_p = -0.1, "k_p = -0.1 rejected"),
-        (|g| g.k_i = -0.1, "k_i = -0.1 rejected"),
-        (|g| g.k39_prior = 0.0, "k39_prior = 0.0 rejected"),
-        (|g| g.scale_e_t = 0.0, "scale_e_t = 0.0 rejected"),
-        (|g| g.scale_de_t = -1.0, "scale_de_t = -1.0 rejected"),
-        (|g| g.scale_big_theta = 0.0, "scale_Theta = 0.0 rejected"),
-        (|g| g.scale_ddtheta_d = 0.0, "scale_ddtheta_d = 0.0 rejected"),
-    ];
-    for (break_it, needle) in cases {
-        let mut c = g();
-        break_it(&mut c);
-        let err = c.validate().unwrap_err();
-        assert!(err.contains(needle), "{needle}: {err}");
-    }
-    // The admissible edges.
+fn validation_checks_the_rule_no_range_expresses() {
+    // (Each parameter's own range is in the variable table: tested with it.)
+    let mut c = g();
+    c.k39_prior = 0.0;
+    assert!(c.validate().unwrap_err().contains("k39_prior = 0.0 rejected"));
     let edges = CascadeGains { tau_f: 0.0, k_p: 0.0, k_i: 0.0, gamma_ho_t: 0.0, k39_prior: -1e-9, ..g() };
     assert!(edges.validate().is_ok());
 }
