@@ -214,4 +214,15 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// Reject internal states the model could never have reached (NaN,
     /// infinite, out of their range), and leave the outputs current.
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError>;
+
+    /// A restored state, once its variables and internal state are loaded:
+    /// `after_initialization` says whether it was saved after
+    /// initialization ended (stepping, Event or Continuous-Time Mode,
+    /// Terminated), where the model's invariants that depend on its
+    /// parameters hold (e.g. an estimate within its projection range).
+    /// Before, parameters may still change, so only `load_state`'s checks
+    /// apply.
+    fn check_restored(&self, _after_initialization: bool) -> Result<(), DecodeError> {
+        Ok(())
+    }
 }

@@ -329,6 +329,11 @@ impl<M: FmuModel> Snapshot<M> {
             return Err(DecodeError("non-finite time".into()));
         }
         p.finish()?;
+        let after_initialization = matches!(
+            state,
+            S::StepComplete | S::StepFailed | S::StepCanceled | S::Terminated | S::EventMode | S::ContinuousTimeMode
+        );
+        model.check_restored(after_initialization)?;
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             tag: model_tag::<M>(),

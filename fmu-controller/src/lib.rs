@@ -980,15 +980,30 @@ impl FmuModel for NnDepthController {
         self.update_outputs();
         Ok(())
     }
+
+    /// After initialization the projection (18) keeps k_hat within the
+    /// active structure's range: a restored k_hat outside it is no state
+    /// do_step could have left.
+    fn check_restored(&self, after_initialization: bool) -> Result<(), DecodeError> {
+        let (lo, hi) =
+            if self.cascade_active() { self.cascade.k_bounds() } else { (self.gains.k_min, self.gains.k_max) };
+        if after_initialization && !(lo..=hi).contains(&self.adaptive.k_hat) {
+            return Err(DecodeError(format!(
+                "k_hat = {} outside its projection range [{lo}, {hi}] in a state saved after initialization",
+                self.adaptive.k_hat
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl NnDepthController {
     /// Reject a restored adaptive state that do_step could never leave
     /// behind, whatever the parameters were set to before initialization.
-    /// (k_hat's range and the network's size are not checked: a state saved
-    /// while stepping may be restored with its machine state edited to
-    /// Initialization Mode, where the bounds and `hidden` may change, and
-    /// every state the FMU saves must restore.)
+    /// (k_hat's range is checked by check_restored, for states saved after
+    /// initialization only; the network's size is not: before initialization
+    /// the bounds and `hidden` may still change, and every state the FMU
+    /// saves must restore.)
     fn check_reachable(&self) -> Result<(), DecodeError> {
         let a = &self.adaptive;
         // (19): b_hat += h Gamma_w (|S_Delta| w - sigma b_hat) with w >= 0,

@@ -129,6 +129,14 @@ fn check_structure(structure: i32) -> Vec<String> {
     assert!((lo..=hi).contains(&k), "k_hat {k} outside [{lo}, {hi}]");
 
     let mut failures = Vec::new();
+    // Saved while stepping: the projection (18) holds, so k_hat just outside its range is refused.
+    let k_at = f.f64s.iter().find(|(n, _)| n == "k_hat").unwrap().1;
+    for x in [hi + (hi - lo) * 0.01, lo - (hi - lo) * 0.01] {
+        let edited = layout.with_model_f64(&bytes, k_at, x);
+        if let Err(e) = sim.fmu.expect_state_rejected(&edited, "projection range") {
+            failures.push(format!("structure {structure}: k_hat = {x}: {e}"));
+        }
+    }
     for (name, offset) in &f.f64s {
         let mut bad = vec![(f64::NAN, "non-finite"), (f64::INFINITY, "non-finite"), (f64::NEG_INFINITY, "non-finite")];
         if name.starts_with("b_hat") {
@@ -207,18 +215,25 @@ fn settable_values_that_fmi2_set_would_reject_are_rejected_on_restore() {
                 failures.push(format!("structure {structure}: {what}: {e}"));
             }
         }
+        // The other structure in a state saved while stepping: its k range has the other sign, so the
+        // adapted k_hat is outside it (no state the FMU could reach: structure is fixed after
+        // initialization).
+        let other = if structure == DEPTH { PITCH_CASCADE } else { DEPTH };
+        let switched = with_saved(&bytes, &layout, STRUCTURE, TAG_INTEGER, &other.to_le_bytes());
+        if let Err(e) = sim.fmu.expect_state_rejected(&switched, "projection range") {
+            failures.push(format!("structure {structure}: switched to {other} while stepping: {e}"));
+        }
         // Admissible edits restore as the values written.
         let fresh = Fmu::new(&api(), &Profile::of::<NnDepthController>().guid, false).unwrap();
         let mut d = std::ptr::null_mut();
-        let other = if structure == DEPTH { PITCH_CASCADE } else { DEPTH };
-        let edited = with_saved(&real(GAMMA_HO, 7.5), &layout, STRUCTURE, TAG_INTEGER, &other.to_le_bytes());
+        let edited = real(GAMMA_HO, 7.5);
         assert_eq!(fresh.deserialize(&edited, &mut d), ts::OK, "{}", fresh.log.last());
         fresh.ok(fresh.set_state(d), "fmi2SetFMUstate").unwrap();
         fresh.free_state(&mut d);
         assert_eq!(real_of(&fresh, GAMMA_HO), 7.5);
         let mut k = [0];
         fresh.ok(fresh.get_integers(&[STRUCTURE], &mut k), "fmi2GetInteger").unwrap();
-        assert_eq!(k[0], other);
+        assert_eq!(k[0], structure);
     }
     assert!(failures.is_empty(), "accepted or badly rejected:\n{}", failures.join("\n"));
 }
