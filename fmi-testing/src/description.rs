@@ -69,6 +69,9 @@ pub struct DescribedVariable {
     pub items: Option<Vec<i32>>,
     /// `start` (Boolean: 1 for true, 0 for false).
     pub start: Option<f64>,
+    /// A Real's `derivative` attribute: the 1-based index (in ModelVariables)
+    /// of the state this variable is the derivative of.
+    pub derivative: Option<usize>,
 }
 
 /// The `<CoSimulation>` element's capability flags (xsd defaults: false, 0).
@@ -84,6 +87,16 @@ pub struct CoSimulationCaps {
     pub provides_directional_derivative: bool,
 }
 
+/// The `<ModelExchange>` element's capability flags (xsd defaults: false).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelExchangeCaps {
+    pub model_identifier: String,
+    pub completed_integrator_step_not_needed: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
 /// The facts of one modelDescription.xml.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Description {
@@ -91,6 +104,14 @@ pub struct Description {
     pub model_name: String,
     /// None when the FMU has no `<CoSimulation>` element.
     pub co_simulation: Option<CoSimulationCaps>,
+    /// None when the FMU has no `<ModelExchange>` element.
+    pub model_exchange: Option<ModelExchangeCaps>,
+    /// `numberOfEventIndicators` (default 0).
+    pub number_of_event_indicators: usize,
+    /// `<ModelStructure><Derivatives>`: the 1-based ModelVariables indices of
+    /// the state derivatives, in order (the order of the continuous-state
+    /// vector of fmi2GetContinuousStates, FMI 2.0 section 2.2.8).
+    pub derivatives: Vec<usize>,
     /// `<LogCategories>` names, in order.
     pub log_categories: Vec<String>,
     pub variables: Vec<DescribedVariable>,
@@ -159,6 +180,7 @@ struct TypeElement {
     min: Option<f64>,
     max: Option<f64>,
     start: Option<f64>,
+    derivative: Option<usize>,
 }
 
 fn type_element(local: &str, a: &Attrs) -> Result<Option<TypeElement>, String> {
@@ -182,6 +204,7 @@ fn type_element(local: &str, a: &Attrs) -> Result<Option<TypeElement>, String> {
         min: number(a, "min")?,
         max: number(a, "max")?,
         start,
+        derivative: number(a, "derivative")?.map(|d| d as usize),
     }))
 }
 
@@ -208,6 +231,8 @@ impl Description {
                             }
                             d.guid = a.get("guid").cloned().ok_or_else(|| at("no guid"))?;
                             d.model_name = a.get("modelName").cloned().unwrap_or_default();
+                            d.number_of_event_indicators =
+                                number(&a, "numberOfEventIndicators").map_err(|e| at(&e))?.unwrap_or(0.0) as usize;
                         }
                         ("fmiModelDescription", "CoSimulation") => {
                             let flag = |k: &str| boolean(&a, k).map_err(|e| at(&e));
@@ -225,6 +250,20 @@ impl Description {
                                 can_serialize_fmu_state: flag("canSerializeFMUstate")?,
                                 provides_directional_derivative: flag("providesDirectionalDerivative")?,
                             });
+                        }
+                        ("fmiModelDescription", "ModelExchange") => {
+                            let flag = |k: &str| boolean(&a, k).map_err(|e| at(&e));
+                            d.model_exchange = Some(ModelExchangeCaps {
+                                model_identifier: a.get("modelIdentifier").cloned().ok_or_else(|| at("no id"))?,
+                                completed_integrator_step_not_needed: flag("completedIntegratorStepNotNeeded")?,
+                                can_get_and_set_fmu_state: flag("canGetAndSetFMUstate")?,
+                                can_serialize_fmu_state: flag("canSerializeFMUstate")?,
+                                provides_directional_derivative: flag("providesDirectionalDerivative")?,
+                            });
+                        }
+                        ("Derivatives", "Unknown") => {
+                            let i = number(&a, "index").map_err(|e| at(&e))?.ok_or_else(|| at("no index"))?;
+                            d.derivatives.push(i as usize);
                         }
                         ("LogCategories", "Category") => {
                             d.log_categories.push(a.get("name").cloned().ok_or_else(|| at("no name"))?);
@@ -282,7 +321,18 @@ impl Description {
         if d.guid.is_empty() {
             return Err("no <fmiModelDescription> element".into());
         }
+        for &k in &d.derivatives {
+            let state = d.variables.get(k.wrapping_sub(1)).and_then(|v| v.derivative);
+            if !state.is_some_and(|s| (1..=d.variables.len()).contains(&s)) {
+                return Err(format!("<Derivatives> index {k} is not a Real with a valid derivative attribute"));
+            }
+        }
         Ok(d)
+    }
+
+    /// The continuous states, in the order of `<Derivatives>`: (state, derivative) indices into `variables`.
+    pub fn continuous_states(&self) -> Vec<(usize, usize)> {
+        self.derivatives.iter().map(|&k| (self.variables[k - 1].derivative.unwrap() - 1, k - 1)).collect()
     }
 
     fn variable(
@@ -318,6 +368,7 @@ impl Description {
             max: te.max.or(declared.and_then(|t| t.max)).or(highest),
             items,
             start: te.start,
+            derivative: te.derivative,
             name,
         })
     }

@@ -53,7 +53,8 @@ pub use crate::reference::{
 // The C types only (see the module documentation); no constants.
 pub use fmi_export::types::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2ComponentEnvironment,
-    fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+    fmi2EventInfo, fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type,
+    fmi2ValueReference,
 };
 use fmi_export::FmuModel;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -547,6 +548,35 @@ pub struct Profile {
     pub caps: Option<CoSimulationCaps>,
     /// Whether the description has a `<ModelExchange>` element.
     pub has_model_exchange: bool,
+    /// The Model Exchange facts (None without `<ModelExchange>`).
+    pub me: Option<MeFacts>,
+}
+
+/// What a Model Exchange driver knows from the description.
+#[derive(Debug, Clone)]
+pub struct MeFacts {
+    pub caps: crate::description::ModelExchangeCaps,
+    /// numberOfEventIndicators.
+    pub ni: usize,
+    /// The continuous states: value references of the states and of their
+    /// derivatives, in the order of `<Derivatives>`.
+    pub state_vrs: Vec<u32>,
+    pub derivative_vrs: Vec<u32>,
+    /// The state names, in that order.
+    pub state_names: Vec<String>,
+    /// States (indices into `state_vrs`) at or below 0 of which the model's
+    /// equations are undefined: fmi2GetDerivatives must return fmi2Error
+    /// naming the state there, and only there (set by the test from the
+    /// model's documentation, [`Profile::derivatives_need_positive`]).
+    pub positive: Vec<usize>,
+    /// The step sizes (s) of the driver's Euler integrator.
+    pub steps: Vec<f64>,
+}
+
+impl MeFacts {
+    pub fn nx(&self) -> usize {
+        self.state_vrs.len()
+    }
 }
 
 impl Profile {
@@ -590,6 +620,18 @@ impl Profile {
                 }
             })
             .collect();
+        let me = d.model_exchange.clone().map(|caps| {
+            let cs = d.continuous_states();
+            MeFacts {
+                caps,
+                ni: d.number_of_event_indicators,
+                state_vrs: cs.iter().map(|&(s, _)| d.variables[s].value_reference).collect(),
+                derivative_vrs: cs.iter().map(|&(_, k)| d.variables[k].value_reference).collect(),
+                state_names: cs.iter().map(|&(s, _)| d.variables[s].name.clone()).collect(),
+                positive: Vec::new(),
+                steps: vec![1e-3, 2e-3, 5e-3, 0.01, 0.02],
+            }
+        });
         let max = vars.iter().map(|v| v.vr).max().unwrap_or(0);
         let mut unknown_vrs: Vec<u32> = (0..=max + 2).filter(|vr| !vars.iter().any(|v| v.vr == *vr)).collect();
         unknown_vrs.extend([max + 1000, u32::MAX / 2, u32::MAX - 1, u32::MAX]);
@@ -602,7 +644,8 @@ impl Profile {
             max_step: None,
             categories: d.log_categories.clone(),
             caps: d.co_simulation.clone(),
-            has_model_exchange: xml.contains("<ModelExchange"),
+            has_model_exchange: d.model_exchange.is_some(),
+            me,
         })
     }
 
@@ -647,6 +690,23 @@ impl Profile {
             .find(|v| v.name == name)
             .unwrap_or_else(|| panic!("{}: no variable {name}", self.model));
         v.good = (lo, hi);
+        self
+    }
+
+    /// The model's equations are undefined where the continuous state `name`
+    /// is at or below 0 (its documentation says so): fmi2GetDerivatives must
+    /// fail there, naming it, and succeed everywhere else.
+    pub fn derivatives_need_positive(mut self, name: &str) -> Profile {
+        let model = self.model.clone();
+        let me = self.me.as_mut().unwrap_or_else(|| panic!("{model}: no <ModelExchange>"));
+        let i = me.state_names.iter().position(|n| n == name).unwrap_or_else(|| panic!("{model}: no state {name}"));
+        me.positive.push(i);
+        self
+    }
+
+    /// The step sizes of the Model Exchange driver's Euler integrator.
+    pub fn me_steps(mut self, steps: &[f64]) -> Profile {
+        self.me.as_mut().expect("a <ModelExchange>").steps = steps.to_vec();
         self
     }
 
@@ -750,6 +810,8 @@ pub struct SerialLayout {
     /// The model's internal state (what its save_state writes).
     pub model_len: usize,
     pub model: std::ops::Range<usize>,
+    /// The interface the state was taken in (0 Model Exchange, 1 co-simulation, as fmi2Type).
+    pub interface: usize,
     pub checksum: usize,
 }
 
@@ -812,6 +874,7 @@ impl SerialLayout {
             stop: p + 18,
             variables_len,
             variables,
+            interface: model.end,
             model_len,
             model,
             checksum,
@@ -889,6 +952,16 @@ impl SerialLayout {
     /// Fatal or no state; non-finite times; an invalid boolean).
     pub fn meta(&self, b: &[u8]) -> Option<SerialMeta> {
         let state = RefState::from_serialized(b[self.state]).filter(|s| *s != RefState::Fatal)?;
+        // A state of the other interface's state machine cannot be restored.
+        use RefState::*;
+        let foreign = match b[self.interface] as fmi2Type {
+            FMI2_CO_SIMULATION => matches!(state, EventMode | ContinuousTimeMode),
+            FMI2_MODEL_EXCHANGE => matches!(state, StepComplete | StepFailed | StepCanceled),
+            _ => true,
+        };
+        if foreign {
+            return None;
+        }
         let (time, start, stop) = (f64_at(b, self.time), f64_at(b, self.start), f64_at(b, self.stop));
         let stop = match b[self.has_stop] {
             0 => None,
@@ -1029,6 +1102,16 @@ pub fn cycles_from_env(default: usize) -> usize {
 /// and the resident set may grow by less than `max_rss_growth` bytes
 /// (skipped when FMU_HARDENING_SKIP_RSS is set, e.g. under valgrind).
 pub fn memory_test(api: &Fmi2Api, p: &Profile, max_rss_growth: usize) {
+    memory_test_of(api, p, max_rss_growth, lifecycle)
+}
+
+/// [`memory_test`] with another cycle (e.g. [`crate::me_driver::me_lifecycle`]).
+pub fn memory_test_of(
+    api: &Fmi2Api,
+    p: &Profile,
+    max_rss_growth: usize,
+    lifecycle: fn(&Fmi2Api, &Profile, usize) -> Result<(), String>,
+) {
     assert!(counting_installed(), "install CountingAlloc as the global allocator of this test binary");
     let cycles = cycles_from_env(10_000).max(20);
     let batch = cycles / 10;

@@ -5,6 +5,7 @@ pub mod dependencies;
 pub mod description;
 pub mod driver;
 pub mod harness;
+pub mod me_driver;
 pub mod reference;
 
 /// The [`harness::Fmi2Api`] of the shims `export_fmu!` defined in a module,

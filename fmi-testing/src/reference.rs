@@ -1,14 +1,14 @@
 //! The reference model of an FMI 2.0 instance, written from the standard
-//! (FMI 2.0.4: the state machine and function table of section 4.2.4, the
-//! settability footnotes of that table and the `initial` rules of section
-//! 2.2.7), not from the exporter's `state_machine.rs`.
+//! (FMI 2.0.4: the state machines and function tables of section 4.2.4
+//! (co-simulation) and section 3.2.3 (Model Exchange), the settability
+//! footnotes of those tables and the `initial` rules of section 2.2.7), not
+//! from the exporter's `state_machine.rs`.
 //!
-//! The state machine is data: [`RefState`] lists the states, [`CO_SIMULATION`]
-//! is one row per C function with the states that allow it and the state
-//! an fmi2OK leads to, [`SET_RULES`] says per state which variables
-//! fmi2SetXXX may write. Model Exchange adds states (EventMode,
-//! ContinuousTimeMode), a table of its own with its functions, and rows of
-//! [`SET_RULES`]; nothing else here changes.
+//! The state machines are data: [`RefState`] lists the states of both
+//! interfaces, [`CO_SIMULATION`] and [`MODEL_EXCHANGE`] are one row per C
+//! function with the states that allow it and the state an fmi2OK leads to
+//! (a function of the other interface has a row that allows no state),
+//! [`SET_RULES`] says per state which variables fmi2SetXXX may write.
 //!
 //! Where the standard leaves the FMU a choice, the reference takes one
 //! documented policy (see [`Policy`]) and requires it, so that every call has
@@ -16,9 +16,12 @@
 
 use crate::description::{Causality, Initial, Variability};
 
-/// The states of an FMI 2.0 instance (co-simulation slave). StepInProgress
-/// cannot occur: fmi2DoStep never returns fmi2Pending when the description
-/// says canRunAsynchronuously = false (checked before a run).
+/// The states of an FMI 2.0 instance: a co-simulation slave's (section
+/// 4.2.4) and a Model Exchange instance's (section 3.2.3: EventMode and
+/// ContinuousTimeMode of its own; Instantiated, InitializationMode,
+/// Terminated, Error and Fatal shared). StepInProgress cannot occur:
+/// fmi2DoStep never returns fmi2Pending when the description says
+/// canRunAsynchronuously = false (checked before a run).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RefState {
     Instantiated,
@@ -29,9 +32,13 @@ pub enum RefState {
     Terminated,
     Error,
     Fatal,
+    /// Model Exchange: after initialization and at events (discrete states are updated).
+    EventMode,
+    /// Model Exchange: the master's integrator advances the continuous states.
+    ContinuousTimeMode,
 }
 
-pub const ALL_STATES: [RefState; 8] = [
+pub const ALL_STATES: [RefState; 10] = [
     RefState::Instantiated,
     RefState::InitializationMode,
     RefState::StepComplete,
@@ -40,6 +47,8 @@ pub const ALL_STATES: [RefState; 8] = [
     RefState::Terminated,
     RefState::Error,
     RefState::Fatal,
+    RefState::EventMode,
+    RefState::ContinuousTimeMode,
 ];
 
 impl RefState {
@@ -73,8 +82,8 @@ impl States {
     }
 }
 
-/// Every FMI 2.0 function that takes an instance (co-simulation and common
-/// functions; Model Exchange adds its own).
+/// Every FMI 2.0 function that takes an instance (common, co-simulation and
+/// Model Exchange functions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Function {
     SetDebugLogging,
@@ -108,6 +117,17 @@ pub enum Function {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    // Model Exchange (section 3.2.1 / 3.2.2)
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
 }
 
 /// Where an fmi2OK (or fmi2Warning) leads.
@@ -201,10 +221,102 @@ pub const CO_SIMULATION: &[Row] = &[
     row(Function::GetIntegerStatus, "fmi2GetIntegerStatus", AFTER_STEP, Next::Stay),
     row(Function::GetBooleanStatus, "fmi2GetBooleanStatus", AFTER_STEP, Next::Stay),
     row(Function::GetStringStatus, "fmi2GetStringStatus", AFTER_STEP, Next::Stay),
+    // Model Exchange only: a co-simulation slave allows them nowhere.
+    row(Function::EnterEventMode, "fmi2EnterEventMode", &[], Next::Stay),
+    row(Function::NewDiscreteStates, "fmi2NewDiscreteStates", &[], Next::Stay),
+    row(Function::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode", &[], Next::Stay),
+    row(Function::CompletedIntegratorStep, "fmi2CompletedIntegratorStep", &[], Next::Stay),
+    row(Function::SetTime, "fmi2SetTime", &[], Next::Stay),
+    row(Function::SetContinuousStates, "fmi2SetContinuousStates", &[], Next::Stay),
+    row(Function::GetDerivatives, "fmi2GetDerivatives", &[], Next::Stay),
+    row(Function::GetEventIndicators, "fmi2GetEventIndicators", &[], Next::Stay),
+    row(Function::GetContinuousStates, "fmi2GetContinuousStates", &[], Next::Stay),
+    row(Function::GetNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates", &[], Next::Stay),
+];
+
+use RefState::{ContinuousTimeMode as Ctm, EventMode as Event};
+
+/// Every Model Exchange state but Fatal.
+const ME_ALIVE: &[RefState] = &[Instantiated, InitializationMode, Event, Ctm, Terminated, Error];
+/// Where fmi2GetXXX, fmi2GetEventIndicators, fmi2GetContinuousStates and
+/// fmi2GetDerivatives may be called (in Error for debugging only, footnote
+/// 7). fmi2GetDerivatives in Initialization Mode: the table's "x" (the
+/// figure omitted it; fmi-standard issues #288, #301 settled on the table).
+const ME_READABLE: &[RefState] = &[InitializationMode, Event, Ctm, Terminated, Error];
+
+/// FMI 2.0.4, section 3.2.3, the table of the Model Exchange calling
+/// sequence. As for co-simulation, freeing memory is allowed after fmi2Fatal
+/// ([`Policy::FREE_AFTER_FATAL`]). The co-simulation functions allow no state.
+pub const MODEL_EXCHANGE: &[Row] = &[
+    row(Function::SetDebugLogging, "fmi2SetDebugLogging", ME_ALIVE, Next::Stay),
+    row(
+        Function::FreeInstance,
+        "fmi2FreeInstance",
+        &[Instantiated, InitializationMode, Event, Ctm, Terminated, Error, Fatal],
+        Next::Stay,
+    ),
+    row(Function::SetupExperiment, "fmi2SetupExperiment", &[Instantiated], Next::Stay),
+    row(
+        Function::EnterInitializationMode,
+        "fmi2EnterInitializationMode",
+        &[Instantiated],
+        Next::To(InitializationMode),
+    ),
+    // Initialization ends in Event Mode (the first event iteration at the start time).
+    row(Function::ExitInitializationMode, "fmi2ExitInitializationMode", &[InitializationMode], Next::To(Event)),
+    row(Function::Terminate, "fmi2Terminate", &[Event, Ctm], Next::To(Terminated)),
+    row(Function::Reset, "fmi2Reset", ME_ALIVE, Next::To(Instantiated)),
+    row(Function::GetReal, "fmi2GetReal", ME_READABLE, Next::Stay),
+    row(Function::GetInteger, "fmi2GetInteger", ME_READABLE, Next::Stay),
+    row(Function::GetBoolean, "fmi2GetBoolean", ME_READABLE, Next::Stay),
+    row(Function::GetString, "fmi2GetString", ME_READABLE, Next::Stay),
+    // Continuous-Time Mode: fmi2SetReal only (footnote 5: continuous inputs);
+    // Integer, Boolean and String variables are discrete and change only at events.
+    row(Function::SetReal, "fmi2SetReal", &[Instantiated, InitializationMode, Event, Ctm], Next::Stay),
+    row(Function::SetInteger, "fmi2SetInteger", &[Instantiated, InitializationMode, Event], Next::Stay),
+    row(Function::SetBoolean, "fmi2SetBoolean", &[Instantiated, InitializationMode, Event], Next::Stay),
+    row(Function::SetString, "fmi2SetString", &[Instantiated, InitializationMode, Event], Next::Stay),
+    row(Function::GetFMUstate, "fmi2GetFMUstate", ME_ALIVE, Next::Stay),
+    row(Function::SetFMUstate, "fmi2SetFMUstate", ME_ALIVE, Next::Restored),
+    row(
+        Function::FreeFMUstate,
+        "fmi2FreeFMUstate",
+        &[Instantiated, InitializationMode, Event, Ctm, Terminated, Error, Fatal],
+        Next::Stay,
+    ),
+    row(Function::SerializedFMUstateSize, "fmi2SerializedFMUstateSize", ME_ALIVE, Next::Stay),
+    row(Function::SerializeFMUstate, "fmi2SerializeFMUstate", ME_ALIVE, Next::Stay),
+    row(Function::DeSerializeFMUstate, "fmi2DeSerializeFMUstate", ME_ALIVE, Next::Stay),
+    row(Function::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", ME_READABLE, Next::Stay),
+    row(Function::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", &[], Next::Stay),
+    row(Function::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", &[], Next::Stay),
+    row(Function::DoStep, "fmi2DoStep", &[], Next::Stay),
+    row(Function::CancelStep, "fmi2CancelStep", &[], Next::Stay),
+    row(Function::GetStatus, "fmi2GetStatus", &[], Next::Stay),
+    row(Function::GetRealStatus, "fmi2GetRealStatus", &[], Next::Stay),
+    row(Function::GetIntegerStatus, "fmi2GetIntegerStatus", &[], Next::Stay),
+    row(Function::GetBooleanStatus, "fmi2GetBooleanStatus", &[], Next::Stay),
+    row(Function::GetStringStatus, "fmi2GetStringStatus", &[], Next::Stay),
+    row(Function::EnterEventMode, "fmi2EnterEventMode", &[Event, Ctm], Next::To(Event)),
+    row(Function::NewDiscreteStates, "fmi2NewDiscreteStates", &[Event], Next::Stay),
+    row(Function::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode", &[Event], Next::To(Ctm)),
+    row(Function::CompletedIntegratorStep, "fmi2CompletedIntegratorStep", &[Ctm], Next::Stay),
+    row(Function::SetTime, "fmi2SetTime", &[Event, Ctm], Next::Stay),
+    row(Function::SetContinuousStates, "fmi2SetContinuousStates", &[Ctm], Next::Stay),
+    row(Function::GetDerivatives, "fmi2GetDerivatives", ME_READABLE, Next::Stay),
+    row(Function::GetEventIndicators, "fmi2GetEventIndicators", ME_READABLE, Next::Stay),
+    row(Function::GetContinuousStates, "fmi2GetContinuousStates", ME_READABLE, Next::Stay),
+    // Also before initialization (the table's "x" under instantiated).
+    row(
+        Function::GetNominalsOfContinuousStates,
+        "fmi2GetNominalsOfContinuousStates",
+        &[Instantiated, InitializationMode, Event, Ctm, Terminated, Error],
+        Next::Stay,
+    ),
 ];
 
 impl Function {
-    /// This function's row of `table` (Model Exchange will bring its own).
+    /// This function's row of `table`.
     pub fn row_in(self, table: &'static [Row]) -> Option<&'static Row> {
         table.iter().find(|r| r.function == self)
     }
@@ -212,11 +324,20 @@ impl Function {
     pub fn row(self) -> &'static Row {
         self.row_in(CO_SIMULATION).expect("every function has a row")
     }
+    /// This function's row of the Model Exchange table.
+    pub fn me_row(self) -> &'static Row {
+        self.row_in(MODEL_EXCHANGE).expect("every function has a row")
+    }
     pub fn name(self) -> &'static str {
         self.row().name
     }
+    /// Legal in a co-simulation slave in state `s`.
     pub fn legal_in(self, s: RefState) -> bool {
         self.row().allowed.contains(s)
+    }
+    /// Legal in a Model Exchange instance in state `s`.
+    pub fn me_legal_in(self, s: RefState) -> bool {
+        self.me_row().allowed.contains(s)
     }
 }
 
@@ -230,8 +351,13 @@ pub enum SetRule {
     StartValues,
     /// Initialization Mode: variability != constant with initial exact, or causality input.
     Initialization,
-    /// Step Complete: causality input, or parameter with variability tunable.
+    /// Step Complete (co-simulation), Event Mode (Model Exchange, footnote
+    /// 4 of section 3.2.3): causality input, or parameter with variability tunable.
     Stepping,
+    /// Continuous-Time Mode (footnote 5 of section 3.2.3): causality input
+    /// with variability continuous, nothing else (tunable parameters change
+    /// at events, states through fmi2SetContinuousStates).
+    ContinuousInputs,
     Nothing,
 }
 
@@ -240,6 +366,8 @@ pub const SET_RULES: &[(RefState, SetRule)] = &[
     (Instantiated, SetRule::StartValues),
     (InitializationMode, SetRule::Initialization),
     (StepComplete, SetRule::Stepping),
+    (Event, SetRule::Stepping),
+    (Ctm, SetRule::ContinuousInputs),
 ];
 
 pub fn set_rule(s: RefState) -> SetRule {
@@ -277,6 +405,7 @@ pub fn settable(v: &impl VarFacts, s: RefState) -> bool {
         SetRule::Stepping => {
             input || (v.causality() == Causality::Parameter && v.variability() == Variability::Tunable)
         }
+        SetRule::ContinuousInputs => input && v.variability() == Variability::Continuous,
         SetRule::Nothing => false,
     }
 }
@@ -394,6 +523,28 @@ mod tests {
         assert!(Function::DeSerializeFMUstate.legal_in(Error) && !Function::DeSerializeFMUstate.legal_in(Fatal));
         assert!(ALL_STATES.iter().all(|s| !Function::CancelStep.legal_in(*s)));
         assert!(!Function::GetStatus.legal_in(Error));
+        assert!(ALL_STATES.iter().all(|s| !Function::SetTime.legal_in(*s)));
+    }
+
+    #[test]
+    fn the_model_exchange_table_has_one_row_per_function_and_matches_the_standard_on_key_cells() {
+        assert_eq!(MODEL_EXCHANGE.len(), CO_SIMULATION.len());
+        for r in MODEL_EXCHANGE {
+            assert_eq!(MODEL_EXCHANGE.iter().filter(|q| q.function == r.function).count(), 1, "{}", r.name);
+            assert_eq!(r.name, r.function.name());
+        }
+        use Function as F;
+        assert_eq!(F::ExitInitializationMode.me_row().next, Next::To(Event));
+        assert!(F::SetContinuousStates.me_legal_in(Ctm) && !F::SetContinuousStates.me_legal_in(Event));
+        assert!(F::NewDiscreteStates.me_legal_in(Event) && !F::NewDiscreteStates.me_legal_in(Ctm));
+        assert!(F::CompletedIntegratorStep.me_legal_in(Ctm) && !F::CompletedIntegratorStep.me_legal_in(Event));
+        assert!(F::SetReal.me_legal_in(Ctm) && !F::SetInteger.me_legal_in(Ctm));
+        assert!(
+            F::GetNominalsOfContinuousStates.me_legal_in(Instantiated) && !F::GetDerivatives.me_legal_in(Instantiated)
+        );
+        assert!(F::Terminate.me_legal_in(Ctm) && !F::Terminate.me_legal_in(InitializationMode));
+        assert!(ALL_STATES.iter().all(|s| !F::DoStep.me_legal_in(*s) && !F::GetRealStatus.me_legal_in(*s)));
+        assert!(ALL_STATES.iter().all(|s| !F::me_legal_in(F::SetFMUstate, *s) || *s != Fatal));
     }
 
     #[test]
