@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Run the export layer's Rust tests, and the hardening tests of the two FMU
-# crates, under valgrind memcheck. Fails (non-zero) on any invalid access or
+# Run the export layer's Rust tests, the hardening tests of the two FMU
+# crates and the Model Exchange hardening tests (plant, BouncingBall), under
+# valgrind memcheck. Fails (non-zero) on any invalid access or
 # use of uninitialised memory, on any "definitely lost" or "indirectly lost"
 # block, and on any test that fails under valgrind. "possibly lost" and
 # "still reachable" (the test harness's threads, std's lazily allocated
@@ -53,15 +54,24 @@ for line in sys.stdin:
 '
 }
 hardening_tests=(--test fmi_random_calls --test fmi_parallel --test fmi_memory --test fmi_sweeps --test state_fields)
+# Model Exchange hardening: the plant (continuous states, no events) and the
+# ported BouncingBall (state events).
+me_tests=(--test fmi_me_random_calls --test fmi_me_memory)
+me_crates=(fmu-plant bouncing-ball)
 json="$(mktemp)"
 trap 'rm -f "$json"' EXIT
 echo "sanitize: building test binaries ($profile)"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmi-export --lib >"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${hardening_tests[@]}" >>"$json"
+for crate in "${me_crates[@]}"; do
+    cargo test "${profile_flag[@]}" --no-run --message-format=json -p "$crate" "${me_tests[@]}" >>"$json"
+done
 mapfile -t binaries < <(list_executables <"$json" | sort -u)  # "crate/target path"
-# the export layer's library tests, and each hardening test of each of the two FMU crates
-expected=$((1 + 2 * ${#hardening_tests[@]} / 2))
+# the export layer's library tests, each hardening test of each of the two FMU
+# crates, and each Model Exchange hardening test of each of its crates
+# (the arrays hold "--test NAME" pairs)
+expected=$((1 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2))
 if [ "${#binaries[@]}" -ne "$expected" ]; then
     printf 'sanitize: expected %s test binaries, found %s:\n' "$expected" "${#binaries[@]}" >&2
     printf '  %s\n' "${binaries[@]}" >&2

@@ -1523,9 +1523,17 @@ pub fn me_lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> 
         let st = unsafe { (api.set_debug_logging)(d.c, FMI2_TRUE, ptrs.len(), ptrs.as_ptr()) };
         d.done(mark, Function::SetDebugLogging, "fmi2SetDebugLogging", &Expect::Ok, st);
     }
-    let init = |d: &mut MeDriver, pk: &mut Picker| {
+    // Every Real settable before initialization that has a good range, to a good value.
+    let starts: Vec<(u32, f64)> = p
+        .vars
+        .iter()
+        .filter(|v| v.ty == VarType::Real && settable(*v, RefState::Instantiated) && v.good.0 <= v.good.1)
+        .map(|v| (v.vr, good_value(v, i, 0)))
+        .collect();
+    let init = |d: &mut MeDriver, _: &mut Picker| {
         d.setup(0.0);
-        d.set_good(pk);
+        let (vrs, values): (Vec<u32>, Vec<f64>) = starts.iter().copied().unzip();
+        d.set_reals(&vrs, &values);
         d.enter_init();
         d.exit_init();
         if variant == 3 {

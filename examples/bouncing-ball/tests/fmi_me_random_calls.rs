@@ -33,12 +33,6 @@ fn hardening_model_exchange_random_call_sequences_with_state_events() {
 }
 
 #[test]
-fn hardening_10000_model_exchange_cycles_leak_nothing() {
-    let api = fmi_testing::fmi2_api!(bouncing_ball::__fmi2_exports);
-    fmi_testing::harness::memory_test_of(&api, &profile(), 1 << 20, fmi_testing::me_driver::me_lifecycle);
-}
-
-#[test]
 fn the_description_lists_h_and_v_and_one_event_indicator() {
     let p = profile();
     let me = p.me.as_ref().unwrap();
