@@ -55,9 +55,9 @@ for line in sys.stdin:
 }
 hardening_tests=(--test fmi_random_calls --test fmi_parallel --test fmi_memory --test fmi_sweeps --test state_fields)
 # Model Exchange hardening: the plant (continuous states, no events) and the
-# ported BouncingBall (state events).
+# ported BouncingBall (state events) and Stair (time events, no states).
 me_tests=(--test fmi_me_random_calls --test fmi_me_memory)
-me_crates=(fmu-plant bouncing-ball)
+me_crates=(fmu-plant bouncing-ball stair)
 json="$(mktemp)"
 trap 'rm -f "$json"' EXIT
 echo "sanitize: building test binaries ($profile)"

@@ -571,6 +571,8 @@ pub struct MeFacts {
     pub positive: Vec<usize>,
     /// The step sizes (s) of the driver's Euler integrator.
     pub steps: Vec<f64>,
+    /// The start times of fmi2SetupExperiment the driver uses.
+    pub start_times: Vec<f64>,
 }
 
 impl MeFacts {
@@ -630,6 +632,7 @@ impl Profile {
                 state_names: cs.iter().map(|&(s, _)| d.variables[s].name.clone()).collect(),
                 positive: Vec::new(),
                 steps: vec![1e-3, 2e-3, 5e-3, 0.01, 0.02],
+                start_times: vec![0.0, 0.0, 1.5, -2.0],
             }
         });
         let max = vars.iter().map(|v| v.vr).max().unwrap_or(0);
@@ -707,6 +710,12 @@ impl Profile {
     /// The step sizes of the Model Exchange driver's Euler integrator.
     pub fn me_steps(mut self, steps: &[f64]) -> Profile {
         self.me.as_mut().expect("a <ModelExchange>").steps = steps.to_vec();
+        self
+    }
+
+    /// The start times of the Model Exchange driver's experiments.
+    pub fn me_start_times(mut self, starts: &[f64]) -> Profile {
+        self.me.as_mut().expect("a <ModelExchange>").start_times = starts.to_vec();
         self
     }
 

@@ -713,6 +713,39 @@ impl<'a> MeDriver<'a> {
                 self.fail(format!("fmi2GetReal: '{name}' is {} in a model that saw only good values", buf[i]));
             }
         }
+        for (ty, f) in [(VarType::Integer, Function::GetInteger), (VarType::Boolean, Function::GetBoolean)] {
+            let vrs = self.p.vrs_of(ty);
+            if vrs.is_empty() {
+                continue;
+            }
+            let mut out = vec![-7i32; vrs.len()];
+            let mark = self.log.len();
+            let st = unsafe {
+                match ty {
+                    VarType::Integer => (self.api.get_integer)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()),
+                    _ => (self.api.get_boolean)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()),
+                }
+            };
+            if self.done(mark, f, &format!("{}(every one)", f.name()), &exp, st) {
+                for (i, &vr) in vrs.iter().enumerate() {
+                    let k = self.p.index_of(vr).unwrap();
+                    let v = &self.p.vars[k];
+                    let in_range = v.min.is_none_or(|m| out[i] as f64 >= m) && v.max.is_none_or(|m| out[i] as f64 <= m);
+                    let boolean = ty != VarType::Boolean || out[i] == FMI2_TRUE || out[i] == FMI2_FALSE;
+                    if !in_range || !boolean {
+                        let name = v.name.clone();
+                        self.fail(format!("{}: '{name}' reads {}, outside its declared range", f.name(), out[i]));
+                    }
+                    if let Some(b) = self.r.values[k] {
+                        self.cov.values_compared += 1;
+                        if out[i] as u32 as u64 != b {
+                            let name = self.p.vars[k].name.clone();
+                            self.fail(format!("{}: '{name}' reads {}, {b} was set last", f.name(), out[i]));
+                        }
+                    }
+                }
+            }
+        }
         if let Some(x) = self.r.x.clone() {
             for (i, vr) in self.me.state_vrs.clone().into_iter().enumerate() {
                 let at = reals.iter().position(|r| *r == vr).unwrap();
@@ -945,7 +978,7 @@ impl<'a> MeDriver<'a> {
                     self.integrate(h);
                     return;
                 }
-                RefState::Instantiated if !self.r.setup_done => self.setup(pk.one_of(&[0.0, 0.0, 1.5, -2.0])),
+                RefState::Instantiated if !self.r.setup_done => self.setup(pk.one_of(&self.me.start_times)),
                 RefState::Instantiated => {
                     if pk.rare(1, 3) {
                         self.set_good(pk);
@@ -1338,10 +1371,22 @@ impl<'a> MeDriver<'a> {
     }
 }
 
+/// Which events a run must have handled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Events {
+    None,
+    /// State events (an event indicator changing sign).
+    State,
+    /// Time events (the nextEventTime of fmi2NewDiscreteStates).
+    Time,
+}
+
 /// What a run of Model Exchange sequences did.
 #[derive(Debug, Clone, Default)]
 pub struct MeCoverage {
     pub cov: Coverage,
+    /// The model has states, or parameters or inputs of known value.
+    pub comparable: bool,
     pub events: u64,
     pub state_events: u64,
     pub time_events: u64,
@@ -1350,6 +1395,7 @@ pub struct MeCoverage {
 impl MeCoverage {
     pub fn merge(&mut self, o: &MeCoverage) {
         self.cov.merge(&o.cov);
+        self.comparable |= o.comparable;
         self.events += o.events;
         self.state_events += o.state_events;
         self.time_events += o.time_events;
@@ -1385,8 +1431,9 @@ impl MeCoverage {
 
     /// Panics unless a run of at least 32 cases reached every Model
     /// Exchange state but Fatal, integrated, restored states, checked error
-    /// messages and kept the calls in the Error state below 10 %.
-    pub fn assert_meaningful(&self, needs_events: bool) {
+    /// messages, saw the events `needs` asks for (on average one per four
+    /// sequences at least) and kept the calls in the Error state below 10 %.
+    pub fn assert_meaningful(&self, needs: Events) {
         let c = &self.cov;
         if c.cases < 32 {
             return;
@@ -1400,13 +1447,15 @@ impl MeCoverage {
         }
         assert!(c.steps_ok > 10 * c.cases, "too few integrator steps: {c:?}");
         assert!(c.states_restored > 0 && c.round_trips_compared > 0, "{c:?}");
-        assert!(c.messages_checked > 0 && c.values_compared > 0 && c.corrupt_states_rejected > 0, "{c:?}");
-        assert!(
-            !needs_events || self.state_events > c.cases / 4,
-            "too few state events: {} in {} cases",
-            self.state_events,
-            c.cases
-        );
+        assert!(c.messages_checked > 0 && c.corrupt_states_rejected > 0, "{c:?}");
+        // (A model without states, parameters and inputs has no value to compare.)
+        assert!(c.values_compared > 0 || !self.comparable, "no value was compared: {c:?}");
+        let seen = match needs {
+            Events::None => u64::MAX,
+            Events::State => self.state_events,
+            Events::Time => self.time_events,
+        };
+        assert!(seen > c.cases / 4, "too few {needs:?} events: {seen} in {} cases", c.cases);
         let share = c.calls_in[Error.index()] as f64 / c.calls_in.iter().sum::<u64>() as f64;
         assert!(share < 0.10, "{:.1} % of the calls were made in the Error state", 100.0 * share);
     }
@@ -1427,6 +1476,7 @@ pub fn run_me_sequence(api: &Fmi2Api, p: &Profile, ops: &[OpWords]) -> Result<Me
             d.run_op(kind, *op);
         }
         let cov = MeCoverage {
+            comparable: d.me.nx() > 0 || d.r.values.iter().any(Option::is_some),
             cov: d.cov.clone(),
             events: d.events,
             state_events: d.state_events,
@@ -1454,7 +1504,7 @@ pub fn random_me_call_sequences(
     p: &Profile,
     cases: u32,
     len: std::ops::RangeInclusive<usize>,
-    needs_events: bool,
+    needs: Events,
 ) {
     use proptest::prelude::any;
     use proptest::test_runner::{contextualize_config, Config, TestCaseError, TestError, TestRunner};
@@ -1497,7 +1547,7 @@ pub fn random_me_call_sequences(
         Ok(()) => {
             let total = total.lock().unwrap();
             eprintln!("{}", total.report(name));
-            total.assert_meaningful(needs_events);
+            total.assert_meaningful(needs);
         }
         Err(TestError::Fail(why, ops)) => panic!("{name}: {why}\nminimal failing input ({} ops): {ops:?}", ops.len()),
         Err(e) => panic!("{name}: {e}"),
@@ -1506,7 +1556,8 @@ pub fn random_me_call_sequences(
 
 /// One Model Exchange lifecycle through the C API, every status checked:
 /// instantiate (fmi2ModelExchange), setup, initialize, event iteration,
-/// 20 Euler steps in Continuous-Time Mode (with events), terminate, free.
+/// 20 Euler steps of the profile's middle step size in Continuous-Time Mode
+/// (with the events they meet), terminate, free.
 /// `i` selects a variant: 0 plain, 1 with FMU states (get, serialize,
 /// deserialize, set, free), 2 a rejected fmi2SetContinuousStates (NaN),
 /// fmi2Reset and a second initialization, 3 debug logging on and an
@@ -1516,6 +1567,7 @@ pub fn me_lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> 
     let mut d = MeDriver::new(api, p);
     let mut pk = Picker::new([i as u64, (i as u64).wrapping_mul(0x9e37_79b9), 7]);
     let nx = d.me.nx();
+    let h = d.me.steps[d.me.steps.len() / 2];
     if variant == 3 {
         let cats: Vec<CString> = p.categories.iter().map(|c| CString::new(c.as_str()).unwrap()).collect();
         let ptrs: Vec<fmi2String> = cats.iter().map(|c| c.as_ptr()).collect();
@@ -1554,7 +1606,7 @@ pub fn me_lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> 
         if k % 5 == 0 {
             d.set_good(&mut pk);
         }
-        d.integrate(0.01);
+        d.integrate(h);
         if k == 10 && variant == 1 {
             if let Some(s) = d.get_state() {
                 if let Some(t) = d.serial(s) {
@@ -1573,6 +1625,9 @@ pub fn me_lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> 
             init(&mut d, &mut pk);
         }
     }
-    d.terminate();
+    // (Unless the model asked to stop and the master terminated already.)
+    if d.state() != RefState::Terminated {
+        d.terminate();
+    }
     d.finish()
 }

@@ -17,7 +17,7 @@
 //! (FMI_HARDENING_COUNT_FAILURES counts failing cases instead of shrinking).
 
 use fmi_testing::harness::{self as ts, CountingAlloc, Profile};
-use fmi_testing::me_driver::random_me_call_sequences;
+use fmi_testing::me_driver::{random_me_call_sequences, Events};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -35,13 +35,13 @@ fn profile() -> Profile {
 #[test]
 fn hardening_model_exchange_random_call_sequences_get_the_statuses_fmi2_allows() {
     let api = fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports);
-    random_me_call_sequences("plant (Model Exchange)", &api, &profile(), 1024, 1..=100, false);
+    random_me_call_sequences("plant (Model Exchange)", &api, &profile(), 1024, 1..=100, Events::None);
 }
 
 #[test]
 fn hardening_model_exchange_long_sequences() {
     let api = fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports);
-    random_me_call_sequences("plant (Model Exchange, long)", &api, &profile(), 128, 100..=300, false);
+    random_me_call_sequences("plant (Model Exchange, long)", &api, &profile(), 128, 100..=300, Events::None);
 }
 
 #[test]

@@ -13,7 +13,7 @@
 //! Cases: 512 sequences unless PROPTEST_CASES says otherwise.
 
 use fmi_testing::harness::{CountingAlloc, Profile};
-use fmi_testing::me_driver::random_me_call_sequences;
+use fmi_testing::me_driver::{random_me_call_sequences, Events};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -29,7 +29,7 @@ fn profile() -> Profile {
 #[test]
 fn hardening_model_exchange_random_call_sequences_with_state_events() {
     let api = fmi_testing::fmi2_api!(bouncing_ball::__fmi2_exports);
-    random_me_call_sequences("BouncingBall (Model Exchange)", &api, &profile(), 512, 1..=150, true);
+    random_me_call_sequences("BouncingBall (Model Exchange)", &api, &profile(), 512, 1..=150, Events::State);
 }
 
 #[test]
