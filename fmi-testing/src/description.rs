@@ -425,6 +425,29 @@ mod tests {
     }
 
     #[test]
+    fn reads_the_model_exchange_facts() {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="B" guid="{b}" numberOfEventIndicators="2">
+  <ModelExchange modelIdentifier="b" canGetAndSetFMUstate="true" completedIntegratorStepNotNeeded="true"/>
+  <ModelVariables>
+    <ScalarVariable name="v" valueReference="3"><Real/></ScalarVariable>
+    <ScalarVariable name="der(h)" valueReference="2"><Real derivative="3"/></ScalarVariable>
+    <ScalarVariable name="h" valueReference="1"><Real/></ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="4"><Real derivative="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Derivatives><Unknown index="2"/><Unknown index="4"/></Derivatives></ModelStructure>
+</fmiModelDescription>"#;
+        let d = Description::parse(xml).unwrap();
+        let me = d.model_exchange.as_ref().unwrap();
+        assert!(me.can_get_and_set_fmu_state && !me.can_serialize_fmu_state && me.completed_integrator_step_not_needed);
+        assert_eq!((d.number_of_event_indicators, d.co_simulation.is_none()), (2, true));
+        // (state, derivative) in the order of <Derivatives>: h first, then v.
+        assert_eq!(d.continuous_states(), [(2, 1), (0, 3)]);
+        let bad = xml.replace("derivative=\"1\"", "derivative=\"9\"");
+        assert!(Description::parse(&bad).unwrap_err().contains("Derivatives"));
+    }
+
+    #[test]
     fn rejects_what_it_cannot_read() {
         assert!(Description::parse("<fmiModelDescription fmiVersion=\"3.0\" guid=\"x\"/>").is_err());
         let bad = XML.replace("causality=\"input\"", "causality=\"sideways\"");

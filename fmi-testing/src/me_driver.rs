@@ -708,6 +708,14 @@ impl<'a> MeDriver<'a> {
                     ));
                 }
             }
+            // The independent variable reads the time of fmi2SetupExperiment / fmi2SetTime.
+            if self.p.vars[k].causality == Causality::Independent && self.r.state != RefState::Error {
+                self.cov.values_compared += 1;
+                if buf[i].to_bits() != self.r.time.to_bits() {
+                    let name = self.p.vars[k].name.clone();
+                    self.fail(format!("fmi2GetReal: '{name}' reads {:e}, the time is {:e}", buf[i], self.r.time));
+                }
+            }
             if self.r.state != RefState::Error && !buf[i].is_finite() {
                 let name = self.p.vars[k].name.clone();
                 self.fail(format!("fmi2GetReal: '{name}' is {} in a model that saw only good values", buf[i]));
