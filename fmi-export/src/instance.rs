@@ -360,7 +360,7 @@ impl<M: FmuModel> Instance<M> {
     /// No model declares String variables: every reference is unknown or of
     /// another type.
     pub fn get_or_set_string(&mut self, f: &str, set: bool, vrs: &[u32]) -> CallResult {
-        self.begin(if set { Function::SetValues } else { Function::GetValues }, f)?;
+        self.begin(if set { Function::SetDiscreteValues } else { Function::GetValues }, f)?;
         // The first reference decides: it is unknown or of another type.
         match vrs.first() {
             Some(&vr) => {
@@ -403,7 +403,7 @@ impl<M: FmuModel> Instance<M> {
         setter: impl Fn(&Access<M>) -> Option<Option<fn(&mut M, T)>>,
         check: impl Fn(&M, &Variable<M>, T) -> Result<(), String>,
     ) -> CallResult {
-        self.begin(Function::SetValues, f)?;
+        self.begin(if wanted == "Real" { Function::SetValues } else { Function::SetDiscreteValues }, f)?;
         let mut writes = Vec::with_capacity(vrs.len());
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = self.lookup(f, vr)?;

@@ -86,7 +86,12 @@ pub enum Function {
     Terminate,
     Reset,
     GetValues,
+    /// fmi2SetReal.
     SetValues,
+    /// fmi2SetInteger, fmi2SetBoolean, fmi2SetString: discrete variables,
+    /// not in Continuous-Time Mode (FMI 2.0.4 section 3.2.3: those rows have
+    /// no "x" there; only continuous inputs change between events).
+    SetDiscreteValues,
     FmuState,
     FreeFmuState,
     GetDirectionalDerivative,
@@ -120,6 +125,7 @@ impl Function {
             Reset => ALIVE,
             GetValues => READABLE,
             SetValues => INSTANTIATED | INIT | STEP_COMPLETE | EVENT | CONTINUOUS,
+            SetDiscreteValues => INSTANTIATED | INIT | STEP_COMPLETE | EVENT,
             FmuState => ALIVE,
             // Freeing memory is always allowed, so a fatal instance leaks nothing.
             FreeFmuState => ALIVE | FATAL,
@@ -241,9 +247,12 @@ mod tests {
         assert!(!Function::SetContinuousStates.allows(S::EventMode));
         assert!(Function::NewDiscreteStates.allows(S::EventMode));
         assert!(!Function::NewDiscreteStates.allows(S::ContinuousTimeMode));
+        assert!(Function::SetValues.allows(S::ContinuousTimeMode));
+        assert!(!Function::SetDiscreteValues.allows(S::ContinuousTimeMode));
+        assert!(Function::SetDiscreteValues.allows(S::EventMode));
     }
 
-    const ALL: [Function; 27] = [
+    const ALL: [Function; 28] = [
         Function::SetDebugLogging,
         Function::FreeInstance,
         Function::SetupExperiment,
@@ -253,6 +262,7 @@ mod tests {
         Function::Reset,
         Function::GetValues,
         Function::SetValues,
+        Function::SetDiscreteValues,
         Function::FmuState,
         Function::FreeFmuState,
         Function::GetDirectionalDerivative,

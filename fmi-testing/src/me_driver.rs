@@ -1058,6 +1058,7 @@ impl<'a> MeDriver<'a> {
             Function::GetEventIndicators,
             Function::GetContinuousStates,
             Function::GetReal,
+            Function::SetInteger,
             Function::DoStep,
             Function::GetRealStatus,
         ]
@@ -1096,6 +1097,21 @@ impl<'a> MeDriver<'a> {
             }
             Function::GetReal => {
                 self.get_all();
+            }
+            Function::SetInteger => {
+                // An Integer variable (or none: n = 0) in Continuous-Time
+                // Mode, Terminated or Error: the table has no "x" for
+                // fmi2SetInteger there, whatever the variables.
+                let vrs = self.p.vrs_of(VarType::Integer);
+                let (vr, n) = if vrs.is_empty() || pk.rare(1, 3) { (0, 0) } else { (pk.one_of(&vrs), 1) };
+                let k = self.p.index_of(vr);
+                let x = k.map(|k| self.p.vars[k].start).filter(|s| s.is_finite()).map_or(0, |s| s as i32);
+                let mark = self.log.len();
+                let st = unsafe { (self.api.set_integer)(self.c, &vr, n, &x) };
+                let what = format!("fmi2SetInteger(vr {vr}, {x}, n {n})");
+                if self.done(mark, Function::SetInteger, &what, &Expect::error(), st) && n == 1 {
+                    self.r.values[k.unwrap()] = Some(x as u32 as u64);
+                }
             }
             Function::DoStep => {
                 let (exp, t) = (Expect::error(), self.r.time);
