@@ -698,20 +698,17 @@ fn fmu_state_get_set_and_serialize_round_trip() {
 }
 
 #[test]
-fn non_positive_v_0_makes_exit_initialization_fail() {
+fn non_positive_v_0_is_refused_by_the_set() {
     install_logger();
     let imp = import();
     let md = imp.model_description();
     let d = Description::of(md);
-
+    // (v_0 > 0 is its declared range: min = the smallest positive double.)
     for (i, v_0) in [-1.0, 0.0].into_iter().enumerate() {
         let name = format!("bad-v0-{i}");
         let mut p = Plant::new(&imp, &name);
-        // v_0 is a fixed parameter with a start value: settable before initialization.
-        assert!(matches!(p.set(&d, "v_0", v_0), Ok(Fmi2Res::OK)), "setting v_0 = {v_0} itself is allowed");
-        p.enter_initialization(md);
-        let r = p.inst.exit_initialization_mode();
-        assert!(matches!(r, Err(Fmi2Error::Error)), "fmi2ExitInitializationMode with v_0 = {v_0} returned {r:?}");
+        let r = p.set(&d, "v_0", v_0);
+        assert!(r.is_err(), "setting v_0 = {v_0} returned {r:?}");
         let log = messages_of(&name);
         assert!(
             log.iter().any(|(level, m)| *level == log::Level::Error && m.contains("v_0")),
