@@ -551,11 +551,15 @@ pub fn check_parameter_set<M: FmuModel>(set: &crate::model::ParameterSet) -> Res
 /// documentation/index.html and resources/parameter-sets/*.json into DIR and
 /// prints the modelIdentifier.
 pub fn main<M: FmuModel>() {
-    let Some(dir) = std::env::args_os().nth(1).map(std::path::PathBuf::from) else {
-        eprintln!("usage: describe OUTPUT_DIR");
+    // `--fmi3`: the FMI 3.0 description (crate::fmi3::describe) instead.
+    let args: Vec<std::ffi::OsString> = std::env::args_os().skip(1).collect();
+    let fmi3 = args.iter().any(|a| a == "--fmi3");
+    let Some(dir) = args.iter().find(|a| *a != "--fmi3").map(std::path::PathBuf::from) else {
+        eprintln!("usage: describe [--fmi3] OUTPUT_DIR");
         std::process::exit(2);
     };
-    if let Err(e) = write_files::<M>(&dir) {
+    let written = if fmi3 { crate::fmi3::describe::write_files::<M>(&dir) } else { write_files::<M>(&dir) };
+    if let Err(e) = written {
         eprintln!("cannot write the description of {} to {}: {e}", M::MODEL_IDENTIFIER, dir.display());
         std::process::exit(1);
     }

@@ -18,13 +18,13 @@ use std::ptr;
 ///
 /// # Safety
 /// `p` must be non-NULL and point to at least 16 readable, 8-byte aligned bytes.
-unsafe fn header_matches(p: *const std::ffi::c_void, magic: u64, tag: u64) -> bool {
+pub(crate) unsafe fn header_matches(p: *const std::ffi::c_void, magic: u64, tag: u64) -> bool {
     let words = p as *const u64;
     // SAFETY: per the contract.
     unsafe { ptr::read(words) == magic && ptr::read(words.add(1)) == tag }
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
         .downcast_ref::<&str>()
         .map(|s| s.to_string())
@@ -70,7 +70,7 @@ unsafe fn with_instance<M: FmuModel>(
 ///
 /// # Safety
 /// When not NULL, `p` must point to `n` valid elements.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -82,7 +82,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 
 /// # Safety
 /// As [`slice`], for writing.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -92,7 +92,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
-fn null_argument<M: FmuModel>(inst: &mut Instance<M>, function: &str, arg: &str) -> CallResult {
+pub(crate) fn null_argument<M: FmuModel>(inst: &mut Instance<M>, function: &str, arg: &str) -> CallResult {
     Err(inst.fail(Status::Error, &format!("{function}: argument '{arg}' is NULL")))
 }
 
@@ -443,7 +443,7 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
 ///
 /// # Safety
 /// `state` must be NULL or an fmi2FMUstate returned by this FMU and not freed.
-unsafe fn snapshot_ptr<M: FmuModel>(
+pub(crate) unsafe fn snapshot_ptr<M: FmuModel>(
     inst: &mut Instance<M>,
     f: &str,
     state: fmi2FMUstate,
@@ -461,7 +461,7 @@ unsafe fn snapshot_ptr<M: FmuModel>(
 
 /// # Safety
 /// As [`snapshot_ptr`].
-unsafe fn snapshot_ref<'a, M: FmuModel>(
+pub(crate) unsafe fn snapshot_ref<'a, M: FmuModel>(
     inst: &mut Instance<M>,
     f: &str,
     state: fmi2FMUstate,

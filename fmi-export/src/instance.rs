@@ -295,7 +295,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// Shared by the typed getters: `getter` picks the accessor of type T,
     /// `None` for a variable of another type.
-    fn get_values<T>(
+    pub(crate) fn get_values<T>(
         &mut self,
         f: &str,
         wanted: &str,
@@ -392,7 +392,7 @@ impl<M: FmuModel> Instance<M> {
     /// them all: a rejected call changes nothing. `setter` picks the setter of
     /// type T (`None`: another type; `Some(None)`: read-only); `check` returns
     /// why a value is not acceptable.
-    fn set_values<T: Copy>(
+    pub(crate) fn set_values<T: Copy>(
         &mut self,
         f: &str,
         wanted: &str,

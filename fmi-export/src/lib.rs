@@ -9,6 +9,7 @@
 pub mod bytes;
 pub mod describe;
 pub mod ffi;
+pub mod fmi3;
 mod info;
 pub mod instance;
 pub mod integrator;
@@ -33,11 +34,12 @@ mod ffi_tests;
 mod test_model;
 
 /// Define every FMI 2.0 co-simulation function as a `#[no_mangle] extern "C"`
-/// symbol that forwards to [`ffi`] for the given model type. Call once, in
-/// the model's cdylib crate.
+/// symbol that forwards to [`ffi`] for the given model type, and every FMI
+/// 3.0 function ([`export_fmi3!`]). Call once, in the model's cdylib crate.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
+        $crate::export_fmi3!($model);
         #[allow(non_snake_case)]
         #[doc(hidden)]
         pub mod __fmi2_exports {

@@ -28,6 +28,10 @@ fn category_for(status: Status) -> &'static str {
 #[derive(Clone, Copy)]
 pub struct Logger {
     callback: fmi2CallbackLogger,
+    /// The FMI 3.0 callback of an instance made by fmi3Instantiate*; when
+    /// set, messages go there, with FMI 2.0 names translated
+    /// ([`crate::fmi3::translate`]).
+    fmi3: crate::fmi3::types::fmi3LogMessageCallback,
     environment: fmi2ComponentEnvironment,
     /// Bit i set: CATEGORIES[i] enabled.
     enabled: u32,
@@ -43,14 +47,24 @@ impl Logger {
     pub fn new(functions: &fmi2CallbackFunctions, logging_on: bool) -> Self {
         Logger {
             callback: functions.logger,
+            fmi3: None,
             environment: functions.component_environment,
             enabled: if logging_on { ALL_CATEGORIES } else { 0 },
         }
     }
 
+    /// The logger of an FMI 3.0 instance (`callback` may be NULL: then nothing is logged).
+    pub fn fmi3(
+        callback: crate::fmi3::types::fmi3LogMessageCallback,
+        environment: fmi2ComponentEnvironment,
+        logging_on: bool,
+    ) -> Self {
+        Logger { callback: None, fmi3: callback, environment, enabled: if logging_on { ALL_CATEGORIES } else { 0 } }
+    }
+
     /// A logger that drops everything (tests, and instances without callbacks).
     pub fn silent() -> Self {
-        Logger { callback: None, environment: std::ptr::null_mut(), enabled: 0 }
+        Logger { callback: None, fmi3: None, environment: std::ptr::null_mut(), enabled: 0 }
     }
 
     /// fmi2SetDebugLogging (FMI 2.0 section 2.1.5): with no categories `on`
@@ -95,8 +109,15 @@ impl Logger {
         if !self.would_log(status) {
             return;
         }
-        let Some(callback) = self.callback else { return };
         let category = CString::new(category_for(status)).unwrap_or_default();
+        if let Some(callback) = self.fmi3 {
+            let message = CString::new(crate::fmi3::translate(message).replace('\0', " ")).unwrap_or_default();
+            // SAFETY: the master gave us this callback; the strings are valid
+            // NUL-terminated C strings that outlive the call.
+            unsafe { callback(self.environment, status.to_c(), category.as_ptr(), message.as_ptr()) };
+            return;
+        }
+        let Some(callback) = self.callback else { return };
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
         // The message goes through "%s" so a '%' in it is never a format directive.
         let format = c"%s";
