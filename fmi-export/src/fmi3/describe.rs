@@ -195,7 +195,12 @@ pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> 
     if !enums.is_empty() {
         x += "  <TypeDefinitions>\n";
         for e in enums {
-            let _ = writeln!(x, "    <EnumerationType name=\"{}\" description=\"{}\">", escape(e.name), escape(e.description));
+            let _ = writeln!(
+                x,
+                "    <EnumerationType name=\"{}\" description=\"{}\">",
+                escape(e.name),
+                escape(e.description)
+            );
             for i in e.items {
                 let _ = writeln!(
                     x,
@@ -212,7 +217,8 @@ pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> 
 
     x += "  <LogCategories>\n";
     for &(name, d) in CATEGORIES {
-        let _ = writeln!(x, "    <Category name=\"{}\" description=\"{}\"/>", escape(name), escape(&super::translate(d)));
+        let _ =
+            writeln!(x, "    <Category name=\"{}\" description=\"{}\"/>", escape(name), escape(&super::translate(d)));
     }
     x += "  </LogCategories>\n";
 

@@ -142,7 +142,11 @@ pub unsafe fn instantiate<M: FmuModel>(
                 );
             }
         }
-        let instance = Instance3 { magic: INSTANCE3_MAGIC, tag: model_tag::<M>(), inner: Instance::<M>::new(name, logger, interface) };
+        let instance = Instance3 {
+            magic: INSTANCE3_MAGIC,
+            tag: model_tag::<M>(),
+            inner: Instance::<M>::new(name, logger, interface),
+        };
         instance.inner.log_event(f);
         Box::into_raw(Box::new(instance)) as fmi3Instance
     }));
@@ -398,21 +402,32 @@ pub unsafe fn get_float64<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3GetFloat64";
     unsafe {
-        get_values::<M, f64>(c, F, Some(Type3::Float64), "Float64", Time::Readable, vr, n_vr, value, n_values, |i, v, o| {
-            let info = i.info;
-            if v.iter().all(|&r| info.real_getter(r).is_some()) {
-                return i.get_real(v, o);
-            }
-            for (slot, &r) in o.iter_mut().zip(v) {
-                if info.variable(r).is_some() {
-                    i.get_real(&[r], std::slice::from_mut(slot))?;
-                } else {
-                    // check_types let only `time` through.
-                    *slot = i.time();
+        get_values::<M, f64>(
+            c,
+            F,
+            Some(Type3::Float64),
+            "Float64",
+            Time::Readable,
+            vr,
+            n_vr,
+            value,
+            n_values,
+            |i, v, o| {
+                let info = i.info;
+                if v.iter().all(|&r| info.real_getter(r).is_some()) {
+                    return i.get_real(v, o);
                 }
-            }
-            Ok(())
-        })
+                for (slot, &r) in o.iter_mut().zip(v) {
+                    if info.variable(r).is_some() {
+                        i.get_real(&[r], std::slice::from_mut(slot))?;
+                    } else {
+                        // check_types let only `time` through.
+                        *slot = i.time();
+                    }
+                }
+                Ok(())
+            },
+        )
     }
 }
 
@@ -426,9 +441,18 @@ pub unsafe fn set_float64<M: FmuModel>(
     n_values: usize,
 ) -> fmi3Status {
     unsafe {
-        set_values::<M, f64>(c, "fmi3SetFloat64", Some(Type3::Float64), "Float64", Time::NotSettable, vr, n_vr, value, n_values, |i, v, x| {
-            i.set_real(v, x)
-        })
+        set_values::<M, f64>(
+            c,
+            "fmi3SetFloat64",
+            Some(Type3::Float64),
+            "Float64",
+            Time::NotSettable,
+            vr,
+            n_vr,
+            value,
+            n_values,
+            |i, v, x| i.set_real(v, x),
+        )
     }
 }
 
@@ -442,9 +466,18 @@ pub unsafe fn get_int32<M: FmuModel>(
     n_values: usize,
 ) -> fmi3Status {
     unsafe {
-        get_values::<M, i32>(c, "fmi3GetInt32", Some(Type3::Int32), "Int32", Time::OtherType, vr, n_vr, value, n_values, |i, v, o| {
-            i.get_integer(v, o)
-        })
+        get_values::<M, i32>(
+            c,
+            "fmi3GetInt32",
+            Some(Type3::Int32),
+            "Int32",
+            Time::OtherType,
+            vr,
+            n_vr,
+            value,
+            n_values,
+            |i, v, o| i.get_integer(v, o),
+        )
     }
 }
 
@@ -458,9 +491,18 @@ pub unsafe fn set_int32<M: FmuModel>(
     n_values: usize,
 ) -> fmi3Status {
     unsafe {
-        set_values::<M, i32>(c, "fmi3SetInt32", Some(Type3::Int32), "Int32", Time::OtherType, vr, n_vr, value, n_values, |i, v, x| {
-            i.set_integer(v, x)
-        })
+        set_values::<M, i32>(
+            c,
+            "fmi3SetInt32",
+            Some(Type3::Int32),
+            "Int32",
+            Time::OtherType,
+            vr,
+            n_vr,
+            value,
+            n_values,
+            |i, v, x| i.set_integer(v, x),
+        )
     }
 }
 
@@ -477,17 +519,28 @@ pub unsafe fn get_int64<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3GetInt64";
     unsafe {
-        get_values::<M, i64>(c, F, Some(Type3::Int64), "Int64 (an Enumeration)", Time::OtherType, vr, n_vr, value, n_values, |i, v, o| {
-            let mut narrow = vec![0i32; v.len()];
-            i.get_values(F, "Int64", v, &mut narrow, |a| match a {
-                Access::Integer { get, .. } => Some(*get),
-                _ => None,
-            })?;
-            for (o, x) in o.iter_mut().zip(narrow) {
-                *o = i64::from(x);
-            }
-            Ok(())
-        })
+        get_values::<M, i64>(
+            c,
+            F,
+            Some(Type3::Int64),
+            "Int64 (an Enumeration)",
+            Time::OtherType,
+            vr,
+            n_vr,
+            value,
+            n_values,
+            |i, v, o| {
+                let mut narrow = vec![0i32; v.len()];
+                i.get_values(F, "Int64", v, &mut narrow, |a| match a {
+                    Access::Integer { get, .. } => Some(*get),
+                    _ => None,
+                })?;
+                for (o, x) in o.iter_mut().zip(narrow) {
+                    *o = i64::from(x);
+                }
+                Ok(())
+            },
+        )
     }
 }
 
@@ -502,36 +555,47 @@ pub unsafe fn set_int64<M: FmuModel>(
 ) -> fmi3Status {
     const F: &str = "fmi3SetInt64";
     unsafe {
-        set_values::<M, i64>(c, F, Some(Type3::Int64), "Int64 (an Enumeration)", Time::OtherType, vr, n_vr, value, n_values, |i, v, x| {
-            let mut narrow = Vec::with_capacity(x.len());
-            for (&vr, &value) in v.iter().zip(x) {
-                match i32::try_from(value) {
-                    Ok(k) => narrow.push(k),
-                    Err(_) => {
-                        let name = i.info.variable(vr).map_or("?", |var| var.name);
-                        let msg = format!("{F}: '{name}' = {value} is not one of the items of its enumeration");
-                        return Err(i.fail(Status::Error, &msg));
+        set_values::<M, i64>(
+            c,
+            F,
+            Some(Type3::Int64),
+            "Int64 (an Enumeration)",
+            Time::OtherType,
+            vr,
+            n_vr,
+            value,
+            n_values,
+            |i, v, x| {
+                let mut narrow = Vec::with_capacity(x.len());
+                for (&vr, &value) in v.iter().zip(x) {
+                    match i32::try_from(value) {
+                        Ok(k) => narrow.push(k),
+                        Err(_) => {
+                            let name = i.info.variable(vr).map_or("?", |var| var.name);
+                            let msg = format!("{F}: '{name}' = {value} is not one of the items of its enumeration");
+                            return Err(i.fail(Status::Error, &msg));
+                        }
                     }
                 }
-            }
-            i.set_values(
-                F,
-                "Int64",
-                v,
-                &narrow,
-                |a| match a {
-                    Access::Integer { set, .. } => Some(*set),
-                    _ => None,
-                },
-                |model, var, value| {
-                    let kept = match var.access {
-                        Access::Integer { get, .. } => get(model),
-                        _ => 0,
-                    };
-                    var.check_value(f64::from(value)).map_err(|allowed| format!("{value} {allowed} (kept {kept})"))
-                },
-            )
-        })
+                i.set_values(
+                    F,
+                    "Int64",
+                    v,
+                    &narrow,
+                    |a| match a {
+                        Access::Integer { set, .. } => Some(*set),
+                        _ => None,
+                    },
+                    |model, var, value| {
+                        let kept = match var.access {
+                            Access::Integer { get, .. } => get(model),
+                            _ => 0,
+                        };
+                        var.check_value(f64::from(value)).map_err(|allowed| format!("{value} {allowed} (kept {kept})"))
+                    },
+                )
+            },
+        )
     }
 }
 
@@ -921,9 +985,7 @@ pub unsafe fn get_continuous_state_derivatives<M: FmuModel>(c: fmi3Instance, dx:
 /// # Safety
 /// As [`get_array`].
 pub unsafe fn get_event_indicators<M: FmuModel>(c: fmi3Instance, z: *mut f64, ni: usize) -> fmi3Status {
-    unsafe {
-        get_array::<M>(c, "fmi3GetEventIndicators", "eventIndicators", z, ni, |i, o| i.get_event_indicators(o))
-    }
+    unsafe { get_array::<M>(c, "fmi3GetEventIndicators", "eventIndicators", z, ni, |i, o| i.get_event_indicators(o)) }
 }
 
 /// # Safety

@@ -555,11 +555,15 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { ffi::unsupported::<M>(c, "fmi3EnterConfigurationMode", "the model has no structural parameters") }
+                unsafe {
+                    ffi::unsupported::<M>(c, "fmi3EnterConfigurationMode", "the model has no structural parameters")
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { ffi::unsupported::<M>(c, "fmi3ExitConfigurationMode", "the model has no structural parameters") }
+                unsafe {
+                    ffi::unsupported::<M>(c, "fmi3ExitConfigurationMode", "the model has no structural parameters")
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalDecimal(

@@ -1,0 +1,582 @@
+//! The FMI 3.0 API of the test model, through the real `extern "C"` symbols
+//! `export_fmu!(Decay)` generates, with a recording fmi3LogMessageCallback;
+//! and the FMI 3.0 modelDescription.xml parsed back with an XML parser.
+
+use super::types::*;
+use crate::test_model::__fmi2_exports as fmi2;
+use crate::test_model::__fmi3_exports::*;
+use crate::test_model::Decay;
+use crate::FmuModel;
+use std::ffi::{c_char, CStr, CString};
+use std::ptr;
+use std::sync::Mutex;
+
+const VR_A: u32 = 0;
+const VR_X0: u32 = 1;
+const VR_U: u32 = 2;
+const VR_X: u32 = 3;
+const VR_Y: u32 = 4;
+const VR_N: u32 = 6;
+const VR_FLAG: u32 = 7;
+const VR_MODE: u32 = 8;
+/// Decay uses 0..=8, so `time` gets 9.
+const VR_TIME: u32 = 9;
+
+const OK: fmi3Status = 0;
+const DISCARD: fmi3Status = 2;
+const ERROR: fmi3Status = 3;
+const FATAL: fmi3Status = 4;
+
+type Log = Mutex<Vec<(fmi3Status, String, String)>>;
+
+unsafe extern "C" fn record(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    let s = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    log.lock().unwrap().push((status, s(category), s(message)));
+}
+
+fn token() -> CString {
+    CString::new(Decay::info().guid.clone()).unwrap()
+}
+
+struct H {
+    log: Box<Log>,
+    c: fmi3Instance,
+}
+
+impl H {
+    fn instantiate_cs(name: Option<&CStr>, token: Option<&CStr>, event_mode_used: bool) -> Self {
+        let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+        let c = unsafe {
+            fmi3InstantiateCoSimulation(
+                name.map_or(ptr::null(), CStr::as_ptr),
+                token.map_or(ptr::null(), CStr::as_ptr),
+                ptr::null(),
+                FMI3_FALSE,
+                FMI3_FALSE,
+                to_c_bool(event_mode_used),
+                FMI3_FALSE,
+                ptr::null(),
+                0,
+                &*log as *const Log as *mut _,
+                Some(record),
+                None,
+            )
+        };
+        H { log, c }
+    }
+    #[track_caller]
+    fn new() -> Self {
+        let h = Self::instantiate_cs(Some(c"inst"), Some(&token()), false);
+        assert!(!h.c.is_null(), "{:?}", h.messages());
+        h
+    }
+    #[track_caller]
+    fn ready() -> Self {
+        let h = Self::new();
+        h.ok(unsafe { fmi3EnterInitializationMode(h.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) });
+        h.ok(unsafe { fmi3ExitInitializationMode(h.c) });
+        h
+    }
+    fn messages(&self) -> Vec<String> {
+        self.log.lock().unwrap().iter().map(|e| e.2.clone()).collect()
+    }
+    #[track_caller]
+    fn ok(&self, status: fmi3Status) {
+        assert_eq!(status, OK, "log: {:?}", self.messages());
+    }
+    /// `status` is `wanted` and the last message contains every needle and no FMI 2.0 name.
+    #[track_caller]
+    fn expect(&self, status: fmi3Status, wanted: fmi3Status, needles: &[&str]) {
+        let log = std::mem::take(&mut *self.log.lock().unwrap());
+        assert_eq!(status, wanted, "log: {log:?}");
+        let (s, _, last) = log.last().cloned().expect("nothing logged");
+        assert_eq!(s, wanted, "{last}");
+        for n in needles {
+            assert!(last.contains(n), "{last:?} lacks {n:?}");
+        }
+        assert!(!last.contains("fmi2"), "an FMI 2.0 name in an FMI 3.0 message: {last:?}");
+    }
+    fn set_f64(&self, vrs: &[u32], v: &[f64]) -> fmi3Status {
+        unsafe { fmi3SetFloat64(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len()) }
+    }
+    fn get_f64(&self, vrs: &[u32]) -> (fmi3Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        let s = unsafe { fmi3GetFloat64(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) };
+        (s, out)
+    }
+    /// fmi3DoStep: (status, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime).
+    fn step(&self, t: f64, h: f64) -> (fmi3Status, bool, bool, bool, f64) {
+        let (mut e, mut term, mut early, mut last) = (9u8, 9u8, 9u8, f64::NAN);
+        let s = unsafe { fmi3DoStep(self.c, t, h, FMI3_TRUE, &mut e, &mut term, &mut early, &mut last) };
+        (s, is_true(e), is_true(term), is_true(early), last)
+    }
+}
+
+impl Drop for H {
+    fn drop(&mut self) {
+        unsafe { fmi3FreeInstance(self.c) };
+    }
+}
+
+#[test]
+fn version_is_3_0() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi3GetVersion()) }.to_str().unwrap(), "3.0");
+}
+
+#[test]
+fn instantiate_refuses_a_wrong_token_a_missing_name_event_mode_and_model_exchange() {
+    let h = H::instantiate_cs(Some(c"inst"), Some(c"{not-the-token}"), false);
+    assert!(h.c.is_null());
+    let m = h.messages().join("\n");
+    assert!(
+        m.contains("instantiationToken") && m.contains("{not-the-token}") && m.contains(&Decay::info().guid),
+        "{m}"
+    );
+    assert!(H::instantiate_cs(Some(c"inst"), None, false).c.is_null());
+    let h = H::instantiate_cs(None, Some(&token()), false);
+    assert!(h.c.is_null() && h.messages()[0].contains("instanceName"), "{:?}", h.messages());
+    assert!(H::instantiate_cs(Some(c""), Some(&token()), false).c.is_null());
+    let h = H::instantiate_cs(Some(c"inst"), Some(&token()), true);
+    assert!(h.c.is_null() && h.messages()[0].contains("eventModeUsed"), "{:?}", h.messages());
+    // Decay has no Model Exchange.
+    let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+    let c = unsafe {
+        fmi3InstantiateModelExchange(
+            c"me".as_ptr(),
+            token().as_ptr(),
+            ptr::null(),
+            FMI3_FALSE,
+            FMI3_FALSE,
+            &*log as *const Log as *mut _,
+            Some(record),
+        )
+    };
+    assert!(c.is_null());
+    assert!(log.lock().unwrap()[0].2.contains("co-simulation FMU only"));
+    // A NULL logMessage is allowed (nothing is logged), as in the Reference FMUs.
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"quiet".as_ptr(),
+            token().as_ptr(),
+            ptr::null(),
+            FMI3_FALSE,
+            FMI3_FALSE,
+            FMI3_FALSE,
+            FMI3_TRUE,
+            ptr::null(),
+            0,
+            ptr::null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    assert_eq!(
+        unsafe { fmi3DoStep(c, 0.0, 1.0, 0, ptr::null_mut(), ptr::null_mut(), ptr::null_mut(), ptr::null_mut()) },
+        ERROR
+    );
+    unsafe { fmi3FreeInstance(c) };
+}
+
+#[test]
+fn call_sequence_errors_name_the_fmi3_function_and_state() {
+    let h = H::new();
+    let (s, ..) = h.step(0.0, 0.1);
+    h.expect(s, ERROR, &["fmi3DoStep", "illegal call sequence", "Instantiated"]);
+    let h = H::new();
+    h.expect(
+        unsafe { fmi3ExitInitializationMode(h.c) },
+        ERROR,
+        &["fmi3ExitInitializationMode", "illegal call sequence"],
+    );
+    let h = H::ready();
+    h.expect(unsafe { fmi3EnterStepMode(h.c) }, ERROR, &["fmi3EnterStepMode", "illegal call sequence", "StepMode"]);
+    let h = H::ready();
+    h.expect(unsafe { fmi3EnterEventMode(h.c) }, ERROR, &["fmi3EnterEventMode", "illegal call sequence"]);
+    let h = H::ready();
+    h.expect(unsafe { fmi3EnterContinuousTimeMode(h.c) }, ERROR, &["fmi3EnterContinuousTimeMode"]);
+    let h = H::ready();
+    h.ok(unsafe { fmi3Terminate(h.c) });
+    let (s, ..) = h.step(0.0, 0.1);
+    h.expect(s, ERROR, &["fmi3DoStep", "Terminated"]);
+    // Values stay readable after termination; Reset returns to Instantiated.
+    let h = H::ready();
+    h.ok(unsafe { fmi3Terminate(h.c) });
+    assert_eq!(h.get_f64(&[VR_X]), (OK, vec![2.0]));
+    h.ok(unsafe { fmi3Reset(h.c) });
+    let (s, ..) = h.step(0.0, 0.1);
+    h.expect(s, ERROR, &["Instantiated"]);
+    // An FMI 2.0 instance is not an FMI 3.0 one, and the reverse.
+    let h = H::ready();
+    assert_eq!(unsafe { fmi2::fmi2Terminate(h.c) }, ERROR);
+    assert_eq!(unsafe { fmi3Terminate(ptr::null_mut()) }, ERROR);
+}
+
+#[test]
+fn non_finite_values_and_wrong_types_are_rejected_naming_the_variable() {
+    let h = H::ready();
+    h.expect(h.set_f64(&[VR_U], &[f64::NAN]), ERROR, &["fmi3SetFloat64", "'u'", "NaN", "finite"]);
+    let h = H::ready();
+    h.expect(h.set_f64(&[VR_U], &[f64::INFINITY]), ERROR, &["'u'", "inf"]);
+    let h = H::new();
+    h.expect(h.set_f64(&[VR_A], &[-1.0]), ERROR, &["'a'", "outside its range"]);
+    let h = H::ready();
+    let mut k = [0i32];
+    let s = unsafe { fmi3GetInt32(h.c, [VR_X].as_ptr(), 1, k.as_mut_ptr(), 1) };
+    h.expect(s, ERROR, &["fmi3GetInt32", "'x'", "is Float64, not Int32"]);
+    let h = H::ready();
+    let s = unsafe { fmi3GetInt32(h.c, [VR_MODE].as_ptr(), 1, k.as_mut_ptr(), 1) };
+    h.expect(s, ERROR, &["'mode'", "Enumeration", "fmi3GetInt64"]);
+    let h = H::ready();
+    let mut f = [0f32];
+    let s = unsafe { fmi3GetFloat32(h.c, [VR_Y].as_ptr(), 1, f.as_mut_ptr(), 1) };
+    h.expect(s, ERROR, &["fmi3GetFloat32", "'y'", "is Float64, not Float32"]);
+    let h = H::ready();
+    let s = unsafe { fmi3SetString(h.c, [VR_FLAG].as_ptr(), 1, [c"x".as_ptr()].as_ptr(), 1) };
+    h.expect(s, ERROR, &["fmi3SetString", "'flag'", "Boolean, not String"]);
+    let h = H::ready();
+    let (s, _) = h.get_f64(&[77]);
+    h.expect(s, ERROR, &["unknown value reference 77"]);
+    let h = H::ready();
+    let mut two = [0.0; 2];
+    let s = unsafe { fmi3GetFloat64(h.c, [VR_X].as_ptr(), 1, two.as_mut_ptr(), 2) };
+    h.expect(s, ERROR, &["nValues = 2", "nValueReferences = 1"]);
+    let h = H::ready();
+    let s = unsafe { fmi3GetFloat64(h.c, ptr::null(), 1, two.as_mut_ptr(), 1) };
+    h.expect(s, ERROR, &["valueReferences", "NULL"]);
+}
+
+#[test]
+fn integers_enumerations_and_booleans_go_through_their_fmi3_types() {
+    let h = H::new();
+    h.ok(unsafe { fmi3SetInt32(h.c, [VR_N].as_ptr(), 1, [42].as_ptr(), 1) });
+    h.ok(unsafe { fmi3SetInt64(h.c, [VR_MODE].as_ptr(), 1, [3i64].as_ptr(), 1) });
+    let s = unsafe { fmi3SetInt64(h.c, [VR_MODE].as_ptr(), 1, [2i64].as_ptr(), 1) };
+    h.expect(s, ERROR, &["fmi3SetInt64", "'mode'", "not one of the items of Mode"]);
+    let h = H::new();
+    let s = unsafe { fmi3SetInt64(h.c, [VR_MODE].as_ptr(), 1, [1i64 << 40].as_ptr(), 1) };
+    h.expect(s, ERROR, &["'mode'", "1099511627776"]);
+    let h = H::new();
+    h.ok(unsafe { fmi3SetInt32(h.c, [VR_N].as_ptr(), 1, [42].as_ptr(), 1) });
+    h.ok(unsafe { fmi3SetInt64(h.c, [VR_MODE].as_ptr(), 1, [3i64].as_ptr(), 1) });
+    h.ok(unsafe { fmi3SetBoolean(h.c, [VR_FLAG].as_ptr(), 1, [FMI3_FALSE].as_ptr(), 1) });
+    h.ok(unsafe { fmi3EnterInitializationMode(h.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) });
+    let (mut n, mut mode, mut flag) = ([0i32], [0i64], [7u8]);
+    h.ok(unsafe { fmi3GetInt32(h.c, [VR_N].as_ptr(), 1, n.as_mut_ptr(), 1) });
+    h.ok(unsafe { fmi3GetInt64(h.c, [VR_MODE].as_ptr(), 1, mode.as_mut_ptr(), 1) });
+    h.ok(unsafe { fmi3GetBoolean(h.c, [VR_FLAG].as_ptr(), 1, flag.as_mut_ptr(), 1) });
+    assert_eq!((n[0], mode[0], flag[0]), (42, 3, FMI3_FALSE));
+}
+
+#[test]
+fn do_step_equals_fmi2_bit_for_bit_and_reports_its_outputs_and_time() {
+    let h = H::ready();
+    let guid = token();
+    let fns = crate::types::fmi2CallbackFunctions {
+        logger: crate::ffi_tests::test_logger(),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: ptr::null_mut(),
+    };
+    let c2 = unsafe { fmi2::fmi2Instantiate(c"two".as_ptr(), 1, guid.as_ptr(), ptr::null(), &fns, 0, 0) };
+    assert!(!c2.is_null());
+    unsafe {
+        assert_eq!(fmi2::fmi2SetupExperiment(c2, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2::fmi2EnterInitializationMode(c2), OK);
+        assert_eq!(fmi2::fmi2ExitInitializationMode(c2), OK);
+    }
+    let mut t = 0.0;
+    for k in 0..50 {
+        let u = (k as f64 * 0.3).sin();
+        h.ok(h.set_f64(&[VR_U], &[u]));
+        let (s, event, term, early, last) = h.step(t, 0.01);
+        h.ok(s);
+        assert!(!event && !term && !early);
+        assert_eq!(last, t + 0.01);
+        let mut y2 = [0.0];
+        unsafe {
+            assert_eq!(fmi2::fmi2SetReal(c2, [VR_U].as_ptr(), 1, [u].as_ptr()), OK);
+            assert_eq!(fmi2::fmi2DoStep(c2, t, 0.01, 1), OK);
+            assert_eq!(fmi2::fmi2GetReal(c2, [VR_Y].as_ptr(), 1, y2.as_mut_ptr()), OK);
+        }
+        t += 0.01;
+        let (s, y3) = h.get_f64(&[VR_Y, VR_TIME]);
+        h.ok(s);
+        assert_eq!(y3[0].to_bits(), y2[0].to_bits(), "step {k}");
+        assert_eq!(y3[1], t, "time");
+    }
+    unsafe { fmi2::fmi2FreeInstance(c2) };
+    h.expect(h.set_f64(&[VR_TIME], &[1.0]), ERROR, &["cannot set 'time'", "independent"]);
+}
+
+#[test]
+fn a_panic_becomes_fatal_and_only_free_remains() {
+    let h = H::new();
+    h.ok(unsafe { fmi3SetBoolean(h.c, [VR_FLAG].as_ptr(), 1, [FMI3_TRUE].as_ptr(), 1) });
+    h.ok(unsafe { fmi3EnterInitializationMode(h.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) });
+    h.ok(unsafe { fmi3ExitInitializationMode(h.c) });
+    let (s, ..) = h.step(0.0, 0.1);
+    h.expect(s, FATAL, &["fmi3DoStep", "panic", "deliberate"]);
+    assert_eq!(unsafe { fmi3Reset(h.c) }, ERROR);
+}
+
+#[test]
+fn fmu_state_round_trips_in_memory_and_serialized() {
+    let h = H::ready();
+    h.ok(h.set_f64(&[VR_U], &[0.5]));
+    h.ok(h.step(0.0, 0.5).0);
+    let mut state: fmi3FMUState = ptr::null_mut();
+    h.ok(unsafe { fmi3GetFMUState(h.c, &mut state) });
+    h.ok(h.set_f64(&[VR_U], &[-3.0]));
+    h.ok(h.step(0.5, 0.5).0);
+    let (_, after_first) = h.get_f64(&[VR_X, VR_TIME]);
+    // Back to t = 0.5 with u = 0.5: the same step gives another result than with u = -3.
+    h.ok(unsafe { fmi3SetFMUState(h.c, state) });
+    assert_eq!(h.get_f64(&[VR_U, VR_TIME]).1, vec![0.5, 0.5]);
+    h.ok(h.set_f64(&[VR_U], &[-3.0]));
+    h.ok(h.step(0.5, 0.5).0);
+    assert_eq!(h.get_f64(&[VR_X, VR_TIME]).1, after_first, "restored state repeats the step bit for bit");
+    // Serialized, and loaded into another instance.
+    let mut size = 0usize;
+    h.ok(unsafe { fmi3SerializedFMUStateSize(h.c, state, &mut size) });
+    let mut bytes = vec![0u8; size];
+    h.ok(unsafe { fmi3SerializeFMUState(h.c, state, bytes.as_mut_ptr(), size) });
+    let other = H::new();
+    let mut loaded: fmi3FMUState = ptr::null_mut();
+    other.ok(unsafe { fmi3DeserializeFMUState(other.c, bytes.as_ptr(), size, &mut loaded) });
+    other.ok(unsafe { fmi3SetFMUState(other.c, loaded) });
+    other.ok(other.set_f64(&[VR_U], &[-3.0]));
+    other.ok(other.step(0.5, 0.5).0);
+    assert_eq!(other.get_f64(&[VR_X, VR_TIME]).1, after_first);
+    // A corrupted buffer is refused with a reason.
+    bytes[size / 2] ^= 0xff;
+    let mut bad: fmi3FMUState = ptr::null_mut();
+    let s = unsafe { fmi3DeserializeFMUState(other.c, bytes.as_ptr(), size, &mut bad) };
+    other.expect(s, ERROR, &["fmi3DeserializeFMUState", "rejected"]);
+    assert!(bad.is_null());
+    other.ok(unsafe { fmi3FreeFMUState(other.c, &mut loaded) });
+    assert!(loaded.is_null());
+    h.ok(unsafe { fmi3FreeFMUState(h.c, &mut state) });
+}
+
+#[test]
+fn unsupported_functions_return_an_error_saying_why() {
+    let h = H::ready();
+    let s = unsafe {
+        fmi3GetDirectionalDerivative(h.c, ptr::null(), 0, ptr::null(), 0, ptr::null(), 0, ptr::null_mut(), 0)
+    };
+    h.expect(s, ERROR, &["fmi3GetDirectionalDerivative", "providesDirectionalDerivatives is false"]);
+    let h = H::ready();
+    h.expect(unsafe { fmi3EnterConfigurationMode(h.c) }, ERROR, &["structural parameters"]);
+    let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+    let c = unsafe {
+        fmi3InstantiateScheduledExecution(
+            c"s".as_ptr(),
+            token().as_ptr(),
+            ptr::null(),
+            0,
+            0,
+            &*log as *const Log as *mut _,
+            Some(record),
+            None,
+            None,
+            None,
+        )
+    };
+    assert!(c.is_null() && log.lock().unwrap()[0].2.contains("Scheduled Execution"));
+}
+
+#[test]
+fn messages_with_fmi2_names_are_translated() {
+    assert_eq!(super::translate("fmi2SetReal: 'u' = NaN"), "fmi3SetFloat64: 'u' = NaN");
+    assert_eq!(super::translate("fmi2GetFMUstate: x"), "fmi3GetFMUState: x");
+    assert_eq!(super::translate("fmi2DeSerializeFMUstate: x"), "fmi3DeserializeFMUState: x");
+    assert_eq!(super::translate("returns fmi2Error"), "returns fmi3Error");
+    assert_eq!(super::translate("(instance is in state StepComplete)"), "(instance is in state StepMode)");
+}
+
+// ---------------------------------------------------------------------------
+// The FMI 3.0 modelDescription.xml, parsed back.
+// ---------------------------------------------------------------------------
+
+/// An element of the parsed document.
+#[derive(Debug, Clone)]
+struct El {
+    name: String,
+    attrs: Vec<(String, String)>,
+    children: Vec<El>,
+}
+
+impl El {
+    fn attr(&self, name: &str) -> Option<&str> {
+        self.attrs.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
+    }
+    fn child(&self, name: &str) -> Option<&El> {
+        self.children.iter().find(|c| c.name == name)
+    }
+    fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a El> + 'a {
+        self.children.iter().filter(move |c| c.name == name)
+    }
+}
+
+fn parse(xml: &str) -> El {
+    use xml::reader::{EventReader, XmlEvent};
+    let mut stack: Vec<El> = vec![El { name: String::new(), attrs: vec![], children: vec![] }];
+    for event in EventReader::from_str(xml) {
+        match event.expect("well-formed XML") {
+            XmlEvent::StartElement { name, attributes, .. } => stack.push(El {
+                name: name.local_name,
+                attrs: attributes.into_iter().map(|a| (a.name.local_name, a.value)).collect(),
+                children: vec![],
+            }),
+            XmlEvent::EndElement { .. } => {
+                let el = stack.pop().unwrap();
+                stack.last_mut().unwrap().children.push(el);
+            }
+            _ => {}
+        }
+    }
+    stack.pop().unwrap().children.remove(0)
+}
+
+fn list(s: Option<&str>) -> Vec<u32> {
+    s.unwrap_or_default().split_whitespace().map(|x| x.parse().unwrap()).collect()
+}
+
+#[test]
+fn model_description_parses_back_to_the_table() {
+    use crate::variables::{Access, Causality};
+    let xml = super::describe::xml::<Decay>();
+    let root = parse(&xml);
+    assert_eq!(root.name, "fmiModelDescription");
+    assert_eq!(root.attr("fmiVersion"), Some("3.0"));
+    assert_eq!(root.attr("instantiationToken"), Some(Decay::info().guid.as_str()));
+    assert_eq!(root.attr("modelName"), Some(Decay::MODEL_NAME));
+    assert_eq!(root.attr("description"), Some(Decay::DESCRIPTION));
+    assert!(root.child("ModelExchange").is_none(), "Decay is co-simulation only");
+    let cs = root.child("CoSimulation").unwrap();
+    assert_eq!(cs.attr("modelIdentifier"), Some("Decay"));
+    assert_eq!(cs.attr("hasEventMode"), Some("false"));
+    assert_eq!(cs.attr("canSerializeFMUState"), Some("true"));
+    let order: Vec<&str> = root.children.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(
+        order,
+        [
+            "CoSimulation",
+            "UnitDefinitions",
+            "TypeDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "ModelVariables",
+            "ModelStructure"
+        ]
+    );
+    let mode = root.child("TypeDefinitions").unwrap().child("EnumerationType").unwrap();
+    let items: Vec<(&str, &str)> =
+        mode.all("Item").map(|i| (i.attr("name").unwrap(), i.attr("value").unwrap())).collect();
+    assert_eq!((mode.attr("name"), items), (Some("Mode"), vec![("slow", "1"), ("fast", "3")]));
+    let cats: Vec<&str> =
+        root.child("LogCategories").unwrap().all("Category").map(|c| c.attr("name").unwrap()).collect();
+    assert_eq!(cats, crate::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
+    assert!(!xml.contains("fmi2"), "FMI 2.0 names in the FMI 3.0 description");
+
+    // Every variable of the table once, with its type, attributes and start.
+    let vars = root.child("ModelVariables").unwrap();
+    let defaults = Decay::default();
+    let table = Decay::info().variables();
+    let time = vars.children.first().unwrap();
+    assert_eq!(
+        (time.name.as_str(), time.attr("name"), time.attr("causality")),
+        ("Float64", Some("time"), Some("independent"))
+    );
+    assert_eq!(time.attr("valueReference"), Some("9"));
+    assert_eq!(vars.children.len(), table.len() + 1);
+    for (v, el) in table.iter().zip(&vars.children[1..]) {
+        assert_eq!(el.attr("name"), Some(v.name));
+        assert_eq!(el.attr("valueReference"), Some(v.value_reference.to_string().as_str()));
+        assert_eq!(el.attr("description"), Some(v.description));
+        let causality = format!("{:?}", v.causality);
+        assert!(el.attr("causality").unwrap().eq_ignore_ascii_case(&causality), "{}", v.name);
+        assert!(el.attr("variability").unwrap().eq_ignore_ascii_case(&format!("{:?}", v.variability)));
+        assert_eq!(el.attr("initial").is_some(), v.initial.is_some(), "{}", v.name);
+        let start = el.attr("start");
+        assert_eq!(start.is_some(), v.has_start(), "{}", v.name);
+        match (&v.access, v.enumeration) {
+            (Access::Integer { get, .. }, Some(e)) => {
+                assert_eq!(el.name, "Enumeration");
+                assert_eq!(el.attr("declaredType"), Some(e.name));
+                assert_eq!(start.map(|s| s.parse::<i32>().unwrap()), Some(get(&defaults)));
+            }
+            (Access::Real { get, .. }, _) => {
+                assert_eq!(el.name, "Float64");
+                assert_eq!(el.attr("unit"), v.unit);
+                if let Some(s) = start {
+                    assert_eq!(s.parse::<f64>().unwrap().to_bits(), get(&defaults).to_bits(), "{}", v.name);
+                }
+                assert_eq!(el.attr("min").map(|m| m.parse::<f64>().unwrap()), v.min);
+            }
+            (Access::Integer { get, .. }, None) => {
+                assert_eq!(el.name, "Int32");
+                assert_eq!(start.map(|s| s.parse::<i32>().unwrap()), Some(get(&defaults)));
+                assert_eq!(el.attr("max"), Some("100"));
+            }
+            (Access::Boolean { get, .. }, _) => {
+                assert_eq!(el.name, "Boolean");
+                assert_eq!(start, Some(if get(&defaults) { "true" } else { "false" }));
+            }
+        }
+    }
+    // ModelStructure: outputs and initial unknowns by value reference, with
+    // the dependencies' value references.
+    let ms = root.child("ModelStructure").unwrap();
+    let outputs: Vec<(u32, Vec<u32>)> =
+        ms.all("Output").map(|o| (list(o.attr("valueReference"))[0], list(o.attr("dependencies")))).collect();
+    let expected: Vec<(u32, Vec<u32>)> = table
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| {
+            let mut d: Vec<u32> = v
+                .depends_on
+                .unwrap()
+                .iter()
+                .map(|n| table.iter().find(|x| x.name == *n).unwrap().value_reference)
+                .collect();
+            d.sort();
+            (v.value_reference, d)
+        })
+        .collect();
+    assert_eq!(outputs, expected);
+    assert_eq!(outputs, vec![(VR_X, vec![]), (VR_Y, vec![VR_U])]);
+    let init: Vec<(u32, Vec<u32>)> =
+        ms.all("InitialUnknown").map(|o| (list(o.attr("valueReference"))[0], list(o.attr("dependencies")))).collect();
+    assert_eq!(init, vec![(VR_X, vec![VR_X0]), (VR_Y, vec![VR_X0, 5])]);
+    assert_eq!(ms.all("ContinuousStateDerivative").count(), 0);
+}
+
+#[test]
+fn attribute_values_are_escaped() {
+    assert_eq!(super::describe::escape("a<b & \"c\"\n'd'>"), "a&lt;b &amp; &quot;c&quot;&#10;&apos;d&apos;&gt;");
+    let el = parse(&format!("<x a=\"{}\"/>", super::describe::escape("1 < 2 & \"q\"\n")));
+    assert_eq!(el.attr("a"), Some("1 < 2 & \"q\"\n"));
+}
+
+#[test]
+fn setting_debug_logging_accepts_known_categories_only() {
+    let h = H::new();
+    let cats = [c"logEvents".as_ptr()];
+    h.ok(unsafe { fmi3SetDebugLogging(h.c, FMI3_TRUE, 1, cats.as_ptr()) });
+    let bad = [c"logNothing".as_ptr()];
+    h.expect(
+        unsafe { fmi3SetDebugLogging(h.c, FMI3_TRUE, 1, bad.as_ptr()) },
+        ERROR,
+        &["fmi3SetDebugLogging", "logNothing"],
+    );
+    let _ = DISCARD;
+}
