@@ -241,7 +241,55 @@ pub fn package_into(root: &Path, target: &Path, crates: &[&str]) -> Result<Vec<P
         }
         (Err(e), Toolchain::Host) => return Err(e),
     };
-    crates.iter().map(|c| pack(target, c, &toolchain)).collect()
+    let mut fmus = crates.iter().map(|c| pack(target, c, &toolchain)).collect::<Result<Vec<_>, _>>()?;
+    for c in crates {
+        fmus.push(pack_fmi3(target, c, &toolchain)?);
+    }
+    Ok(fmus)
+}
+
+/// The FMI 3.0 binaries folder for the build host (FMI 3.0 section 2.5.1:
+/// `<arch>-<os>`, e.g. `x86_64-linux`).
+pub fn fmi3_platform() -> &'static str {
+    match (std::env::consts::ARCH, std::env::consts::OS) {
+        ("x86_64", "linux") => "x86_64-linux",
+        ("aarch64", "linux") => "aarch64-linux",
+        ("x86", "linux") => "x86-linux",
+        ("x86_64", "windows") => "x86_64-windows",
+        ("x86", "windows") => "x86-windows",
+        ("x86_64", "macos") => "x86_64-darwin",
+        ("aarch64", "macos") => "aarch64-darwin",
+        (arch, os) => panic!("no FMI 3.0 platform tuple for {arch}-{os}"),
+    }
+}
+
+/// Pack the FMI 3.0 FMU of a crate already built: the same binary (it
+/// exports the fmi3* symbols too), the FMI 3.0 modelDescription.xml and
+/// documentation (`<describe> --fmi3`), as `<target>/fmu/fmi3/<id>.fmu`.
+pub fn pack_fmi3(target: &Path, krate: &str, toolchain: &Toolchain) -> Result<PathBuf, String> {
+    let release = toolchain.release_dir(target);
+    let staging = target.join("fmu").join("staging-fmi3").join(krate);
+    if staging.exists() {
+        fs::remove_dir_all(&staging).map_err(|e| format!("{}: {e}", staging.display()))?;
+    }
+    fs::create_dir_all(&staging).map_err(|e| e.to_string())?;
+    let describe = release.join(format!("{krate}-describe{}", std::env::consts::EXE_SUFFIX));
+    let id = run(Command::new(&describe).arg("--fmi3").arg(&staging))?.trim().to_string();
+    if id.is_empty() {
+        return Err(format!("{} printed no modelIdentifier", describe.display()));
+    }
+    let (_, prefix, ext, fmu_ext) = platform();
+    let lib = release.join(format!("{prefix}{}.{ext}", krate.replace('-', "_")));
+    let bin_dir = staging.join("binaries").join(fmi3_platform());
+    fs::create_dir_all(&bin_dir).map_err(|e| e.to_string())?;
+    fs::copy(&lib, bin_dir.join(format!("{id}.{fmu_ext}"))).map_err(|e| format!("{}: {e}", lib.display()))?;
+    let dir = target.join("fmu").join("fmi3");
+    fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let fmu = dir.join(format!("{id}.fmu"));
+    let partial = fmu.with_extension("fmu.partial");
+    zip_dir(&staging, &partial)?;
+    fs::rename(&partial, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+    Ok(fmu)
 }
 
 #[cfg(test)]

@@ -316,20 +316,6 @@ pub fn documentation_html<M: FmuModel>() -> String {
     page.replacen("<p>FMI 2.0 co-simulation, GUID", &note, 1)
 }
 
-/// The binaries folder of FMI 3.0 (standard section 2.5.1: `<arch>-<os>`).
-pub fn platform_folder() -> &'static str {
-    match (std::env::consts::ARCH, std::env::consts::OS) {
-        ("x86_64", "linux") => "x86_64-linux",
-        ("aarch64", "linux") => "aarch64-linux",
-        ("x86", "linux") => "x86-linux",
-        ("x86_64", "windows") => "x86_64-windows",
-        ("x86", "windows") => "x86-windows",
-        ("x86_64", "macos") => "x86_64-darwin",
-        ("aarch64", "macos") => "aarch64-darwin",
-        _ => "unknown",
-    }
-}
-
 /// Write the FMI 3.0 modelDescription.xml, documentation and parameter sets into `dir`.
 pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
     crate::describe::write_files::<M>(dir)?;

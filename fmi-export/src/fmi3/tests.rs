@@ -300,17 +300,18 @@ fn do_step_equals_fmi2_bit_for_bit_and_reports_its_outputs_and_time() {
         h.ok(s);
         assert!(!event && !term && !early);
         assert_eq!(last, t + 0.01);
-        let mut y2 = [0.0];
+        let mut y2 = [0.0; 2];
         unsafe {
             assert_eq!(fmi2::fmi2SetReal(c2, [VR_U].as_ptr(), 1, [u].as_ptr()), OK);
             assert_eq!(fmi2::fmi2DoStep(c2, t, 0.01, 1), OK);
-            assert_eq!(fmi2::fmi2GetReal(c2, [VR_Y].as_ptr(), 1, y2.as_mut_ptr()), OK);
+            assert_eq!(fmi2::fmi2GetReal(c2, [VR_Y, VR_U].as_ptr(), 2, y2.as_mut_ptr()), OK);
         }
         t += 0.01;
-        let (s, y3) = h.get_f64(&[VR_Y, VR_TIME]);
+        let (s, y3) = h.get_f64(&[VR_Y, VR_U, VR_TIME]);
         h.ok(s);
-        assert_eq!(y3[0].to_bits(), y2[0].to_bits(), "step {k}");
-        assert_eq!(y3[1], t, "time");
+        assert_eq!(y3[0].to_bits(), y2[0].to_bits(), "y at step {k}");
+        assert_eq!(y3[1].to_bits(), y2[1].to_bits(), "u at step {k}");
+        assert_eq!(y3[2], t, "time");
     }
     unsafe { fmi2::fmi2FreeInstance(c2) };
     h.expect(h.set_f64(&[VR_TIME], &[1.0]), ERROR, &["cannot set 'time'", "independent"]);
