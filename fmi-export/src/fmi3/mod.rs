@@ -69,7 +69,7 @@ pub fn translate(message: &str) -> String {
 #[macro_export]
 macro_rules! export_fmi3 {
     ($model:ty) => {
-        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+        #[allow(non_snake_case, clippy::too_many_arguments)]
         #[doc(hidden)]
         pub mod __fmi3_exports {
             use super::*;
@@ -83,6 +83,9 @@ macro_rules! export_fmi3 {
             pub extern "C" fn fmi3GetVersion() -> *const ::std::os::raw::c_char {
                 ffi::get_version()
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetDebugLogging: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetDebugLogging(
                 c: fmi3Instance,
@@ -92,6 +95,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::set_debug_logging::<M>(c, on, n, cats) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3InstantiateModelExchange: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
                 name: fmi3String,
@@ -104,6 +110,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Instance {
                 unsafe { ffi::instantiate::<M>(Interface::ModelExchange, name, token, logging_on, None, env, log) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3InstantiateCoSimulation: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
                 name: fmi3String,
@@ -128,6 +137,9 @@ macro_rules! export_fmi3 {
                     ffi::instantiate::<M>(Interface::CoSimulation, name, token, logging_on, Some(options), env, log)
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3InstantiateScheduledExecution: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
                 _name: fmi3String,
@@ -143,10 +155,16 @@ macro_rules! export_fmi3 {
             ) -> fmi3Instance {
                 unsafe { ffi::instantiate_scheduled_execution::<M>(env, log) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3FreeInstance: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3FreeInstance(c: fmi3Instance) {
                 unsafe { ffi::free_instance::<M>(c) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3EnterInitializationMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterInitializationMode(
                 c: fmi3Instance,
@@ -158,24 +176,39 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::enter_initialization_mode::<M>(c, tol_defined, tol, start, stop_defined, stop) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3ExitInitializationMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
                 unsafe { ffi::exit_initialization_mode::<M>(c) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3EnterEventMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
                 unsafe { ffi::enter_event_mode::<M>(c) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3Terminate: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3Terminate(c: fmi3Instance) -> fmi3Status {
                 unsafe { ffi::terminate::<M>(c) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3Reset: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
                 unsafe { ffi::reset::<M>(c) }
             }
 
             // Values of the types the table has.
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetFloat64: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFloat64(
                 c: fmi3Instance,
@@ -186,6 +219,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_float64::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetFloat64: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetFloat64(
                 c: fmi3Instance,
@@ -196,6 +232,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::set_float64::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetInt32: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetInt32(
                 c: fmi3Instance,
@@ -206,6 +245,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_int32::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetInt32: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetInt32(
                 c: fmi3Instance,
@@ -216,6 +258,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::set_int32::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetInt64: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetInt64(
                 c: fmi3Instance,
@@ -226,6 +271,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_int64::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetInt64: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetInt64(
                 c: fmi3Instance,
@@ -236,6 +284,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::set_int64::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetBoolean: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetBoolean(
                 c: fmi3Instance,
@@ -246,6 +297,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_boolean::<M>(c, vr, nvr, v, nv) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetBoolean: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetBoolean(
                 c: fmi3Instance,
@@ -276,6 +330,9 @@ macro_rules! export_fmi3 {
                 fmi3SetUInt64(set, "UInt64", fmi3UInt64),
                 fmi3SetString(set, "String", fmi3String),
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetBinary: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetBinary(
                 c: fmi3Instance,
@@ -287,6 +344,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::no_such_type::<M>(c, "fmi3GetBinary", false, "Binary", vr, nvr, Some(nv)) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetBinary: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetBinary(
                 c: fmi3Instance,
@@ -298,6 +358,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::no_such_type::<M>(c, "fmi3SetBinary", true, "Binary", vr, nvr, Some(nv)) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetClock: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetClock(
                 c: fmi3Instance,
@@ -307,6 +370,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::no_such_type::<M>(c, "fmi3GetClock", false, "Clock", vr, nvr, None) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetClock: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetClock(
                 c: fmi3Instance,
@@ -318,18 +384,30 @@ macro_rules! export_fmi3 {
             }
 
             // FMU state.
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetFMUState: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
                 unsafe { ffi::get_fmu_state::<M>(c, s) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetFMUState: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetFMUState(c: fmi3Instance, s: fmi3FMUState) -> fmi3Status {
                 unsafe { ffi::set_fmu_state::<M>(c, s) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3FreeFMUState: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3FreeFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
                 unsafe { ffi::free_fmu_state::<M>(c, s) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SerializedFMUStateSize: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
                 c: fmi3Instance,
@@ -338,6 +416,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::serialized_fmu_state_size::<M>(c, s, size) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SerializeFMUState: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SerializeFMUState(
                 c: fmi3Instance,
@@ -347,6 +428,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::serialize_fmu_state::<M>(c, s, bytes, size) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3DeserializeFMUState: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DeserializeFMUState(
                 c: fmi3Instance,
@@ -358,10 +442,16 @@ macro_rules! export_fmi3 {
             }
 
             // Co-Simulation.
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3EnterStepMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
                 unsafe { ffi::enter_step_mode::<M>(c) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3DoStep: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DoStep(
                 c: fmi3Instance,
@@ -388,10 +478,16 @@ macro_rules! export_fmi3 {
             }
 
             // Model Exchange.
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3EnterContinuousTimeMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
                 unsafe { ffi::enter_continuous_time_mode::<M>(c) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3CompletedIntegratorStep: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
                 c: fmi3Instance,
@@ -401,10 +497,16 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::completed_integrator_step::<M>(c, no_set_prior, enter_event_mode, terminate_simulation) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetTime: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetTime(c: fmi3Instance, t: fmi3Float64) -> fmi3Status {
                 unsafe { ffi::set_time::<M>(c, t) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetContinuousStates: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetContinuousStates(
                 c: fmi3Instance,
@@ -413,6 +515,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::set_continuous_states::<M>(c, x, nx) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetContinuousStateDerivatives: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
                 c: fmi3Instance,
@@ -421,6 +526,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_continuous_state_derivatives::<M>(c, dx, nx) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetEventIndicators: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetEventIndicators(
                 c: fmi3Instance,
@@ -429,6 +537,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_event_indicators::<M>(c, z, nz) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetContinuousStates: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetContinuousStates(
                 c: fmi3Instance,
@@ -437,6 +548,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_continuous_states::<M>(c, x, nx) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetNominalsOfContinuousStates: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
                 c: fmi3Instance,
@@ -445,6 +559,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::get_nominals_of_continuous_states::<M>(c, x, nx) }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetNumberOfEventIndicators: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, n: *mut usize) -> fmi3Status {
                 unsafe {
@@ -456,6 +573,9 @@ macro_rules! export_fmi3 {
                     )
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetNumberOfContinuousStates: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, n: *mut usize) -> fmi3Status {
                 unsafe {
@@ -467,6 +587,9 @@ macro_rules! export_fmi3 {
                     )
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3UpdateDiscreteStates: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
                 c: fmi3Instance,
@@ -491,6 +614,9 @@ macro_rules! export_fmi3 {
             }
 
             // Capabilities the modelDescription does not declare.
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetNumberOfVariableDependencies: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
                 c: fmi3Instance,
@@ -505,6 +631,9 @@ macro_rules! export_fmi3 {
                     )
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetVariableDependencies: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetVariableDependencies(
                 c: fmi3Instance,
@@ -523,6 +652,9 @@ macro_rules! export_fmi3 {
                     )
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetDirectionalDerivative: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
                 c: fmi3Instance,
@@ -539,6 +671,9 @@ macro_rules! export_fmi3 {
                     ffi::unsupported::<M>(c, "fmi3GetDirectionalDerivative", "providesDirectionalDerivatives is false")
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetAdjointDerivative: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(
                 c: fmi3Instance,
@@ -553,18 +688,27 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3GetAdjointDerivative", "providesAdjointDerivatives is false") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3EnterConfigurationMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
                 unsafe {
                     ffi::unsupported::<M>(c, "fmi3EnterConfigurationMode", "the model has no structural parameters")
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3ExitConfigurationMode: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
                 unsafe {
                     ffi::unsupported::<M>(c, "fmi3ExitConfigurationMode", "the model has no structural parameters")
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetIntervalDecimal: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalDecimal(
                 c: fmi3Instance,
@@ -575,6 +719,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3GetIntervalDecimal", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetIntervalFraction: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalFraction(
                 c: fmi3Instance,
@@ -586,6 +733,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3GetIntervalFraction", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetShiftDecimal: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetShiftDecimal(
                 c: fmi3Instance,
@@ -595,6 +745,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3GetShiftDecimal", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetShiftFraction: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetShiftFraction(
                 c: fmi3Instance,
@@ -605,6 +758,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3GetShiftFraction", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetIntervalDecimal: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetIntervalDecimal(
                 c: fmi3Instance,
@@ -614,6 +770,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3SetIntervalDecimal", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetIntervalFraction: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetIntervalFraction(
                 c: fmi3Instance,
@@ -624,6 +783,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3SetIntervalFraction", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetShiftDecimal: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetShiftDecimal(
                 c: fmi3Instance,
@@ -633,6 +795,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3SetShiftDecimal", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3SetShiftFraction: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetShiftFraction(
                 c: fmi3Instance,
@@ -643,12 +808,18 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3SetShiftFraction", "the model has no clocks") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3EvaluateDiscreteStates: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
                 unsafe {
                     ffi::unsupported::<M>(c, "fmi3EvaluateDiscreteStates", "providesEvaluateDiscreteStates is false")
                 }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3GetOutputDerivatives: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetOutputDerivatives(
                 c: fmi3Instance,
@@ -660,6 +831,9 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { ffi::unsupported::<M>(c, "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder is 0") }
             }
+            /// # Safety
+            /// The FMI 3.0 contract of fmi3ActivateModelPartition: an instance from this FMU (or NULL), pointers
+            /// valid for their counts; see the function it forwards to in [`ffi`].
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ActivateModelPartition(
                 c: fmi3Instance,
@@ -680,6 +854,8 @@ macro_rules! __fmi3_no_such_type {
         $( $crate::__fmi3_no_such_type!(@one $name, $dir, $what, $t); )*
     };
     (@one $name:ident, get, $what:literal, $t:ty) => {
+        /// # Safety
+        /// The FMI 3.0 contract: an instance from this FMU, pointers valid for their counts.
         #[no_mangle]
         pub unsafe extern "C" fn $name(
             c: fmi3Instance,
@@ -692,6 +868,8 @@ macro_rules! __fmi3_no_such_type {
         }
     };
     (@one $name:ident, set, $what:literal, $t:ty) => {
+        /// # Safety
+        /// The FMI 3.0 contract: an instance from this FMU, pointers valid for their counts.
         #[no_mangle]
         pub unsafe extern "C" fn $name(
             c: fmi3Instance,
