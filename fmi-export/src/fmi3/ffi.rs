@@ -401,6 +401,32 @@ pub unsafe fn get_float64<M: FmuModel>(
     n_values: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3GetFloat64";
+    // Fast path, one pass as fmi2GetReal's: a readable state, one value per
+    // reference, every reference a Real of the table. Anything else (an
+    // error, `time`) takes the checked path below, which rewrites `value`.
+    let fast = unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if n_vr != n_values || !Function::GetValues.allows(inst.state) {
+                return Err(Status::Pending);
+            }
+            let (Some(vrs), Some(out)) = (slice(vr, n_vr), slice_mut(value, n_vr)) else {
+                return Err(Status::Pending);
+            };
+            inst.refresh_outputs();
+            let info = inst.info;
+            for (slot, &r) in out.iter_mut().zip(vrs) {
+                match info.real_getter(r) {
+                    Some(get) => *slot = get(&inst.model),
+                    None => return Err(Status::Pending),
+                }
+            }
+            Ok(())
+        })
+    };
+    // (with_instance passes Pending through: only the closure returns it.)
+    if fast != Status::Pending.to_c() {
+        return fast;
+    }
     unsafe {
         get_values::<M, f64>(
             c,
