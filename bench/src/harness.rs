@@ -1,50 +1,23 @@
 //! Load an FMU's shared library with dlopen and drive it through its C API.
 
+use fmi_export::api::Fmi2Api;
 use fmi_export::types::*;
 use model_description::{Causality, FmiModelDescription, VariableKind};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 
-type Instantiate = unsafe extern "C" fn(
-    fmi2String,
-    fmi2Type,
-    fmi2String,
-    fmi2String,
-    *const fmi2CallbackFunctions,
-    fmi2Boolean,
-    fmi2Boolean,
-) -> fmi2Component;
-type Free = unsafe extern "C" fn(fmi2Component);
-type Setup = unsafe extern "C" fn(fmi2Component, fmi2Boolean, f64, f64, fmi2Boolean, f64) -> fmi2Status;
-type Phase = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
-type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
-type GetInteger = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut i32) -> fmi2Status;
-type SetInteger = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const i32) -> fmi2Status;
-type GetBoolean = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut fmi2Boolean) -> fmi2Status;
-type SetBoolean = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const fmi2Boolean) -> fmi2Status;
-type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
-
-/// The FMU functions the benchmarks call.
+/// An FMU's shared library and its C API (the export layer's one list of
+/// FMI 2.0 functions, resolved with dlsym).
 pub struct Library {
     _handle: *mut c_void,
-    instantiate: Instantiate,
-    free: Free,
-    setup: Setup,
-    enter: Phase,
-    exit: Phase,
-    pub get_real: GetReal,
-    pub set_real: SetReal,
-    get_integer: GetInteger,
-    set_integer: SetInteger,
-    get_boolean: GetBoolean,
-    set_boolean: SetBoolean,
-    pub do_step: DoStep,
+    pub api: Fmi2Api,
     /// The shared library that was loaded (for the benchmark's report).
     pub library_path: PathBuf,
     guid: CString,
     /// Value references of the outputs, in ModelVariables order.
     pub outputs: Vec<u32>,
+    /// Value references and start values of the Real inputs, in ModelVariables order.
+    pub inputs: Vec<(u32, f64)>,
     pub description: FmiModelDescription,
 }
 
@@ -75,18 +48,6 @@ fn logger() -> fmi2CallbackLogger {
     })
 }
 
-/// # Safety
-/// `handle` must be a live dlopen handle.
-unsafe fn symbol<T: Copy>(handle: *mut c_void, name: &str) -> Result<T, String> {
-    let c = CString::new(name).unwrap();
-    // SAFETY: handle is live; the symbol's type is the FMI 2.0 signature.
-    let p = unsafe { libc::dlsym(handle, c.as_ptr()) };
-    if p.is_null() {
-        return Err(format!("symbol {name} not found"));
-    }
-    Ok(unsafe { std::mem::transmute_copy::<*mut c_void, T>(&p) })
-}
-
 impl Library {
     /// Load from an unpacked FMU directory (modelDescription.xml + binaries/):
     /// its binaries/linux64/<modelIdentifier>.so, or `library` instead (another
@@ -114,28 +75,27 @@ impl Library {
             .filter(|v| v.causality == Some(Causality::Output) && matches!(v.kind, VariableKind::Real(_)))
             .map(|v| v.value_reference)
             .collect();
-        // SAFETY: handle is live; the names are FMI 2.0 functions of these types.
-        unsafe {
-            Ok(Library {
-                instantiate: symbol(handle, "fmi2Instantiate")?,
-                free: symbol(handle, "fmi2FreeInstance")?,
-                setup: symbol(handle, "fmi2SetupExperiment")?,
-                enter: symbol(handle, "fmi2EnterInitializationMode")?,
-                exit: symbol(handle, "fmi2ExitInitializationMode")?,
-                get_real: symbol(handle, "fmi2GetReal")?,
-                set_real: symbol(handle, "fmi2SetReal")?,
-                get_integer: symbol(handle, "fmi2GetInteger")?,
-                set_integer: symbol(handle, "fmi2SetInteger")?,
-                get_boolean: symbol(handle, "fmi2GetBoolean")?,
-                set_boolean: symbol(handle, "fmi2SetBoolean")?,
-                do_step: symbol(handle, "fmi2DoStep")?,
-                library_path: so,
-                _handle: handle,
-                guid: CString::new(description.guid.clone()).unwrap(),
-                outputs,
-                description,
+        let inputs = description
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| v.causality == Some(Causality::Input))
+            .filter_map(|v| match &v.kind {
+                VariableKind::Real(r) => Some((v.value_reference, r.start.unwrap_or(0.0))),
+                _ => None,
             })
-        }
+            .collect();
+        // SAFETY: handle is live; the names are FMI 2.0 functions of these types.
+        let api = unsafe { Fmi2Api::load(|name| libc::dlsym(handle, name.as_ptr()))? };
+        Ok(Library {
+            api,
+            library_path: so,
+            _handle: handle,
+            guid: CString::new(description.guid.clone()).unwrap(),
+            outputs,
+            inputs,
+            description,
+        })
     }
 
     fn variable(&self, name: &str) -> Result<&model_description::ScalarVariable, String> {
@@ -166,10 +126,10 @@ impl Library {
                 VariableKind::Real(_) => {
                     let x: f64 = value.parse().map_err(|e| bad(format!("{e}")))?;
                     if !read_back {
-                        return status((self.set_real)(c, vr.as_ptr(), 1, &x), "fmi2SetReal");
+                        return status((self.api.set_real)(c, vr.as_ptr(), 1, &x), "fmi2SetReal");
                     }
                     let mut back = f64::NAN;
-                    status((self.get_real)(c, vr.as_ptr(), 1, &mut back), "fmi2GetReal")?;
+                    status((self.api.get_real)(c, vr.as_ptr(), 1, &mut back), "fmi2GetReal")?;
                     if back != x {
                         return differs(back.to_string());
                     }
@@ -177,10 +137,10 @@ impl Library {
                 VariableKind::Integer(_) | VariableKind::Enumeration(_) => {
                     let x: i32 = value.parse().map_err(|e| bad(format!("{e}")))?;
                     if !read_back {
-                        return status((self.set_integer)(c, vr.as_ptr(), 1, &x), "fmi2SetInteger");
+                        return status((self.api.set_integer)(c, vr.as_ptr(), 1, &x), "fmi2SetInteger");
                     }
                     let mut back = i32::MIN;
-                    status((self.get_integer)(c, vr.as_ptr(), 1, &mut back), "fmi2GetInteger")?;
+                    status((self.api.get_integer)(c, vr.as_ptr(), 1, &mut back), "fmi2GetInteger")?;
                     if back != x {
                         return differs(back.to_string());
                     }
@@ -188,10 +148,10 @@ impl Library {
                 VariableKind::Boolean(_) => {
                     let x = crate::measure::parse_bool(value).map_err(bad)? as fmi2Boolean;
                     if !read_back {
-                        return status((self.set_boolean)(c, vr.as_ptr(), 1, &x), "fmi2SetBoolean");
+                        return status((self.api.set_boolean)(c, vr.as_ptr(), 1, &x), "fmi2SetBoolean");
                     }
                     let mut back = -1;
-                    status((self.get_boolean)(c, vr.as_ptr(), 1, &mut back), "fmi2GetBoolean")?;
+                    status((self.api.get_boolean)(c, vr.as_ptr(), 1, &mut back), "fmi2GetBoolean")?;
                     if back != x {
                         return differs(back.to_string());
                     }
@@ -206,6 +166,22 @@ impl Library {
     /// `settings` (name, value) applied between fmi2Instantiate and
     /// fmi2SetupExperiment and read back in Initialization Mode.
     pub fn initialized_instance(&self, name: &str, settings: &[(String, String)]) -> Result<Instance<'_>, String> {
+        self.initialized_as(name, settings, FMI2_CO_SIMULATION)
+    }
+
+    /// The value reference of the variable `name`.
+    pub fn value_reference(&self, name: &str) -> Result<u32, String> {
+        Ok(self.variable(name)?.value_reference)
+    }
+
+    /// As [`Library::initialized_instance`] for `kind` (fmi2CoSimulation or
+    /// fmi2ModelExchange; an ME instance is left in Continuous-Time Mode).
+    pub fn initialized_as(
+        &self,
+        name: &str,
+        settings: &[(String, String)],
+        kind: fmi2Type,
+    ) -> Result<Instance<'_>, String> {
         let functions = Box::new(fmi2CallbackFunctions {
             logger: logger(),
             allocate_memory: None,
@@ -216,15 +192,7 @@ impl Library {
         let name = CString::new(name).unwrap();
         // SAFETY: valid strings and callbacks that outlive the instance.
         let c = unsafe {
-            (self.instantiate)(
-                name.as_ptr(),
-                FMI2_CO_SIMULATION,
-                self.guid.as_ptr(),
-                std::ptr::null(),
-                &*functions,
-                0,
-                0,
-            )
+            (self.api.instantiate)(name.as_ptr(), kind, self.guid.as_ptr(), std::ptr::null(), &*functions, 0, 0)
         };
         if c.is_null() {
             return Err("fmi2Instantiate failed".into());
@@ -237,12 +205,17 @@ impl Library {
             for (n, v) in settings {
                 self.set_or_check(c, n, v, false)?;
             }
-            ok((self.setup)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")?;
-            ok((self.enter)(c), "fmi2EnterInitializationMode")?;
+            ok((self.api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment")?;
+            ok((self.api.enter_initialization_mode)(c), "fmi2EnterInitializationMode")?;
             for (n, v) in settings {
                 self.set_or_check(c, n, v, true)?;
             }
-            ok((self.exit)(c), "fmi2ExitInitializationMode")?;
+            ok((self.api.exit_initialization_mode)(c), "fmi2ExitInitializationMode")?;
+            if kind == FMI2_MODEL_EXCHANGE {
+                let mut info = fmi2EventInfo::default();
+                ok((self.api.new_discrete_states)(c, &mut info), "fmi2NewDiscreteStates")?;
+                ok((self.api.enter_continuous_time_mode)(c), "fmi2EnterContinuousTimeMode")?;
+            }
         }
         Ok(inst)
     }
@@ -263,8 +236,8 @@ impl Instance<'_> {
     pub fn step_and_read(&mut self, t: f64, h: f64) -> fmi2Status {
         // SAFETY: live instance; the arrays have outputs.len() elements.
         unsafe {
-            let s = (self.lib.do_step)(self.c, t, h, 1);
-            let g = (self.lib.get_real)(
+            let s = (self.lib.api.do_step)(self.c, t, h, 1);
+            let g = (self.lib.api.get_real)(
                 self.c,
                 self.lib.outputs.as_ptr(),
                 self.lib.outputs.len(),
@@ -275,9 +248,47 @@ impl Instance<'_> {
     }
 }
 
+impl Instance<'_> {
+    /// The closed-loop call pattern of a master: set `values` of the inputs
+    /// `vrs` (in one fmi2SetReal, or one call per input), fmi2DoStep, then
+    /// fmi2GetReal of the one output `out` the other FMU needs.
+    #[inline]
+    pub fn set_step_get(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        one_by_one: bool,
+        t: f64,
+        h: f64,
+        out: u32,
+    ) -> fmi2Status {
+        let api = &self.lib.api;
+        // SAFETY: live instance; the arrays have the lengths passed.
+        unsafe {
+            let mut worst = 0;
+            if one_by_one {
+                for (vr, v) in vrs.iter().zip(values) {
+                    worst = worst.max((api.set_real)(self.c, vr, 1, v));
+                }
+            } else {
+                worst = (api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr());
+            }
+            worst = worst.max((api.do_step)(self.c, t, h, 1));
+            worst.max((api.get_real)(self.c, &out, 1, self.outputs.as_mut_ptr()))
+        }
+    }
+
+    /// One fmi2GetDerivatives of a Model Exchange instance into `dx`.
+    #[inline]
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> fmi2Status {
+        // SAFETY: live instance; dx has dx.len() elements.
+        unsafe { (self.lib.api.get_derivatives)(self.c, dx.as_mut_ptr(), dx.len()) }
+    }
+}
+
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
         // SAFETY: live instance, freed once.
-        unsafe { (self.lib.free)(self.c) };
+        unsafe { (self.lib.api.free_instance)(self.c) };
     }
 }

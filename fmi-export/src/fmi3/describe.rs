@@ -6,7 +6,8 @@
 //! entries (`<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>`)
 //! refer to value references, not indices; `derivative` names the state's
 //! value reference; the one independent variable `time` is declared
-//! ([`time_value_reference`]); `<EnumerationType>` in TypeDefinitions.
+//! (added where the table has none, with the event indicators' variables:
+//! [`Extras`]); `<EnumerationType>` in TypeDefinitions.
 
 use crate::describe::enumeration_types;
 use crate::logging::CATEGORIES;
@@ -17,19 +18,42 @@ use model_description::float;
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
-/// The value reference of the independent variable `time` (FMI 3.0 requires
-/// exactly one independent variable): 0 where the table leaves it free (as
-/// in the Reference FMUs), else one above the table's largest.
-pub fn time_value_reference<M>(vars: &[Variable<M>]) -> u32 {
-    if vars.iter().all(|v| v.value_reference != 0) {
-        0
-    } else {
-        vars.iter().map(|v| v.value_reference).max().unwrap_or(0) + 1
-    }
+/// The variables an FMI 3.0 description needs beyond the table: the one
+/// independent variable `time` (FMI 3.0 requires exactly one) where the
+/// table declares none, and one Float64 per event indicator (FMI 3.0
+/// ModelStructure/EventIndicator refers to a variable). fmi3GetFloat64
+/// reads them from the instance (its time, `event_indicators`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Extras {
+    /// The value reference of the added `time`: 0 where the table leaves it
+    /// free (as in the Reference FMUs), else one above the table's largest.
+    /// `None` when the table has its own independent variable.
+    pub time: Option<u32>,
+    /// The value references of the event indicators' variables, after the table's (and `time`'s).
+    pub indicators: Vec<u32>,
 }
 
-/// The name of the independent variable.
+pub fn extras<M: FmuModel>(vars: &[Variable<M>]) -> Extras {
+    let mut next = vars.iter().map(|v| v.value_reference + 1).max().unwrap_or(0);
+    let time = if vars.iter().any(|v| v.causality == Causality::Independent) {
+        None
+    } else if vars.iter().all(|v| v.value_reference != 0) {
+        Some(0)
+    } else {
+        next += 1;
+        Some(next - 1)
+    };
+    let indicators = (next..).take(M::EVENT_INDICATORS).collect();
+    Extras { time, indicators }
+}
+
+/// The name of the added independent variable.
 pub const TIME_NAME: &str = "time";
+
+/// The name of the added variable of event indicator `k` (0-based).
+pub fn indicator_name(k: usize) -> String {
+    format!("event_indicator_{}", k + 1)
+}
 
 /// An attribute value with XML's special characters escaped (also
 /// whitespace characters that attribute normalisation would fold).
@@ -232,11 +256,13 @@ pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> 
     );
 
     x += "  <ModelVariables>\n";
-    let _ = writeln!(
-        x,
-        "    <Float64 name=\"{TIME_NAME}\" valueReference=\"{}\" causality=\"independent\" variability=\"continuous\" unit=\"s\" description=\"Simulation time\"/>",
-        time_value_reference(vars)
-    );
+    let extra = extras::<M>(vars);
+    if let Some(vr) = extra.time {
+        let _ = writeln!(
+            x,
+            "    <Float64 name=\"{TIME_NAME}\" valueReference=\"{vr}\" causality=\"independent\" variability=\"continuous\" unit=\"s\" description=\"Simulation time\"/>"
+        );
+    }
     for v in vars {
         let mut a = Attrs::new();
         a.add("name", v.name)
@@ -275,6 +301,14 @@ pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> 
         };
         let _ = writeln!(x, "    <{element}{}/>", a.0);
     }
+    for (k, vr) in extra.indicators.iter().enumerate() {
+        let _ = writeln!(
+            x,
+            "    <Float64 name=\"{}\" valueReference=\"{vr}\" causality=\"local\" variability=\"continuous\" initial=\"calculated\" description=\"Event indicator {} (fmi3GetEventIndicators)\"/>",
+            indicator_name(k),
+            k + 1
+        );
+    }
     x += "  </ModelVariables>\n";
 
     // ModelStructure, in the XSD's order: outputs, state derivatives (their
@@ -288,6 +322,9 @@ pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> 
     }
     for v in vars.iter().filter(|v| v.is_initial_unknown()) {
         unknown(&mut x, "InitialUnknown", vars, v, v.initial_depends_on.unwrap_or_default());
+    }
+    for vr in &extra.indicators {
+        let _ = writeln!(x, "    <EventIndicator valueReference=\"{vr}\"/>");
     }
     x += "  </ModelStructure>\n";
     x += "</fmiModelDescription>\n";

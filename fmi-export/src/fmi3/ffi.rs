@@ -296,15 +296,21 @@ fn check_types<M: FmuModel>(
 ) -> CallResult {
     for &vr in vrs {
         let Some(var) = inst.info.variable(vr) else {
-            let time_vr = super::describe::time_value_reference(inst.info.variables());
-            let msg = match time {
-                _ if vr != time_vr => format!("{f}: unknown value reference {vr}"),
-                Time::Readable => continue,
-                Time::NotSettable => format!(
-                    "{f}: cannot set 'time' (value reference {vr}): it is the independent variable \
-                     (fmi3EnterInitializationMode, fmi3SetTime and fmi3DoStep advance it)"
+            let extras = super::describe::extras::<M>(inst.info.variables());
+            let name = match extras.indicators.iter().position(|&r| r == vr) {
+                Some(k) => Some(super::describe::indicator_name(k)),
+                None => (extras.time == Some(vr)).then(|| super::describe::TIME_NAME.to_string()),
+            };
+            let msg = match (name, time) {
+                (None, _) => format!("{f}: unknown value reference {vr}"),
+                (Some(_), Time::Readable) => continue,
+                (Some(n), Time::NotSettable) => format!(
+                    "{f}: cannot set '{n}' (value reference {vr}): it is computed by the FMU \
+                     (time: fmi3EnterInitializationMode, fmi3SetTime and fmi3DoStep advance it)"
                 ),
-                Time::OtherType => format!("{f}: variable 'time' (value reference {vr}) is Float64, not {what}"),
+                (Some(n), Time::OtherType) => {
+                    format!("{f}: variable '{n}' (value reference {vr}) is Float64, not {what}")
+                }
             };
             return Err(inst.fail(Status::Error, &msg));
         };
@@ -443,11 +449,17 @@ pub unsafe fn get_float64<M: FmuModel>(
                 if v.iter().all(|&r| info.real_getter(r).is_some()) {
                     return i.get_real(v, o);
                 }
+                let extras = super::describe::extras::<M>(info.variables());
                 for (slot, &r) in o.iter_mut().zip(v) {
                     if info.variable(r).is_some() {
                         i.get_real(&[r], std::slice::from_mut(slot))?;
+                    } else if let Some(k) = extras.indicators.iter().position(|&x| x == r) {
+                        i.refresh_outputs();
+                        let mut z = vec![0.0; M::EVENT_INDICATORS];
+                        i.model.event_indicators(&mut z);
+                        *slot = z[k];
                     } else {
-                        // check_types let only `time` through.
+                        // check_types let only the added `time` through.
                         *slot = i.time();
                     }
                 }
@@ -862,8 +874,8 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 // ---------------------------------------------------------------------------
 
 /// fmi3DoStep: the core's communication step; the FMI 3.0 outputs say
-/// whether the model asked to stop (then the status is fmi3Discard, as
-/// fmi2DoStep's, and lastSuccessfulTime the time reached). Events are
+/// whether the model asked to stop (then the status is fmi3OK with
+/// terminateSimulation, lastSuccessfulTime the time reached). Events are
 /// handled inside the step (no Event Mode), and it never returns early.
 ///
 /// # Safety
@@ -898,7 +910,13 @@ pub unsafe fn do_step<M: FmuModel>(
             *early_return = FMI3_FALSE;
             *terminate_simulation = to_c_bool(inst.terminate_requested());
             *last_successful_time = inst.time();
-            result
+            match result {
+                // The model asked to stop: as the Reference FMUs' fmi3DoStep,
+                // fmi3OK with terminateSimulation (fmi2DoStep says fmi2Discard);
+                // the instance is in Step Discarded, where fmi3Terminate follows.
+                Err(Status::Discard) if inst.terminate_requested() => Ok(()),
+                other => other,
+            }
         })
     }
 }

@@ -314,7 +314,7 @@ fn do_step_equals_fmi2_bit_for_bit_and_reports_its_outputs_and_time() {
         assert_eq!(y3[2], t, "time");
     }
     unsafe { fmi2::fmi2FreeInstance(c2) };
-    h.expect(h.set_f64(&[VR_TIME], &[1.0]), ERROR, &["cannot set 'time'", "independent"]);
+    h.expect(h.set_f64(&[VR_TIME], &[1.0]), ERROR, &["cannot set 'time'", "computed by the FMU"]);
 }
 
 #[test]
