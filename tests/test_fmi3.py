@@ -22,7 +22,7 @@ from auv_fmu import master
 REPO_ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = REPO_ROOT / "target" / "fmu"
 FMI3_DIR = FMU_DIR / "fmi3"
-MODELS = ("AuvDepthPlant", "NnDepthController")
+MODELS = ("AuvDepthPlant", "NnDepthController", "Dahlquist", "VanDerPol", "BouncingBall", "Stair")
 
 
 def _path(directory, model):
@@ -87,8 +87,15 @@ def test_fmi3_description_has_the_fmi2_variables_and_structure(model):
     types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "Enumeration": "Enumeration"}
     (time,) = [v for v in md3.modelVariables if v.causality == "independent"]
     assert (time.name, time.unit) == ("time", "s")
-    assert time.valueReference not in {v.valueReference for v in md2.modelVariables}
-    v3 = {v.name: v for v in md3.modelVariables if v.causality != "independent"}
+    own = [v.name for v in md2.modelVariables if v.causality == "independent"]
+    added = {time.name} if not own else set()
+    if not own:  # FMI 3.0 requires one: added where the table has none
+        assert time.valueReference not in {v.valueReference for v in md2.modelVariables}
+    # One Float64 per event indicator, after the table's variables.
+    indicators = [v.name for v in md3.modelVariables if v.name.startswith("event_indicator_")]
+    assert indicators == [f"event_indicator_{k + 1}" for k in range(md2.numberOfEventIndicators)]
+    assert [u.variable.name for u in md3.eventIndicators] == indicators
+    v3 = {v.name: v for v in md3.modelVariables if v.name not in added | set(indicators)}
     assert list(v3) == [v.name for v in md2.modelVariables]
     for v in md2.modelVariables:
         w = v3[v.name]
@@ -105,6 +112,8 @@ def test_fmi3_description_has_the_fmi2_variables_and_structure(model):
         assert w.start == v.start, v.name
         if v.derivative is not None:
             assert w.derivative.name == v.derivative.name
+        else:
+            assert w.derivative is None
     for kind in ("outputs", "derivatives", "initialUnknowns"):
         u2, u3 = getattr(md2, kind), getattr(md3, kind)
         assert [u.variable.name for u in u3] == [u.variable.name for u in u2], kind
@@ -277,3 +286,70 @@ def test_a_fmi3_instance_is_not_an_fmi2_one(plant3, tmp_path):
     fmu.doStep(0.0, 0.01)  # the instance itself is unharmed
     fmu.freeInstance()
     shutil.rmtree(fmu.unzipDirectory, ignore_errors=True)
+
+
+# ---------------------------------------------------------------------------
+# The ported Reference FMUs (examples/) as FMI 3.0
+# ---------------------------------------------------------------------------
+
+PORTS = ("Dahlquist", "VanDerPol", "BouncingBall", "Stair")
+
+
+@pytest.mark.parametrize("model", PORTS)
+def test_fmi3_port_co_simulation_equals_fmi2_and_the_reference(model):
+    """The reference CSVs of examples/<crate>/tests/data (FMI 2.0 and 3.0 Reference FMUs give the
+    same results), through the FMI 3.0 API, and bit for bit the FMI 2.0 run of the same binary
+    (Stair: the model stops at t = 9 s, fmi3DoStep says so with terminateSimulation)."""
+    import test_reference_ports as ports
+
+    names, data = ports.reference(model)
+    md = read_model_description(_path(FMI3_DIR, model))
+    kw = dict(fmi_type="CoSimulation", stop_time=float(md.defaultExperiment.stopTime),
+              output_interval=float(md.defaultExperiment.stepSize), output=names[1:])
+    r3 = simulate_fmu(_path(FMI3_DIR, model), **kw)
+    r2 = simulate_fmu(_path(FMU_DIR, model), **kw)
+    errors = ports.max_errors(r3, names, data)
+    print(model, "FMI 3.0 CS", errors)
+    assert max(errors.values()) <= ports.TOL, errors
+    for n in names:
+        assert np.array_equal(r3[n], r2[n]), n
+
+
+@pytest.mark.parametrize("model", PORTS)
+def test_fmi3_port_model_exchange_with_fmpys_euler_equals_fmi2_and_the_reference(model):
+    import test_reference_ports as ports
+
+    names, data = ports.reference(model)
+    md = read_model_description(_path(FMI3_DIR, model))
+    h = ports.SOLVER_STEP[model]
+    kw = dict(fmi_type="ModelExchange", solver="Euler", stop_time=float(md.defaultExperiment.stopTime),
+              step_size=h, output_interval=h, record_events=False, output=names[1:])
+    r3 = simulate_fmu(_path(FMI3_DIR, model), **kw)
+    r2 = simulate_fmu(_path(FMU_DIR, model), **kw)
+    assert len(r3) == len(r2)
+    for n in names:
+        assert np.array_equal(r3[n], r2[n]), n
+    every = round(float(md.defaultExperiment.stepSize) / h)
+    r3 = r3[::every]
+    if model == "Stair":
+        data = data[:-1]  # FMPy stops at the terminating event without recording it
+    errors = ports.max_errors(r3, names, data)
+    print(model, "FMI 3.0 ME Euler", errors)
+    assert max(errors.values()) <= ports.TOL, errors
+
+
+def test_bouncing_ball_event_indicator_is_readable_as_its_variable(tmp_path):
+    md = read_model_description(_path(FMI3_DIR, "BouncingBall"))
+    unzipped = extract(_path(FMI3_DIR, "BouncingBall"), unzipdir=str(tmp_path / "bb"))
+    fmu = FMU3Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="BouncingBall", instanceName="bb")
+    fmu.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()
+    fmu.enterContinuousTimeMode()
+    z = (ctypes.c_double * 1)()
+    fmu.getEventIndicators(z, 1)
+    assert fmu.getFloat64([vr["event_indicator_1"]]) == list(z) == fmu.getFloat64([vr["h"]]) == [1.0]
+    with pytest.raises(Exception):
+        fmu.setFloat64([vr["event_indicator_1"]], [0.5])
+    fmu.freeInstance()
