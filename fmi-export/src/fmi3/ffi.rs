@@ -221,10 +221,23 @@ pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Stat
     unsafe { with_instance::<M>(c, "fmi3ExitInitializationMode", |i| i.exit_initialization_mode()) }
 }
 
+/// fmi3EnterEventMode.
+///
 /// # Safety
 /// `c` as for [`free_instance`].
 pub unsafe fn enter_event_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
-    unsafe { with_instance::<M>(c, "fmi3EnterEventMode", |i| i.enter_event_mode()) }
+    const F: &str = "fmi3EnterEventMode";
+    unsafe {
+        with_instance::<M>(c, F, |i| {
+            // FMI 3.0 section 3.2: from Continuous-Time Mode (or Step Mode with
+            // eventModeUsed) only; the core, like FMI 2.0 here, also takes it in Event Mode.
+            if i.state() == MachineState::EventMode {
+                let msg = format!("{F}: illegal call sequence (instance is in state EventMode)");
+                return Err(i.fail(Status::Error, &msg));
+            }
+            i.enter_event_mode()
+        })
+    }
 }
 
 /// # Safety
