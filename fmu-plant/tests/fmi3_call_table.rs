@@ -170,10 +170,8 @@ fn reach(i: Interface, s: St) -> Option<Inst> {
     assert!(!c.is_null());
     let mut inst = Inst { log, c, x: [0.0; NX] };
     let ok = |st: fmi3Status, what: &str| assert_eq!(st, OK, "reaching {s:?} in {i:?}: {what}");
-    let occurs = match (i, s) {
-        (Interface::Me, St::StepMode) | (Interface::Cs, St::EventMode | St::ContinuousTimeMode) => false,
-        _ => true,
-    };
+    let occurs =
+        !matches!((i, s), (Interface::Me, St::StepMode) | (Interface::Cs, St::EventMode | St::ContinuousTimeMode));
     if !occurs {
         return None;
     }
