@@ -346,11 +346,16 @@ pub fn documentation_html<M: FmuModel>() -> String {
     let id = M::MODEL_IDENTIFIER;
     let note = format!(
         "<p>FMI 3.0 {interfaces}, instantiationToken <code>{guid}</code>. Binaries: \
-         <code>binaries/x86_64-linux/{id}.so</code>. The binary also exports the FMI 2.0 API; \
-         Enumerations are read and written with fmi3GetInt64/fmi3SetInt64, Integers with fmi3GetInt32/fmi3SetInt32.</p>\n<p>FMI 2.0 co-simulation, GUID",
+         <code>binaries/x86_64-linux/{id}.so</code> (the same library also exports the FMI 2.0 API). \
+         Enumerations are read and written with fmi3GetInt64/fmi3SetInt64, Integers with \
+         fmi3GetInt32/fmi3SetInt32, Reals with fmi3GetFloat64/fmi3SetFloat64.</p>",
         guid = M::info().guid
     );
-    page.replacen("<p>FMI 2.0 co-simulation, GUID", &note, 1)
+    // The FMI 2.0 page's first paragraph names its interface, GUID and binary folder.
+    match page.find("<p>FMI 2.0").and_then(|a| page[a..].find("</p>").map(|b| (a, a + b + 4))) {
+        Some((a, b)) => format!("{}{note}{}", &page[..a], &page[b..]),
+        None => page,
+    }
 }
 
 /// Write the FMI 3.0 modelDescription.xml, documentation and parameter sets into `dir`.

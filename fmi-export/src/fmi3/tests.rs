@@ -581,3 +581,11 @@ fn setting_debug_logging_accepts_known_categories_only() {
     );
     let _ = DISCARD;
 }
+
+#[test]
+fn documentation_names_the_fmi3_interfaces_token_and_folder() {
+    let page = super::describe::documentation_html::<Decay>();
+    assert!(page.contains("FMI 3.0 Co-Simulation, instantiationToken"), "{page}");
+    assert!(page.contains(&Decay::info().guid) && page.contains("binaries/x86_64-linux/Decay.so"));
+    assert!(!page.contains("binaries/linux64"), "the FMI 2.0 paragraph is replaced");
+}
