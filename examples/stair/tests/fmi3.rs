@@ -3,7 +3,6 @@
 //! and lastSuccessfulTime = 9 s (as the Reference FMUs' fmi3DoStep); the
 //! instance then accepts fmi3Terminate.
 
-use fmi_export::fmi3::types::*;
 use fmi_export::FmuModel;
 use stair::__fmi3_exports::*;
 use stair::Stair;
