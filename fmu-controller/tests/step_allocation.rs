@@ -7,21 +7,35 @@
 use fmi_export::FmuModel;
 use fmu_controller::{NnDepthController, DEPTH, PITCH_CASCADE};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static CALLS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Per thread: the test harness's own threads (output capture, the
+    // "running for over 60 seconds" notice) may allocate meanwhile. A const
+    // Cell needs no lazy initialisation, so counting allocates nothing.
+    static CALLS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn calls() -> usize {
+    CALLS.with(Cell::get)
+}
+
+fn count() {
+    CALLS.with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        CALLS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
         unsafe { System.dealloc(p, layout) }
     }
     unsafe fn realloc(&self, p: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        CALLS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(p, layout, size) }
     }
 }
@@ -41,7 +55,7 @@ fn do_step_and_output_updates_do_not_allocate() {
         c.update_initial_unknowns();
         c.exit_initialization(0.0).unwrap();
         c.update_outputs();
-        let before = CALLS.load(Ordering::SeqCst);
+        let before = calls();
         let mut t = 0.0;
         for i in 0..2000 {
             c.sensors.y_e = 0.01 * i as f64;
@@ -51,7 +65,7 @@ fn do_step_and_output_updates_do_not_allocate() {
             c.do_step(t, h).unwrap();
             t += h;
         }
-        assert_eq!(CALLS.load(Ordering::SeqCst) - before, 0, "structure {structure}: do_step allocated");
+        assert_eq!(calls() - before, 0, "structure {structure}: do_step allocated");
         assert!(c.adaptive.network.norms().1 > 0.0, "the network must have adapted");
     }
 }
