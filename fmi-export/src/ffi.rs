@@ -32,11 +32,14 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Run `f` on the instance behind `c`.
+/// Run `f` on the instance behind `c`. Inlined into each C function (with
+/// `f`): the checks are a NULL test and two compares, and `catch_unwind`
+/// costs nothing unless something panics.
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M`
 /// and not yet freed.
+#[inline(always)]
 unsafe fn with_instance<M: FmuModel>(
     c: fmi2Component,
     function: &str,
@@ -52,17 +55,29 @@ unsafe fn with_instance<M: FmuModel>(
     if !unsafe { header_matches(c, INSTANCE_MAGIC, model_tag::<M>()) } {
         return Status::Error.to_c();
     }
-    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *raw })));
-    match result {
+    match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *raw }))) {
         Ok(Ok(())) => Status::Ok.to_c(),
         Ok(Err(status)) => status.to_c(),
-        Err(payload) => {
-            let msg = format!("{function}: internal error (panic: {})", panic_message(&*payload));
-            // Best effort: the instance may be inconsistent, so it becomes fatal.
-            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { &mut *raw }.fail(Status::Fatal, &msg)));
-            Status::Fatal.to_c()
-        }
+        // SAFETY: raw is the live instance checked above.
+        Err(payload) => unsafe { panicked(raw, function, payload) },
     }
+}
+
+/// A call panicked: log it and make the instance fatal.
+///
+/// # Safety
+/// `raw` must point to a live instance.
+#[cold]
+#[inline(never)]
+unsafe fn panicked<M: FmuModel>(
+    raw: *mut Instance<M>,
+    function: &str,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi2Status {
+    let msg = format!("{function}: internal error (panic: {})", panic_message(&*payload));
+    // Best effort: the instance may be inconsistent, so it becomes fatal.
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { &mut *raw }.fail(Status::Fatal, &msg)));
+    Status::Fatal.to_c()
 }
 
 /// A slice from a C array, or an error naming the argument when it is NULL

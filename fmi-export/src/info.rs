@@ -3,10 +3,37 @@
 
 use crate::describe;
 use crate::model::FmuModel;
-use crate::variables::Variable;
+use crate::variables::{Access, SetPhase, Variable};
 
 /// The getter of a Real variable.
 type RealGetter<M> = fn(&M) -> f64;
+
+/// A Real variable with a setter, as the fast path of fmi2SetReal needs it:
+/// the phases in which it may be set ([`SetPhase::bit`]) and its range
+/// (infinite where the table gives none).
+pub struct RealSetter<M> {
+    pub set: fn(&mut M, f64),
+    pub phases: u8,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl<M> Clone for RealSetter<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<M> Copy for RealSetter<M> {}
+
+impl<M> RealSetter<M> {
+    /// Whether `x` may be written in `phase`: what the general path of
+    /// fmi2SetReal accepts (finite, settable now, within the range).
+    #[inline]
+    pub fn accepts(&self, phase: SetPhase, x: f64) -> bool {
+        self.phases & phase.bit() != 0 && x.is_finite() && x >= self.min && x <= self.max
+    }
+}
 
 pub struct ModelInfo<M: FmuModel> {
     variables: Vec<Variable<M>>,
@@ -15,6 +42,9 @@ pub struct ModelInfo<M: FmuModel> {
     /// `real_getters[vr]`: the getter of the Real variable `vr` (the fast
     /// path of fmi2GetReal); `None` for other types and unused references.
     real_getters: Vec<Option<RealGetter<M>>>,
+    /// `real_setters[vr]`: the settable Real variable `vr` (the fast path
+    /// of fmi2SetReal); `None` for other types, read-only and unused references.
+    real_setters: Vec<Option<RealSetter<M>>>,
     pub guid: String,
     pub xml: String,
 }
@@ -32,13 +62,19 @@ impl<M: FmuModel> ModelInfo<M> {
             by_vr[v.value_reference as usize] = i as u32 + 1;
         }
         let mut real_getters = vec![None; max_vr + 1];
+        let mut real_setters = vec![None; max_vr + 1];
         for v in &variables {
-            if let crate::variables::Access::Real { get, .. } = v.access {
+            if let Access::Real { get, set } = v.access {
                 real_getters[v.value_reference as usize] = Some(get);
+                if let (Some(set), None) = (set, v.enumeration) {
+                    let phases = SetPhase::ALL.iter().filter(|&&p| v.settable(p)).fold(0, |bits, p| bits | p.bit());
+                    let (min, max) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
+                    real_setters[v.value_reference as usize] = Some(RealSetter { set, phases, min, max });
+                }
             }
         }
         let (guid, xml) = describe::guid_and_xml::<M>(&variables);
-        ModelInfo { variables, by_vr, real_getters, guid, xml }
+        ModelInfo { variables, by_vr, real_getters, real_setters, guid, xml }
     }
 
     pub fn variables(&self) -> &[Variable<M>] {
@@ -58,6 +94,11 @@ impl<M: FmuModel> ModelInfo<M> {
         self.real_getters.get(vr as usize).copied().flatten()
     }
 
+    #[inline]
+    pub fn real_setter(&self, vr: u32) -> Option<RealSetter<M>> {
+        self.real_setters.get(vr as usize).copied().flatten()
+    }
+
     pub fn by_name(&self, name: &str) -> Option<&Variable<M>> {
         self.variables.iter().find(|v| v.name == name)
     }
@@ -73,4 +114,37 @@ macro_rules! model_info {
             INFO.get_or_init(|| $crate::ModelInfo::build(<$ty as $crate::FmuModel>::variable_table()))
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::test_model::Decay;
+    use crate::variables::{Access, SetPhase};
+    use crate::FmuModel;
+
+    /// The fast path of fmi2SetReal accepts exactly what the general path
+    /// accepts: a Real with a setter, settable in the phase, finite, in range.
+    #[test]
+    fn real_setters_accept_what_the_variable_accepts() {
+        let info = Decay::info();
+        let values = [-1.0, 0.0, 0.5, 1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        let mut fast_accepted = 0;
+        for v in info.variables() {
+            for phase in SetPhase::ALL {
+                for x in values {
+                    let general = matches!(v.access, Access::Real { set: Some(_), .. })
+                        && v.settable(phase)
+                        && x.is_finite()
+                        && v.check_value(x).is_ok();
+                    let fast = info.real_setter(v.value_reference).is_some_and(|s| s.accepts(phase, x));
+                    assert_eq!(fast, general, "{} = {x} in {phase:?}", v.name);
+                    fast_accepted += fast as usize;
+                }
+            }
+        }
+        // a rejects -1 (min 0); u and gain are settable while stepping.
+        assert!(fast_accepted > 20, "{fast_accepted}");
+        assert!(info.real_setter(3).is_none(), "the output x has no setter");
+        assert!(info.real_setter(99).is_none());
+    }
 }

@@ -118,23 +118,32 @@ impl<M: FmuModel> Instance<M> {
         self.logger.log(&self.name, Status::Ok, message);
     }
 
-    /// Check the call sequence; the error names the function.
+    /// Check the call sequence; the error names the function. Inlined: with
+    /// `function` a constant it is one mask test and one compare.
+    #[inline]
     pub fn begin(&mut self, function: Function, name: &str) -> CallResult {
-        if function.allows(self.state) {
-            let wrong_interface = match self.interface {
-                Interface::CoSimulation => function.model_exchange_only(),
-                Interface::ModelExchange => function.co_simulation_only(),
-            };
-            if wrong_interface {
-                let msg = format!("{name}: not available in an instance created for {:?}", self.interface);
-                return Err(self.fail(Status::Error, &msg));
-            }
+        let wrong_interface = match self.interface {
+            Interface::CoSimulation => function.model_exchange_only(),
+            Interface::ModelExchange => function.co_simulation_only(),
+        };
+        if function.allows(self.state) && !wrong_interface {
             Ok(())
         } else {
-            let msg = format!("{name}: illegal call sequence (instance is in state {:?})", self.state);
-            // fail() leaves a fatal instance fatal.
-            Err(self.fail(Status::Error, &msg))
+            Err(self.refuse(function, name))
         }
+    }
+
+    /// Why `begin` refused the call: logged, and the instance goes to the error state.
+    #[cold]
+    #[inline(never)]
+    fn refuse(&mut self, function: Function, name: &str) -> Status {
+        let msg = if function.allows(self.state) {
+            format!("{name}: not available in an instance created for {:?}", self.interface)
+        } else {
+            // fail() leaves a fatal instance fatal.
+            format!("{name}: illegal call sequence (instance is in state {:?})", self.state)
+        };
+        self.fail(Status::Error, &msg)
     }
 
     fn error<T>(&mut self, message: String) -> CallResult<T> {
@@ -226,21 +235,30 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// Whether `t` is the instance's communication point (NaN and infinite
+    /// values fail the comparison).
+    #[inline]
+    fn at_communication_point(&self, t: f64) -> bool {
+        (t - self.time).abs() <= TIME_TOLERANCE * self.time.abs().max(1.0)
+    }
+
+    /// Whether a step to `t_next` stays within the stop time (if any).
+    #[inline]
+    fn before_stop_time(&self, t_next: f64) -> bool {
+        match self.stop_time {
+            Some(stop) => t_next <= stop + TIME_TOLERANCE * stop.abs().max(1.0),
+            None => true,
+        }
+    }
+
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         const F: &str = "fmi2DoStep";
         self.begin(Function::DoStep, F)?;
-        if !(h.is_finite() && h > 0.0) {
-            return self.error(format!("{F}: communication step size {h} must be positive and finite"));
-        }
-        let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
-        if !t.is_finite() || (t - self.time).abs() > tol {
-            return self
-                .error(format!("{F}: communication point {t} does not match the instance's time {}", self.time));
-        }
-        if let Some(stop) = self.stop_time {
-            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                return self.error(format!("{F}: step to {} passes the stop time {stop}", t + h));
-            }
+        // h positive and finite (NaN fails both), t the instance's time, t + h
+        // not past the stop time: the messages are composed off the hot path.
+        if !(h > 0.0 && h < f64::INFINITY && self.at_communication_point(t) && self.before_stop_time(t + h)) {
+            return Err(self.refuse_step(t, h));
         }
         // The model steps from outputs that match its inputs.
         self.refresh_outputs();
@@ -251,15 +269,40 @@ impl<M: FmuModel> Instance<M> {
                 self.time = t + h;
                 Ok(())
             }
-            Ok(StepEnd::Terminated) => {
+            other => Err(self.step_not_completed(t, other)),
+        }
+    }
+
+    /// Why fmi2DoStep refused its arguments (the first check that fails).
+    #[cold]
+    #[inline(never)]
+    fn refuse_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        let msg = if !(h.is_finite() && h > 0.0) {
+            format!("{F}: communication step size {h} must be positive and finite")
+        } else if !t.is_finite() || !self.at_communication_point(t) {
+            format!("{F}: communication point {t} does not match the instance's time {}", self.time)
+        } else {
+            format!("{F}: step to {} passes the stop time {}", t + h, self.stop_time.unwrap_or(f64::NAN))
+        };
+        self.fail(Status::Error, &msg)
+    }
+
+    /// A step that ended early (the model asked to stop) or failed.
+    #[cold]
+    #[inline(never)]
+    fn step_not_completed(&mut self, t: f64, end: Result<StepEnd, crate::model::ModelError>) -> Status {
+        const F: &str = "fmi2DoStep";
+        match end {
+            Ok(_) => {
                 // fmi2Discard: the step ended early at the solver's time,
                 // where the model asked to stop (fmi2GetBooleanStatus(fmi2Terminated)).
                 self.time = self.solver.time;
                 self.state = MachineState::StepFailed;
                 let msg = format!("{F}: the model requested termination at t = {}", self.solver.time);
-                Err(self.fail(Status::Discard, &msg))
+                self.fail(Status::Discard, &msg)
             }
-            Err(e) => self.error(format!("{F}: at t = {t}: {e}")),
+            Err(e) => self.fail(Status::Error, &format!("{F}: at t = {t}: {e}")),
         }
     }
 
@@ -317,26 +360,27 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// fmi2GetReal. The fast path (what masters ask for each step: every
+    /// reference a Real) is a table look-up and a call per value; anything
+    /// else takes the general path, which also reports what is wrong.
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        // Fast path: every reference a Real (what masters ask for each step).
         if Function::GetValues.allows(self.state) {
             self.refresh_outputs();
             let info = self.info;
-            let mut all = true;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.real_getter(vr) {
                     Some(get) => *slot = get(&self.model),
-                    None => {
-                        all = false;
-                        break;
-                    }
+                    None => return self.get_real_general(vrs, out),
                 }
             }
-            if all {
-                return Ok(());
-            }
+            return Ok(());
         }
-        // Otherwise the general path, which also reports what is wrong.
+        self.get_real_general(vrs, out)
+    }
+
+    #[inline(never)]
+    fn get_real_general(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
         self.get_values("fmi2GetReal", "Real", vrs, out, |a| match a {
             Access::Real { get, .. } => Some(*get),
             _ => None,
@@ -426,33 +470,32 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// fmi2SetReal. Fast path: every reference a settable Real and every
+    /// value acceptable (what masters send each step): check them all, then
+    /// write them all, without allocating. Otherwise the general path, which
+    /// also says what is wrong.
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        // Fast path: every reference a settable Real and every value
-        // acceptable (what masters send each step): check them all, then
-        // write them all, without allocating. Otherwise the general path,
-        // which also says what is wrong.
         if Function::SetValues.allows(self.state) {
             let phase = self.phase();
             let info = self.info;
-            let acceptable = |(&vr, &x): (&u32, &f64)| match info.variable(vr) {
-                Some(var) => {
-                    matches!(var.access, Access::Real { set: Some(_), .. })
-                        && x.is_finite()
-                        && var.settable(phase)
-                        && var.check_value(x).is_ok()
-                }
-                None => false,
-            };
+            let acceptable =
+                |(&vr, &x): (&u32, &f64)| info.real_setter(vr).is_some_and(|setter| setter.accepts(phase, x));
             if vrs.iter().zip(values).all(acceptable) {
                 for (&vr, &x) in vrs.iter().zip(values) {
-                    if let Some(Variable { access: Access::Real { set: Some(set), .. }, .. }) = info.variable(vr) {
-                        set(&mut self.model, x);
+                    if let Some(setter) = info.real_setter(vr) {
+                        (setter.set)(&mut self.model, x);
                     }
                 }
                 self.after_set();
                 return Ok(());
             }
         }
+        self.set_real_general(vrs, values)
+    }
+
+    #[inline(never)]
+    fn set_real_general(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         self.set_values(
             "fmi2SetReal",
             "Real",

@@ -9,6 +9,7 @@ use crate::model::{CoSimulation, FmuModel, ModelError};
 pub const MAX_SOLVER_STEPS: f64 = 1e6;
 
 /// Reference FMUs' `isClose`: equal within 1e-5, absolutely or relatively.
+#[inline]
 fn is_close(a: f64, b: f64) -> bool {
     const EPSILON: f64 = 1.0e-5;
     let d = (a - b).abs();
@@ -42,6 +43,8 @@ impl SolverState {
 pub struct Workspace {
     x0: Vec<f64>,
     x: Vec<f64>,
+    /// An RK4 stage's state.
+    stage: Vec<f64>,
     k1: Vec<f64>,
     k2: Vec<f64>,
     k3: Vec<f64>,
@@ -55,6 +58,7 @@ impl Workspace {
         Workspace {
             x0: vec![0.0; n],
             x: vec![0.0; n],
+            stage: vec![0.0; n],
             k1: vec![0.0; n],
             k2: vec![0.0; n],
             k3: vec![0.0; n],
@@ -100,6 +104,7 @@ fn non_finite() -> ModelError {
 /// Advance `model` from the communication point `t` by `h` with the
 /// method of `M::CO_SIMULATION`. On error the continuous states and the
 /// solver state are those at `t`.
+#[inline]
 pub fn communication_step<M: FmuModel>(
     model: &mut M,
     solver: &mut SolverState,
@@ -108,19 +113,39 @@ pub fn communication_step<M: FmuModel>(
     t: f64,
     h: f64,
 ) -> Result<StepEnd, ModelError> {
-    let saved = (solver.steps, solver.time);
-    model.continuous_states(&mut work.x0[..M::CONTINUOUS_STATES]);
-    let result = match M::CO_SIMULATION {
-        CoSimulation::ModelStep => model.do_step(t, h).map(|()| StepEnd::Completed),
-        CoSimulation::Rk4 { max_step } => rk4_step(model, solver, work, t, h, max_step),
+    match M::CO_SIMULATION {
+        // Euler saves the states for the rollback itself, once it takes a solver step.
         CoSimulation::Euler { step } => euler_step(model, solver, work, start_time, t + h, step),
-    };
-    if result.is_err() && M::CONTINUOUS_STATES > 0 {
-        model.set_continuous_states(&work.x0);
-        (solver.steps, solver.time) = saved;
-        model.set_time(solver.time);
+        CoSimulation::ModelStep if M::CONTINUOUS_STATES == 0 => model.do_step(t, h).map(|()| StepEnd::Completed),
+        method => {
+            let saved = save(model, solver, work);
+            let result = match method {
+                CoSimulation::Rk4 { max_step } => rk4_step(model, solver, work, t, h, max_step),
+                _ => model.do_step(t, h).map(|()| StepEnd::Completed),
+            };
+            if result.is_err() {
+                roll_back(model, solver, work, saved);
+            }
+            result
+        }
     }
-    result
+}
+
+/// The solver clock, with the continuous states copied into `work.x0`.
+#[inline]
+fn save<M: FmuModel>(model: &M, solver: &SolverState, work: &mut Workspace) -> (u64, f64) {
+    model.continuous_states(&mut work.x0[..M::CONTINUOUS_STATES]);
+    (solver.steps, solver.time)
+}
+
+/// Back to what [`save`] kept: the step failed.
+#[cold]
+fn roll_back<M: FmuModel>(model: &mut M, solver: &mut SolverState, work: &Workspace, saved: (u64, f64)) {
+    if M::CONTINUOUS_STATES > 0 {
+        model.set_continuous_states(&work.x0[..M::CONTINUOUS_STATES]);
+    }
+    (solver.steps, solver.time) = saved;
+    model.set_time(solver.time);
 }
 
 /// One communication step of a model outside an instance (for the models'
@@ -133,16 +158,28 @@ pub fn advance<M: FmuModel>(model: &mut M, t: f64, h: f64) -> Result<StepEnd, Mo
 }
 
 /// The fewest equal substeps of at most `max_step` covering `h`.
+#[inline]
 fn substeps(h: f64, max_step: f64) -> Result<f64, ModelError> {
     // Round so that h = 0.1 gives 10 substeps of 0.01, not 11 from 0.1/0.01 = 10.000000000000002.
-    let n = ((h / max_step) * (1.0 - 1e-12)).ceil().max(1.0);
+    let q = (h / max_step) * (1.0 - 1e-12);
+    let n = if q <= 1.0 {
+        // ceil(q).max(1.0) without the libm call, for the usual step of at most max_step.
+        1.0
+    } else {
+        q.ceil().max(1.0)
+    };
     if n > MAX_SOLVER_STEPS {
-        return Err(ModelError(format!(
-            "step {h} s is too long: more than {MAX_SOLVER_STEPS:e} internal steps of {max_step} s (use steps up to {} s)",
-            MAX_SOLVER_STEPS * max_step
-        )));
+        return Err(too_many_substeps(h, max_step));
     }
     Ok(n)
+}
+
+#[cold]
+fn too_many_substeps(h: f64, max_step: f64) -> ModelError {
+    ModelError(format!(
+        "step {h} s is too long: more than {MAX_SOLVER_STEPS:e} internal steps of {max_step} s (use steps up to {} s)",
+        MAX_SOLVER_STEPS * max_step
+    ))
 }
 
 /// `out = x + a d`, elementwise.
@@ -154,6 +191,7 @@ fn axpy(out: &mut [f64], x: &[f64], a: f64, d: &[f64]) {
 }
 
 /// Classical RK4 in equal substeps, the inputs held.
+#[inline]
 fn rk4_step<M: FmuModel>(
     model: &mut M,
     solver: &mut SolverState,
@@ -166,8 +204,9 @@ fn rk4_step<M: FmuModel>(
     let sub = h / n;
     // Slices of the model's constant length: the loops below unroll.
     let nx = M::CONTINUOUS_STATES;
-    let Workspace { x0, x, k1, k2, k3, k4, .. } = work;
-    let (x0, x, k1, k2, k3, k4) = (&x0[..nx], &mut x[..nx], &mut k1[..nx], &mut k2[..nx], &mut k3[..nx], &mut k4[..nx]);
+    let Workspace { x0, x, stage, k1, k2, k3, k4, .. } = work;
+    let (x0, x, stage) = (&x0[..nx], &mut x[..nx], &mut stage[..nx]);
+    let (k1, k2, k3, k4) = (&mut k1[..nx], &mut k2[..nx], &mut k3[..nx], &mut k4[..nx]);
     x.copy_from_slice(x0);
     let mut time = t;
     for i in 0..n as u64 {
@@ -178,16 +217,9 @@ fn rk4_step<M: FmuModel>(
         model.set_time(time);
         model.derivatives(k1)?;
         let half = 0.5 * sub;
-        let mut stage = |k_in: &[f64], a: f64, k_out: &mut [f64], stage_time: f64| -> Result<(), ModelError> {
-            // k_out holds the stage's state, then its derivative.
-            axpy(k_out, x, a, k_in);
-            model.set_continuous_states(k_out);
-            model.set_time(stage_time);
-            model.derivatives(k_out)
-        };
-        stage(k1, half, k2, time + half)?;
-        stage(k2, half, k3, time + half)?;
-        stage(k3, sub, k4, time + sub)?;
+        rk4_stage(model, x, stage, k1, half, k2, time + half)?;
+        rk4_stage(model, x, stage, k2, half, k3, time + half)?;
+        rk4_stage(model, x, stage, k3, sub, k4, time + sub)?;
         // x + w k1 + 2w k2 + 2w k3 + w k4, summed left to right.
         let w = sub / 6.0;
         for ((((xj, a), b), c), d) in x.iter_mut().zip(k1.iter()).zip(k2.iter()).zip(k3.iter()).zip(k4.iter()) {
@@ -205,9 +237,27 @@ fn rk4_step<M: FmuModel>(
     Ok(StepEnd::Completed)
 }
 
+/// An RK4 stage: the derivatives `k_out` at the state `x + a k_in` and `stage_time`.
+#[inline(always)]
+fn rk4_stage<M: FmuModel>(
+    model: &mut M,
+    x: &[f64],
+    stage: &mut [f64],
+    k_in: &[f64],
+    a: f64,
+    k_out: &mut [f64],
+    stage_time: f64,
+) -> Result<(), ModelError> {
+    axpy(stage, x, a, k_in);
+    model.set_time(stage_time);
+    model.derivatives_at(stage, k_out)
+}
+
 /// Forward Euler on the grid start + n step up to the communication point
 /// `t_next`, with state and time events handled after each solver step
-/// (Reference FMUs' `doFixedStep` and `fmi2DoStep`).
+/// (Reference FMUs' `doFixedStep` and `fmi2DoStep`). On error the states
+/// and the solver clock are rolled back to the communication point.
+#[inline]
 fn euler_step<M: FmuModel>(
     model: &mut M,
     solver: &mut SolverState,
@@ -216,20 +266,44 @@ fn euler_step<M: FmuModel>(
     t_next: f64,
     step: f64,
 ) -> Result<StepEnd, ModelError> {
+    // The Reference FMUs' loop condition: stop before a solver step that
+    // would end past t_next unless it ends close to it (isClose).
+    let done = |solver: &SolverState| {
+        let next_solver_time = solver.time + step;
+        next_solver_time > t_next && !is_close(next_solver_time, t_next)
+    };
+    // A communication step shorter than the solver step often takes none:
+    // nothing to save or roll back then.
+    if done(solver) {
+        return Ok(StepEnd::Completed);
+    }
+    let saved = save(model, solver, work);
+    let result = euler_solver_steps(model, solver, work, start_time, t_next, step);
+    if result.is_err() {
+        roll_back(model, solver, work, saved);
+    }
+    result
+}
+
+/// The solver steps of [`euler_step`] (at least one).
+fn euler_solver_steps<M: FmuModel>(
+    model: &mut M,
+    solver: &mut SolverState,
+    work: &mut Workspace,
+    start_time: f64,
+    t_next: f64,
+    step: f64,
+) -> Result<StepEnd, ModelError> {
+    let (nx, nz) = (M::CONTINUOUS_STATES, M::EVENT_INDICATORS);
     let mut taken = 0.0;
     loop {
-        let next_solver_time = solver.time + step;
-        if next_solver_time > t_next && !is_close(next_solver_time, t_next) {
-            return Ok(StepEnd::Completed);
-        }
         taken += 1.0;
         if taken > MAX_SOLVER_STEPS {
-            return Err(ModelError(format!(
-                "step to {t_next} s is too long: more than {MAX_SOLVER_STEPS:e} solver steps of {step} s"
-            )));
+            return Err(too_many_solver_steps(t_next, step));
         }
-        if M::CONTINUOUS_STATES > 0 {
+        if nx > 0 {
             let Workspace { x, k1, .. } = &mut *work;
+            let (x, k1) = (&mut x[..nx], &mut k1[..nx]);
             model.continuous_states(x);
             model.derivatives(k1)?;
             for (xi, &di) in x.iter_mut().zip(k1.iter()) {
@@ -243,12 +317,13 @@ fn euler_step<M: FmuModel>(
         model.set_time(solver.time);
         model.check_states()?;
         let mut state_event = false;
-        if M::EVENT_INDICATORS > 0 {
-            model.event_indicators(&mut work.z);
-            for (&before, &now) in solver.previous_indicators.iter().zip(&work.z) {
+        if nz > 0 {
+            let (z, previous) = (&mut work.z[..nz], &mut solver.previous_indicators[..nz]);
+            model.event_indicators(z);
+            for (&before, &now) in previous.iter().zip(z.iter()) {
                 state_event |= (before <= 0.0 && now > 0.0) || (before > 0.0 && now <= 0.0);
             }
-            solver.previous_indicators.copy_from_slice(&work.z);
+            previous.copy_from_slice(z);
         }
         let time_event = model.next_event_time().is_some_and(|te| solver.time >= te);
         if state_event || time_event {
@@ -258,7 +333,16 @@ fn euler_step<M: FmuModel>(
                 return Ok(StepEnd::Terminated);
             }
         }
+        let next_solver_time = solver.time + step;
+        if next_solver_time > t_next && !is_close(next_solver_time, t_next) {
+            return Ok(StepEnd::Completed);
+        }
     }
+}
+
+#[cold]
+fn too_many_solver_steps(t_next: f64, step: f64) -> ModelError {
+    ModelError(format!("step to {t_next} s is too long: more than {MAX_SOLVER_STEPS:e} solver steps of {step} s"))
 }
 
 #[cfg(test)]

@@ -173,6 +173,18 @@ pub trait FmuModel: Default + Clone + Send + 'static {
         Ok(())
     }
 
+    /// The state derivatives at the continuous states `x` (the current time
+    /// and inputs), into `dx`: the layer's RK4 evaluates its stages with it.
+    /// The default takes the states (`set_continuous_states`) and calls
+    /// `derivatives`; a model may instead evaluate at `x` directly and leave
+    /// its own states as they are (the integrator sets the states it settles
+    /// on), as long as the result is the same.
+    #[inline]
+    fn derivatives_at(&mut self, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
+        self.set_continuous_states(x);
+        self.derivatives(dx)
+    }
+
     /// The event indicators (`EVENT_INDICATORS` long).
     fn event_indicators(&self, _z: &mut [f64]) {}
 

@@ -39,7 +39,8 @@ const ALL_STATES: [MachineState; 10] = {
 };
 
 impl MachineState {
-    pub fn bit(self) -> u16 {
+    #[inline]
+    pub const fn bit(self) -> u16 {
         self as u16
     }
 
@@ -109,7 +110,8 @@ pub enum Function {
 }
 
 impl Function {
-    pub fn allowed_states(self) -> u16 {
+    #[inline]
+    pub const fn allowed_states(self) -> u16 {
         use Function::*;
         match self {
             SetDebugLogging => ALIVE,
@@ -141,7 +143,8 @@ impl Function {
     }
 
     /// The Model Exchange functions: a co-simulation instance rejects them.
-    pub fn model_exchange_only(self) -> bool {
+    #[inline]
+    pub const fn model_exchange_only(self) -> bool {
         use Function::*;
         matches!(
             self,
@@ -159,12 +162,14 @@ impl Function {
     }
 
     /// The co-simulation functions: a Model Exchange instance rejects them.
-    pub fn co_simulation_only(self) -> bool {
+    #[inline]
+    pub const fn co_simulation_only(self) -> bool {
         use Function::*;
         matches!(self, DoStep | CancelStep | GetStatus | SetRealInputDerivatives | GetRealOutputDerivatives)
     }
 
-    pub fn allows(self, state: MachineState) -> bool {
+    #[inline]
+    pub const fn allows(self, state: MachineState) -> bool {
         self.allowed_states() & state.bit() != 0
     }
 }

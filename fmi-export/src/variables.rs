@@ -178,6 +178,17 @@ pub enum SetPhase {
     ContinuousTime,
 }
 
+impl SetPhase {
+    pub const ALL: [SetPhase; 4] =
+        [SetPhase::BeforeInitialization, SetPhase::Initialization, SetPhase::Stepping, SetPhase::ContinuousTime];
+
+    /// The phase's bit in [`crate::info::RealSetter::phases`].
+    #[inline]
+    pub const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+}
+
 /// Builds a variable table one line per variable; the receiver fixes the
 /// model type, so the accessor closures need no annotations.
 pub struct Table<M> {

@@ -60,6 +60,7 @@ impl State {
 
 /// The right-hand side of eq. (1), every term as printed, for a plane
 /// deflection `delta_e` (rad). Divides by v: callers keep v > 0.
+#[inline]
 pub fn derivative(k: &Coefficients, x: &State, delta_e: f64) -> State {
     let State { v, alpha: a, omega_z1: w, theta: q, .. } = *x;
     let big_theta = q - a;

@@ -62,8 +62,14 @@ impl AuvDepthPlant {
     /// The deflection that acts in eq. (1): the clamped command without the
     /// servo, the servo's position with it.
     pub fn delta_applied(&self) -> f64 {
+        self.delta_applied_at(self.servo_position)
+    }
+
+    /// [`AuvDepthPlant::delta_applied`] with the servo at `servo_position`.
+    #[inline]
+    fn delta_applied_at(&self, servo_position: f64) -> f64 {
         if self.servo().is_some() {
-            self.servo_position
+            servo_position
         } else {
             self.applied_deflection()
         }
@@ -73,9 +79,16 @@ impl AuvDepthPlant {
     /// [`AuvDepthPlant::continuous_states`]: eq. (1) sees the deflection that
     /// acts (`delta_applied`); without the servo its position stays put.
     pub fn state_derivatives(&self) -> [f64; 7] {
-        let body = dynamics::derivative(&self.k, &self.state, self.delta_applied());
+        self.derivatives_of(&self.state, self.servo_position)
+    }
+
+    /// [`AuvDepthPlant::state_derivatives`] at the state `x` and servo position
+    /// (the RK4 stages evaluate it without storing their states).
+    #[inline]
+    fn derivatives_of(&self, x: &State, servo_position: f64) -> [f64; 7] {
+        let body = dynamics::derivative(&self.k, x, self.delta_applied_at(servo_position));
         let servo_rate = match self.servo() {
-            Some(servo) => servo.rate(self.applied_deflection(), self.servo_position),
+            Some(servo) => servo.rate(self.applied_deflection(), servo_position),
             None => 0.0,
         };
         let d = body.to_array();
@@ -437,6 +450,18 @@ impl FmuModel for AuvDepthPlant {
             return Err(ModelError(dynamics::speed_error(self.state.v)));
         }
         let d = self.state_derivatives();
+        dx[..7].copy_from_slice(&d);
+        Ok(())
+    }
+
+    /// The RK4 stages: eq. (1) at `x` without storing it as the state.
+    #[inline]
+    fn derivatives_at(&mut self, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
+        let state = State { v: x[0], alpha: x[1], omega_z1: x[2], theta: x[3], y_e: x[4], x_e: x[5] };
+        if !(state.v > 0.0) {
+            return Err(ModelError(dynamics::speed_error(state.v)));
+        }
+        let d = self.derivatives_of(&state, x[6]);
         dx[..7].copy_from_slice(&d);
         Ok(())
     }
