@@ -300,11 +300,14 @@ pub fn adaptation_rates_into(gains: &Adaptation, ev: &Evaluation, adaptive: &Ada
     let sd = ev.s_delta;
     let net = &adaptive.network;
     let leak_ho = gains.sigma * gains.gamma_ho;
-    for j in 0..p {
+    // Neuron by neuron over the slices (no bounds checks).
+    let neurons = f.s.as_slice().iter().zip(f.s_prime.as_slice()).zip(f.z.as_slice()).zip(net.w_ho.as_slice());
+    let rates = out.w_ho.as_mut_slice().iter_mut().zip(out.w_ih_row.as_mut_slice());
+    for ((((s, s_prime), z), w_ho), (rate_ho, row)) in neurons.zip(rates) {
         // (16): dW_ho^T/dt = Gamma_ho (s - s' W_ih x_a) S_Delta (erratum 3).
-        out.w_ho[j] = gains.gamma_ho * (f.s[j] - f.s_prime[j] * f.z[j]) * sd - leak_ho * net.w_ho[j];
+        *rate_ho = gains.gamma_ho * (s - s_prime * z) * sd - leak_ho * w_ho;
         // (17): dW_ih^T/dt = Gamma_ih x_a S_Delta W_ho s': row factor W_ho[j] s'[j] ...
-        out.w_ih_row[j] = net.w_ho[j] * f.s_prime[j];
+        *row = w_ho * s_prime;
     }
     // ... and column factor Gamma_ih S_Delta x_a.
     out.w_ih_column = ev.x_a * (gains.gamma_ih * sd);

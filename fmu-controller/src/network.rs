@@ -21,6 +21,21 @@ pub fn sigmoid_derivative(z: f64) -> f64 {
     s * (1.0 - s)
 }
 
+/// The dot product of two 8-vectors summed exactly as nalgebra's `dot`
+/// sums them (eight accumulators started at 0, then combined pairwise into
+/// a total started at 0), so the forward pass is bit-identical to
+/// `fixed_view::<8, 1>(..).dot(x_a)` without its view and bounds checks.
+#[inline]
+fn dot8(w: &[f64; N_INPUTS], x: &[f64; N_INPUTS]) -> f64 {
+    let acc = |k: usize| 0.0 + w[k] * x[k];
+    let mut res = 0.0;
+    res += acc(0) + acc(4);
+    res += acc(1) + acc(5);
+    res += acc(2) + acc(6);
+    res += acc(3) + acc(7);
+    res
+}
+
 /// The network's weights: W_ih (p x (n+1), stored transposed) and W_ho
 /// (1 x p, stored as a p-vector).
 #[derive(Debug, Clone, PartialEq)]
@@ -71,13 +86,16 @@ impl Network {
         if out.z.len() != self.hidden() {
             *out = Forward::zeros(self.hidden());
         }
-        // z_j = (column j of W_ih^T) . x_a, a fixed-size dot product.
-        for j in 0..self.hidden() {
-            let z = self.w_ih_t.fixed_view::<N_INPUTS, 1>(0, j).dot(x_a);
+        let x: &[f64; N_INPUTS] = x_a.as_slice().try_into().expect("x_a has N_INPUTS elements");
+        // Neuron j: z_j = (column j of W_ih^T) . x_a, s_j = s(z_j), s'_j = s_j (1 - s_j).
+        let columns = self.w_ih_t.as_slice().chunks_exact(N_INPUTS);
+        let outputs = out.z.as_mut_slice().iter_mut().zip(out.s.as_mut_slice()).zip(out.s_prime.as_mut_slice());
+        for (column, ((z_j, s_j), s_prime_j)) in columns.zip(outputs) {
+            let z = dot8(column.try_into().expect("chunks of N_INPUTS"), x);
             let s = sigmoid(z);
-            out.z[j] = z;
-            out.s[j] = s;
-            out.s_prime[j] = s * (1.0 - s);
+            *z_j = z;
+            *s_j = s;
+            *s_prime_j = s * (1.0 - s);
         }
         out.y_hat = self.w_ho.dot(&out.s);
     }
@@ -143,6 +161,32 @@ mod tests {
         assert!((f.y_hat - want).abs() < 1e-15);
         assert_eq!(f.z.as_slice(), &[0.5, 2.0]);
         assert!((f.s_prime[1] - sigmoid_derivative(2.0)).abs() < 1e-15);
+    }
+
+    /// dot8 is nalgebra's dot, bit for bit (signed zeros, cancellation,
+    /// huge and tiny magnitudes), so the forward pass did not change.
+    #[test]
+    fn dot8_is_nalgebras_dot_bit_for_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let mantissa = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let exponent = ((seed & 0xff) as i32 % 40) - 20;
+            mantissa * 2f64.powi(exponent)
+        };
+        let specials = [0.0, -0.0, 1e300, -1e300, 1e-300, 1.0, -1.0, 3.0];
+        for trial in 0..2000 {
+            let mut w = [0.0; N_INPUTS];
+            let mut x = [0.0; N_INPUTS];
+            for k in 0..N_INPUTS {
+                w[k] = if trial % 7 == 0 { specials[(trial + k) % 8] } else { next() };
+                x[k] = if trial % 5 == 0 { specials[(trial * 3 + k) % 8] } else { next() };
+            }
+            let want = nalgebra::SVector::<f64, N_INPUTS>::from(w).dot(&InputVector::from(x));
+            assert_eq!(dot8(&w, &x).to_bits(), want.to_bits(), "w = {w:?}, x = {x:?}");
+        }
     }
 
     #[test]
