@@ -18,6 +18,13 @@
 # build" column is the same model built by plain `cargo build --release`
 # (target/release/lib*.so) through the same harness: the cost of the
 # glibc-2.17 (cargo-zigbuild) build is the difference.
+#
+# Also: a master's closed-loop call pattern (set the inputs, in one
+# fmi2SetReal or one call per input, fmi2DoStep, get the one output the other
+# FMU needs), the plant's Model Exchange fmi2GetDerivatives, and the ported
+# Reference models (target/fmu/{Dahlquist,VanDerPol,BouncingBall,Stair}.fmu)
+# side by side with the C Reference FMUs of $REFERENCE_FMUS (default
+# ../shared/reference-fmus/fmi2 beside the repository; skipped if missing).
 # Usage: bash scripts/bench.sh            (results also in out/bench.txt)
 set -euo pipefail
 
@@ -36,6 +43,8 @@ cargo build --release -q -p bench --bin fmi-harness
 cargo build --release -q -p fmu-plant -p fmu-controller --lib --examples
 
 harness=target/release/fmi-harness
+reference_fmus=${REFERENCE_FMUS:-$ROOT/../shared/reference-fmus/fmi2}
+ported=(Dahlquist VanDerPol BouncingBall Stair)
 declare -A id=([fmu-plant]=AuvDepthPlant [fmu-controller]=NnDepthController)
 declare -A bare=([fmu-plant]=target/release/examples/plant_bare_step
                  [fmu-controller]=target/release/examples/controller_bare_step)
@@ -57,6 +66,15 @@ for c in fmu-plant fmu-controller; do
     .venv/bin/python -m zipfile -e "target/fmu/${id[$c]}.fmu" "out/bench-fmu/${id[$c]}"
 done
 
+# The ported Reference models, and the C Reference FMUs if present.
+for m in "${ported[@]}"; do
+    rm -rf "out/bench-fmu/$m" "out/bench-fmu/reference/$m"
+    .venv/bin/python -m zipfile -e "target/fmu/$m.fmu" "out/bench-fmu/$m"
+    if [ -f "$reference_fmus/$m.fmu" ]; then
+        .venv/bin/python -m zipfile -e "$reference_fmus/$m.fmu" "out/bench-fmu/reference/$m"
+    fi
+done
+
 # The highest GLIBC_x.y symbol version a library needs.
 glibc_needed() { objdump -T "$1" 2>/dev/null | grep -oP 'GLIBC_\K[0-9.]+' | sort -V | tail -1; }
 describe_binary() {
@@ -76,15 +94,18 @@ describe_binary() {
         "needs GLIBC_$(glibc_needed "$so"); host build ${host[$c]} needs GLIBC_$(glibc_needed "${host[$c]}")"
 }
 
-# Instructions per step: difference of two runs, so start-up cancels out.
+# Instructions per step: difference of two runs, so start-up cancels out
+# (N1, N2: the runs' steps, for a model that stops early, as Stair does at 9 s).
 instructions() {
-    local n1=200 n2=1200 a b
+    local n1=${N1:-200} n2=${N2:-1200} a b
     a=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" --steps $n1 --mode count 2>&1 | grep -oP "Collected : \K[0-9]+")
     b=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" --steps $n2 --mode count 2>&1 | grep -oP "Collected : \K[0-9]+")
     echo $(( (b - a) / (n2 - n1) ))
 }
 ns() { "$@" --steps 20000 --mode time 2>/dev/null | grep -oP "ns_per_step \K[0-9.]+"; }
 ratio() { python3 -c "print(f'{$1 / $2:.3f}')"; }
+# "met" when $1 <= $2, else "missed (+N %)".
+goal() { python3 -c "print('met' if $1 <= $2 else f'missed (+{100 * ($1 / $2 - 1):.0f} %)')"; }
 thousands() { python3 -c "print(f'{round($1):,}')"; }
 
 {
@@ -117,6 +138,48 @@ for case in "${cases[@]}"; do
             "$(ratio $fmi_i $host_i) |"
     done
 done
+echo
+echo "## Closed-loop call pattern at h = 10 ms (instructions per communication step)"
+echo
+echo "A master's step on one FMU: fmi2SetReal of every Real input (in one call, or one call per input as"
+echo "libcosim-style masters do), fmi2DoStep, fmi2GetReal of the one output the other FMU needs."
+echo
+echo "| FMU | inputs | get | one fmi2SetReal | one per input | goal (one call) |"
+echo "|---|---|---|---|---|---|"
+for row in "AuvDepthPlant|1 (delta_e)|y_e|2000" "NnDepthController|6|delta_e|2500"; do
+    IFS='|' read -r m inputs out limit <<<"$row"
+    one=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern loop --get "$out")
+    each=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern loop --get "$out" --one-by-one)
+    echo "| $m | $inputs | $out | $(thousands "$one") | $(thousands "$each") | <= $(thousands $limit): $(goal "$one" $limit) |"
+done
+echo
+echo "## Model Exchange: the plant's fmi2GetDerivatives (instructions per call)"
+echo
+d=$(instructions $harness --fmu-dir out/bench-fmu/AuvDepthPlant --pattern derivatives)
+echo "- AuvDepthPlant: $(thousands "$d") (goal <= 600: $(goal "$d" 600))"
+echo
+echo "## The ported Reference models against the C Reference FMUs (fmi2DoStep + fmi2GetReal(all Real outputs))"
+echo
+if [ -d "$reference_fmus" ]; then
+    echo "Rust: target/fmu/<model>.fmu (the fmi-export layer's Euler); C: $reference_fmus/<model>.fmu"
+    echo "(Modelica Reference FMUs), both through the same harness. Instructions per communication step."
+    echo
+    echo "| model | h | Rust | C | Rust / C | goal (Rust <= C) |"
+    echo "|---|---|---|---|---|---|"
+    for m in "${ported[@]}"; do
+        for h in 0.001 0.01; do
+            # Stair terminates at 9 s: 100 and 800 steps of 10 ms.
+            n=(200 1200)
+            if [ "$m" = Stair ] && [ $h = 0.01 ]; then n=(100 800); fi
+            r=$(N1=${n[0]} N2=${n[1]} instructions $harness --fmu-dir "out/bench-fmu/$m" --h $h)
+            c=$(N1=${n[0]} N2=${n[1]} instructions $harness --fmu-dir "out/bench-fmu/reference/$m" --h $h)
+            echo "| $m | $(python3 -c "print(f'{$h * 1000:g}')") ms | $(thousands "$r") | $(thousands "$c") |" \
+                "$(ratio "$r" "$c") | $(goal "$r" "$c") |"
+        done
+    done
+else
+    echo "(skipped: no C Reference FMUs in $reference_fmus; set REFERENCE_FMUS to their fmi2 folder)"
+fi
 echo
 echo "## Memory (resident set growth per instance, 10,000 instances alive, each initialized and stepped)"
 echo

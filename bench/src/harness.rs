@@ -14,8 +14,10 @@ pub struct Library {
     /// The shared library that was loaded (for the benchmark's report).
     pub library_path: PathBuf,
     guid: CString,
-    /// Value references of the outputs, in ModelVariables order.
+    /// Value references of the Real outputs, in ModelVariables order.
     pub outputs: Vec<u32>,
+    /// Value references of the Integer and Enumeration outputs (e.g. Stair's counter).
+    pub integer_outputs: Vec<u32>,
     /// Value references and start values of the Real inputs, in ModelVariables order.
     pub inputs: Vec<(u32, f64)>,
     pub description: FmiModelDescription,
@@ -75,6 +77,14 @@ impl Library {
             .filter(|v| v.causality == Some(Causality::Output) && matches!(v.kind, VariableKind::Real(_)))
             .map(|v| v.value_reference)
             .collect();
+        let integer_outputs = description
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| v.causality == Some(Causality::Output))
+            .filter(|v| matches!(v.kind, VariableKind::Integer(_) | VariableKind::Enumeration(_)))
+            .map(|v| v.value_reference)
+            .collect();
         let inputs = description
             .model_variables
             .variables
@@ -93,6 +103,7 @@ impl Library {
             _handle: handle,
             guid: CString::new(description.guid.clone()).unwrap(),
             outputs,
+            integer_outputs,
             inputs,
             description,
         })
@@ -198,7 +209,13 @@ impl Library {
             return Err("fmi2Instantiate failed".into());
         }
         // Owned from here, so an error below frees it.
-        let inst = Instance { lib: self, c, _functions: functions, outputs: vec![0.0; self.outputs.len()] };
+        let inst = Instance {
+            lib: self,
+            c,
+            _functions: functions,
+            outputs: vec![0.0; self.outputs.len()],
+            integer_outputs: vec![0; self.integer_outputs.len()],
+        };
         let ok = |s: fmi2Status, f: &str| if s == 0 { Ok(()) } else { Err(format!("{f} returned {s}")) };
         // SAFETY: c is a live instance of this library.
         unsafe {
@@ -226,24 +243,40 @@ pub struct Instance<'a> {
     pub c: fmi2Component,
     _functions: Box<fmi2CallbackFunctions>,
     pub outputs: Vec<f64>,
+    pub integer_outputs: Vec<i32>,
 }
 
 impl Instance<'_> {
-    /// One fmi2DoStep and one fmi2GetReal of all outputs: what a master does
-    /// per communication step. Returns the worse of the two statuses (a
-    /// failing step must not pass for a cheap one).
+    /// One fmi2DoStep and one fmi2GetReal of all Real outputs (and one
+    /// fmi2GetInteger of the Integer outputs, if any): what a master does
+    /// per communication step. Returns the worst of the statuses (a failing
+    /// step must not pass for a cheap one).
     #[inline]
     pub fn step_and_read(&mut self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: live instance; the arrays have outputs.len() elements.
+        let lib = self.lib;
+        // SAFETY: live instance; the arrays have the lengths passed.
         unsafe {
-            let s = (self.lib.api.do_step)(self.c, t, h, 1);
-            let g = (self.lib.api.get_real)(
-                self.c,
-                self.lib.outputs.as_ptr(),
-                self.lib.outputs.len(),
-                self.outputs.as_mut_ptr(),
-            );
-            s.max(g)
+            let mut s = (lib.api.do_step)(self.c, t, h, 1);
+            if !lib.outputs.is_empty() {
+                let g = (lib.api.get_real)(self.c, lib.outputs.as_ptr(), lib.outputs.len(), self.outputs.as_mut_ptr());
+                s = s.max(g);
+            }
+            if !lib.integer_outputs.is_empty() {
+                let n = lib.integer_outputs.len();
+                let g =
+                    (lib.api.get_integer)(self.c, lib.integer_outputs.as_ptr(), n, self.integer_outputs.as_mut_ptr());
+                s = s.max(g);
+            }
+            s
+        }
+    }
+
+    /// The first output read (Real if any, else Integer), for printing.
+    pub fn first_output(&self) -> String {
+        match (self.outputs.first(), self.integer_outputs.first()) {
+            (Some(x), _) => x.to_string(),
+            (None, Some(n)) => n.to_string(),
+            (None, None) => String::new(),
         }
     }
 }

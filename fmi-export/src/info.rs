@@ -45,6 +45,9 @@ pub struct ModelInfo<M: FmuModel> {
     /// `real_setters[vr]`: the settable Real variable `vr` (the fast path
     /// of fmi2SetReal); `None` for other types, read-only and unused references.
     real_setters: Vec<Option<RealSetter<M>>>,
+    /// `integer_getters[vr]`: the getter of the Integer (or Enumeration)
+    /// variable `vr` (the fast path of fmi2GetInteger).
+    integer_getters: Vec<Option<fn(&M) -> i32>>,
     pub guid: String,
     pub xml: String,
 }
@@ -63,7 +66,11 @@ impl<M: FmuModel> ModelInfo<M> {
         }
         let mut real_getters = vec![None; max_vr + 1];
         let mut real_setters = vec![None; max_vr + 1];
+        let mut integer_getters = vec![None; max_vr + 1];
         for v in &variables {
+            if let Access::Integer { get, .. } = v.access {
+                integer_getters[v.value_reference as usize] = Some(get);
+            }
             if let Access::Real { get, set } = v.access {
                 real_getters[v.value_reference as usize] = Some(get);
                 if let (Some(set), None) = (set, v.enumeration) {
@@ -74,7 +81,7 @@ impl<M: FmuModel> ModelInfo<M> {
             }
         }
         let (guid, xml) = describe::guid_and_xml::<M>(&variables);
-        ModelInfo { variables, by_vr, real_getters, real_setters, guid, xml }
+        ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, guid, xml }
     }
 
     pub fn variables(&self) -> &[Variable<M>] {
@@ -92,6 +99,11 @@ impl<M: FmuModel> ModelInfo<M> {
     #[inline]
     pub fn real_getter(&self, vr: u32) -> Option<fn(&M) -> f64> {
         self.real_getters.get(vr as usize).copied().flatten()
+    }
+
+    #[inline]
+    pub fn integer_getter(&self, vr: u32) -> Option<fn(&M) -> i32> {
+        self.integer_getters.get(vr as usize).copied().flatten()
     }
 
     #[inline]

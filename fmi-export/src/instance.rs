@@ -257,7 +257,8 @@ impl<M: FmuModel> Instance<M> {
         self.begin(Function::DoStep, F)?;
         // h positive and finite (NaN fails both), t the instance's time, t + h
         // not past the stop time: the messages are composed off the hot path.
-        if !(h > 0.0 && h < f64::INFINITY && self.at_communication_point(t) && self.before_stop_time(t + h)) {
+        let h_ok = h > 0.0 && h != f64::INFINITY;
+        if !(h_ok && self.at_communication_point(t) && self.before_stop_time(t + h)) {
             return Err(self.refuse_step(t, h));
         }
         // The model steps from outputs that match its inputs.
@@ -387,7 +388,25 @@ impl<M: FmuModel> Instance<M> {
         })
     }
 
+    /// fmi2GetInteger, with a fast path as [`Instance::get_real`]'s.
+    #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        if Function::GetValues.allows(self.state) {
+            self.refresh_outputs();
+            let info = self.info;
+            for (slot, &vr) in out.iter_mut().zip(vrs) {
+                match info.integer_getter(vr) {
+                    Some(get) => *slot = get(&self.model),
+                    None => return self.get_integer_general(vrs, out),
+                }
+            }
+            return Ok(());
+        }
+        self.get_integer_general(vrs, out)
+    }
+
+    #[inline(never)]
+    fn get_integer_general(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
         self.get_values("fmi2GetInteger", "Integer", vrs, out, |a| match a {
             Access::Integer { get, .. } => Some(*get),
             _ => None,

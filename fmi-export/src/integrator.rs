@@ -13,7 +13,9 @@ pub const MAX_SOLVER_STEPS: f64 = 1e6;
 fn is_close(a: f64, b: f64) -> bool {
     const EPSILON: f64 = 1.0e-5;
     let d = (a - b).abs();
-    d <= EPSILON || d <= EPSILON * a.abs().max(b.abs())
+    // (The larger magnitude; a NaN makes d NaN and the result false either way.)
+    let (a, b) = (a.abs(), b.abs());
+    d <= EPSILON || d <= EPSILON * if a > b { a } else { b }
 }
 
 /// What the integrator keeps between communication steps (saved with the

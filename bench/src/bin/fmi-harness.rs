@@ -9,7 +9,8 @@
 //! - count: just N steps (run under callgrind for instruction counts)
 //! - memory: RSS per instance with --instances M alive at once
 //!
-//! - `--pattern read-all` (default): fmi2DoStep + fmi2GetReal of every Real output;
+//! - `--pattern read-all` (default): fmi2DoStep + fmi2GetReal of every Real output
+//!   (and fmi2GetInteger of the Integer outputs, if any: Stair's counter);
 //!   `--pattern loop [--get NAME] [--one-by-one]`: a master's closed-loop call pattern:
 //!   fmi2SetReal of every Real input (one call, or one per input), fmi2DoStep,
 //!   fmi2GetReal of the output NAME (default: the first output);
@@ -46,7 +47,13 @@ fn main() {
         lib.initialized_as(name, &settings, kind).unwrap_or_else(|e| fail(e))
     };
     let get: String = arg("--get", String::new());
-    let out_vr = if get.is_empty() { lib.outputs[0] } else { lib.value_reference(&get).unwrap_or_else(|e| fail(e)) };
+    let out_vr = if !get.is_empty() {
+        lib.value_reference(&get).unwrap_or_else(|e| fail(e))
+    } else if pattern == "loop" {
+        *lib.outputs.first().unwrap_or_else(|| fail("--pattern loop: no Real output (name one with --get)"))
+    } else {
+        0
+    };
     let input_vrs: Vec<u32> = lib.inputs.iter().map(|i| i.0).collect();
     let n_states = lib.description.model_structure.derivatives.as_ref().map_or(0, |d| d.unknowns.len());
     let mut values: Vec<f64> = lib.inputs.iter().map(|i| i.1).collect();
@@ -77,7 +84,7 @@ fn main() {
             for i in 0..steps {
                 check(iterate(&mut inst, i), i as f64 * h);
             }
-            println!("{}", inst.outputs[0]);
+            println!("{}", inst.first_output());
         }
         "memory" => {
             let n: usize = arg("--instances", 10_000);
