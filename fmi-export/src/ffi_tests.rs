@@ -884,6 +884,30 @@ mod fatal {
 mod do_step {
     use super::*;
 
+    /// (outputs_stale, states_changed) of the instance behind `h`.
+    fn staleness(h: &Harness) -> (bool, bool) {
+        // SAFETY: h.c is a live Decay instance; the fields are read, not borrowed.
+        unsafe {
+            let inst = h.c as *const crate::instance::Instance<Decay>;
+            ((*inst).outputs_stale, (*inst).states_changed)
+        }
+    }
+
+    /// A set marks the outputs stale but not the states, so the refresh may
+    /// call `update_outputs_after_set`; a model's own step leaves both current.
+    #[test]
+    fn a_set_marks_the_outputs_stale_and_the_refresh_clears_it() {
+        let h = Harness::ready();
+        assert_eq!(staleness(&h), (false, false));
+        h.expect_ok(h.set_real(VR_U, 0.5));
+        assert_eq!(staleness(&h), (true, false));
+        h.expect_ok(h.step(0.0, 0.5));
+        assert_eq!(staleness(&h), (false, false));
+        h.expect_ok(h.set_real(VR_U, 0.25));
+        assert_eq!(h.get(VR_Y), h.get(VR_X), "gain 1: y = x");
+        assert_eq!(staleness(&h), (false, false));
+    }
+
     #[test]
     fn a_communication_point_that_is_not_the_current_time_is_an_error_naming_it() {
         for t in [0.25, 0.0, 0.75, -0.5] {

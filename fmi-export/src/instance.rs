@@ -42,6 +42,10 @@ pub struct Instance<M: FmuModel> {
     /// than after every set (a master that sets six inputs one call each pays
     /// one evaluation, not six), as the Reference FMUs' dirty flag does.
     pub(crate) outputs_stale: bool,
+    /// Something besides fmi2SetXXX changed the model since its outputs were
+    /// last computed (states, time, discrete states): the refresh then calls
+    /// `update_outputs`, otherwise `update_outputs_after_set`.
+    pub(crate) states_changed: bool,
     pub(crate) interface: Interface,
     /// The co-simulation integrator's clock and event indicators (continuous models).
     pub(crate) solver: SolverState,
@@ -70,6 +74,7 @@ impl<M: FmuModel> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             outputs_stale: false,
+            states_changed: false,
             interface,
             solver: SolverState::new::<M>(),
             work: Workspace::new::<M>(),
@@ -85,8 +90,13 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn refresh_outputs(&mut self) {
         if self.outputs_stale {
-            self.model.update_outputs();
+            if self.states_changed {
+                self.model.update_outputs();
+            } else {
+                self.model.update_outputs_after_set();
+            }
             self.outputs_stale = false;
+            self.states_changed = false;
         }
     }
 
@@ -189,7 +199,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = MachineState::InitializationMode;
         self.model.update_initial_unknowns();
         self.model.update_outputs();
-        self.outputs_stale = false;
+        (self.outputs_stale, self.states_changed) = (false, false);
         self.log_event("fmi2EnterInitializationMode");
         Ok(())
     }
@@ -202,7 +212,7 @@ impl<M: FmuModel> Instance<M> {
             Ok(()) => {
                 self.model = candidate;
                 self.model.update_outputs();
-                self.outputs_stale = false;
+                (self.outputs_stale, self.states_changed) = (false, false);
                 integrator::start(&mut self.model, &mut self.solver, self.start_time);
                 self.state = match self.interface {
                     Interface::CoSimulation => MachineState::StepComplete,
@@ -225,7 +235,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn reset(&mut self) -> CallResult {
         self.begin(Function::Reset, "fmi2Reset")?;
         self.model = M::default();
-        self.outputs_stale = false;
+        (self.outputs_stale, self.states_changed) = (false, false);
         self.solver = SolverState::new::<M>();
         self.state = MachineState::Instantiated;
         self.time = 0.0;
@@ -265,6 +275,9 @@ impl<M: FmuModel> Instance<M> {
         self.refresh_outputs();
         let end =
             integrator::communication_step(&mut self.model, &mut self.solver, &mut self.work, self.start_time, t, h);
+        // The layer's integrators change states without update_outputs (a
+        // model's own do_step leaves its outputs current).
+        self.states_changed |= !matches!(M::CO_SIMULATION, crate::model::CoSimulation::ModelStep);
         match end {
             Ok(StepEnd::Completed) => {
                 self.time = t + h;

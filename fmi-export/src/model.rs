@@ -131,6 +131,15 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// `do_step` leaves them current itself), so getters only read.
     fn update_outputs(&mut self) {}
 
+    /// As `update_outputs`, when only fmi2SetXXX calls (inputs, parameters)
+    /// changed the model since its outputs were last computed (by
+    /// `update_outputs` or the model's own `do_step`): a model may reuse
+    /// what depends on its internal states alone. The layer calls it on
+    /// refreshing the outputs before a get or a step.
+    fn update_outputs_after_set(&mut self) {
+        self.update_outputs();
+    }
+
     /// fmi2ExitInitializationMode: validate the parameters and fix the
     /// initial state. An error leaves the instance in the error state.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;

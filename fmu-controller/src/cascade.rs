@@ -222,6 +222,26 @@ pub fn evaluate_into(
     signals: &mut CascadeSignals,
     inner: &mut Evaluation,
 ) {
+    let norms = adaptive.network.norms();
+    evaluate_with_norms_into(g, shared, shared_scales, sensors, reference, z, filter, adaptive, norms, signals, inner);
+}
+
+/// [`evaluate_into`] with the weights' norms given (see
+/// [`law::sliding_nn_with_norms_into`]).
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_with_norms_into(
+    g: &CascadeGains,
+    shared: &Gains,
+    shared_scales: &[f64; 7],
+    sensors: &Sensors,
+    reference: &ReferenceSignal,
+    z: f64,
+    filter: &Reference,
+    adaptive: &Adaptive,
+    norms: (f64, f64),
+    signals: &mut CascadeSignals,
+    inner: &mut Evaluation,
+) {
     let e = sensors.y_e - reference.y;
     let outer = outer_loop(g, e, z, reference.dy, sensors.v);
     // The command filter is the reference prefilter's critically damped
@@ -234,7 +254,7 @@ pub fn evaluate_into(
     inner.e = e_t;
     inner.de = de_t;
     let x_a = inner_input(g, shared_scales, sensors, e_t, de_t, ddtheta_d);
-    law::sliding_nn_into(s_t, g.epsilon_t, x_a, adaptive, inner);
+    law::sliding_nn_with_norms_into(s_t, g.epsilon_t, x_a, adaptive, norms, inner);
     // dS_t/dt = f_t + k39 v^2 delta + lambda_t de_t - theta_d'': the known
     // part Lambda_t S_t + lambda_t de_t - theta_d'' is explicit, the NN
     // approximates f_t.

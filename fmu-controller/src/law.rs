@@ -183,11 +183,25 @@ pub fn path_angle(sensors: &Sensors) -> f64 {
 /// norms, w of (12) and u_c of (15). Leaves y_hat and the command to the
 /// caller (see [`invert_into`]).
 pub fn sliding_nn_into(s: f64, epsilon: f64, x_a: InputVector, adaptive: &Adaptive, out: &mut Evaluation) {
+    sliding_nn_with_norms_into(s, epsilon, x_a, adaptive, adaptive.network.norms(), out);
+}
+
+/// [`sliding_nn_into`] with the weights' Frobenius norms given (`norms`
+/// must be `adaptive.network.norms()`, e.g. kept from the last evaluation
+/// when only the inputs changed since).
+pub fn sliding_nn_with_norms_into(
+    s: f64,
+    epsilon: f64,
+    x_a: InputVector,
+    adaptive: &Adaptive,
+    norms: (f64, f64),
+    out: &mut Evaluation,
+) {
     out.s = s;
     out.s_delta = s_delta(s, epsilon);
     out.x_a = x_a;
     adaptive.network.forward_into(&out.x_a, &mut out.forward);
-    let (norm_ih, norm_ho) = adaptive.network.norms();
+    let (norm_ih, norm_ho) = norms;
     out.norm_w_ih = norm_ih;
     out.norm_w_ho = norm_ho;
     let norm_xa = out.x_a.norm();
@@ -231,12 +245,25 @@ pub fn evaluate_into(
     adaptive: &Adaptive,
     out: &mut Evaluation,
 ) {
+    evaluate_with_norms_into(gains, scales, sensors, reference, adaptive, adaptive.network.norms(), out);
+}
+
+/// [`evaluate_into`] with the weights' norms given (see [`sliding_nn_with_norms_into`]).
+pub fn evaluate_with_norms_into(
+    gains: &Gains,
+    scales: &[f64; 7],
+    sensors: &Sensors,
+    reference: &ReferenceSignal,
+    adaptive: &Adaptive,
+    norms: (f64, f64),
+    out: &mut Evaluation,
+) {
     let e = sensors.y_e - reference.y;
     let de = sensors.dy_e - reference.dy;
     let s = de + gains.lambda * e;
     out.e = e;
     out.de = de;
-    sliding_nn_into(s, gains.epsilon, nn_input(sensors, reference, e, de, scales), adaptive, out);
+    sliding_nn_with_norms_into(s, gains.epsilon, nn_input(sensors, reference, e, de, scales), adaptive, norms, out);
     out.y_hat = if gains.known_terms {
         out.forward.y_hat + gains.big_lambda * s + gains.lambda * de - reference.ddy
     } else {

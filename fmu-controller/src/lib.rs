@@ -527,6 +527,33 @@ impl NnDepthController {
     }
 }
 
+impl NnDepthController {
+    /// The active structure's NN law at the current inputs and states, with
+    /// `norms` = `adaptive.network.norms()`.
+    fn evaluate(&mut self, norms: (f64, f64)) {
+        let reference = self.reference_signal();
+        if self.cascade_active() {
+            cascade::evaluate_with_norms_into(
+                &self.cascade,
+                &self.gains,
+                &self.scales,
+                &self.sensors,
+                &reference,
+                self.z,
+                &self.filter,
+                &self.adaptive,
+                norms,
+                &mut self.signals,
+                &mut self.eval,
+            );
+        } else {
+            let (g, sc, se, a) = (&self.gains, &self.scales, &self.sensors, &self.adaptive);
+            law::evaluate_with_norms_into(g, sc, se, &reference, a, norms, &mut self.eval);
+            self.signals = CascadeSignals::ZERO;
+        }
+    }
+}
+
 impl FmuModel for NnDepthController {
     const MODEL_IDENTIFIER: &'static str = "NnDepthController";
     const MODEL_NAME: &'static str = "NN adaptive AUV depth controller";
@@ -846,24 +873,17 @@ impl FmuModel for NnDepthController {
     }
 
     fn update_outputs(&mut self) {
-        let reference = self.reference_signal();
-        if self.cascade_active() {
-            cascade::evaluate_into(
-                &self.cascade,
-                &self.gains,
-                &self.scales,
-                &self.sensors,
-                &reference,
-                self.z,
-                &self.filter,
-                &self.adaptive,
-                &mut self.signals,
-                &mut self.eval,
-            );
-        } else {
-            law::evaluate_into(&self.gains, &self.scales, &self.sensors, &reference, &self.adaptive, &mut self.eval);
-            self.signals = CascadeSignals::ZERO;
-        }
+        self.evaluate(self.adaptive.network.norms());
+    }
+
+    /// Only inputs and parameters changed since `eval` was computed, none of
+    /// which moves the weights (`hidden` sizes them at
+    /// fmi2ExitInitializationMode only): the weights' norms in `eval` are
+    /// current, and the evaluation after the last step need not repeat them.
+    fn update_outputs_after_set(&mut self) {
+        let norms = (self.eval.norm_w_ih, self.eval.norm_w_ho);
+        debug_assert_eq!(norms, self.adaptive.network.norms(), "eval's norms are of the current weights");
+        self.evaluate(norms);
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {

@@ -407,3 +407,27 @@ fn adaptation_substeps_are_at_most_10_ms() {
         assert_ne!(once.adaptive, start.adaptive, "structure {structure}: the step must adapt");
     }
 }
+
+/// After fmi2SetXXX of inputs (the layer then calls
+/// update_outputs_after_set, which keeps the weights' norms of the last
+/// evaluation) the outputs are those of a full update_outputs, bit for bit,
+/// in both structures and as the weights adapt.
+#[test]
+fn outputs_after_a_set_are_those_of_a_full_update() {
+    for structure in [PITCH_CASCADE, DEPTH] {
+        let mut c = cascade_flying();
+        c.structure = structure;
+        c.update_outputs();
+        for i in 0..40 {
+            c.do_step(i as f64 * 0.01, 0.01).unwrap();
+            c.sensors.y_e += 0.01;
+            c.sensors.theta -= 0.002;
+            c.y_cmd = 3.0;
+            let mut full = c.clone();
+            full.update_outputs();
+            c.update_outputs_after_set();
+            assert_eq!(c, full, "structure {structure}, step {i}");
+        }
+        assert!(c.adaptive.network.norms().0 > 0.0, "the weights must have adapted");
+    }
+}
