@@ -43,8 +43,9 @@ pub struct Instance<M: FmuModel> {
     /// one evaluation, not six), as the Reference FMUs' dirty flag does.
     pub(crate) outputs_stale: bool,
     /// Something besides fmi2SetXXX changed the model since its outputs were
-    /// last computed (states, time, discrete states): the refresh then calls
-    /// `update_outputs`, otherwise `update_outputs_after_set`.
+    /// last computed (Model Exchange: states, time, discrete states): the
+    /// refresh then calls `update_outputs`, otherwise (and for a model with
+    /// its own do_step) `update_outputs_after_set`.
     pub(crate) states_changed: bool,
     pub(crate) interface: Interface,
     /// The co-simulation integrator's clock and event indicators (continuous models).
@@ -90,7 +91,11 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn refresh_outputs(&mut self) {
         if self.outputs_stale {
-            if self.states_changed {
+            // (The layer's integrators change states without update_outputs,
+            // so their models always get the full update; a model's own
+            // do_step leaves its outputs current.)
+            let integrated = !matches!(M::CO_SIMULATION, crate::model::CoSimulation::ModelStep);
+            if self.states_changed || integrated {
                 self.model.update_outputs();
             } else {
                 self.model.update_outputs_after_set();
@@ -275,9 +280,6 @@ impl<M: FmuModel> Instance<M> {
         self.refresh_outputs();
         let end =
             integrator::communication_step(&mut self.model, &mut self.solver, &mut self.work, self.start_time, t, h);
-        // The layer's integrators change states without update_outputs (a
-        // model's own do_step leaves its outputs current).
-        self.states_changed |= !matches!(M::CO_SIMULATION, crate::model::CoSimulation::ModelStep);
         match end {
             Ok(StepEnd::Completed) => {
                 self.time = t + h;

@@ -369,11 +369,13 @@ pub fn euler_step_projected(adaptive: &mut Adaptive, r: &Rates, h: f64, k_lo: f6
     // W_ih^T += h (column row^T - leak W_ih^T): per hidden neuron j a
     // fixed-size update of its 8 input weights.
     let keep = 1.0 - h * r.w_ih_leak;
-    let column = r.w_ih_column * h;
+    // (r.w_ih_column * h, element by element, over fixed-size columns.)
+    let column: [f64; N_INPUTS] = std::array::from_fn(|i| r.w_ih_column[i] * h);
     let columns = adaptive.network.w_ih_t.as_mut_slice().chunks_exact_mut(N_INPUTS);
-    for (weights, &row) in columns.zip(r.w_ih_row.iter()) {
-        for (w, c) in weights.iter_mut().zip(column.iter()) {
-            *w = keep * *w + row * c;
+    for (weights, &row) in columns.zip(r.w_ih_row.as_slice()) {
+        let weights: &mut [f64; N_INPUTS] = weights.try_into().expect("chunks of N_INPUTS");
+        for i in 0..N_INPUTS {
+            weights[i] = keep * weights[i] + row * column[i];
         }
     }
     for (w, r) in adaptive.network.w_ho.as_mut_slice().iter_mut().zip(r.w_ho.as_slice()) {
@@ -382,6 +384,31 @@ pub fn euler_step_projected(adaptive: &mut Adaptive, r: &Rates, h: f64, k_lo: f6
     adaptive.k_hat = project(adaptive.k_hat + h * r.k_hat, k_lo, k_hi);
     for i in 0..4 {
         adaptive.b_hat[i] += h * r.b_hat[i];
+    }
+}
+
+/// [`euler_step_projected`] out of place: `next` becomes `current` advanced
+/// by h, bit for bit as the in-place step (`next` sized as `current`).
+pub fn euler_step_projected_into(current: &Adaptive, r: &Rates, h: f64, k_lo: f64, k_hi: f64, next: &mut Adaptive) {
+    let keep = 1.0 - h * r.w_ih_leak;
+    // (r.w_ih_column * h, element by element, over fixed-size columns.)
+    let column: [f64; N_INPUTS] = std::array::from_fn(|i| r.w_ih_column[i] * h);
+    let old_columns = current.network.w_ih_t.as_slice().chunks_exact(N_INPUTS);
+    let columns = next.network.w_ih_t.as_mut_slice().chunks_exact_mut(N_INPUTS);
+    for ((weights, old), &row) in columns.zip(old_columns).zip(r.w_ih_row.as_slice()) {
+        let weights: &mut [f64; N_INPUTS] = weights.try_into().expect("chunks of N_INPUTS");
+        let old: &[f64; N_INPUTS] = old.try_into().expect("chunks of N_INPUTS");
+        for i in 0..N_INPUTS {
+            weights[i] = keep * old[i] + row * column[i];
+        }
+    }
+    let old_w_ho = current.network.w_ho.as_slice();
+    for ((w, &w_old), r) in next.network.w_ho.as_mut_slice().iter_mut().zip(old_w_ho).zip(r.w_ho.as_slice()) {
+        *w = w_old + h * r;
+    }
+    next.k_hat = project(current.k_hat + h * r.k_hat, k_lo, k_hi);
+    for i in 0..4 {
+        next.b_hat[i] = current.b_hat[i] + h * r.b_hat[i];
     }
 }
 

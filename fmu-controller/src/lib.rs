@@ -95,6 +95,9 @@ pub struct NnDepthController {
 struct Scratch {
     rates: Rates,
     backup: Adaptive,
+    /// The prefilter's and the command filter's decays over the last substep.
+    reference_decay: reference::DecayCache,
+    filter_decay: reference::DecayCache,
 }
 
 impl PartialEq for Scratch {
@@ -144,7 +147,12 @@ impl Default for NnDepthController {
             sensors,
             y_cmd: 50.0,
             reference,
-            scratch: Scratch { rates: Rates::zeros(10), backup: adaptive.clone() },
+            scratch: Scratch {
+                rates: Rates::zeros(10),
+                backup: adaptive.clone(),
+                reference_decay: Default::default(),
+                filter_decay: Default::default(),
+            },
             adaptive,
         };
         c.update_outputs();
@@ -933,7 +941,13 @@ impl FmuModel for NnDepthController {
             },
             "do_step needs self.eval current: call update_outputs after changing inputs or states"
         );
-        self.scratch.backup.copy_from(&self.adaptive);
+        // The rollback needs the estimates from before the step. In one
+        // substep the update writes into the backup's buffers and the two
+        // swap, which leaves the old estimates there without a copy.
+        let swap = n == 1.0 && adapt && self.scratch.backup.network.hidden() == self.adaptive.network.hidden();
+        if !swap {
+            self.scratch.backup.copy_from(&self.adaptive);
+        }
         let (reference_at_start, z_at_start, filter_at_start) = (self.reference, self.z, self.filter);
         let cascade = self.cascade_active();
         let (adaptation, (k_lo, k_hi)) = if cascade {
@@ -949,15 +963,26 @@ impl FmuModel for NnDepthController {
             }
             if adapt {
                 law::adaptation_rates_into(&adaptation, &self.eval, &self.adaptive, &mut self.scratch.rates);
-                law::euler_step_projected(&mut self.adaptive, &self.scratch.rates, sub, k_lo, k_hi);
+                let rates = &self.scratch.rates;
+                if swap {
+                    law::euler_step_projected_into(&self.adaptive, rates, sub, k_lo, k_hi, &mut self.scratch.backup);
+                    std::mem::swap(&mut self.adaptive, &mut self.scratch.backup);
+                } else {
+                    law::euler_step_projected(&mut self.adaptive, rates, sub, k_lo, k_hi);
+                }
                 if cascade {
                     self.z += sub * self.signals.outer.z_rate;
                 }
             }
+            // (Reference::advance, the decays e^(-sub/tau) kept between steps.)
             if cascade {
-                self.filter = self.filter.advance(self.signals.outer.theta_c, self.cascade.tau_f, sub);
+                let tau_f = self.cascade.tau_f;
+                let decay = if tau_f > 0.0 { self.scratch.filter_decay.get(tau_f, sub) } else { 0.0 };
+                self.filter = self.filter.advance_with_decay(self.signals.outer.theta_c, tau_f, sub, decay);
             }
-            self.reference = self.reference.advance(self.y_cmd, self.tau_ref, sub);
+            let tau = self.tau_ref;
+            let decay = if tau > 0.0 { self.scratch.reference_decay.get(tau, sub) } else { 0.0 };
+            self.reference = self.reference.advance_with_decay(self.y_cmd, tau, sub, decay);
         }
         let finite = |r: &Reference| r.y.is_finite() && r.dy.is_finite();
         if !(self.adaptive.is_finite() && self.z.is_finite() && finite(&self.filter) && finite(&self.reference)) {

@@ -35,10 +35,48 @@ impl Reference {
         if tau <= 0.0 {
             return Reference { y: y_cmd, dy: 0.0 };
         }
+        self.advance_with_decay(y_cmd, tau, h, decay(tau, h))
+    }
+
+    /// [`Reference::advance`] with its decay e^(-h/tau) given (`decay(tau, h)`,
+    /// which a caller stepping with the same h and tau computes once).
+    pub fn advance_with_decay(&self, y_cmd: f64, tau: f64, h: f64, decay: f64) -> Reference {
+        if tau <= 0.0 {
+            return Reference { y: y_cmd, dy: 0.0 };
+        }
         let c1 = self.y - y_cmd;
         let c2 = self.dy + c1 / tau;
-        let decay = (-h / tau).exp();
         Reference { y: y_cmd + (c1 + c2 * h) * decay, dy: (c2 - (c1 + c2 * h) / tau) * decay }
+    }
+}
+
+/// The decay e^(-h/tau) of [`Reference::advance`] over a step h (tau > 0).
+pub fn decay(tau: f64, h: f64) -> f64 {
+    (-h / tau).exp()
+}
+
+/// [`decay`] for the last (tau, h) asked, kept: a master's steps repeat them.
+#[derive(Debug, Clone, Copy)]
+pub struct DecayCache {
+    tau: f64,
+    h: f64,
+    decay: f64,
+}
+
+impl Default for DecayCache {
+    fn default() -> Self {
+        // NaN never matches: the first call computes.
+        DecayCache { tau: f64::NAN, h: f64::NAN, decay: f64::NAN }
+    }
+}
+
+impl DecayCache {
+    /// `decay(tau, h)`, bit for bit.
+    pub fn get(&mut self, tau: f64, h: f64) -> f64 {
+        if tau.to_bits() != self.tau.to_bits() || h.to_bits() != self.h.to_bits() {
+            *self = DecayCache { tau, h, decay: decay(tau, h) };
+        }
+        self.decay
     }
 }
 
@@ -73,6 +111,16 @@ mod tests {
         }
         let once = r0.advance(50.0, 5.0, 10.0);
         assert!((r.y - once.y).abs() < 1e-9 && (r.dy - once.dy).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_decay_cache_is_the_decay() {
+        let mut cache = DecayCache::default();
+        for (tau, h) in [(5.0, 0.01), (5.0, 0.01), (0.3, 0.01), (5.0, 0.02), (5.0, 0.01)] {
+            assert_eq!(cache.get(tau, h).to_bits(), decay(tau, h).to_bits(), "tau {tau}, h {h}");
+        }
+        let r = Reference { y: 1.0, dy: -0.5 };
+        assert_eq!(r.advance_with_decay(50.0, 5.0, 0.01, cache.get(5.0, 0.01)), r.advance(50.0, 5.0, 0.01));
     }
 
     #[test]

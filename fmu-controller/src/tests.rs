@@ -431,3 +431,29 @@ fn outputs_after_a_set_are_those_of_a_full_update() {
         assert!(c.adaptive.network.norms().0 > 0.0, "the weights must have adapted");
     }
 }
+
+/// A step that diverges (here: a huge but finite measured pitch makes the
+/// adaptation rates overflow) fails and leaves the adaptive state, the reference and the
+/// outputs as they were, with one substep (the update written out of place
+/// and swapped) and with two (in place, from the copy).
+#[test]
+fn a_diverging_step_leaves_everything_as_it_was() {
+    for h in [0.01, 0.02] {
+        let mut c = cascade_flying();
+        for i in 0..20 {
+            c.do_step(i as f64 * 0.01, 0.01).unwrap();
+        }
+        c.sensors.theta = 1e300;
+        c.update_outputs();
+        let before = c.clone();
+        let e = c.do_step(0.2, h).unwrap_err();
+        assert!(e.0.contains("diverged"), "{e}");
+        assert_eq!(c, before, "h = {h}");
+        assert!(c.adaptive.network.norms().0 > 0.0, "the test must carry adapted weights");
+        // And it steps on normally once the input is sane again.
+        c.sensors.theta = 0.05;
+        c.update_outputs();
+        c.do_step(0.2, h).unwrap();
+        assert_ne!(c.adaptive, before.adaptive);
+    }
+}

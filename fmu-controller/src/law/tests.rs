@@ -252,3 +252,21 @@ fn lyapunov_function_does_not_increase_outside_the_boundary_layer() {
     assert!(max_rise < 1e-6, "V rose by {max_rise}");
     assert!(v_prev < 0.9 * first.unwrap(), "V must decrease: {} -> {v_prev}", first.unwrap());
 }
+
+#[test]
+fn the_out_of_place_euler_step_is_the_in_place_one_bit_for_bit() {
+    let g = Gains { sigma: 0.2, ..gains() };
+    let a = some_weights();
+    let ev = evaluate(&g, &SCALES, &level(12.0, 3.0), &REF, &a);
+    let r = rates(&g, &ev, &a);
+    let mut in_place = a.clone();
+    euler_step_projected(&mut in_place, &r, 0.01, g.k_min, g.k_max);
+    let mut next = adaptive(3);
+    euler_step_projected_into(&a, &r, 0.01, g.k_min, g.k_max, &mut next);
+    let bits = |x: &Adaptive| -> Vec<u64> {
+        let n = &x.network;
+        n.w_ih_t.iter().chain(n.w_ho.iter()).chain(&x.b_hat).chain([&x.k_hat]).map(|v| v.to_bits()).collect()
+    };
+    assert_eq!(bits(&next), bits(&in_place));
+    assert_ne!(bits(&next), bits(&a), "the step must move the estimates");
+}
