@@ -131,6 +131,15 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// `do_step` leaves them current itself), so getters only read.
     fn update_outputs(&mut self) {}
 
+    /// As `update_outputs`, when only fmi2SetXXX calls (inputs, parameters)
+    /// changed the model since its outputs were last computed (by
+    /// `update_outputs` or the model's own `do_step`): a model may reuse
+    /// what depends on its internal states alone. The layer calls it on
+    /// refreshing the outputs before a get or a step.
+    fn update_outputs_after_set(&mut self) {
+        self.update_outputs();
+    }
+
     /// fmi2ExitInitializationMode: validate the parameters and fix the
     /// initial state. An error leaves the instance in the error state.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
@@ -171,6 +180,18 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// master as fmi2Error naming the call.
     fn derivatives(&self, _dx: &mut [f64]) -> Result<(), ModelError> {
         Ok(())
+    }
+
+    /// The state derivatives at the continuous states `x` (the current time
+    /// and inputs), into `dx`: the layer's RK4 evaluates its stages with it.
+    /// The default takes the states (`set_continuous_states`) and calls
+    /// `derivatives`; a model may instead evaluate at `x` directly and leave
+    /// its own states as they are (the integrator sets the states it settles
+    /// on), as long as the result is the same.
+    #[inline]
+    fn derivatives_at(&mut self, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
+        self.set_continuous_states(x);
+        self.derivatives(dx)
     }
 
     /// The event indicators (`EVENT_INDICATORS` long).

@@ -183,11 +183,25 @@ pub fn path_angle(sensors: &Sensors) -> f64 {
 /// norms, w of (12) and u_c of (15). Leaves y_hat and the command to the
 /// caller (see [`invert_into`]).
 pub fn sliding_nn_into(s: f64, epsilon: f64, x_a: InputVector, adaptive: &Adaptive, out: &mut Evaluation) {
+    sliding_nn_with_norms_into(s, epsilon, x_a, adaptive, adaptive.network.norms(), out);
+}
+
+/// [`sliding_nn_into`] with the weights' Frobenius norms given (`norms`
+/// must be `adaptive.network.norms()`, e.g. kept from the last evaluation
+/// when only the inputs changed since).
+pub fn sliding_nn_with_norms_into(
+    s: f64,
+    epsilon: f64,
+    x_a: InputVector,
+    adaptive: &Adaptive,
+    norms: (f64, f64),
+    out: &mut Evaluation,
+) {
     out.s = s;
     out.s_delta = s_delta(s, epsilon);
     out.x_a = x_a;
     adaptive.network.forward_into(&out.x_a, &mut out.forward);
-    let (norm_ih, norm_ho) = adaptive.network.norms();
+    let (norm_ih, norm_ho) = norms;
     out.norm_w_ih = norm_ih;
     out.norm_w_ho = norm_ho;
     let norm_xa = out.x_a.norm();
@@ -231,12 +245,25 @@ pub fn evaluate_into(
     adaptive: &Adaptive,
     out: &mut Evaluation,
 ) {
+    evaluate_with_norms_into(gains, scales, sensors, reference, adaptive, adaptive.network.norms(), out);
+}
+
+/// [`evaluate_into`] with the weights' norms given (see [`sliding_nn_with_norms_into`]).
+pub fn evaluate_with_norms_into(
+    gains: &Gains,
+    scales: &[f64; 7],
+    sensors: &Sensors,
+    reference: &ReferenceSignal,
+    adaptive: &Adaptive,
+    norms: (f64, f64),
+    out: &mut Evaluation,
+) {
     let e = sensors.y_e - reference.y;
     let de = sensors.dy_e - reference.dy;
     let s = de + gains.lambda * e;
     out.e = e;
     out.de = de;
-    sliding_nn_into(s, gains.epsilon, nn_input(sensors, reference, e, de, scales), adaptive, out);
+    sliding_nn_with_norms_into(s, gains.epsilon, nn_input(sensors, reference, e, de, scales), adaptive, norms, out);
     out.y_hat = if gains.known_terms {
         out.forward.y_hat + gains.big_lambda * s + gains.lambda * de - reference.ddy
     } else {
@@ -300,11 +327,14 @@ pub fn adaptation_rates_into(gains: &Adaptation, ev: &Evaluation, adaptive: &Ada
     let sd = ev.s_delta;
     let net = &adaptive.network;
     let leak_ho = gains.sigma * gains.gamma_ho;
-    for j in 0..p {
+    // Neuron by neuron over the slices (no bounds checks).
+    let neurons = f.s.as_slice().iter().zip(f.s_prime.as_slice()).zip(f.z.as_slice()).zip(net.w_ho.as_slice());
+    let rates = out.w_ho.as_mut_slice().iter_mut().zip(out.w_ih_row.as_mut_slice());
+    for ((((s, s_prime), z), w_ho), (rate_ho, row)) in neurons.zip(rates) {
         // (16): dW_ho^T/dt = Gamma_ho (s - s' W_ih x_a) S_Delta (erratum 3).
-        out.w_ho[j] = gains.gamma_ho * (f.s[j] - f.s_prime[j] * f.z[j]) * sd - leak_ho * net.w_ho[j];
+        *rate_ho = gains.gamma_ho * (s - s_prime * z) * sd - leak_ho * w_ho;
         // (17): dW_ih^T/dt = Gamma_ih x_a S_Delta W_ho s': row factor W_ho[j] s'[j] ...
-        out.w_ih_row[j] = net.w_ho[j] * f.s_prime[j];
+        *row = w_ho * s_prime;
     }
     // ... and column factor Gamma_ih S_Delta x_a.
     out.w_ih_column = ev.x_a * (gains.gamma_ih * sd);
@@ -339,11 +369,13 @@ pub fn euler_step_projected(adaptive: &mut Adaptive, r: &Rates, h: f64, k_lo: f6
     // W_ih^T += h (column row^T - leak W_ih^T): per hidden neuron j a
     // fixed-size update of its 8 input weights.
     let keep = 1.0 - h * r.w_ih_leak;
-    let column = r.w_ih_column * h;
+    // (r.w_ih_column * h, element by element, over fixed-size columns.)
+    let column: [f64; N_INPUTS] = std::array::from_fn(|i| r.w_ih_column[i] * h);
     let columns = adaptive.network.w_ih_t.as_mut_slice().chunks_exact_mut(N_INPUTS);
-    for (weights, &row) in columns.zip(r.w_ih_row.iter()) {
-        for (w, c) in weights.iter_mut().zip(column.iter()) {
-            *w = keep * *w + row * c;
+    for (weights, &row) in columns.zip(r.w_ih_row.as_slice()) {
+        let weights: &mut [f64; N_INPUTS] = weights.try_into().expect("chunks of N_INPUTS");
+        for i in 0..N_INPUTS {
+            weights[i] = keep * weights[i] + row * column[i];
         }
     }
     for (w, r) in adaptive.network.w_ho.as_mut_slice().iter_mut().zip(r.w_ho.as_slice()) {
@@ -352,6 +384,31 @@ pub fn euler_step_projected(adaptive: &mut Adaptive, r: &Rates, h: f64, k_lo: f6
     adaptive.k_hat = project(adaptive.k_hat + h * r.k_hat, k_lo, k_hi);
     for i in 0..4 {
         adaptive.b_hat[i] += h * r.b_hat[i];
+    }
+}
+
+/// [`euler_step_projected`] out of place: `next` becomes `current` advanced
+/// by h, bit for bit as the in-place step (`next` sized as `current`).
+pub fn euler_step_projected_into(current: &Adaptive, r: &Rates, h: f64, k_lo: f64, k_hi: f64, next: &mut Adaptive) {
+    let keep = 1.0 - h * r.w_ih_leak;
+    // (r.w_ih_column * h, element by element, over fixed-size columns.)
+    let column: [f64; N_INPUTS] = std::array::from_fn(|i| r.w_ih_column[i] * h);
+    let old_columns = current.network.w_ih_t.as_slice().chunks_exact(N_INPUTS);
+    let columns = next.network.w_ih_t.as_mut_slice().chunks_exact_mut(N_INPUTS);
+    for ((weights, old), &row) in columns.zip(old_columns).zip(r.w_ih_row.as_slice()) {
+        let weights: &mut [f64; N_INPUTS] = weights.try_into().expect("chunks of N_INPUTS");
+        let old: &[f64; N_INPUTS] = old.try_into().expect("chunks of N_INPUTS");
+        for i in 0..N_INPUTS {
+            weights[i] = keep * old[i] + row * column[i];
+        }
+    }
+    let old_w_ho = current.network.w_ho.as_slice();
+    for ((w, &w_old), r) in next.network.w_ho.as_mut_slice().iter_mut().zip(old_w_ho).zip(r.w_ho.as_slice()) {
+        *w = w_old + h * r;
+    }
+    next.k_hat = project(current.k_hat + h * r.k_hat, k_lo, k_hi);
+    for i in 0..4 {
+        next.b_hat[i] = current.b_hat[i] + h * r.b_hat[i];
     }
 }
 

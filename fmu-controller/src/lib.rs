@@ -95,6 +95,9 @@ pub struct NnDepthController {
 struct Scratch {
     rates: Rates,
     backup: Adaptive,
+    /// The prefilter's and the command filter's decays over the last substep.
+    reference_decay: reference::DecayCache,
+    filter_decay: reference::DecayCache,
 }
 
 impl PartialEq for Scratch {
@@ -144,7 +147,12 @@ impl Default for NnDepthController {
             sensors,
             y_cmd: 50.0,
             reference,
-            scratch: Scratch { rates: Rates::zeros(10), backup: adaptive.clone() },
+            scratch: Scratch {
+                rates: Rates::zeros(10),
+                backup: adaptive.clone(),
+                reference_decay: Default::default(),
+                filter_decay: Default::default(),
+            },
             adaptive,
         };
         c.update_outputs();
@@ -500,6 +508,33 @@ impl NnDepthController {
     }
 }
 
+impl NnDepthController {
+    /// The active structure's NN law at the current inputs and states, with
+    /// `norms` = `adaptive.network.norms()`.
+    fn evaluate(&mut self, norms: (f64, f64)) {
+        let reference = self.reference_signal();
+        if self.cascade_active() {
+            cascade::evaluate_with_norms_into(
+                &self.cascade,
+                &self.gains,
+                &self.scales,
+                &self.sensors,
+                &reference,
+                self.z,
+                &self.filter,
+                &self.adaptive,
+                norms,
+                &mut self.signals,
+                &mut self.eval,
+            );
+        } else {
+            let (g, sc, se, a) = (&self.gains, &self.scales, &self.sensors, &self.adaptive);
+            law::evaluate_with_norms_into(g, sc, se, &reference, a, norms, &mut self.eval);
+            self.signals = CascadeSignals::ZERO;
+        }
+    }
+}
+
 impl FmuModel for NnDepthController {
     const MODEL_IDENTIFIER: &'static str = "NnDepthController";
     const MODEL_NAME: &'static str = "NN adaptive AUV depth controller";
@@ -830,24 +865,17 @@ impl FmuModel for NnDepthController {
     }
 
     fn update_outputs(&mut self) {
-        let reference = self.reference_signal();
-        if self.cascade_active() {
-            cascade::evaluate_into(
-                &self.cascade,
-                &self.gains,
-                &self.scales,
-                &self.sensors,
-                &reference,
-                self.z,
-                &self.filter,
-                &self.adaptive,
-                &mut self.signals,
-                &mut self.eval,
-            );
-        } else {
-            law::evaluate_into(&self.gains, &self.scales, &self.sensors, &reference, &self.adaptive, &mut self.eval);
-            self.signals = CascadeSignals::ZERO;
-        }
+        self.evaluate(self.adaptive.network.norms());
+    }
+
+    /// Only inputs and parameters changed since `eval` was computed, none of
+    /// which moves the weights (`hidden` sizes them at
+    /// fmi2ExitInitializationMode only): the weights' norms in `eval` are
+    /// current, and the evaluation after the last step need not repeat them.
+    fn update_outputs_after_set(&mut self) {
+        let norms = (self.eval.norm_w_ih, self.eval.norm_w_ho);
+        debug_assert_eq!(norms, self.adaptive.network.norms(), "eval's norms are of the current weights");
+        self.evaluate(norms);
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
@@ -897,7 +925,13 @@ impl FmuModel for NnDepthController {
             },
             "do_step needs self.eval current: call update_outputs after changing inputs or states"
         );
-        self.scratch.backup.copy_from(&self.adaptive);
+        // The rollback needs the estimates from before the step. In one
+        // substep the update writes into the backup's buffers and the two
+        // swap, which leaves the old estimates there without a copy.
+        let swap = n == 1.0 && adapt && self.scratch.backup.network.hidden() == self.adaptive.network.hidden();
+        if !swap {
+            self.scratch.backup.copy_from(&self.adaptive);
+        }
         let (reference_at_start, z_at_start, filter_at_start) = (self.reference, self.z, self.filter);
         let cascade = self.cascade_active();
         let (adaptation, (k_lo, k_hi)) = if cascade {
@@ -913,15 +947,26 @@ impl FmuModel for NnDepthController {
             }
             if adapt {
                 law::adaptation_rates_into(&adaptation, &self.eval, &self.adaptive, &mut self.scratch.rates);
-                law::euler_step_projected(&mut self.adaptive, &self.scratch.rates, sub, k_lo, k_hi);
+                let rates = &self.scratch.rates;
+                if swap {
+                    law::euler_step_projected_into(&self.adaptive, rates, sub, k_lo, k_hi, &mut self.scratch.backup);
+                    std::mem::swap(&mut self.adaptive, &mut self.scratch.backup);
+                } else {
+                    law::euler_step_projected(&mut self.adaptive, rates, sub, k_lo, k_hi);
+                }
                 if cascade {
                     self.z += sub * self.signals.outer.z_rate;
                 }
             }
+            // (Reference::advance, the decays e^(-sub/tau) kept between steps.)
             if cascade {
-                self.filter = self.filter.advance(self.signals.outer.theta_c, self.cascade.tau_f, sub);
+                let tau_f = self.cascade.tau_f;
+                let decay = if tau_f > 0.0 { self.scratch.filter_decay.get(tau_f, sub) } else { 0.0 };
+                self.filter = self.filter.advance_with_decay(self.signals.outer.theta_c, tau_f, sub, decay);
             }
-            self.reference = self.reference.advance(self.y_cmd, self.tau_ref, sub);
+            let tau = self.tau_ref;
+            let decay = if tau > 0.0 { self.scratch.reference_decay.get(tau, sub) } else { 0.0 };
+            self.reference = self.reference.advance_with_decay(self.y_cmd, tau, sub, decay);
         }
         let finite = |r: &Reference| r.y.is_finite() && r.dy.is_finite();
         if !(self.adaptive.is_finite() && self.z.is_finite() && finite(&self.filter) && finite(&self.reference)) {

@@ -418,3 +418,53 @@ fn adaptation_substeps_are_at_most_10_ms() {
         assert_ne!(once.adaptive, start.adaptive, "structure {structure}: the step must adapt");
     }
 }
+
+/// After fmi2SetXXX of inputs (the layer then calls
+/// update_outputs_after_set, which keeps the weights' norms of the last
+/// evaluation) the outputs are those of a full update_outputs, bit for bit,
+/// in both structures and as the weights adapt.
+#[test]
+fn outputs_after_a_set_are_those_of_a_full_update() {
+    for structure in [PITCH_CASCADE, DEPTH] {
+        let mut c = cascade_flying();
+        c.structure = structure;
+        c.update_outputs();
+        for i in 0..40 {
+            c.do_step(i as f64 * 0.01, 0.01).unwrap();
+            c.sensors.y_e += 0.01;
+            c.sensors.theta -= 0.002;
+            c.y_cmd = 3.0;
+            let mut full = c.clone();
+            full.update_outputs();
+            c.update_outputs_after_set();
+            assert_eq!(c, full, "structure {structure}, step {i}");
+        }
+        assert!(c.adaptive.network.norms().0 > 0.0, "the weights must have adapted");
+    }
+}
+
+/// A step that diverges (here: a huge but finite measured pitch makes the
+/// adaptation rates overflow) fails and leaves the adaptive state, the reference and the
+/// outputs as they were, with one substep (the update written out of place
+/// and swapped) and with two (in place, from the copy).
+#[test]
+fn a_diverging_step_leaves_everything_as_it_was() {
+    for h in [0.01, 0.02] {
+        let mut c = cascade_flying();
+        for i in 0..20 {
+            c.do_step(i as f64 * 0.01, 0.01).unwrap();
+        }
+        c.sensors.theta = 1e300;
+        c.update_outputs();
+        let before = c.clone();
+        let e = c.do_step(0.2, h).unwrap_err();
+        assert!(e.0.contains("diverged"), "{e}");
+        assert_eq!(c, before, "h = {h}");
+        assert!(c.adaptive.network.norms().0 > 0.0, "the test must carry adapted weights");
+        // And it steps on normally once the input is sane again.
+        c.sensors.theta = 0.05;
+        c.update_outputs();
+        c.do_step(0.2, h).unwrap();
+        assert_ne!(c.adaptive, before.adaptive);
+    }
+}
