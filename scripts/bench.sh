@@ -38,7 +38,7 @@ if ! command -v valgrind >/dev/null 2>&1; then
 fi
 bash scripts/venv.sh >/dev/null
 cargo run --release -q -p packaging >/dev/null
-cargo build --release -q -p bench --bin fmi-harness
+cargo build --release -q -p bench --bin fmi-harness --bin fmi3-vs-fmi2
 # The bare examples, and the host-toolchain libraries beside the shipped ones.
 cargo build --release -q -p fmu-plant -p fmu-controller --lib --examples
 
@@ -157,6 +157,16 @@ echo "## Model Exchange: the plant's fmi2GetDerivatives (instructions per call)"
 echo
 d=$(instructions $harness --fmu-dir out/bench-fmu/AuvDepthPlant --pattern derivatives)
 echo "- AuvDepthPlant: $(thousands "$d") (goal <= 600: $(goal "$d" 600))"
+echo
+echo "## FMI 3.0 against FMI 2.0: fmi3DoStep + fmi3GetFloat64 vs fmi2DoStep + fmi2GetReal (all Real outputs, h = 10 ms, one binary)"
+echo
+echo "| FMU | FMI 2.0 | FMI 3.0 | FMI 3.0 / FMI 2.0 | goal (within 5 %) |"
+echo "|---|---|---|---|---|"
+for id3 in AuvDepthPlant NnDepthController; do
+    i2=$(instructions target/release/fmi3-vs-fmi2 --fmu-dir "out/bench-fmu/$id3" --h 0.01 --count fmi2)
+    i3=$(instructions target/release/fmi3-vs-fmi2 --fmu-dir "out/bench-fmu/$id3" --h 0.01 --count fmi3)
+    echo "| $id3 | $(thousands "$i2") | $(thousands "$i3") | $(ratio "$i3" "$i2") | $(goal "$i3" "$(python3 -c "print(1.05 * $i2)")") |"
+done
 echo
 echo "## The ported Reference models against the C Reference FMUs (fmi2DoStep + fmi2GetReal(all Real outputs))"
 echo

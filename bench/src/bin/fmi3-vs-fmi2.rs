@@ -4,7 +4,8 @@
 //! so that the load of a shared machine hits both alike. Prints, asserts nothing.
 //!
 //! `fmi3-vs-fmi2 --fmu-dir DIR [--library SO] --h 0.01 --steps N --rounds R [--set NAME=VALUE ...]`
-//! (DIR: an unpacked FMI 2.0 FMU, as for fmi-harness).
+//! (DIR: an unpacked FMI 2.0 FMU, as for fmi-harness). `--count fmi2|fmi3`: only N steps
+//! of that path, no timing (run it under callgrind for instruction counts).
 
 use bench::harness::Library;
 use bench::measure::{arg, ns_per_iteration, parameter_settings};
@@ -117,6 +118,35 @@ fn main() {
     }
     let (mut t2, mut t3) = (0.0, 0.0);
     let (mut worst2, mut worst3) = (0, 0);
+    let count: String = arg("--count", String::new());
+    if !count.is_empty() {
+        for _ in 0..steps {
+            if count == "fmi3" {
+                let (mut e, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+                // SAFETY: live instance; the arrays have outputs.len() elements.
+                let s = unsafe {
+                    step(c3, t3, h, 1, &mut e, &mut term, &mut early, &mut last).max(get(
+                        c3,
+                        outputs.as_ptr(),
+                        outputs.len(),
+                        out3.as_mut_ptr(),
+                        out3.len(),
+                    ))
+                };
+                worst3 = worst3.max(s);
+                t3 += h;
+            } else {
+                worst2 = worst2.max(inst2.step_and_read(t2, h));
+                t2 += h;
+            }
+        }
+        if worst2 != 0 || worst3 != 0 {
+            fail(format!("a step failed (FMI 2.0 status {worst2}, FMI 3.0 status {worst3})"));
+        }
+        // SAFETY: live instance, freed once.
+        unsafe { free(c3) };
+        return;
+    }
     let (mut ns2, mut ns3) = (Vec::new(), Vec::new());
     for _ in 0..rounds {
         ns2.push(ns_per_iteration(3, steps, |_| {

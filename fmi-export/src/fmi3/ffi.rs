@@ -35,6 +35,7 @@ pub struct Instance3<M: FmuModel> {
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M`
 /// and not yet freed.
+#[inline(always)]
 unsafe fn with_instance<M: FmuModel>(
     c: fmi3Instance,
     function: &str,
@@ -49,16 +50,28 @@ unsafe fn with_instance<M: FmuModel>(
         return Status::Error.to_c();
     }
     let raw = c as *mut Instance3<M>;
-    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut (*raw).inner })));
-    match result {
+    match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut (*raw).inner }))) {
         Ok(Ok(())) => Status::Ok.to_c(),
         Ok(Err(status)) => status.to_c(),
-        Err(payload) => {
-            let msg = format!("{function}: internal error (panic: {})", panic_message(&*payload));
-            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { &mut (*raw).inner }.fail(Status::Fatal, &msg)));
-            Status::Fatal.to_c()
-        }
+        // SAFETY: raw is the live instance checked above.
+        Err(payload) => unsafe { panicked(raw, function, payload) },
     }
+}
+
+/// A call panicked: log it and make the instance fatal (out of the hot path).
+///
+/// # Safety
+/// `raw` must point to a live instance.
+#[cold]
+#[inline(never)]
+unsafe fn panicked<M: FmuModel>(
+    raw: *mut Instance3<M>,
+    function: &str,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi3Status {
+    let msg = format!("{function}: internal error (panic: {})", panic_message(&*payload));
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { &mut (*raw).inner }.fail(Status::Fatal, &msg)));
+    Status::Fatal.to_c()
 }
 
 pub fn get_version() -> fmi3String {
@@ -907,16 +920,16 @@ pub unsafe fn do_step<M: FmuModel>(
     const F: &str = "fmi3DoStep";
     unsafe {
         with_instance::<M>(c, F, |inst| {
-            for (p, name) in [
-                (event_handling_needed.is_null(), "eventHandlingNeeded"),
-                (terminate_simulation.is_null(), "terminateSimulation"),
-                (early_return.is_null(), "earlyReturn"),
-                (last_successful_time.is_null(), "lastSuccessfulTime"),
-            ] {
-                if p {
-                    inst.begin(Function::DoStep, F)?;
-                    return null_argument(inst, F, name);
-                }
+            if event_handling_needed.is_null()
+                || terminate_simulation.is_null()
+                || early_return.is_null()
+                || last_successful_time.is_null()
+            {
+                return null_output(
+                    inst,
+                    [event_handling_needed, terminate_simulation, early_return],
+                    last_successful_time,
+                );
             }
             let result = inst.do_step(t, h);
             *event_handling_needed = FMI3_FALSE;
@@ -932,6 +945,21 @@ pub unsafe fn do_step<M: FmuModel>(
             }
         })
     }
+}
+
+/// Which output argument of fmi3DoStep is NULL (off the hot path).
+#[cold]
+#[inline(never)]
+fn null_output<M: FmuModel>(inst: &mut Instance<M>, flags: [*mut fmi3Boolean; 3], time: *mut f64) -> CallResult {
+    const F: &str = "fmi3DoStep";
+    inst.begin(Function::DoStep, F)?;
+    let name = match (flags[0].is_null(), flags[1].is_null(), flags[2].is_null(), time.is_null()) {
+        (true, ..) => "eventHandlingNeeded",
+        (_, true, ..) => "terminateSimulation",
+        (_, _, true, _) => "earlyReturn",
+        _ => "lastSuccessfulTime",
+    };
+    null_argument(inst, F, name)
 }
 
 /// fmi3EnterStepMode: only after Event Mode, which a co-simulation instance
