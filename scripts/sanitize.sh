@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Run the export layer's Rust tests, the hardening tests of the two FMU
-# crates and the Model Exchange hardening tests (plant, BouncingBall), under
+# crates, the Model Exchange hardening tests (plant, BouncingBall, Stair) and
+# the FMI 3.0 hardening tests (plant, controller), under
 # valgrind memcheck. Fails (non-zero) on any invalid access or
 # use of uninitialised memory, on any "definitely lost" or "indirectly lost"
 # block, and on any test that fails under valgrind. "possibly lost" and
@@ -58,20 +59,27 @@ hardening_tests=(--test fmi_random_calls --test fmi_parallel --test fmi_memory -
 # ported BouncingBall (state events) and Stair (time events, no states).
 me_tests=(--test fmi_me_random_calls --test fmi_me_memory)
 me_crates=(fmu-plant bouncing-ball stair)
+# FMI 3.0 hardening (random call sequences against the FMI 3.0 reference:
+# plant CS and ME, controller CS; the plant's FMI 3.0 memory test).
+fmi3_plant_tests=(--test fmi3_random_calls --test fmi3_memory)
+fmi3_controller_tests=(--test fmi3_random_calls)
 json="$(mktemp)"
 trap 'rm -f "$json"' EXIT
 echo "sanitize: building test binaries ($profile)"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmi-export --lib >"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${hardening_tests[@]}" >>"$json"
+cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${fmi3_plant_tests[@]}" >>"$json"
+cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${fmi3_controller_tests[@]}" >>"$json"
 for crate in "${me_crates[@]}"; do
     cargo test "${profile_flag[@]}" --no-run --message-format=json -p "$crate" "${me_tests[@]}" >>"$json"
 done
 mapfile -t binaries < <(list_executables <"$json" | sort -u)  # "crate/target path"
 # the export layer's library tests, each hardening test of each of the two FMU
 # crates, and each Model Exchange hardening test of each of its crates
-# (the arrays hold "--test NAME" pairs)
-expected=$((1 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2))
+# and the FMI 3.0 hardening tests (the arrays hold "--test NAME" pairs)
+expected=$((1 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2 \
+    + ${#fmi3_plant_tests[@]} / 2 + ${#fmi3_controller_tests[@]} / 2))
 if [ "${#binaries[@]}" -ne "$expected" ]; then
     printf 'sanitize: expected %s test binaries, found %s:\n' "$expected" "${#binaries[@]}" >&2
     printf '  %s\n' "${binaries[@]}" >&2

@@ -4,6 +4,7 @@
 pub mod dependencies;
 pub mod description;
 pub mod driver;
+pub mod fmi3_driver;
 pub mod harness;
 pub mod me_driver;
 pub mod reference;
