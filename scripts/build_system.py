@@ -6,11 +6,19 @@
 
 Usage:
     .venv/bin/python scripts/build_system.py [--fmu-dir target/fmu] [--out-dir target/fmu]
+                                             [--fmi 2|3|both] [--fmi3-dir <fmu-dir>/fmi3]
 
 writes <out-dir>/AuvDepthLoop.ssp, <out-dir>/AuvDepthLoop-osp/OspSystemStructure.xml (with
 AuvDepthPlant.fmu and NnDepthController.fmu copied beside it, so the folder can be moved or
 zipped whole) and <out-dir>/AuvDepthLoop.fmu, and prints what fmpy's validators say
 (fmpy.ssp.ssd.read_ssd(validate=True), fmpy.validation.validate_fmu).
+
+With --fmi 3 or both (the default) it also writes <out-dir>/AuvDepthLoop-fmi3.ssp: the same system
+(SSD, parameter set, connectors) referencing the FMI 3.0 FMUs of --fmi3-dir (target/fmu/fmi3, from
+`cargo run -p packaging`). SSP 1.0 is independent of the FMI version: the component type is the
+same MIME type, an FMI 3.0 Float64 connector is an ssc:Real, an Int32 parameter an ssv:Integer.
+The OSP folder and the container FMU stay FMI 2.0 (fmpy.container_fmu writes FMI 2.0 containers);
+--fmi 3 writes only the FMI 3.0 SSP file.
 
 Notes on fmpy (0.3.32) that shape what is written here:
 
@@ -126,9 +134,9 @@ def _variables(md):
     return {v.name: v for v in md.modelVariables}
 
 
-def _check_identifier(md, expected, path):
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise SystemExit(f"{path}: expected an FMI 2.0 co-simulation FMU")
+def _check_identifier(md, expected, path, fmi_version="2.0"):
+    if md.fmiVersion != fmi_version or md.coSimulation is None:
+        raise SystemExit(f"{path}: expected an FMI {fmi_version} co-simulation FMU, found FMI {md.fmiVersion}")
     if md.coSimulation.modelIdentifier != expected:
         raise SystemExit(f"{path}: modelIdentifier is {md.coSimulation.modelIdentifier}, expected {expected}")
 
@@ -154,6 +162,16 @@ def _units_used(mds, names_by_md):
     return units
 
 
+def _is_real(var):
+    """An FMI 2.0 Real or an FMI 3.0 Float64 (both an ssc:Real in SSP 1.0)."""
+    return var.type in ("Real", "Float64")
+
+
+def _is_integer(var):
+    """An FMI 2.0 Integer or an FMI 3.0 Int32 (an ssv:Integer)."""
+    return var.type in ("Integer", "Int32")
+
+
 def _float_literal(value):
     return repr(float(value))
 
@@ -164,7 +182,7 @@ def _check_connection_types(plant_vars, ctrl_vars):
     for src, dst in pairs:
         if src.causality != "output" or dst.causality != "input":
             raise SystemExit(f"connection {src.name} -> {dst.name}: {src.causality} -> {dst.causality}")
-        if src.type != "Real" or dst.type != "Real":
+        if not (_is_real(src) and _is_real(dst)):
             raise SystemExit(f"connection {src.name} -> {dst.name}: types {src.type} -> {dst.type}")
         if _unit_of(src) != _unit_of(dst):
             raise SystemExit(f"connection {src.name} -> {dst.name}: units {_unit_of(src)} -> {_unit_of(dst)}")
@@ -205,9 +223,9 @@ def case_study_parameters(plant_md, ctrl_md):
             v = variables[name]
             if v.causality != "parameter" or v.start is None:
                 raise SystemExit(f"{comp}.{name} is not a parameter with a start value")
-            if v.type == "Real":
+            if _is_real(v):
                 out.append((f"{comp}.{name}", "Real", _float_literal(v.start), _unit_of(v)))
-            elif v.type == "Integer":
+            elif _is_integer(v):
                 out.append((f"{comp}.{name}", "Integer", str(int(v.start)), None))
             else:  # fmpy's simulate_ssp would turn a Boolean literal into True
                 raise SystemExit(f"{comp}.{name}: {v.type} parameters are not written (fmpy sets Booleans wrongly)")
@@ -291,15 +309,16 @@ def ssd_xml(plant_md, ctrl_md):
     return "\n".join(L) + "\n", ssv_xml(params, all_units)
 
 
-def build_ssp(plant_fmu, controller_fmu, out_path):
-    """Write the SSP archive; validate it with fmpy's reader (SSD and SSV schemas).
-    Returns the parsed fmpy SystemStructureDescription."""
+def build_ssp(plant_fmu, controller_fmu, out_path, fmi_version="2.0"):
+    """Write the SSP archive of the two FMUs (both of FMI `fmi_version`, "2.0" or "3.0");
+    validate it with fmpy's reader (SSD and SSV schemas). Returns the parsed fmpy
+    SystemStructureDescription."""
     from fmpy.ssp.ssd import read_ssd
 
     plant_fmu, controller_fmu, out_path = Path(plant_fmu), Path(controller_fmu), Path(out_path)
     plant_md, ctrl_md = _md(plant_fmu), _md(controller_fmu)
-    _check_identifier(plant_md, PLANT_ID, plant_fmu)
-    _check_identifier(ctrl_md, CONTROLLER_ID, controller_fmu)
+    _check_identifier(plant_md, PLANT_ID, plant_fmu, fmi_version)
+    _check_identifier(ctrl_md, CONTROLLER_ID, controller_fmu, fmi_version)
     ssd, ssv = ssd_xml(plant_md, ctrl_md)
 
     out_path.parent.mkdir(parents=True, exist_ok=True)
@@ -562,13 +581,28 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", default="target/fmu", help="where AuvDepthPlant.fmu and NnDepthController.fmu are")
     ap.add_argument("--out-dir", default="target/fmu",
-                    help="where AuvDepthLoop.ssp, AuvDepthLoop-osp/ and AuvDepthLoop.fmu go")
+                    help="where AuvDepthLoop.ssp, AuvDepthLoop-fmi3.ssp, AuvDepthLoop-osp/ and AuvDepthLoop.fmu go")
+    ap.add_argument("--fmi", choices=["2", "3", "both"], default="both",
+                    help="2: the FMI 2.0 SSP file, OSP folder and container FMU; 3: the FMI 3.0 SSP file "
+                         "(AuvDepthLoop-fmi3.ssp); both (default): all of them")
+    ap.add_argument("--fmi3-dir", default=None, help="where the FMI 3.0 FMUs are (default: <fmu-dir>/fmi3)")
     args = ap.parse_args(argv)
     fmu_dir, out_dir = Path(args.fmu_dir), Path(args.out_dir)
+    fmi3_dir = Path(args.fmi3_dir) if args.fmi3_dir else fmu_dir / "fmi3"
     plant, ctrl = fmu_dir / f"{PLANT_ID}.fmu", fmu_dir / f"{CONTROLLER_ID}.fmu"
-    for p in (plant, ctrl):
+    plant3, ctrl3 = fmi3_dir / f"{PLANT_ID}.fmu", fmi3_dir / f"{CONTROLLER_ID}.fmu"
+    needed = ([plant, ctrl] if args.fmi != "3" else []) + ([plant3, ctrl3] if args.fmi != "2" else [])
+    for p in needed:
         if not p.is_file():
             raise SystemExit(f"{p} is missing: build it with `cargo run --release -p packaging`")
+
+    if args.fmi != "2":
+        ssp3 = out_dir / f"{SYSTEM_NAME}-fmi3.ssp"
+        ssd3 = build_ssp(plant3, ctrl3, ssp3, fmi_version="3.0")
+        print(f"wrote {ssp3} (FMI 3.0 components): read_ssd(validate=True) OK; components "
+              f"{[e.name for e in ssd3.system.elements]}, {len(ssd3.system.connections)} connections")
+        if args.fmi == "3":
+            return 0
 
     ssp = out_dir / f"{SYSTEM_NAME}.ssp"
     ssd = build_ssp(plant, ctrl, ssp)
