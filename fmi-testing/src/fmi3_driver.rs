@@ -1004,7 +1004,7 @@ impl<'a> Driver3<'a> {
                 &[F3::DoStep, F3::DoStep, F3::DoStep, F3::SetFloat64, F3::GetFloat64, F3::GetFMUState, F3::Terminate]
             }
             (Kind::ModelExchange, S3::EventMode) => {
-                &[F3::UpdateDiscreteStates, F3::EnterContinuousTimeMode, F3::GetContinuousStates, F3::Terminate]
+                &[F3::UpdateDiscreteStates, F3::EnterContinuousTimeMode, F3::EnterContinuousTimeMode, F3::Terminate]
             }
             (Kind::ModelExchange, S3::ContinuousTimeMode) => &[
                 F3::GetContinuousStates,
@@ -1014,7 +1014,6 @@ impl<'a> Driver3<'a> {
                 F3::CompletedIntegratorStep,
                 F3::SetFloat64,
                 F3::EnterEventMode,
-                F3::Terminate,
             ],
             (_, S3::Terminated) => &[F3::Reset, F3::GetFloat64],
             _ => &[],
