@@ -263,11 +263,12 @@ def test_cli_writes_the_artefacts(plant_fmu, controller_fmu, tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert (tmp_path / "AuvDepthLoop.ssp").is_file()
+    assert (tmp_path / "AuvDepthLoop-fmi3.ssp").is_file()  # --fmi both (default): FMUs of <fmu-dir>/fmi3
     assert (tmp_path / "AuvDepthLoop.fmu").is_file()
     osp = tmp_path / "AuvDepthLoop-osp"
     assert sorted(p.name for p in osp.iterdir()) == ["AuvDepthPlant.fmu", "NnDepthController.fmu",
                                                      "OspSystemStructure.xml"]
     assert "validate_fmu reports no problems" in proc.stdout
-    expected = ("AuvDepthLoop.ssp", "AuvDepthLoop.fmu", "AuvDepthLoop-osp")
+    expected = ("AuvDepthLoop.ssp", "AuvDepthLoop-fmi3.ssp", "AuvDepthLoop.fmu", "AuvDepthLoop-osp")
     leftovers = [p.name for p in tmp_path.iterdir() if p.name not in expected]
     assert not leftovers, f"temporary files left behind: {leftovers}"
