@@ -36,8 +36,12 @@
 //! * Co-Simulation without Event Mode (hasEventMode = false, eventModeUsed
 //!   refused at instantiation): fmi3EnterEventMode and fmi3EnterStepMode are
 //!   never legal; fmi3ExitInitializationMode enters Step Mode.
-//! * fmi3GetNumberOfContinuousStates / EventIndicators: called on Model
-//!   Exchange instances, in any state (the description's counts).
+//! * fmi3GetNumberOfContinuousStates / EventIndicators: the layer answers in
+//!   every state of both interfaces with the description's counts (the
+//!   ContinuousStateDerivative and EventIndicator elements); the reference
+//!   requires that. (The fmi3 headers group them with the Model Exchange
+//!   functions; answering a co-simulation instance too is taken as harmless,
+//!   not checked against the standard's text.)
 //! * A DoStep past a defined stop time is refused; a step to which the model
 //!   answers terminateSimulation leads to Step Discarded (not expected with
 //!   good values; counted).
