@@ -43,3 +43,22 @@ fn fmi3_co_simulation_random_call_sequences_get_the_statuses_fmi3_allows() {
 fn fmi3_model_exchange_random_call_sequences_get_the_statuses_fmi3_allows() {
     random_call_sequences3("plant FMI 3.0 ME", &api(), &facts(), Kind::ModelExchange, 1024, 1..=120);
 }
+
+/// The driver reads the FMI 3.0 description as it is: seven continuous
+/// states in the order of `<ContinuousStateDerivative>`, no event
+/// indicators, the six log categories, both interfaces without Event Mode.
+#[test]
+fn the_driver_reads_the_shipped_fmi3_description() {
+    let f = facts();
+    let name = |vr: u32| f.var(vr).map(|v| v.name.as_str()).unwrap_or("?");
+    let states: Vec<&str> = f.state_vrs.iter().map(|vr| name(*vr)).collect();
+    assert_eq!(states, ["v", "alpha", "omega_z1", "theta", "y_e", "x_e", "servo_position"]);
+    assert_eq!(f.ni, 0);
+    assert_eq!(f.categories.len(), 6);
+    let (cs, me) = (f.co_simulation.as_ref().unwrap(), f.model_exchange.as_ref().unwrap());
+    assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state && !cs.has_event_mode);
+    assert!(me.can_get_and_set_fmu_state && me.can_serialize_fmu_state);
+    let v_0 = f.vars.iter().find(|v| v.name == "v_0").unwrap();
+    assert_eq!((v_0.start, v_0.min), (30.0, Some(5e-324)));
+    assert!(f.unknown_vrs.iter().all(|vr| f.var(*vr).is_none()) && f.unknown_vrs.contains(&u32::MAX));
+}
