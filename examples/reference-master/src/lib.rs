@@ -22,69 +22,16 @@ use fmi_testing::harness::{callbacks, Log};
 use std::ffi::CString;
 use std::ptr;
 
-/// The C functions of one FMU these masters call.
-#[derive(Clone, Copy)]
-pub struct Api {
-    pub instantiate: unsafe extern "C" fn(
-        fmi2String,
-        fmi2Type,
-        fmi2String,
-        fmi2String,
-        *const fmi2CallbackFunctions,
-        fmi2Boolean,
-        fmi2Boolean,
-    ) -> fmi2Component,
-    pub free_instance: unsafe extern "C" fn(fmi2Component),
-    pub setup_experiment:
-        unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status,
-    pub enter_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub exit_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub terminate: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub get_real: unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status,
-    pub get_integer:
-        unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> fmi2Status,
-    pub do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
-    pub get_real_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status,
-    pub get_boolean_status: unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status,
-    pub enter_event_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub new_discrete_states: unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status,
-    pub enter_continuous_time_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
-    pub completed_integrator_step:
-        unsafe extern "C" fn(fmi2Component, fmi2Boolean, *mut fmi2Boolean, *mut fmi2Boolean) -> fmi2Status,
-    pub set_time: unsafe extern "C" fn(fmi2Component, fmi2Real) -> fmi2Status,
-    pub set_continuous_states: unsafe extern "C" fn(fmi2Component, *const fmi2Real, usize) -> fmi2Status,
-    pub get_continuous_states: unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status,
-    pub get_derivatives: unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status,
-    pub get_event_indicators: unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status,
-}
+/// The C functions of one FMU these masters call: the export layer's one
+/// list of the FMI 2.0 API.
+pub use fmi_export::api::Fmi2Api as Api;
 
 /// The [`Api`] of the functions `export_fmu!` defined in a module, e.g.
 /// `reference_master::api!(dahlquist::__fmi2_exports)`.
 #[macro_export]
 macro_rules! api {
     ($($m:ident)::+) => {
-        $crate::Api {
-            instantiate: $($m)::+::fmi2Instantiate,
-            free_instance: $($m)::+::fmi2FreeInstance,
-            setup_experiment: $($m)::+::fmi2SetupExperiment,
-            enter_initialization_mode: $($m)::+::fmi2EnterInitializationMode,
-            exit_initialization_mode: $($m)::+::fmi2ExitInitializationMode,
-            terminate: $($m)::+::fmi2Terminate,
-            get_real: $($m)::+::fmi2GetReal,
-            get_integer: $($m)::+::fmi2GetInteger,
-            do_step: $($m)::+::fmi2DoStep,
-            get_real_status: $($m)::+::fmi2GetRealStatus,
-            get_boolean_status: $($m)::+::fmi2GetBooleanStatus,
-            enter_event_mode: $($m)::+::fmi2EnterEventMode,
-            new_discrete_states: $($m)::+::fmi2NewDiscreteStates,
-            enter_continuous_time_mode: $($m)::+::fmi2EnterContinuousTimeMode,
-            completed_integrator_step: $($m)::+::fmi2CompletedIntegratorStep,
-            set_time: $($m)::+::fmi2SetTime,
-            set_continuous_states: $($m)::+::fmi2SetContinuousStates,
-            get_continuous_states: $($m)::+::fmi2GetContinuousStates,
-            get_derivatives: $($m)::+::fmi2GetDerivatives,
-            get_event_indicators: $($m)::+::fmi2GetEventIndicators,
-        }
+        ::fmi_export::fmi2_api!($($m)::+)
     };
 }
 
