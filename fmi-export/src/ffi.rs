@@ -439,23 +439,7 @@ pub unsafe fn set_string<M: FmuModel>(
 /// fmi2FMUstate that is NULL or was returned by this FMU.
 pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2GetFMUstate";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            if state.is_null() {
-                return null_argument(inst, F, "FMUstate");
-            }
-            // A saved state carries outputs that match its inputs.
-            inst.refresh_outputs();
-            let snapshot = Snapshot::of(inst);
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
-            } else {
-                *snapshot_ptr(inst, F, *state)? = snapshot;
-            }
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::get(inst, F, "FMUstate", state)) }
 }
 
 /// Borrow a snapshot handed back by the master, checking its tag.
@@ -492,20 +476,7 @@ pub(crate) unsafe fn snapshot_ref<'a, M: FmuModel>(
 /// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`].
 pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2SetFMUstate";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let snapshot = snapshot_ref(inst, F, state)?;
-            if snapshot.interface != inst.interface() {
-                let msg =
-                    format!("{F}: a state of a {:?} instance, this is {:?}", snapshot.interface, inst.interface());
-                return Err(inst.fail(Status::Error, &msg));
-            }
-            snapshot.restore_into(inst);
-            inst.log_event(F);
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::set(inst, F, state)) }
 }
 
 /// # Safety
@@ -513,17 +484,7 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) 
 /// that is NULL or from this FMU; it is NULL afterwards.
 pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2FreeFMUstate";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FreeFmuState, F)?;
-            if state.is_null() || (*state).is_null() {
-                return Ok(());
-            }
-            drop(Box::from_raw(snapshot_ptr(inst, F, *state)?));
-            *state = ptr::null_mut();
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::free(inst, F, state)) }
 }
 
 /// # Safety
@@ -535,17 +496,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     size: *mut usize,
 ) -> fmi2Status {
     const F: &str = "fmi2SerializedFMUstateSize";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let snapshot = snapshot_ref(inst, F, state)?;
-            if size.is_null() {
-                return null_argument(inst, F, "size");
-            }
-            *size = snapshot.serialize().len();
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::size(inst, F, state, size)) }
 }
 
 /// # Safety
@@ -558,22 +509,7 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
     size: usize,
 ) -> fmi2Status {
     const F: &str = "fmi2SerializeFMUstate";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let serialized = snapshot_ref(inst, F, state)?.serialize();
-            if serialized.len() > size {
-                return Err(
-                    inst.fail(Status::Error, &format!("{F}: buffer of {size} bytes, {} needed", serialized.len()))
-                );
-            }
-            let Some(out) = slice_mut(bytes as *mut u8, serialized.len()) else {
-                return null_argument(inst, F, "serializedState");
-            };
-            out.copy_from_slice(&serialized);
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::serialize(inst, F, state, bytes as *mut u8, size)) }
 }
 
 /// # Safety
@@ -587,23 +523,154 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 ) -> fmi2Status {
     const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let Some(input) = slice(bytes as *const u8, size) else { return null_argument(inst, F, "serializedState") };
-            if state.is_null() {
-                return null_argument(inst, F, "FMUstate");
-            }
-            let snapshot = match Snapshot::deserialize(input, inst.model()) {
-                Ok(s) => s,
-                Err(e) => return Err(inst.fail(Status::Error, &format!("{F}: rejected: {e}"))),
-            };
+        with_instance::<M>(c, F, |inst| fmu_state::deserialize(inst, F, "FMUstate", bytes as *const u8, size, state))
+    }
+}
+
+/// The FMU-state calls of both front-ends (FMI 2.0 here, FMI 3.0 in
+/// `fmi3::ffi`), on an instance the caller has checked: `f` names the C
+/// function in messages, `name` the state argument as the standard spells it
+/// (FMI 2.0 "FMUstate", 3.0 "FMUState"). An FMU state is an opaque pointer
+/// to a boxed [`Snapshot`] in both versions.
+pub(crate) mod fmu_state {
+    use super::{null_argument, slice, slice_mut, snapshot_ptr, snapshot_ref};
+    use crate::instance::{CallResult, Instance};
+    use crate::model::FmuModel;
+    use crate::snapshot::Snapshot;
+    use crate::state_machine::Function;
+    use crate::types::Status;
+    use std::ffi::c_void;
+    use std::ptr;
+
+    /// fmi?GetFMUState: a new snapshot, or the given one overwritten.
+    ///
+    /// # Safety
+    /// `state` must be NULL or point to a state pointer that is NULL or from this FMU.
+    pub unsafe fn get<M: FmuModel>(inst: &mut Instance<M>, f: &str, name: &str, state: *mut *mut c_void) -> CallResult {
+        inst.begin(Function::FmuState, f)?;
+        if state.is_null() {
+            return null_argument(inst, f, name);
+        }
+        // A saved state carries outputs that match its inputs.
+        inst.refresh_outputs();
+        let snapshot = Snapshot::of(inst);
+        // SAFETY: per the contract.
+        unsafe {
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
+                *state = Box::into_raw(Box::new(snapshot)) as *mut c_void;
             } else {
-                *snapshot_ptr(inst, F, *state)? = snapshot;
+                *snapshot_ptr(inst, f, *state)? = snapshot;
             }
-            Ok(())
-        })
+        }
+        Ok(())
+    }
+
+    /// fmi?SetFMUState: a state of the same interface only.
+    ///
+    /// # Safety
+    /// `state` must be NULL or a state of this FMU, not freed.
+    pub unsafe fn set<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: *mut c_void) -> CallResult {
+        inst.begin(Function::FmuState, f)?;
+        let snapshot = unsafe { snapshot_ref(inst, f, state)? };
+        if snapshot.interface != inst.interface() {
+            let msg = format!("{f}: a state of a {:?} instance, this is {:?}", snapshot.interface, inst.interface());
+            return Err(inst.fail(Status::Error, &msg));
+        }
+        snapshot.restore_into(inst);
+        inst.log_event(f);
+        Ok(())
+    }
+
+    /// fmi?FreeFMUState: frees and NULLs the state (NULL is fine).
+    ///
+    /// # Safety
+    /// As [`get`]; the state is invalid afterwards.
+    pub unsafe fn free<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: *mut *mut c_void) -> CallResult {
+        inst.begin(Function::FreeFmuState, f)?;
+        // SAFETY: per the contract; the snapshot was made by Box::into_raw.
+        unsafe {
+            if state.is_null() || (*state).is_null() {
+                return Ok(());
+            }
+            drop(Box::from_raw(snapshot_ptr(inst, f, *state)?));
+            *state = ptr::null_mut();
+        }
+        Ok(())
+    }
+
+    /// fmi?SerializedFMUStateSize.
+    ///
+    /// # Safety
+    /// As [`set`]; `size` NULL or writable.
+    pub unsafe fn size<M: FmuModel>(
+        inst: &mut Instance<M>,
+        f: &str,
+        state: *mut c_void,
+        size: *mut usize,
+    ) -> CallResult {
+        inst.begin(Function::FmuState, f)?;
+        let snapshot = unsafe { snapshot_ref(inst, f, state)? };
+        if size.is_null() {
+            return null_argument(inst, f, "size");
+        }
+        // SAFETY: checked non-NULL, writable per the contract.
+        unsafe { *size = snapshot.serialize().len() };
+        Ok(())
+    }
+
+    /// fmi?SerializeFMUState into a buffer of `size` bytes.
+    ///
+    /// # Safety
+    /// As [`set`]; `bytes` writable for `size` bytes.
+    pub unsafe fn serialize<M: FmuModel>(
+        inst: &mut Instance<M>,
+        f: &str,
+        state: *mut c_void,
+        bytes: *mut u8,
+        size: usize,
+    ) -> CallResult {
+        inst.begin(Function::FmuState, f)?;
+        let serialized = unsafe { snapshot_ref(inst, f, state)? }.serialize();
+        if serialized.len() > size {
+            return Err(inst.fail(Status::Error, &format!("{f}: buffer of {size} bytes, {} needed", serialized.len())));
+        }
+        let Some(out) = (unsafe { slice_mut(bytes, serialized.len()) }) else {
+            return null_argument(inst, f, "serializedState");
+        };
+        out.copy_from_slice(&serialized);
+        Ok(())
+    }
+
+    /// fmi?DeserializeFMUState: a new snapshot, or the given one overwritten.
+    ///
+    /// # Safety
+    /// `bytes` readable for `size` bytes; `state` as for [`get`].
+    pub unsafe fn deserialize<M: FmuModel>(
+        inst: &mut Instance<M>,
+        f: &str,
+        name: &str,
+        bytes: *const u8,
+        size: usize,
+        state: *mut *mut c_void,
+    ) -> CallResult {
+        inst.begin(Function::FmuState, f)?;
+        let Some(input) = (unsafe { slice(bytes, size) }) else { return null_argument(inst, f, "serializedState") };
+        if state.is_null() {
+            return null_argument(inst, f, name);
+        }
+        let snapshot = match Snapshot::deserialize(input, inst.model()) {
+            Ok(s) => s,
+            Err(e) => return Err(inst.fail(Status::Error, &format!("{f}: rejected: {e}"))),
+        };
+        // SAFETY: per the contract.
+        unsafe {
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(snapshot)) as *mut c_void;
+            } else {
+                *snapshot_ptr(inst, f, *state)? = snapshot;
+            }
+        }
+        Ok(())
     }
 }
 

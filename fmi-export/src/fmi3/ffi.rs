@@ -8,11 +8,10 @@
 //! the version-neutral [`Instance`].
 
 use super::types::*;
-use crate::ffi::{header_matches, null_argument, panic_message, slice, slice_mut, snapshot_ptr, snapshot_ref};
+use crate::ffi::{fmu_state, header_matches, null_argument, panic_message, slice, slice_mut};
 use crate::instance::{model_tag, CallResult, Instance, Interface};
 use crate::logging::Logger;
 use crate::model::FmuModel;
-use crate::snapshot::Snapshot;
 use crate::state_machine::{Function, MachineState};
 use crate::types::Status;
 use crate::variables::{Access, BaseType};
@@ -759,42 +758,14 @@ pub unsafe fn no_such_type<M: FmuModel>(
 /// fmi3FMUState that is NULL or was returned by this FMU.
 pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     const F: &str = "fmi3GetFMUState";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            if state.is_null() {
-                return null_argument(inst, F, "FMUState");
-            }
-            inst.refresh_outputs();
-            let snapshot = Snapshot::of(inst);
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as fmi3FMUState;
-            } else {
-                *snapshot_ptr(inst, F, *state)? = snapshot;
-            }
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::get(inst, F, "FMUState", state)) }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`]; `state` NULL or an FMU state of this FMU.
 pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
     const F: &str = "fmi3SetFMUState";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let snapshot = snapshot_ref(inst, F, state)?;
-            if snapshot.interface != inst.interface() {
-                let msg =
-                    format!("{F}: a state of a {:?} instance, this is {:?}", snapshot.interface, inst.interface());
-                return Err(inst.fail(Status::Error, &msg));
-            }
-            snapshot.restore_into(inst);
-            inst.log_event(F);
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::set(inst, F, state)) }
 }
 
 /// # Safety
@@ -802,17 +773,7 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi3Instance, state: fmi3FMUState) -
 /// pointer that is NULL or from this FMU; it is NULL afterwards.
 pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     const F: &str = "fmi3FreeFMUState";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FreeFmuState, F)?;
-            if state.is_null() || (*state).is_null() {
-                return Ok(());
-            }
-            drop(Box::from_raw(snapshot_ptr(inst, F, *state)?));
-            *state = ptr::null_mut();
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::free(inst, F, state)) }
 }
 
 /// # Safety
@@ -823,17 +784,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     size: *mut usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SerializedFMUStateSize";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let snapshot = snapshot_ref(inst, F, state)?;
-            if size.is_null() {
-                return null_argument(inst, F, "size");
-            }
-            *size = snapshot.serialize().len();
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::size(inst, F, state, size)) }
 }
 
 /// # Safety
@@ -846,22 +797,7 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
     size: usize,
 ) -> fmi3Status {
     const F: &str = "fmi3SerializeFMUState";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let serialized = snapshot_ref(inst, F, state)?.serialize();
-            if serialized.len() > size {
-                return Err(
-                    inst.fail(Status::Error, &format!("{F}: buffer of {size} bytes, {} needed", serialized.len()))
-                );
-            }
-            let Some(out) = slice_mut(bytes, serialized.len()) else {
-                return null_argument(inst, F, "serializedState");
-            };
-            out.copy_from_slice(&serialized);
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::serialize(inst, F, state, bytes, size)) }
 }
 
 /// # Safety
@@ -874,25 +810,7 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
     state: *mut fmi3FMUState,
 ) -> fmi3Status {
     const F: &str = "fmi3DeserializeFMUState";
-    unsafe {
-        with_instance::<M>(c, F, |inst| {
-            inst.begin(Function::FmuState, F)?;
-            let Some(input) = slice(bytes, size) else { return null_argument(inst, F, "serializedState") };
-            if state.is_null() {
-                return null_argument(inst, F, "FMUState");
-            }
-            let snapshot = match Snapshot::deserialize(input, inst.model()) {
-                Ok(s) => s,
-                Err(e) => return Err(inst.fail(Status::Error, &format!("{F}: rejected: {e}"))),
-            };
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as fmi3FMUState;
-            } else {
-                *snapshot_ptr(inst, F, *state)? = snapshot;
-            }
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, F, |inst| fmu_state::deserialize(inst, F, "FMUState", bytes, size, state)) }
 }
 
 // ---------------------------------------------------------------------------
