@@ -11,7 +11,7 @@ use fmi_testing::harness::CountingAlloc;
 static ALLOC: CountingAlloc = CountingAlloc;
 
 fn api() -> Fmi3Api {
-    fmi_testing::fmi3_api!(fmu_controller::__fmi3_exports)
+    fmi_export::fmi3_api!(fmu_controller::__fmi3_exports)
 }
 
 #[test]

@@ -18,7 +18,7 @@ use fmi_testing::harness::CountingAlloc;
 static ALLOC: CountingAlloc = CountingAlloc;
 
 fn api() -> Fmi3Api {
-    fmi_testing::fmi3_api!(fmu_plant::__fmi3_exports)
+    fmi_export::fmi3_api!(fmu_plant::__fmi3_exports)
 }
 
 /// What the description cannot say (as for the FMI 2.0 hardening test):

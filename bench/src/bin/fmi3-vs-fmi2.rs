@@ -9,53 +9,13 @@
 
 use bench::harness::Library;
 use bench::measure::{arg, ns_per_iteration, parameter_settings};
-use fmi_export::fmi3::types::*;
-use std::ffi::{c_void, CString};
+use fmi_export::fmi3::api::Fmi3Api;
+use std::ffi::CString;
 use std::path::PathBuf;
-
-type Instantiate = unsafe extern "C" fn(
-    fmi3String,
-    fmi3String,
-    fmi3String,
-    fmi3Boolean,
-    fmi3Boolean,
-    fmi3Boolean,
-    fmi3Boolean,
-    *const fmi3ValueReference,
-    usize,
-    fmi3InstanceEnvironment,
-    fmi3LogMessageCallback,
-    fmi3IntermediateUpdateCallback,
-) -> fmi3Instance;
-type Enter = unsafe extern "C" fn(fmi3Instance, fmi3Boolean, f64, f64, fmi3Boolean, f64) -> fmi3Status;
-type Phase = unsafe extern "C" fn(fmi3Instance) -> fmi3Status;
-type Free = unsafe extern "C" fn(fmi3Instance);
-type GetFloat64 = unsafe extern "C" fn(fmi3Instance, *const u32, usize, *mut f64, usize) -> fmi3Status;
-type DoStep = unsafe extern "C" fn(
-    fmi3Instance,
-    f64,
-    f64,
-    fmi3Boolean,
-    *mut fmi3Boolean,
-    *mut fmi3Boolean,
-    *mut fmi3Boolean,
-    *mut f64,
-) -> fmi3Status;
 
 fn fail(e: impl std::fmt::Display) -> ! {
     eprintln!("fmi3-vs-fmi2: {e}");
     std::process::exit(2);
-}
-
-/// # Safety
-/// `handle` is live and `name` an FMI 3.0 function of type `T`.
-unsafe fn symbol<T: Copy>(handle: *mut c_void, name: &str) -> T {
-    let c = CString::new(name).unwrap();
-    let p = unsafe { libc::dlsym(handle, c.as_ptr()) };
-    if p.is_null() {
-        fail(format!("symbol {name} not found"));
-    }
-    unsafe { std::mem::transmute_copy::<*mut c_void, T>(&p) }
 }
 
 fn main() {
@@ -72,17 +32,16 @@ fn main() {
     if handle.is_null() {
         fail("dlopen failed");
     }
-    // SAFETY: the FMI 3.0 functions of fmi3Functions.h, with these types.
-    let (instantiate, enter, exit, free, get, step): (Instantiate, Enter, Phase, Free, GetFloat64, DoStep) = unsafe {
-        (
-            symbol(handle, "fmi3InstantiateCoSimulation"),
-            symbol(handle, "fmi3EnterInitializationMode"),
-            symbol(handle, "fmi3ExitInitializationMode"),
-            symbol(handle, "fmi3FreeInstance"),
-            symbol(handle, "fmi3GetFloat64"),
-            symbol(handle, "fmi3DoStep"),
-        )
-    };
+    // SAFETY: handle is live; the names are FMI 3.0 functions of these types.
+    let api = unsafe { Fmi3Api::load(|name| libc::dlsym(handle, name.as_ptr())) }.unwrap_or_else(|e| fail(e));
+    let (instantiate, enter, exit, free, get, step) = (
+        api.instantiate_co_simulation,
+        api.enter_initialization_mode,
+        api.exit_initialization_mode,
+        api.free_instance,
+        api.get_float64,
+        api.do_step,
+    );
     let token = CString::new(lib.description.guid.clone()).unwrap();
     let outputs = lib.outputs.clone();
     let mut out3 = vec![0.0; outputs.len()];

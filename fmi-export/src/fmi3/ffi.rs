@@ -73,7 +73,9 @@ unsafe fn panicked<M: FmuModel>(
     Status::Fatal.to_c()
 }
 
-pub fn get_version() -> fmi3String {
+/// # Safety
+/// Always safe (a static string); `unsafe` as every function of the list.
+pub unsafe fn get_version<M: FmuModel>() -> *const fmi3Char {
     c"3.0".as_ptr()
 }
 
@@ -97,7 +99,7 @@ pub struct CoSimulationOptions {
 /// # Safety
 /// Non-NULL string arguments must be NUL-terminated; `log_message`, when not
 /// NULL, must be callable with `environment` until the instance is freed.
-pub unsafe fn instantiate<M: FmuModel>(
+unsafe fn instantiate<M: FmuModel>(
     interface: Interface,
     instance_name: fmi3String,
     token: fmi3String,
@@ -163,6 +165,63 @@ pub unsafe fn instantiate<M: FmuModel>(
         Box::into_raw(Box::new(instance)) as fmi3Instance
     }));
     result.unwrap_or(ptr::null_mut())
+}
+
+/// fmi3InstantiateModelExchange (see [`instantiate`]); the resource path
+/// is not needed, `visible` has no effect.
+///
+/// # Safety
+/// As [`instantiate`].
+pub unsafe fn instantiate_model_exchange<M: FmuModel>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    unsafe {
+        instantiate::<M>(Interface::ModelExchange, instance_name, token, logging_on, None, environment, log_message)
+    }
+}
+
+/// fmi3InstantiateCoSimulation (see [`instantiate`]); the intermediate
+/// update callback is never called (providesIntermediateUpdate is false).
+///
+/// # Safety
+/// As [`instantiate`]; `required_intermediate_variables` is not read.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate_co_simulation<M: FmuModel>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    event_mode_used: fmi3Boolean,
+    early_return_allowed: fmi3Boolean,
+    _required_intermediate_variables: *const fmi3ValueReference,
+    n_required_intermediate_variables: usize,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+    _intermediate_update: fmi3IntermediateUpdateCallback,
+) -> fmi3Instance {
+    let options = CoSimulationOptions {
+        event_mode_used: is_true(event_mode_used),
+        early_return_allowed: is_true(early_return_allowed),
+        n_required_intermediate_variables,
+    };
+    unsafe {
+        instantiate::<M>(
+            Interface::CoSimulation,
+            instance_name,
+            token,
+            logging_on,
+            Some(options),
+            environment,
+            log_message,
+        )
+    }
 }
 
 /// # Safety
@@ -749,6 +808,101 @@ pub unsafe fn no_such_type<M: FmuModel>(
     }
 }
 
+/// The fmi3Get{Type} / fmi3Set{Type} of a type no variable has, each
+/// answering with [`no_such_type`].
+macro_rules! no_such_type_functions {
+    ($($f:ident($c:literal, $set:literal, $what:literal, $values:ty)),* $(,)?) => {$(
+        #[doc = concat!("`", $c, "`: no variable is ", $what, " (see [`no_such_type`]).")]
+        ///
+        /// # Safety
+        /// As [`no_such_type`]; the values are not accessed.
+        pub unsafe fn $f<M: FmuModel>(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            n_vr: usize,
+            _values: $values,
+            n_values: usize,
+        ) -> fmi3Status {
+            unsafe { no_such_type::<M>(c, $c, $set, $what, vr, n_vr, Some(n_values)) }
+        }
+    )*};
+}
+
+no_such_type_functions! {
+    get_float32("fmi3GetFloat32", false, "Float32", *mut fmi3Float32),
+    get_int8("fmi3GetInt8", false, "Int8", *mut fmi3Int8),
+    get_uint8("fmi3GetUInt8", false, "UInt8", *mut fmi3UInt8),
+    get_int16("fmi3GetInt16", false, "Int16", *mut fmi3Int16),
+    get_uint16("fmi3GetUInt16", false, "UInt16", *mut fmi3UInt16),
+    get_uint32("fmi3GetUInt32", false, "UInt32", *mut fmi3UInt32),
+    get_uint64("fmi3GetUInt64", false, "UInt64", *mut fmi3UInt64),
+    get_string("fmi3GetString", false, "String", *mut fmi3String),
+    set_float32("fmi3SetFloat32", true, "Float32", *const fmi3Float32),
+    set_int8("fmi3SetInt8", true, "Int8", *const fmi3Int8),
+    set_uint8("fmi3SetUInt8", true, "UInt8", *const fmi3UInt8),
+    set_int16("fmi3SetInt16", true, "Int16", *const fmi3Int16),
+    set_uint16("fmi3SetUInt16", true, "UInt16", *const fmi3UInt16),
+    set_uint32("fmi3SetUInt32", true, "UInt32", *const fmi3UInt32),
+    set_uint64("fmi3SetUInt64", true, "UInt64", *const fmi3UInt64),
+    set_string("fmi3SetString", true, "String", *const fmi3String),
+}
+
+/// fmi3GetBinary: no variable is Binary (see [`no_such_type`]).
+///
+/// # Safety
+/// As [`no_such_type`]; sizes and values are not accessed.
+pub unsafe fn get_binary<M: FmuModel>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    n_vr: usize,
+    _value_sizes: *mut usize,
+    _values: *mut fmi3Binary,
+    n_values: usize,
+) -> fmi3Status {
+    unsafe { no_such_type::<M>(c, "fmi3GetBinary", false, "Binary", vr, n_vr, Some(n_values)) }
+}
+
+/// fmi3SetBinary: no variable is Binary (see [`no_such_type`]).
+///
+/// # Safety
+/// As [`no_such_type`]; sizes and values are not accessed.
+pub unsafe fn set_binary<M: FmuModel>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    n_vr: usize,
+    _value_sizes: *const usize,
+    _values: *const fmi3Binary,
+    n_values: usize,
+) -> fmi3Status {
+    unsafe { no_such_type::<M>(c, "fmi3SetBinary", true, "Binary", vr, n_vr, Some(n_values)) }
+}
+
+/// fmi3GetClock: no variable is a Clock (see [`no_such_type`]).
+///
+/// # Safety
+/// As [`no_such_type`]; the values are not accessed.
+pub unsafe fn get_clock<M: FmuModel>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    n_vr: usize,
+    _values: *mut fmi3Clock,
+) -> fmi3Status {
+    unsafe { no_such_type::<M>(c, "fmi3GetClock", false, "Clock", vr, n_vr, None) }
+}
+
+/// fmi3SetClock: no variable is a Clock (see [`no_such_type`]).
+///
+/// # Safety
+/// As [`no_such_type`]; the values are not accessed.
+pub unsafe fn set_clock<M: FmuModel>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    n_vr: usize,
+    _values: *const fmi3Clock,
+) -> fmi3Status {
+    unsafe { no_such_type::<M>(c, "fmi3SetClock", true, "Clock", vr, n_vr, None) }
+}
+
 // ---------------------------------------------------------------------------
 // FMU state
 // ---------------------------------------------------------------------------
@@ -1014,7 +1168,7 @@ pub unsafe fn get_nominals_of_continuous_states<M: FmuModel>(c: fmi3Instance, x:
 ///
 /// # Safety
 /// `c` as for [`free_instance`]; `n` NULL or writable.
-pub unsafe fn get_number<M: FmuModel>(c: fmi3Instance, f: &'static str, n: *mut usize, value: usize) -> fmi3Status {
+unsafe fn get_number<M: FmuModel>(c: fmi3Instance, f: &'static str, n: *mut usize, value: usize) -> fmi3Status {
     unsafe {
         with_instance::<M>(c, f, |inst| {
             inst.begin(Function::SetDebugLogging, f)?;
@@ -1025,6 +1179,18 @@ pub unsafe fn get_number<M: FmuModel>(c: fmi3Instance, f: &'static str, n: *mut 
             Ok(())
         })
     }
+}
+
+/// # Safety
+/// As [`get_number`].
+pub unsafe fn get_number_of_event_indicators<M: FmuModel>(c: fmi3Instance, n: *mut usize) -> fmi3Status {
+    unsafe { get_number::<M>(c, "fmi3GetNumberOfEventIndicators", n, M::EVENT_INDICATORS) }
+}
+
+/// # Safety
+/// As [`get_number`].
+pub unsafe fn get_number_of_continuous_states<M: FmuModel>(c: fmi3Instance, n: *mut usize) -> fmi3Status {
+    unsafe { get_number::<M>(c, "fmi3GetNumberOfContinuousStates", n, M::CONTINUOUS_STATES) }
 }
 
 /// fmi3UpdateDiscreteStates: one event iteration (fmi2NewDiscreteStates).
@@ -1077,7 +1243,7 @@ pub unsafe fn update_discrete_states<M: FmuModel>(
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn unsupported<M: FmuModel>(c: fmi3Instance, f: &'static str, why: &'static str) -> fmi3Status {
+unsafe fn unsupported<M: FmuModel>(c: fmi3Instance, f: &'static str, why: &'static str) -> fmi3Status {
     unsafe {
         with_instance::<M>(c, f, |inst| {
             let msg = format!("{f}: not supported ({why})");
@@ -1086,13 +1252,79 @@ pub unsafe fn unsupported<M: FmuModel>(c: fmi3Instance, f: &'static str, why: &'
     }
 }
 
+/// The functions of capabilities the modelDescription does not declare,
+/// each answering with [`unsupported`]; none reads its other arguments.
+macro_rules! unsupported_functions {
+    ($($f:ident($c:literal, $why:expr $(, $a:ident: $t:ty)* $(,)?)),* $(,)?) => {$(
+        #[doc = concat!("`", $c, "`: not supported (see [`unsupported`]).")]
+        ///
+        /// # Safety
+        /// `c` as for [`free_instance`]; the other arguments are not accessed.
+        #[allow(clippy::too_many_arguments)]
+        pub unsafe fn $f<M: FmuModel>(c: fmi3Instance $(, $a: $t)*) -> fmi3Status {
+            unsafe { unsupported::<M>(c, $c, $why) }
+        }
+    )*};
+}
+
+const NO_PER_ELEMENT_DEPENDENCIES: &str = "providesPerElementDependencies is false; see ModelStructure";
+const NO_STRUCTURAL_PARAMETERS: &str = "the model has no structural parameters";
+const NO_CLOCKS: &str = "the model has no clocks";
+
+unsupported_functions! {
+    get_number_of_variable_dependencies("fmi3GetNumberOfVariableDependencies", NO_PER_ELEMENT_DEPENDENCIES,
+        _vr: fmi3ValueReference, _n: *mut usize),
+    get_variable_dependencies("fmi3GetVariableDependencies", NO_PER_ELEMENT_DEPENDENCIES,
+        _dependent: fmi3ValueReference, _element_indices_of_dependent: *mut usize,
+        _independents: *mut fmi3ValueReference, _element_indices_of_independents: *mut usize,
+        _kinds: *mut fmi3DependencyKind, _n: usize),
+    get_directional_derivative("fmi3GetDirectionalDerivative", "providesDirectionalDerivatives is false",
+        _unknowns: *const fmi3ValueReference, _n_unknowns: usize, _knowns: *const fmi3ValueReference,
+        _n_knowns: usize, _seed: *const f64, _n_seed: usize, _sensitivity: *mut f64, _n_sensitivity: usize),
+    get_adjoint_derivative("fmi3GetAdjointDerivative", "providesAdjointDerivatives is false",
+        _unknowns: *const fmi3ValueReference, _n_unknowns: usize, _knowns: *const fmi3ValueReference,
+        _n_knowns: usize, _seed: *const f64, _n_seed: usize, _sensitivity: *mut f64, _n_sensitivity: usize),
+    enter_configuration_mode("fmi3EnterConfigurationMode", NO_STRUCTURAL_PARAMETERS),
+    exit_configuration_mode("fmi3ExitConfigurationMode", NO_STRUCTURAL_PARAMETERS),
+    get_interval_decimal("fmi3GetIntervalDecimal", NO_CLOCKS,
+        _vr: *const fmi3ValueReference, _n: usize, _intervals: *mut f64, _qualifiers: *mut fmi3IntervalQualifier),
+    get_interval_fraction("fmi3GetIntervalFraction", NO_CLOCKS,
+        _vr: *const fmi3ValueReference, _n: usize, _counters: *mut u64, _resolutions: *mut u64,
+        _qualifiers: *mut fmi3IntervalQualifier),
+    get_shift_decimal("fmi3GetShiftDecimal", NO_CLOCKS, _vr: *const fmi3ValueReference, _n: usize, _shifts: *mut f64),
+    get_shift_fraction("fmi3GetShiftFraction", NO_CLOCKS,
+        _vr: *const fmi3ValueReference, _n: usize, _counters: *mut u64, _resolutions: *mut u64),
+    set_interval_decimal("fmi3SetIntervalDecimal", NO_CLOCKS,
+        _vr: *const fmi3ValueReference, _n: usize, _intervals: *const f64),
+    set_interval_fraction("fmi3SetIntervalFraction", NO_CLOCKS,
+        _vr: *const fmi3ValueReference, _n: usize, _counters: *const u64, _resolutions: *const u64),
+    set_shift_decimal("fmi3SetShiftDecimal", NO_CLOCKS, _vr: *const fmi3ValueReference, _n: usize, _shifts: *const f64),
+    set_shift_fraction("fmi3SetShiftFraction", NO_CLOCKS,
+        _vr: *const fmi3ValueReference, _n: usize, _counters: *const u64, _resolutions: *const u64),
+    evaluate_discrete_states("fmi3EvaluateDiscreteStates", "providesEvaluateDiscreteStates is false"),
+    get_output_derivatives("fmi3GetOutputDerivatives", "maxOutputDerivativeOrder is 0",
+        _vr: *const fmi3ValueReference, _n: usize, _orders: *const fmi3Int32, _values: *mut f64, _n_values: usize),
+    activate_model_partition("fmi3ActivateModelPartition", "no Scheduled Execution",
+        _clock: fmi3ValueReference, _activation_time: f64),
+}
+
 /// fmi3InstantiateScheduledExecution: not offered (no ScheduledExecution element).
 ///
 /// # Safety
-/// `log_message`, when not NULL, must be callable with `environment`.
+/// `log_message`, when not NULL, must be callable with `environment`; no
+/// other argument is read.
+#[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate_scheduled_execution<M: FmuModel>(
+    _instance_name: fmi3String,
+    _token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    _logging_on: fmi3Boolean,
     environment: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
+    _clock_update: fmi3ClockUpdateCallback,
+    _lock_preemption: fmi3LockPreemptionCallback,
+    _unlock_preemption: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let logger = Logger::fmi3(log_message, environment, false);

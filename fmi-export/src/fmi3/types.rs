@@ -60,8 +60,10 @@ pub type fmi3IntermediateUpdateCallback = Option<
 >;
 /// fmi3ClockUpdateCallback (Scheduled Execution, not offered).
 pub type fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment)>;
-/// fmi3LockPreemptionCallback / fmi3UnlockPreemptionCallback (Scheduled Execution, not offered).
-pub type fmi3PreemptionCallback = Option<unsafe extern "C" fn()>;
+/// fmi3LockPreemptionCallback (Scheduled Execution, not offered).
+pub type fmi3LockPreemptionCallback = Option<unsafe extern "C" fn()>;
+/// fmi3UnlockPreemptionCallback (Scheduled Execution, not offered).
+pub type fmi3UnlockPreemptionCallback = Option<unsafe extern "C" fn()>;
 
 /// Whether a C bool byte is true.
 #[inline]
@@ -77,6 +79,3 @@ pub fn to_c_bool(b: bool) -> fmi3Boolean {
         FMI3_FALSE
     }
 }
-
-/// Unused pointer arguments of the unsupported functions, for readability.
-pub type Opaque = *const c_void;
