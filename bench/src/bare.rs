@@ -2,7 +2,7 @@
 //! output reads, called directly on the model without the FMI layer.
 
 use crate::measure::{arg, ns_per_iteration, parameter_settings, parse_bool};
-use fmi_export::integrator::{self, SolverState, Workspace};
+use fmi_export::core::integrator::{self, SolverState, Workspace};
 use fmi_export::{Access, Causality, FmuModel};
 
 /// Set the variable `name` of `m` to `value` through the model's variable

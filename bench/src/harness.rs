@@ -1,7 +1,7 @@
 //! Load an FMU's shared library with dlopen and drive it through its C API.
 
-use fmi_export::api::Fmi2Api;
-use fmi_export::types::*;
+use fmi_export::fmi2::api::Fmi2Api;
+use fmi_export::fmi2::types::*;
 use model_description::{Causality, FmiModelDescription, VariableKind};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};

@@ -1,43 +1,51 @@
-//! Generic FMI 2.0 export layer: co-simulation and Model Exchange.
+//! Generic FMI export layer: a Rust model becomes an FMI 2.0 and FMI 3.0
+//! FMU, co-simulation and (for continuous models) Model Exchange.
 //!
 //! A model crate implements [`FmuModel`] (its variable table and equations)
-//! and calls [`export_fmu!`] once; this crate owns the C API, the call-sequence
-//! state machine, status escalation, logging, FMU state and the generated
-//! modelDescription.xml. Layering as in the FMI Reference FMUs
-//! (`fmi2Functions.c` + `cosimulation.c` generic, `model.c` per model).
+//! and calls [`export_fmu!`] once. Three parts, dependencies pointing one
+//! way, as in the FMI Reference FMUs (`model.h` + `cosimulation.c` generic,
+//! `fmi2Functions.c` / `fmi3Functions.c` thin fronts, `model.c` per model):
+//!
+//! ```text
+//!   fmi2/ (C types, API list, shims,     fmi3/ (C types, shims,
+//!          modelDescription 2.0)                modelDescription 3.0)
+//!            |        \                    /        |
+//!            |         shim (pointer checks, panics, FMU-state calls)
+//!            |                  |                   |
+//!            +----------> core/ (model, variable table, instance,
+//!                                lifecycle, state machine, integrators,
+//!                                snapshot, status, logging sink)
+//! ```
+//!
+//! [`files`] writes what both versions' archives share (documentation,
+//! parameter sets); [`describe`] is the describe tool over both front-ends.
+//! Nothing in [`core`] imports a front-end.
 
-pub mod api;
-pub mod bytes;
+pub mod core;
 pub mod describe;
-pub mod ffi;
+pub mod files;
+pub mod fmi2;
 pub mod fmi3;
-mod info;
-pub mod instance;
-pub mod integrator;
-pub mod logging;
-pub mod model;
-mod model_exchange;
-pub mod snapshot;
-pub mod state_machine;
-pub mod types;
-pub mod units;
-pub mod variables;
+pub mod shim;
 
-pub use bytes::{DecodeError, StateReader, StateWriter};
-pub use info::ModelInfo;
-pub use instance::Interface;
-pub use model::{CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue};
-pub use variables::{Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable};
+pub use crate::core::bytes::{DecodeError, StateReader, StateWriter};
+pub use crate::core::info::ModelInfo;
+pub use crate::core::instance::Interface;
+pub use crate::core::model::{
+    CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue,
+};
+pub use crate::core::status::Status;
+pub use crate::core::variables::{
+    Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable,
+};
 
-#[cfg(test)]
-mod ffi_tests;
 #[cfg(test)]
 mod test_model;
 
 /// Define every FMI 2.0 function (co-simulation and Model Exchange, from the
-/// one list in [`api`]) as a `#[no_mangle] extern "C"` symbol that forwards to
-/// [`ffi`] for the given model type, and every FMI 3.0 function
-/// ([`export_fmi3!`]). Call once, in the model's cdylib crate.
+/// one list in [`fmi2::api`]) as a `#[no_mangle] extern "C"` symbol that
+/// forwards to [`fmi2::ffi`] for the given model type, and every FMI 3.0
+/// function ([`export_fmi3!`]). Call once, in the model's cdylib crate.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
@@ -46,7 +54,7 @@ macro_rules! export_fmu {
         #[doc(hidden)]
         pub mod __fmi2_exports {
             use super::*;
-            use $crate::types::*;
+            use $crate::fmi2::types::*;
             $crate::__fmi2_functions!(shims $model);
         }
     };

@@ -2,7 +2,7 @@
 //! exponential step, with a gain output y = x, a Boolean, an Integer and an
 //! Enumeration (items 1 and 3: not contiguous, so membership is checked).
 
-use crate::*;
+use super::*;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decay {
@@ -17,12 +17,12 @@ pub struct Decay {
 }
 
 /// The test model's enumeration type.
-pub static MODE: crate::variables::EnumerationType = crate::variables::EnumerationType {
+pub static MODE: EnumerationType = EnumerationType {
     name: "Mode",
     description: "how the test model runs",
     items: &[
-        crate::variables::EnumerationItem { name: "slow", value: 1, description: "the default" },
-        crate::variables::EnumerationItem { name: "fast", value: 3, description: "another item" },
+        EnumerationItem { name: "slow", value: 1, description: "the default" },
+        EnumerationItem { name: "fast", value: 3, description: "another item" },
     ],
 };
 

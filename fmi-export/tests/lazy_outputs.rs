@@ -2,8 +2,8 @@
 //! `update_outputs` runs once when a get, a step or a saved state needs them.
 //! A model here counts its evaluations.
 
-use fmi_export::instance::Instance;
-use fmi_export::logging::Logger;
+use fmi_export::core::instance::Instance;
+use fmi_export::core::logging::Logger;
 use fmi_export::{model_info, DecodeError, FmuModel, ModelError, StateReader, StateWriter, Table, Variable};
 use std::ffi::CString;
 
@@ -61,8 +61,12 @@ impl FmuModel for Counted {
 }
 
 fn running() -> Instance<Counted> {
-    let mut inst =
-        Instance::<Counted>::new(CString::new("lazy").unwrap(), Logger::silent(), fmi_export::Interface::CoSimulation);
+    let mut inst = Instance::<Counted>::new(
+        CString::new("lazy").unwrap(),
+        Logger::silent(),
+        fmi_export::Interface::CoSimulation,
+        &fmi_export::fmi2::NAMES,
+    );
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.set_real(&[1], &[2.0]).unwrap();
     inst.enter_initialization_mode().unwrap();
@@ -100,8 +104,12 @@ fn a_step_after_sets_starts_from_current_outputs() {
 
 #[test]
 fn in_initialization_mode_a_get_sees_every_set() {
-    let mut inst =
-        Instance::<Counted>::new(CString::new("lazy").unwrap(), Logger::silent(), fmi_export::Interface::CoSimulation);
+    let mut inst = Instance::<Counted>::new(
+        CString::new("lazy").unwrap(),
+        Logger::silent(),
+        fmi_export::Interface::CoSimulation,
+        &fmi_export::fmi2::NAMES,
+    );
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();
     inst.set_real(&[1, 2], &[3.0, 5.0]).unwrap();

@@ -12,8 +12,8 @@
 //! order its calls wrongly); a declared one that no operating point shows is an
 //! error too (the declaration is wrong or the points miss a regime: add one).
 
-use fmi_export::instance::Instance;
-use fmi_export::logging::Logger;
+use fmi_export::core::instance::Instance;
+use fmi_export::core::logging::Logger;
 use fmi_export::{Access, Causality, FmuModel, Variable};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ffi::CString;
@@ -81,8 +81,12 @@ fn perturbations<M>(v: &Variable<M>, x: f64) -> Vec<f64> {
 }
 
 fn fresh<M: FmuModel>(point: &OperatingPoint) -> Instance<M> {
-    let mut inst =
-        Instance::<M>::new(CString::new("probe").unwrap(), Logger::silent(), fmi_export::Interface::CoSimulation);
+    let mut inst = Instance::<M>::new(
+        CString::new("probe").unwrap(),
+        Logger::silent(),
+        fmi_export::Interface::CoSimulation,
+        &fmi_export::fmi2::NAMES,
+    );
     inst.setup_experiment(None, 0.0, None).expect("fmi2SetupExperiment");
     for &(name, value) in &point.values {
         assert!(write(&mut inst, var::<M>(name), value), "{}: cannot set {name} = {value}", point.name);

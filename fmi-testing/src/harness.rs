@@ -24,7 +24,7 @@
 //!
 //! What this module takes from `fmi-export` (every `fmi_export::` below):
 //! the C types of `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h`
-//! (`fmi_export::types`: the function table must name exactly the types of
+//! (`fmi_export::fmi2::types`: the function table must name exactly the types of
 //! the exported functions; they carry no behaviour, and the independent
 //! importers (fmpy, the `fmi` crate) check the ABI), the `export_fmu!`
 //! symbols themselves, and, for [`Profile::of`] only, the description text
@@ -51,7 +51,7 @@ pub use crate::reference::{
     effective_initial, settable, Expect, Function, Policy, Quality, RefState, VarFacts, ALL_STATES, CO_SIMULATION,
 };
 // The C types only (see the module documentation); no constants.
-pub use fmi_export::types::{
+pub use fmi_export::fmi2::types::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2ComponentEnvironment,
     fmi2EventInfo, fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type,
     fmi2ValueReference,
@@ -78,7 +78,7 @@ pub const FMI2_TERMINATED: fmi2StatusKind = 3;
 // ===========================================================================
 
 /// Every FMI 2.0 function of one FMU: the export layer's one list of the C API.
-pub use fmi_export::api::Fmi2Api;
+pub use fmi_export::fmi2::api::Fmi2Api;
 pub const OK: fmi2Status = 0;
 pub const WARNING: fmi2Status = 1;
 pub const DISCARD: fmi2Status = 2;
@@ -916,7 +916,7 @@ impl SerialLayout {
     /// The entries of the settable variables' part, in order (`None` if it
     /// does not parse).
     pub fn saved_variables(&self, b: &[u8]) -> Option<Vec<SavedVariable>> {
-        use fmi_export::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
+        use fmi_export::core::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
         let part = b.get(self.variables.clone())?;
         let n = u32::from_le_bytes(part.get(..4)?.try_into().ok()?);
         let mut i = 4;

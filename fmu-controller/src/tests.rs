@@ -1,7 +1,7 @@
 //! Model-level tests: parameter validation, state save/load, stepping.
 
 use super::*;
-use fmi_export::snapshot::{load_model, save_model};
+use fmi_export::core::snapshot::{load_model, save_model};
 
 /// Save through the export layer (the settable variables from the table,
 /// then save_state) and load into `template`.
@@ -377,7 +377,7 @@ fn load_rejects_non_finite_cascade_states_and_unknown_structures() {
 
 #[test]
 fn parameter_sets_are_admissible_and_as_the_contract_lists() {
-    use fmi_export::describe::check_parameter_set;
+    use fmi_export::files::check_parameter_set;
     let sets = NnDepthController::parameter_sets();
     let names: Vec<&str> = sets.iter().map(|s| s.name).collect();
     assert_eq!(names, ["paper-law", "depth-known-terms", "pitch-cascade"]);

@@ -3,8 +3,8 @@
 //! Enumeration `structure` written with fmi3SetInt64), no Model Exchange,
 //! and the refusals of the FMI 3.0 types.
 
+use fmi_export::fmi2::types::fmi2Component;
 use fmi_export::fmi3::types::*;
-use fmi_export::types::fmi2Component;
 use fmi_export::FmuModel;
 use fmi_testing::harness::{callbacks, Log};
 use fmu_controller::__fmi2_exports as fmi2;

@@ -6,7 +6,7 @@
 //! by fmi2DeSerializeFMUstate with fmi2Error and a message, the instance
 //! unchanged. Both structures (the depth law and the pitch cascade).
 
-use fmi_export::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
+use fmi_export::core::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
 use fmi_export::StateReader;
 use fmi_testing::harness::{self as ts, Fmu, Profile, SerialLayout, Sim};
 use fmu_controller::{NnDepthController, DEPTH, PITCH_CASCADE};

@@ -2,12 +2,12 @@
 
 use super::*;
 use dynamics::{derivative, State};
-use fmi_export::describe::check_parameter_set;
-use fmi_export::snapshot::{load_model, save_model};
+use fmi_export::core::snapshot::{load_model, save_model};
+use fmi_export::files::check_parameter_set;
 
 /// One co-simulation step of the plant through the export layer's RK4 (as fmi2DoStep does).
 fn step(p: &mut AuvDepthPlant, h: f64) -> Result<(), String> {
-    fmi_export::integrator::advance(p, 0.0, h).map(|_| ()).map_err(|e| e.0)
+    fmi_export::core::integrator::advance(p, 0.0, h).map(|_| ()).map_err(|e| e.0)
 }
 
 /// The plant at state `x` with the command `delta_e` and the given servo.

@@ -3,8 +3,8 @@
 //! the same binary, bit for bit along a forward-Euler integration driven
 //! from here; the ME call sequence; refusals naming the variable or call.
 
+use fmi_export::fmi2::types::fmi2Component;
 use fmi_export::fmi3::types::*;
-use fmi_export::types::fmi2Component;
 use fmi_export::FmuModel;
 use fmi_testing::harness::{callbacks, Log};
 use fmu_plant::__fmi2_exports as fmi2;
@@ -83,7 +83,7 @@ impl Drop for Me3 {
 /// An FMI 2.0 Model Exchange instance of the same binary.
 struct Me2 {
     _log: Box<Log>,
-    _functions: Box<fmi_export::types::fmi2CallbackFunctions>,
+    _functions: Box<fmi_export::fmi2::types::fmi2CallbackFunctions>,
     c: fmi2Component,
 }
 
@@ -118,7 +118,7 @@ fn model_exchange_equals_the_fmi2_calls_bit_for_bit_along_an_euler_run() {
         let (mut need, mut term, mut nom, mut val, mut def, mut next) = (9u8, 9u8, 9u8, 9u8, 9u8, -1.0);
         m3.ok(fmi3UpdateDiscreteStates(m3.c, &mut need, &mut term, &mut nom, &mut val, &mut def, &mut next));
         assert_eq!((need, term, nom, val, def), (0, 0, 0, 0, 0));
-        let mut info = fmi_export::types::fmi2EventInfo::default();
+        let mut info = fmi_export::fmi2::types::fmi2EventInfo::default();
         assert_eq!(fmi2::fmi2NewDiscreteStates(m2.c, &mut info), OK);
         m3.ok(fmi3EnterContinuousTimeMode(m3.c));
         assert_eq!(fmi2::fmi2EnterContinuousTimeMode(m2.c), OK);

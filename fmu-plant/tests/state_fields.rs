@@ -64,7 +64,7 @@ fn saved_servo(bytes: &[u8], layout: &SerialLayout) -> f64 {
 /// `bytes` with the saved value of the Real `vr` replaced by `x`.
 fn with_real(bytes: &[u8], layout: &SerialLayout, vr: u32, x: f64) -> Vec<u8> {
     let v = layout.saved_variable(bytes, vr).unwrap_or_else(|| panic!("value reference {vr} not saved"));
-    assert_eq!(v.tag, fmi_export::snapshot::TAG_REAL, "value reference {vr}");
+    assert_eq!(v.tag, fmi_export::core::snapshot::TAG_REAL, "value reference {vr}");
     layout.patched(bytes, v.value_at(), &x.to_bits().to_le_bytes())
 }
 

@@ -40,9 +40,9 @@ fn main() {
     let one_by_one = std::env::args().any(|a| a == "--one-by-one");
     let instance = |name: &str| {
         let kind = if pattern == "derivatives" {
-            fmi_export::types::FMI2_MODEL_EXCHANGE
+            fmi_export::fmi2::types::FMI2_MODEL_EXCHANGE
         } else {
-            fmi_export::types::FMI2_CO_SIMULATION
+            fmi_export::fmi2::types::FMI2_CO_SIMULATION
         };
         lib.initialized_as(name, &settings, kind).unwrap_or_else(|e| fail(e))
     };

@@ -17,14 +17,14 @@
 
 #![allow(clippy::missing_safety_doc)]
 
-use fmi_export::types::*;
+use fmi_export::fmi2::types::*;
 use fmi_testing::harness::{callbacks, Log};
 use std::ffi::CString;
 use std::ptr;
 
 /// The C functions of one FMU these masters call: the export layer's one
 /// list of the FMI 2.0 API.
-pub use fmi_export::api::Fmi2Api as Api;
+pub use fmi_export::fmi2::api::Fmi2Api as Api;
 
 /// The [`Api`] of the functions `export_fmu!` defined in a module, e.g.
 /// `reference_master::api!(dahlquist::__fmi2_exports)`.

@@ -9,11 +9,11 @@
 //! (added where the table has none, with the event indicators' variables:
 //! [`Extras`]); `<EnumerationType>` in TypeDefinitions.
 
-use crate::describe::enumeration_types;
-use crate::logging::CATEGORIES;
-use crate::model::{CoSimulation, FmuModel};
-use crate::units;
-use crate::variables::{Access, Causality, Initial, Variability, Variable};
+use crate::core::logging::CATEGORIES;
+use crate::core::model::{CoSimulation, FmuModel};
+use crate::core::table::enumeration_types;
+use crate::core::units;
+use crate::core::variables::{Access, Causality, Initial, Variability, Variable};
 use model_description::float;
 use std::collections::BTreeSet;
 use std::fmt::Write;
@@ -241,8 +241,7 @@ pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> 
 
     x += "  <LogCategories>\n";
     for &(name, d) in CATEGORIES {
-        let _ =
-            writeln!(x, "    <Category name=\"{}\" description=\"{}\"/>", escape(name), escape(&super::translate(d)));
+        let _ = writeln!(x, "    <Category name=\"{}\" description=\"{}\"/>", escape(name), escape(d));
     }
     x += "  </LogCategories>\n";
 
@@ -338,30 +337,21 @@ pub fn xml<M: FmuModel>() -> String {
     model_description_xml::<M>(info.variables(), &info.guid)
 }
 
-/// documentation/index.html of the FMI 3.0 FMU: the FMI 2.0 page with the
-/// FMI 3.0 interfaces, token and binary folder.
+/// documentation/index.html of the FMI 3.0 FMU.
 pub fn documentation_html<M: FmuModel>() -> String {
-    let page = crate::describe::documentation_html::<M>();
     let interfaces = if M::MODEL_EXCHANGE { "Co-Simulation and Model Exchange" } else { "Co-Simulation" };
     let id = M::MODEL_IDENTIFIER;
-    let note = format!(
+    let interface = format!(
         "<p>FMI 3.0 {interfaces}, instantiationToken <code>{guid}</code>. Binaries: \
          <code>binaries/x86_64-linux/{id}.so</code> (the same library also exports the FMI 2.0 API). \
          Enumerations are read and written with fmi3GetInt64/fmi3SetInt64, Integers with \
          fmi3GetInt32/fmi3SetInt32, Reals with fmi3GetFloat64/fmi3SetFloat64.</p>",
         guid = M::info().guid
     );
-    // The FMI 2.0 page's first paragraph names its interface, GUID and binary folder.
-    match page.find("<p>FMI 2.0").and_then(|a| page[a..].find("</p>").map(|b| (a, a + b + 4))) {
-        Some((a, b)) => format!("{}{note}{}", &page[..a], &page[b..]),
-        None => page,
-    }
+    crate::files::documentation_html::<M>(&interface, "Set and read with fmi3SetInt64/fmi3GetInt64.")
 }
 
 /// Write the FMI 3.0 modelDescription.xml, documentation and parameter sets into `dir`.
 pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
-    crate::describe::write_files::<M>(dir)?;
-    std::fs::write(dir.join("modelDescription.xml"), xml::<M>())?;
-    std::fs::write(dir.join("documentation/index.html"), documentation_html::<M>())?;
-    Ok(())
+    crate::files::write_files::<M>(dir, &xml::<M>(), &documentation_html::<M>())
 }

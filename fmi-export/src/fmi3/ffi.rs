@@ -7,14 +7,14 @@
 //! instance handed to an fmi3 function, or the reverse, is refused) around
 //! the version-neutral [`Instance`].
 
+use super::names::NAMES;
 use super::types::*;
-use crate::ffi::{fmu_state, header_matches, null_argument, panic_message, slice, slice_mut};
-use crate::instance::{model_tag, CallResult, Instance, Interface};
-use crate::logging::Logger;
-use crate::model::FmuModel;
-use crate::state_machine::{Function, MachineState};
-use crate::types::Status;
-use crate::variables::{Access, BaseType};
+use crate::core::instance::{model_tag, CallResult, Instance, Interface};
+use crate::core::model::FmuModel;
+use crate::core::state_machine::{Function, MachineState};
+use crate::core::status::Status;
+use crate::core::variables::{Access, BaseType};
+use crate::shim::{fmu_state, header_matches, null_argument, panic_message, slice, slice_mut};
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -111,7 +111,7 @@ pub unsafe fn instantiate<M: FmuModel>(
         Interface::CoSimulation => "fmi3InstantiateCoSimulation",
     };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let logger = Logger::fmi3(log_message, environment, is_true(logging_on));
+        let logger = super::logger::logger(log_message, environment, is_true(logging_on));
         let unnamed = CString::new(M::MODEL_IDENTIFIER).unwrap_or_default();
         let refuse = |name: &CString, msg: String| {
             logger.log(name, Status::Error, &msg);
@@ -157,7 +157,7 @@ pub unsafe fn instantiate<M: FmuModel>(
         let instance = Instance3 {
             magic: INSTANCE3_MAGIC,
             tag: model_tag::<M>(),
-            inner: Instance::<M>::new(name, logger, interface),
+            inner: Instance::<M>::new(name, logger, interface, &NAMES),
         };
         instance.inner.log_event(f);
         Box::into_raw(Box::new(instance)) as fmi3Instance
@@ -1095,7 +1095,7 @@ pub unsafe fn instantiate_scheduled_execution<M: FmuModel>(
     log_message: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        let logger = Logger::fmi3(log_message, environment, false);
+        let logger = super::logger::logger(log_message, environment, false);
         let name = CString::new(M::MODEL_IDENTIFIER).unwrap_or_default();
         logger.log(
             &name,

@@ -1,6 +1,6 @@
 //! The FMI 3.0 front-end: the fmi3 C API and the FMI 3.0 modelDescription.xml
-//! on the same version-neutral core as FMI 2.0 ([`crate::instance::Instance`],
-//! the model's variable table, [`crate::snapshot`]), so one binary holds the
+//! on the same version-neutral core as FMI 2.0 ([`crate::core::instance::Instance`],
+//! the model's variable table, [`crate::core::snapshot`]), so one binary holds the
 //! fmi2* and the fmi3* symbols of a model and both descriptions come from one
 //! table.
 //!
@@ -22,46 +22,14 @@
 //! - the FMU state and its serialized form are the FMI 2.0 ones (same
 //!   versioned format), so a state saved through one API loads through the other.
 //! - messages: the core names the FMI 2.0 functions; the FMI 3.0 logger
-//!   ([`crate::logging::Logger::fmi3`]) passes every message through
+//!   ([`crate::core::logging::Logger::fmi3`]) passes every message through
 //!   [`translate`], so a master reads fmi3SetFloat64, not fmi2SetReal.
 
 pub mod describe;
 pub mod ffi;
+pub mod logger;
+pub mod names;
 pub mod types;
-
-#[cfg(test)]
-mod tests;
-
-/// FMI 2.0 names in the core's messages and their FMI 3.0 counterparts;
-/// the specific ones before the generic `fmi2` -> `fmi3`.
-const RENAMES: &[(&str, &str)] = &[
-    ("fmi2GetReal", "fmi3GetFloat64"),
-    ("fmi2SetReal", "fmi3SetFloat64"),
-    ("fmi2GetInteger", "fmi3GetInt32"),
-    ("fmi2SetInteger", "fmi3SetInt32"),
-    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
-    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
-    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
-    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
-    ("FMUstate", "FMUState"),
-    ("fmi2", "fmi3"),
-    ("state StepComplete", "state StepMode"),
-    ("state StepFailed", "state StepDiscarded"),
-];
-
-/// A core message with FMI 3.0 names (see [`RENAMES`]).
-pub fn translate(message: &str) -> String {
-    if !message.contains("fmi2") && !message.contains("state Step") {
-        return message.to_string();
-    }
-    let mut out = message.to_string();
-    for (from, to) in RENAMES {
-        if out.contains(from) {
-            out = out.replace(from, to);
-        }
-    }
-    out
-}
 
 /// Define every FMI 3.0 function as a `#[no_mangle] extern "C"` symbol that
 /// forwards to [`ffi`] for the given model type; [`crate::export_fmu!`]

@@ -1,8 +1,8 @@
 //! What a model supplies to the export layer: its variables and its equations.
 
-use crate::bytes::DecodeError;
-use crate::bytes::{StateReader, StateWriter};
-use crate::variables::Variable;
+use crate::core::bytes::DecodeError;
+use crate::core::bytes::{StateReader, StateWriter};
+use crate::core::variables::Variable;
 
 /// A failure of the model's own computation or validation, reported to the
 /// master as fmi2Error with this message.

@@ -1,8 +1,6 @@
 //! The SI units our models use, with their base-unit exponents and display
 //! units, so a model names a unit and the UnitDefinitions follow.
 
-use model_description::{BaseUnit, DisplayUnit, Unit};
-
 /// A unit: name, exponents of (kg, m, s, rad), and display units (name, factor).
 pub struct UnitSpec {
     pub name: &'static str,
@@ -43,29 +41,6 @@ pub fn default_display_unit(unit: &str) -> Option<&'static str> {
         "rad/s" => Some("deg/s"),
         "rad/s2" => Some("deg/s2"),
         _ => None,
-    }
-}
-
-/// The model-description form of a unit.
-pub fn to_unit(spec: &UnitSpec) -> Unit {
-    let nz = |e: i32| if e == 0 { None } else { Some(e) };
-    let exps = [spec.kg, spec.m, spec.s, spec.rad];
-    Unit {
-        name: spec.name.to_string(),
-        base_unit: Some(BaseUnit {
-            kg: nz(spec.kg),
-            m: nz(spec.m),
-            s: nz(spec.s),
-            rad: nz(spec.rad),
-            // A dimensionless "1" still needs a BaseUnit, with factor 1.
-            factor: if exps.iter().all(|&e| e == 0) { Some(1.0) } else { None },
-            ..Default::default()
-        }),
-        display_units: spec
-            .display
-            .iter()
-            .map(|&(name, factor)| DisplayUnit { name: name.to_string(), factor: Some(factor), offset: None })
-            .collect(),
     }
 }
 

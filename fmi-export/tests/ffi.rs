@@ -4,11 +4,14 @@
 //! `export_fmu!(Decay)`, with a test logger that records every message. The
 //! tests are grouped by theme; the [`Harness`] keeps them short.
 
-use crate::test_model::__fmi2_exports::*;
-use crate::test_model::Decay;
-use crate::types::*;
-use crate::FmuModel;
-use std::ffi::{c_char, CStr, CString};
+mod common;
+
+use common::test_model::__fmi2_exports::*;
+use common::test_model::Decay;
+use common::{test_logger, Entry, Log};
+use fmi_export::fmi2::types::*;
+use fmi_export::FmuModel;
+use std::ffi::{CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
 
@@ -46,49 +49,6 @@ const FATAL: fmi2Status = 4;
 // ---------------------------------------------------------------------------
 // The test logger.
 // ---------------------------------------------------------------------------
-
-/// One message the logger received.
-#[derive(Debug, Clone)]
-pub struct Entry {
-    pub status: fmi2Status,
-    pub category: String,
-    pub message: String,
-}
-
-/// Messages the logger received, per instance (the environment pointer points here).
-pub struct Log(pub Mutex<Vec<Entry>>);
-
-/// The test logger. Defining a C-variadic function needs unstable Rust, so
-/// this takes the one vararg the export layer passes (the message for "%s")
-/// as a fixed argument; on the x86-64 and AArch64 Linux ABIs a pointer vararg
-/// is passed exactly like that.
-unsafe extern "C" fn logger_fixed(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: fmi2Status,
-    cat: fmi2String,
-    fmt: fmi2String,
-    msg: *const c_char,
-) {
-    let log = unsafe { &*(env as *const Log) };
-    let fmt = unsafe { CStr::from_ptr(fmt) }.to_string_lossy();
-    assert_eq!(fmt, "%s", "messages must go through %s");
-    let category = unsafe { CStr::from_ptr(cat) }.to_string_lossy().into_owned();
-    let message = unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned();
-    log.0.lock().unwrap().push(Entry { status, category, message });
-}
-
-pub fn test_logger() -> fmi2CallbackLogger {
-    type Fixed =
-        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
-    // SAFETY: see logger_fixed.
-    Some(unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
-        >(logger_fixed)
-    })
-}
 
 fn callbacks(log: &Log) -> fmi2CallbackFunctions {
     fmi2CallbackFunctions {
@@ -888,8 +848,8 @@ mod do_step {
     fn staleness(h: &Harness) -> (bool, bool) {
         // SAFETY: h.c is a live Decay instance; the fields are read, not borrowed.
         unsafe {
-            let inst = h.c as *const crate::instance::Instance<Decay>;
-            ((*inst).outputs_stale, (*inst).states_changed)
+            let inst = h.c as *const fmi_export::core::instance::Instance<Decay>;
+            (*inst).staleness()
         }
     }
 
@@ -1291,7 +1251,7 @@ mod enumeration {
 
     #[test]
     fn the_table_rejects_inconsistent_enumerations() {
-        use crate::variables::{EnumerationItem, EnumerationType};
+        use fmi_export::core::variables::{EnumerationItem, EnumerationType};
         static CLASH: EnumerationType = EnumerationType {
             name: "Mode",
             description: "items with the same value",
@@ -1306,21 +1266,21 @@ mod enumeration {
             let mut t = Decay::variable_table();
             let i = t.iter().position(|v| v.name == "mode").unwrap();
             t[i].enumeration = Some(ty);
-            crate::describe::validate_table::<Decay>(&t).unwrap_err()
+            fmi_export::core::table::validate_table::<Decay>(&t).unwrap_err()
         };
         assert!(with(&CLASH).contains("clash"), "{}", with(&CLASH));
         assert!(with(&EMPTY).contains("no items"), "{}", with(&EMPTY));
         let mut t = Decay::variable_table();
         let mut others = Decay::variable_table();
         let mode = others.remove(others.iter().position(|v| v.name == "mode").unwrap());
-        t.push(crate::Variable { name: "mode2", value_reference: 99, enumeration: Some(&OTHER), ..mode });
-        let err = crate::describe::validate_table::<Decay>(&t).unwrap_err();
+        t.push(fmi_export::Variable { name: "mode2", value_reference: 99, enumeration: Some(&OTHER), ..mode });
+        let err = fmi_export::core::table::validate_table::<Decay>(&t).unwrap_err();
         assert!(err.contains("two different"), "{err}");
         // A start value that is not an item.
         let mut t = Decay::variable_table();
         let i = t.iter().position(|v| v.name == "mode").unwrap();
-        t[i].access = crate::variables::Access::Integer { get: |_| 2, set: Some(|m, v| m.mode = v) };
-        let err = crate::describe::validate_table::<Decay>(&t).unwrap_err();
+        t[i].access = fmi_export::core::variables::Access::Integer { get: |_| 2, set: Some(|m, v| m.mode = v) };
+        let err = fmi_export::core::table::validate_table::<Decay>(&t).unwrap_err();
         assert!(err.contains("start value 2"), "{err}");
     }
 }
@@ -1456,9 +1416,9 @@ mod round_trip {
 // ===========================================================================
 mod fmu_state {
     use super::*;
-    use crate::bytes::{fnv1a64, StateWriter};
-    use crate::snapshot::{SERIAL_FORMAT, SERIAL_MAGIC};
-    use crate::state_machine::MachineState;
+    use fmi_export::core::bytes::{fnv1a64, StateWriter};
+    use fmi_export::core::snapshot::{SERIAL_FORMAT, SERIAL_MAGIC};
+    use fmi_export::core::state_machine::MachineState;
 
     /// Step `h` from `t` by `dt` `n` times; the outputs after each step.
     fn steps(h: &Harness, mut t: f64, dt: f64, n: usize) -> Vec<[u64; 2]> {
@@ -2441,17 +2401,21 @@ mod model_description_xml {
     #[test]
     fn the_guid_changes_when_the_table_changes() {
         let table = Decay::variable_table();
-        let (g1, xml1) = crate::describe::guid_and_xml::<Decay>(&table);
+        let (g1, xml1) = fmi_export::fmi2::describe::guid_and_xml::<Decay>(&table);
         assert_eq!(g1, Decay::info().guid, "the GUID is deterministic");
         assert_eq!(xml1, Decay::info().xml);
         let mut changed = Decay::variable_table();
         changed[0].description = "decay rate (reworded)";
-        let (g2, xml2) = crate::describe::guid_and_xml::<Decay>(&changed);
+        let (g2, xml2) = fmi_export::fmi2::describe::guid_and_xml::<Decay>(&changed);
         assert_ne!(g1, g2, "a changed description must change the GUID");
         assert!(xml2.contains(&g2));
         let mut changed = Decay::variable_table();
         changed[6].max = Some(99.0);
-        assert_ne!(crate::describe::guid_and_xml::<Decay>(&changed).0, g1, "a changed range must change the GUID");
+        assert_ne!(
+            fmi_export::fmi2::describe::guid_and_xml::<Decay>(&changed).0,
+            g1,
+            "a changed range must change the GUID"
+        );
         // A binary built from the changed table would reject this description.
         let h = Harness::instantiate(Some(c"inst"), FMI2_CO_SIMULATION, Some(&CString::new(g2).unwrap()), false);
         assert!(h.c.is_null());

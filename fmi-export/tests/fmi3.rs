@@ -2,11 +2,13 @@
 //! `export_fmu!(Decay)` generates, with a recording fmi3LogMessageCallback;
 //! and the FMI 3.0 modelDescription.xml parsed back with an XML parser.
 
-use super::types::*;
-use crate::test_model::__fmi2_exports as fmi2;
-use crate::test_model::__fmi3_exports::*;
-use crate::test_model::Decay;
-use crate::FmuModel;
+mod common;
+
+use common::test_model::__fmi2_exports as fmi2;
+use common::test_model::__fmi3_exports::*;
+use common::test_model::Decay;
+use fmi_export::fmi3::types::*;
+use fmi_export::FmuModel;
 use std::ffi::{c_char, CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
@@ -278,8 +280,8 @@ fn integers_enumerations_and_booleans_go_through_their_fmi3_types() {
 fn do_step_equals_fmi2_bit_for_bit_and_reports_its_outputs_and_time() {
     let h = H::ready();
     let guid = token();
-    let fns = crate::types::fmi2CallbackFunctions {
-        logger: crate::ffi_tests::test_logger(),
+    let fns = fmi_export::fmi2::types::fmi2CallbackFunctions {
+        logger: common::test_logger(),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
@@ -394,15 +396,6 @@ fn unsupported_functions_return_an_error_saying_why() {
     assert!(c.is_null() && log.lock().unwrap()[0].2.contains("Scheduled Execution"));
 }
 
-#[test]
-fn messages_with_fmi2_names_are_translated() {
-    assert_eq!(super::translate("fmi2SetReal: 'u' = NaN"), "fmi3SetFloat64: 'u' = NaN");
-    assert_eq!(super::translate("fmi2GetFMUstate: x"), "fmi3GetFMUState: x");
-    assert_eq!(super::translate("fmi2DeSerializeFMUstate: x"), "fmi3DeserializeFMUState: x");
-    assert_eq!(super::translate("returns fmi2Error"), "returns fmi3Error");
-    assert_eq!(super::translate("(instance is in state StepComplete)"), "(instance is in state StepMode)");
-}
-
 // ---------------------------------------------------------------------------
 // The FMI 3.0 modelDescription.xml, parsed back.
 // ---------------------------------------------------------------------------
@@ -453,8 +446,8 @@ fn list(s: Option<&str>) -> Vec<u32> {
 
 #[test]
 fn model_description_parses_back_to_the_table() {
-    use crate::variables::{Access, Causality};
-    let xml = super::describe::xml::<Decay>();
+    use fmi_export::core::variables::{Access, Causality};
+    let xml = fmi_export::fmi3::describe::xml::<Decay>();
     let root = parse(&xml);
     assert_eq!(root.name, "fmiModelDescription");
     assert_eq!(root.attr("fmiVersion"), Some("3.0"));
@@ -485,7 +478,7 @@ fn model_description_parses_back_to_the_table() {
     assert_eq!((mode.attr("name"), items), (Some("Mode"), vec![("slow", "1"), ("fast", "3")]));
     let cats: Vec<&str> =
         root.child("LogCategories").unwrap().all("Category").map(|c| c.attr("name").unwrap()).collect();
-    assert_eq!(cats, crate::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
+    assert_eq!(cats, fmi_export::core::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
     assert!(!xml.contains("fmi2"), "FMI 2.0 names in the FMI 3.0 description");
 
     // Every variable of the table once, with its type, attributes and start.
@@ -563,8 +556,11 @@ fn model_description_parses_back_to_the_table() {
 
 #[test]
 fn attribute_values_are_escaped() {
-    assert_eq!(super::describe::escape("a<b & \"c\"\n'd'>"), "a&lt;b &amp; &quot;c&quot;&#10;&apos;d&apos;&gt;");
-    let el = parse(&format!("<x a=\"{}\"/>", super::describe::escape("1 < 2 & \"q\"\n")));
+    assert_eq!(
+        fmi_export::fmi3::describe::escape("a<b & \"c\"\n'd'>"),
+        "a&lt;b &amp; &quot;c&quot;&#10;&apos;d&apos;&gt;"
+    );
+    let el = parse(&format!("<x a=\"{}\"/>", fmi_export::fmi3::describe::escape("1 < 2 & \"q\"\n")));
     assert_eq!(el.attr("a"), Some("1 < 2 & \"q\"\n"));
 }
 
@@ -584,7 +580,7 @@ fn setting_debug_logging_accepts_known_categories_only() {
 
 #[test]
 fn documentation_names_the_fmi3_interfaces_token_and_folder() {
-    let page = super::describe::documentation_html::<Decay>();
+    let page = fmi_export::fmi3::describe::documentation_html::<Decay>();
     assert!(page.contains("FMI 3.0 Co-Simulation, instantiationToken"), "{page}");
     assert!(page.contains(&Decay::info().guid) && page.contains("binaries/x86_64-linux/Decay.so"));
     assert!(!page.contains("binaries/linux64"), "the FMI 2.0 paragraph is replaced");

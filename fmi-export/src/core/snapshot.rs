@@ -17,12 +17,12 @@
 //! through the table's setters before the model's `load_state` reads its
 //! internal state (which may then check against them).
 
-use crate::bytes::{fnv1a64, DecodeError, StateReader, StateWriter};
-use crate::instance::{model_tag, Instance, Interface};
-use crate::integrator::SolverState;
-use crate::model::FmuModel;
-use crate::state_machine::MachineState;
-use crate::variables::{Access, Variable};
+use crate::core::bytes::{fnv1a64, DecodeError, StateReader, StateWriter};
+use crate::core::instance::{model_tag, Instance, Interface};
+use crate::core::integrator::SolverState;
+use crate::core::model::FmuModel;
+use crate::core::state_machine::MachineState;
+use crate::core::variables::{Access, Variable};
 
 /// Written first in every snapshot so a foreign pointer is recognised.
 pub const SNAPSHOT_MAGIC: u64 = 0x4655_534e_4150_5332; // "FUSNAPS2"

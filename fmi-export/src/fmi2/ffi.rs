@@ -3,34 +3,15 @@
 //! panic becomes fmi2Fatal instead of crossing the C boundary.
 //! [`export_fmu!`](crate::export_fmu) wraps these in `#[no_mangle] extern "C"` symbols.
 
-use crate::instance::{model_tag, CallResult, Instance, Interface, INSTANCE_MAGIC};
-use crate::logging::Logger;
-use crate::model::FmuModel;
-use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
-use crate::state_machine::Function;
-use crate::types::*;
+use crate::core::instance::{model_tag, CallResult, Instance, Interface, INSTANCE_MAGIC};
+use crate::core::model::FmuModel;
+use crate::core::state_machine::Function;
+use crate::fmi2::types::*;
+use crate::fmi2::NAMES;
+use crate::shim::{fmu_state, header_matches, null_argument, panic_message, slice, slice_mut};
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
-
-/// Whether the object behind `p` starts with `magic` and `tag` (the first
-/// two fields of the `#[repr(C)]` Instance and Snapshot).
-///
-/// # Safety
-/// `p` must be non-NULL and point to at least 16 readable, 8-byte aligned bytes.
-pub(crate) unsafe fn header_matches(p: *const std::ffi::c_void, magic: u64, tag: u64) -> bool {
-    let words = p as *const u64;
-    // SAFETY: per the contract.
-    unsafe { ptr::read(words) == magic && ptr::read(words.add(1)) == tag }
-}
-
-pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
 
 /// Run `f` on the instance behind `c`. Inlined into each C function (with
 /// `f`): the checks are a NULL test and two compares, and `catch_unwind`
@@ -80,37 +61,6 @@ unsafe fn panicked<M: FmuModel>(
     Status::Fatal.to_c()
 }
 
-/// A slice from a C array, or an error naming the argument when it is NULL
-/// while `n > 0`.
-///
-/// # Safety
-/// When not NULL, `p` must point to `n` valid elements.
-pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
-    }
-}
-
-/// # Safety
-/// As [`slice`], for writing.
-pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-    }
-}
-
-pub(crate) fn null_argument<M: FmuModel>(inst: &mut Instance<M>, function: &str, arg: &str) -> CallResult {
-    Err(inst.fail(Status::Error, &format!("{function}: argument '{arg}' is NULL")))
-}
-
 /// # Safety
 /// Always safe: returns a static string.
 pub unsafe fn get_types_platform<M: FmuModel>() -> fmi2String {
@@ -147,7 +97,7 @@ pub unsafe fn instantiate<M: FmuModel>(
         if functions.logger.is_none() {
             return ptr::null_mut();
         }
-        let logger = Logger::new(&functions, logging_on != FMI2_FALSE);
+        let logger = crate::fmi2::logger::logger(&functions, logging_on != FMI2_FALSE);
         let unnamed = CString::new(M::MODEL_IDENTIFIER).unwrap_or_default();
         if instance_name.is_null() {
             logger.log(&unnamed, Status::Error, "fmi2Instantiate: instanceName is NULL");
@@ -190,7 +140,7 @@ pub unsafe fn instantiate<M: FmuModel>(
             );
             return ptr::null_mut();
         }
-        let instance = Instance::<M>::new(name, logger, interface);
+        let instance = Instance::<M>::new(name, logger, interface, &NAMES);
         instance.log_event("fmi2Instantiate");
         Box::into_raw(Box::new(instance)) as fmi2Component
     }));
@@ -442,36 +392,6 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
     unsafe { with_instance::<M>(c, F, |inst| fmu_state::get(inst, F, "FMUstate", state)) }
 }
 
-/// Borrow a snapshot handed back by the master, checking its tag.
-///
-/// # Safety
-/// `state` must be NULL or an fmi2FMUstate returned by this FMU and not freed.
-pub(crate) unsafe fn snapshot_ptr<M: FmuModel>(
-    inst: &mut Instance<M>,
-    f: &str,
-    state: fmi2FMUstate,
-) -> CallResult<*mut Snapshot<M>> {
-    if state.is_null() {
-        return Err(inst.fail(Status::Error, &format!("{f}: FMUstate is NULL")));
-    }
-    let snapshot = state as *mut Snapshot<M>;
-    // SAFETY: per the contract; the header is read before any reference is made.
-    if !unsafe { header_matches(state, SNAPSHOT_MAGIC, model_tag::<M>()) } {
-        return Err(inst.fail(Status::Error, &format!("{f}: not an FMU state of {}", M::MODEL_IDENTIFIER)));
-    }
-    Ok(snapshot)
-}
-
-/// # Safety
-/// As [`snapshot_ptr`].
-pub(crate) unsafe fn snapshot_ref<'a, M: FmuModel>(
-    inst: &mut Instance<M>,
-    f: &str,
-    state: fmi2FMUstate,
-) -> CallResult<&'a Snapshot<M>> {
-    Ok(unsafe { &*snapshot_ptr(inst, f, state)? })
-}
-
 /// # Safety
 /// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`].
 pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
@@ -532,148 +452,6 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 /// function in messages, `name` the state argument as the standard spells it
 /// (FMI 2.0 "FMUstate", 3.0 "FMUState"). An FMU state is an opaque pointer
 /// to a boxed [`Snapshot`] in both versions.
-pub(crate) mod fmu_state {
-    use super::{null_argument, slice, slice_mut, snapshot_ptr, snapshot_ref};
-    use crate::instance::{CallResult, Instance};
-    use crate::model::FmuModel;
-    use crate::snapshot::Snapshot;
-    use crate::state_machine::Function;
-    use crate::types::Status;
-    use std::ffi::c_void;
-    use std::ptr;
-
-    /// fmi?GetFMUState: a new snapshot, or the given one overwritten.
-    ///
-    /// # Safety
-    /// `state` must be NULL or point to a state pointer that is NULL or from this FMU.
-    pub unsafe fn get<M: FmuModel>(inst: &mut Instance<M>, f: &str, name: &str, state: *mut *mut c_void) -> CallResult {
-        inst.begin(Function::FmuState, f)?;
-        if state.is_null() {
-            return null_argument(inst, f, name);
-        }
-        // A saved state carries outputs that match its inputs.
-        inst.refresh_outputs();
-        let snapshot = Snapshot::of(inst);
-        // SAFETY: per the contract.
-        unsafe {
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as *mut c_void;
-            } else {
-                *snapshot_ptr(inst, f, *state)? = snapshot;
-            }
-        }
-        Ok(())
-    }
-
-    /// fmi?SetFMUState: a state of the same interface only.
-    ///
-    /// # Safety
-    /// `state` must be NULL or a state of this FMU, not freed.
-    pub unsafe fn set<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: *mut c_void) -> CallResult {
-        inst.begin(Function::FmuState, f)?;
-        let snapshot = unsafe { snapshot_ref(inst, f, state)? };
-        if snapshot.interface != inst.interface() {
-            let msg = format!("{f}: a state of a {:?} instance, this is {:?}", snapshot.interface, inst.interface());
-            return Err(inst.fail(Status::Error, &msg));
-        }
-        snapshot.restore_into(inst);
-        inst.log_event(f);
-        Ok(())
-    }
-
-    /// fmi?FreeFMUState: frees and NULLs the state (NULL is fine).
-    ///
-    /// # Safety
-    /// As [`get`]; the state is invalid afterwards.
-    pub unsafe fn free<M: FmuModel>(inst: &mut Instance<M>, f: &str, state: *mut *mut c_void) -> CallResult {
-        inst.begin(Function::FreeFmuState, f)?;
-        // SAFETY: per the contract; the snapshot was made by Box::into_raw.
-        unsafe {
-            if state.is_null() || (*state).is_null() {
-                return Ok(());
-            }
-            drop(Box::from_raw(snapshot_ptr(inst, f, *state)?));
-            *state = ptr::null_mut();
-        }
-        Ok(())
-    }
-
-    /// fmi?SerializedFMUStateSize.
-    ///
-    /// # Safety
-    /// As [`set`]; `size` NULL or writable.
-    pub unsafe fn size<M: FmuModel>(
-        inst: &mut Instance<M>,
-        f: &str,
-        state: *mut c_void,
-        size: *mut usize,
-    ) -> CallResult {
-        inst.begin(Function::FmuState, f)?;
-        let snapshot = unsafe { snapshot_ref(inst, f, state)? };
-        if size.is_null() {
-            return null_argument(inst, f, "size");
-        }
-        // SAFETY: checked non-NULL, writable per the contract.
-        unsafe { *size = snapshot.serialize().len() };
-        Ok(())
-    }
-
-    /// fmi?SerializeFMUState into a buffer of `size` bytes.
-    ///
-    /// # Safety
-    /// As [`set`]; `bytes` writable for `size` bytes.
-    pub unsafe fn serialize<M: FmuModel>(
-        inst: &mut Instance<M>,
-        f: &str,
-        state: *mut c_void,
-        bytes: *mut u8,
-        size: usize,
-    ) -> CallResult {
-        inst.begin(Function::FmuState, f)?;
-        let serialized = unsafe { snapshot_ref(inst, f, state)? }.serialize();
-        if serialized.len() > size {
-            return Err(inst.fail(Status::Error, &format!("{f}: buffer of {size} bytes, {} needed", serialized.len())));
-        }
-        let Some(out) = (unsafe { slice_mut(bytes, serialized.len()) }) else {
-            return null_argument(inst, f, "serializedState");
-        };
-        out.copy_from_slice(&serialized);
-        Ok(())
-    }
-
-    /// fmi?DeserializeFMUState: a new snapshot, or the given one overwritten.
-    ///
-    /// # Safety
-    /// `bytes` readable for `size` bytes; `state` as for [`get`].
-    pub unsafe fn deserialize<M: FmuModel>(
-        inst: &mut Instance<M>,
-        f: &str,
-        name: &str,
-        bytes: *const u8,
-        size: usize,
-        state: *mut *mut c_void,
-    ) -> CallResult {
-        inst.begin(Function::FmuState, f)?;
-        let Some(input) = (unsafe { slice(bytes, size) }) else { return null_argument(inst, f, "serializedState") };
-        if state.is_null() {
-            return null_argument(inst, f, name);
-        }
-        let snapshot = match Snapshot::deserialize(input, inst.model()) {
-            Ok(s) => s,
-            Err(e) => return Err(inst.fail(Status::Error, &format!("{f}: rejected: {e}"))),
-        };
-        // SAFETY: per the contract.
-        unsafe {
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as *mut c_void;
-            } else {
-                *snapshot_ptr(inst, f, *state)? = snapshot;
-            }
-        }
-        Ok(())
-    }
-}
-
 /// # Safety
 /// `c` as for [`free_instance`].
 pub unsafe fn get_directional_derivative<M: FmuModel>(

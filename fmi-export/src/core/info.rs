@@ -1,9 +1,10 @@
 //! What is derived once per model from its variable table: the value-reference
-//! index, the modelDescription.xml and the GUID.
+//! index and fast-path tables, and the token and description a front-end
+//! writes from it (passed in: the core writes no XML).
 
-use crate::describe;
-use crate::model::FmuModel;
-use crate::variables::{Access, SetPhase, Variable};
+use crate::core::model::FmuModel;
+use crate::core::table;
+use crate::core::variables::{Access, SetPhase, Variable};
 
 /// The getter of a Real variable.
 type RealGetter<M> = fn(&M) -> f64;
@@ -48,15 +49,22 @@ pub struct ModelInfo<M: FmuModel> {
     /// `integer_getters[vr]`: the getter of the Integer (or Enumeration)
     /// variable `vr` (the fast path of fmi2GetInteger).
     integer_getters: Vec<Option<fn(&M) -> i32>>,
+    /// The GUID (FMI 2.0) / instantiationToken (FMI 3.0): one per build,
+    /// checked by both APIs at instantiation.
     pub guid: String,
+    /// The FMI 2.0 modelDescription.xml that `guid` was made from.
     pub xml: String,
 }
 
+/// Writes the description of a table, returning (GUID, XML).
+pub type Describe<M> = fn(&[Variable<M>]) -> (String, String);
+
 impl<M: FmuModel> ModelInfo<M> {
-    /// Build from the table. An inconsistent table is a programming error of
-    /// the model, caught by `validate_table` in the model's own tests.
-    pub fn build(variables: Vec<Variable<M>>) -> Self {
-        if let Err(e) = describe::validate_table(&variables) {
+    /// Build from the table; `describe` writes the GUID and description. An
+    /// inconsistent table is a programming error of the model, caught by
+    /// `validate_table` in the model's own tests.
+    pub fn build(variables: Vec<Variable<M>>, describe: Describe<M>) -> Self {
+        if let Err(e) = table::validate_table(&variables) {
             panic!("{}: invalid variable table: {e}", M::MODEL_IDENTIFIER);
         }
         let max_vr = variables.iter().map(|v| v.value_reference).max().unwrap_or(0) as usize;
@@ -80,7 +88,7 @@ impl<M: FmuModel> ModelInfo<M> {
                 }
             }
         }
-        let (guid, xml) = describe::guid_and_xml::<M>(&variables);
+        let (guid, xml) = describe(&variables);
         ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, guid, xml }
     }
 
@@ -123,15 +131,20 @@ macro_rules! model_info {
     ($ty:ty) => {
         fn info() -> &'static $crate::ModelInfo<$ty> {
             static INFO: ::std::sync::OnceLock<$crate::ModelInfo<$ty>> = ::std::sync::OnceLock::new();
-            INFO.get_or_init(|| $crate::ModelInfo::build(<$ty as $crate::FmuModel>::variable_table()))
+            INFO.get_or_init(|| {
+                $crate::ModelInfo::build(
+                    <$ty as $crate::FmuModel>::variable_table(),
+                    $crate::fmi2::describe::guid_and_xml::<$ty>,
+                )
+            })
         }
     };
 }
 
 #[cfg(test)]
 mod tests {
+    use crate::core::variables::{Access, SetPhase};
     use crate::test_model::Decay;
-    use crate::variables::{Access, SetPhase};
     use crate::FmuModel;
 
     /// The fast path of fmi2SetReal accepts exactly what the general path

@@ -2,7 +2,7 @@
 //! over the model's Model Exchange hooks (as the Reference FMUs'
 //! `cosimulation.c` does), so a model writes its equations once.
 
-use crate::model::{CoSimulation, FmuModel, ModelError};
+use crate::core::model::{CoSimulation, FmuModel, ModelError};
 
 /// The most solver steps one communication step may take, so that an absurd
 /// step is refused at once instead of blocking the master for minutes.

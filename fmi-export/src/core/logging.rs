@@ -1,15 +1,17 @@
-//! Log categories and the master's logger callback.
+//! Log categories, the switches of SetDebugLogging and where messages go.
+//! The core composes messages and decides which go out; the master's
+//! callback is the front-end's ([`LogSink`]), so the core knows no C logger.
 
-use crate::types::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment, Status};
-use std::ffi::CString;
+use crate::core::status::Status;
+use std::ffi::{CStr, CString};
 
 /// The LogCategories every FMU declares (name, description).
 pub const CATEGORIES: &[(&str, &str)] = &[
     ("logEvents", "Call sequence: instantiation, initialization, termination, reset"),
-    ("logStatusWarning", "Calls that return fmi2Warning"),
-    ("logStatusDiscard", "Calls that return fmi2Discard"),
-    ("logStatusError", "Calls that return fmi2Error (always logged)"),
-    ("logStatusFatal", "Calls that return fmi2Fatal (always logged)"),
+    ("logStatusWarning", "Calls that return a warning"),
+    ("logStatusDiscard", "Calls that return discard"),
+    ("logStatusError", "Calls that return an error (always logged)"),
+    ("logStatusFatal", "Calls that return a fatal error (always logged)"),
     ("logAll", "Everything above"),
 ];
 
@@ -23,51 +25,35 @@ fn category_for(status: Status) -> &'static str {
     }
 }
 
-/// The logger callback with its environment and the categories switched on
-/// by fmi2SetDebugLogging.
-#[derive(Clone, Copy)]
+/// The master's logger callback, as a front-end wraps it: one message of an
+/// instance, with its status and category, as C strings.
+pub trait LogSink: Send {
+    fn emit(&self, instance_name: &CStr, status: Status, category: &CStr, message: &CStr);
+}
+
+/// The master's sink (if it gave one) and the categories switched on by
+/// SetDebugLogging.
 pub struct Logger {
-    callback: fmi2CallbackLogger,
-    /// The FMI 3.0 callback of an instance made by fmi3Instantiate*; when
-    /// set, messages go there, with FMI 2.0 names translated
-    /// ([`crate::fmi3::translate`]).
-    fmi3: crate::fmi3::types::fmi3LogMessageCallback,
-    environment: fmi2ComponentEnvironment,
+    sink: Option<Box<dyn LogSink>>,
     /// Bit i set: CATEGORIES[i] enabled.
     enabled: u32,
 }
 
 const ALL_CATEGORIES: u32 = (1 << CATEGORIES.len()) - 1;
 
-// SAFETY: the environment pointer is opaque to us and only handed back to the
-// master's own callback; the master decides where instances live.
-unsafe impl Send for Logger {}
-
 impl Logger {
-    pub fn new(functions: &fmi2CallbackFunctions, logging_on: bool) -> Self {
-        Logger {
-            callback: functions.logger,
-            fmi3: None,
-            environment: functions.component_environment,
-            enabled: if logging_on { ALL_CATEGORIES } else { 0 },
-        }
-    }
-
-    /// The logger of an FMI 3.0 instance (`callback` may be NULL: then nothing is logged).
-    pub fn fmi3(
-        callback: crate::fmi3::types::fmi3LogMessageCallback,
-        environment: fmi2ComponentEnvironment,
-        logging_on: bool,
-    ) -> Self {
-        Logger { callback: None, fmi3: callback, environment, enabled: if logging_on { ALL_CATEGORIES } else { 0 } }
+    /// Messages go to `sink` (`None`: nothing is logged); `logging_on`
+    /// switches every category on.
+    pub fn new(sink: Option<Box<dyn LogSink>>, logging_on: bool) -> Self {
+        Logger { sink, enabled: if logging_on { ALL_CATEGORIES } else { 0 } }
     }
 
     /// A logger that drops everything (tests, and instances without callbacks).
     pub fn silent() -> Self {
-        Logger { callback: None, fmi3: None, environment: std::ptr::null_mut(), enabled: 0 }
+        Logger { sink: None, enabled: 0 }
     }
 
-    /// fmi2SetDebugLogging (FMI 2.0 section 2.1.5): with no categories `on`
+    /// SetDebugLogging (FMI 2.0 section 2.1.5, FMI 3.0 section 2.3.1): with no categories `on`
     /// switches all of them; `on` with categories outputs only those;
     /// off with categories switches those off. An unknown name is an error.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
@@ -105,34 +91,14 @@ impl Logger {
 
     /// Send a message. Errors and fatal errors always go out, so the master
     /// can tell the user why a call failed; the rest only when enabled.
-    pub fn log(&self, instance_name: &CString, status: Status, message: &str) {
+    pub fn log(&self, instance_name: &CStr, status: Status, message: &str) {
         if !self.would_log(status) {
             return;
         }
+        let Some(sink) = &self.sink else { return };
         let category = CString::new(category_for(status)).unwrap_or_default();
-        if let Some(callback) = self.fmi3 {
-            let message = CString::new(crate::fmi3::translate(message).replace('\0', " ")).unwrap_or_default();
-            // SAFETY: the master gave us this callback; the strings are valid
-            // NUL-terminated C strings that outlive the call.
-            unsafe { callback(self.environment, status.to_c(), category.as_ptr(), message.as_ptr()) };
-            return;
-        }
-        let Some(callback) = self.callback else { return };
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        // The message goes through "%s" so a '%' in it is never a format directive.
-        let format = c"%s";
-        // SAFETY: the master gave us this callback; all strings are valid
-        // NUL-terminated C strings that outlive the call.
-        unsafe {
-            callback(
-                self.environment,
-                instance_name.as_ptr(),
-                status.to_c(),
-                category.as_ptr(),
-                format.as_ptr(),
-                message.as_ptr(),
-            );
-        }
+        sink.emit(instance_name, status, &category, &message);
     }
 }
 

@@ -1,7 +1,36 @@
 //! A model's variable table: the one source of truth from which the
 //! modelDescription.xml, the value-reference dispatch and the docs are made.
 
-pub use model_description::{Causality, Initial, Variability};
+/// What a variable is to the outside (the standards' `causality`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    #[default]
+    Local,
+    Independent,
+}
+
+/// When a variable's value may change (the standards' `variability`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    #[default]
+    Continuous,
+}
+
+/// How a variable's start value is meant (the standards' `initial`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
 
 /// The `min` of a variable that must be positive ([`Variable::positive`]):
 /// the smallest positive (subnormal) double, so `x >= min` is `x > 0`.
@@ -77,7 +106,7 @@ pub struct Variable<M> {
     pub variability: Variability,
     /// `None` writes no `initial` attribute (the standard's default applies).
     pub initial: Option<Initial>,
-    /// A unit name from [`crate::units::CATALOGUE`] (Real only).
+    /// A unit name from [`crate::core::units::CATALOGUE`] (Real only).
     pub unit: Option<&'static str>,
     pub display_unit: Option<&'static str>,
     pub min: Option<f64>,
@@ -189,7 +218,7 @@ impl SetPhase {
     pub const ALL: [SetPhase; 4] =
         [SetPhase::BeforeInitialization, SetPhase::Initialization, SetPhase::Stepping, SetPhase::ContinuousTime];
 
-    /// The phase's bit in [`crate::info::RealSetter::phases`].
+    /// The phase's bit in [`crate::core::info::RealSetter::phases`].
     #[inline]
     pub const fn bit(self) -> u8 {
         1 << self as u8
@@ -239,7 +268,7 @@ impl<M> Table<M> {
             variability,
             initial,
             unit: Some(unit),
-            display_unit: crate::units::default_display_unit(unit),
+            display_unit: crate::core::units::default_display_unit(unit),
             min: None,
             max: None,
             depends_on: None,

@@ -1,5 +1,5 @@
 //! The FMI 2.0 C API, listed once: every function with its C name, its
-//! name in [`crate::ffi`] and its C signature. From this one list come the
+//! name in [`crate::fmi2::ffi`] and its C signature. From this one list come the
 //! `#[no_mangle]` shims of [`export_fmu!`](crate::export_fmu), the table of
 //! function pointers [`Fmi2Api`] that tests and benchmarks drive an FMU
 //! through (built from a crate's shims with [`fmi2_api!`](crate::fmi2_api)
@@ -7,7 +7,7 @@
 
 #![allow(clippy::missing_safety_doc)]
 
-use crate::types::*;
+use crate::fmi2::types::*;
 use std::ffi::{c_void, CStr};
 
 /// Calls `$crate::__fmi2_expand!([$mode ...] list)` with the list of every
@@ -107,7 +107,7 @@ macro_rules! __fmi2_expand {
             #[no_mangle]
             #[allow(clippy::unused_unit)]
             pub unsafe extern "C" fn $c($($a: $t),*) -> $r {
-                unsafe { $crate::ffi::$f::<$model>($($a),*) }
+                unsafe { $crate::fmi2::ffi::$f::<$model>($($a),*) }
             }
         )*
     };
@@ -148,7 +148,7 @@ macro_rules! __fmi2_expand {
     ([from $($m:ident)::+] $(($c:ident, $f:ident, ($($a:ident : $t:ty),* $(,)?) -> $r:ty)),* $(,)?) => {
         {
             use $($m)::+ as shims;
-            $crate::api::Fmi2Api { $($f: shims::$c,)* }
+            $crate::fmi2::api::Fmi2Api { $($f: shims::$c,)* }
         }
     };
 }

@@ -2,22 +2,23 @@
 //! sequence, argument checks, status escalation and value dispatch. The
 //! `extern "C"` shims in `ffi` only convert pointers and call these.
 
-use crate::info::ModelInfo;
-use crate::integrator::{self, SolverState, StepEnd, Workspace};
-use crate::logging::Logger;
-use crate::model::FmuModel;
-use crate::state_machine::{Function, MachineState};
-use crate::types::Status;
-use crate::variables::{Access, SetPhase, Variable};
+use crate::core::info::ModelInfo;
+use crate::core::integrator::{self, SolverState, StepEnd, Workspace};
+use crate::core::logging::Logger;
+use crate::core::model::FmuModel;
+use crate::core::names::Names;
+use crate::core::state_machine::{Function, MachineState};
+use crate::core::status::Status;
+use crate::core::variables::{Access, Causality, SetPhase, Variable};
 use std::ffi::CString;
+
+pub use crate::core::status::CallResult;
 
 /// Written first in every instance so a foreign pointer is recognised.
 pub const INSTANCE_MAGIC: u64 = 0x4655_4d49_4e53_5432; // "FUMINST2"
 
-/// A call's outcome: `Err` carries the status to return after escalation.
-pub type CallResult<T = ()> = Result<T, Status>;
-
-/// The interface an instance was created for (fmi2Type).
+/// The interface an instance was created for (fmi2Type; FMI 3.0: which
+/// fmi3Instantiate* made it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interface {
     ModelExchange,
@@ -32,6 +33,8 @@ pub struct Instance<M: FmuModel> {
     pub(crate) info: &'static ModelInfo<M>,
     pub(crate) name: CString,
     pub(crate) logger: Logger,
+    /// The front-end's names of the calls and states, for messages.
+    pub(crate) names: &'static Names,
     pub(crate) state: MachineState,
     pub(crate) model: M,
     pub(crate) time: f64,
@@ -55,20 +58,22 @@ pub struct Instance<M: FmuModel> {
 
 /// A per-model tag: a hash of the modelIdentifier.
 pub fn model_tag<M: FmuModel>() -> u64 {
-    crate::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
+    crate::core::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
 }
 
 /// Relative tolerance for matching the master's communication point.
 const TIME_TOLERANCE: f64 = 1e-9;
 
 impl<M: FmuModel> Instance<M> {
-    pub fn new(name: CString, logger: Logger, interface: Interface) -> Self {
+    /// A new instance of `interface`; its messages name calls and states as `names` does.
+    pub fn new(name: CString, logger: Logger, interface: Interface, names: &'static Names) -> Self {
         Instance {
             magic: INSTANCE_MAGIC,
             tag: model_tag::<M>(),
             info: M::info(),
             name,
             logger,
+            names,
             state: MachineState::Instantiated,
             model: M::default(),
             time: 0.0,
@@ -94,7 +99,7 @@ impl<M: FmuModel> Instance<M> {
             // (The layer's integrators change states without update_outputs,
             // so their models always get the full update; a model's own
             // do_step leaves its outputs current.)
-            let integrated = !matches!(M::CO_SIMULATION, crate::model::CoSimulation::ModelStep);
+            let integrated = !matches!(M::CO_SIMULATION, crate::core::model::CoSimulation::ModelStep);
             if self.states_changed || integrated {
                 self.model.update_outputs();
             } else {
@@ -115,6 +120,18 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    /// (outputs stale, states changed since the outputs were computed): what
+    /// the next refresh will do, for the layer's tests.
+    #[doc(hidden)]
+    pub fn staleness(&self) -> (bool, bool) {
+        (self.outputs_stale, self.states_changed)
+    }
+
+    /// The front-end's names of the calls and states.
+    pub fn names(&self) -> &'static Names {
+        self.names
     }
 
     /// Log and escalate: an fmi2Error puts the instance into the error state,
@@ -156,7 +173,7 @@ impl<M: FmuModel> Instance<M> {
             format!("{name}: not available in an instance created for {:?}", self.interface)
         } else {
             // fail() leaves a fatal instance fatal.
-            format!("{name}: illegal call sequence (instance is in state {:?})", self.state)
+            format!("{name}: illegal call sequence (instance is in state {})", (self.names.state)(self.state))
         };
         self.fail(Status::Error, &msg)
     }
@@ -166,28 +183,28 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
-        self.begin(Function::SetDebugLogging, "fmi2SetDebugLogging")?;
+        self.begin(Function::SetDebugLogging, self.names.set_debug_logging)?;
         match self.logger.set_debug_logging(on, categories) {
             Ok(()) => Ok(()),
-            Err(e) => self.error(format!("fmi2SetDebugLogging: {e}")),
+            Err(e) => self.error(format!("{}: {e}", self.names.set_debug_logging)),
         }
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> CallResult {
-        const F: &str = "fmi2SetupExperiment";
-        self.begin(Function::SetupExperiment, F)?;
+        let f = self.names.setup_experiment;
+        self.begin(Function::SetupExperiment, f)?;
         if !start.is_finite() {
-            return self.error(format!("{F}: start time {start} is not finite"));
+            return self.error(format!("{f}: start time {start} is not finite"));
         }
         if let Some(stop) = stop {
             if !stop.is_finite() || stop < start {
                 return self
-                    .error(format!("{F}: stop time {stop} must be finite and not before the start time {start}"));
+                    .error(format!("{f}: stop time {stop} must be finite and not before the start time {start}"));
             }
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
-                return self.error(format!("{F}: tolerance {tol} must be positive"));
+                return self.error(format!("{f}: tolerance {tol} must be positive"));
             }
         }
         self.start_time = start;
@@ -195,23 +212,23 @@ impl<M: FmuModel> Instance<M> {
         // A model that reads time (its `time` variable) sees the start time in Initialization Mode.
         self.model.set_time(start);
         self.stop_time = stop;
-        self.log_event(&format!("{F}: start {start}, stop {stop:?}"));
+        self.log_event(&format!("{f}: start {start}, stop {stop:?}"));
         Ok(())
     }
 
     pub fn enter_initialization_mode(&mut self) -> CallResult {
-        self.begin(Function::EnterInitializationMode, "fmi2EnterInitializationMode")?;
+        self.begin(Function::EnterInitializationMode, self.names.enter_initialization_mode)?;
         self.state = MachineState::InitializationMode;
         self.model.update_initial_unknowns();
         self.model.update_outputs();
         (self.outputs_stale, self.states_changed) = (false, false);
-        self.log_event("fmi2EnterInitializationMode");
+        self.log_event(self.names.enter_initialization_mode);
         Ok(())
     }
 
     pub fn exit_initialization_mode(&mut self) -> CallResult {
-        const F: &str = "fmi2ExitInitializationMode";
-        self.begin(Function::ExitInitializationMode, F)?;
+        let f = self.names.exit_initialization_mode;
+        self.begin(Function::ExitInitializationMode, f)?;
         let mut candidate = self.model.clone();
         match candidate.exit_initialization(self.start_time) {
             Ok(()) => {
@@ -223,22 +240,22 @@ impl<M: FmuModel> Instance<M> {
                     Interface::CoSimulation => MachineState::StepComplete,
                     Interface::ModelExchange => MachineState::EventMode,
                 };
-                self.log_event(F);
+                self.log_event(f);
                 Ok(())
             }
-            Err(e) => self.error(format!("{F}: {e}")),
+            Err(e) => self.error(format!("{f}: {e}")),
         }
     }
 
     pub fn terminate(&mut self) -> CallResult {
-        self.begin(Function::Terminate, "fmi2Terminate")?;
+        self.begin(Function::Terminate, self.names.terminate)?;
         self.state = MachineState::Terminated;
-        self.log_event("fmi2Terminate");
+        self.log_event(self.names.terminate);
         Ok(())
     }
 
     pub fn reset(&mut self) -> CallResult {
-        self.begin(Function::Reset, "fmi2Reset")?;
+        self.begin(Function::Reset, self.names.reset)?;
         self.model = M::default();
         (self.outputs_stale, self.states_changed) = (false, false);
         self.solver = SolverState::new::<M>();
@@ -246,7 +263,7 @@ impl<M: FmuModel> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
-        self.log_event("fmi2Reset");
+        self.log_event(self.names.reset);
         Ok(())
     }
 
@@ -268,8 +285,8 @@ impl<M: FmuModel> Instance<M> {
 
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
-        const F: &str = "fmi2DoStep";
-        self.begin(Function::DoStep, F)?;
+        let f = self.names.do_step;
+        self.begin(Function::DoStep, f)?;
         // h positive and finite (NaN fails both), t the instance's time, t + h
         // not past the stop time: the messages are composed off the hot path.
         let h_ok = h > 0.0 && h != f64::INFINITY;
@@ -293,13 +310,13 @@ impl<M: FmuModel> Instance<M> {
     #[cold]
     #[inline(never)]
     fn refuse_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
+        let f = self.names.do_step;
         let msg = if !(h.is_finite() && h > 0.0) {
-            format!("{F}: communication step size {h} must be positive and finite")
+            format!("{f}: communication step size {h} must be positive and finite")
         } else if !t.is_finite() || !self.at_communication_point(t) {
-            format!("{F}: communication point {t} does not match the instance's time {}", self.time)
+            format!("{f}: communication point {t} does not match the instance's time {}", self.time)
         } else {
-            format!("{F}: step to {} passes the stop time {}", t + h, self.stop_time.unwrap_or(f64::NAN))
+            format!("{f}: step to {} passes the stop time {}", t + h, self.stop_time.unwrap_or(f64::NAN))
         };
         self.fail(Status::Error, &msg)
     }
@@ -307,18 +324,18 @@ impl<M: FmuModel> Instance<M> {
     /// A step that ended early (the model asked to stop) or failed.
     #[cold]
     #[inline(never)]
-    fn step_not_completed(&mut self, t: f64, end: Result<StepEnd, crate::model::ModelError>) -> Status {
-        const F: &str = "fmi2DoStep";
+    fn step_not_completed(&mut self, t: f64, end: Result<StepEnd, crate::core::model::ModelError>) -> Status {
+        let f = self.names.do_step;
         match end {
             Ok(_) => {
                 // fmi2Discard: the step ended early at the solver's time,
                 // where the model asked to stop (fmi2GetBooleanStatus(fmi2Terminated)).
                 self.time = self.solver.time;
                 self.state = MachineState::StepFailed;
-                let msg = format!("{F}: the model requested termination at t = {}", self.solver.time);
+                let msg = format!("{f}: the model requested termination at t = {}", self.solver.time);
                 self.fail(Status::Discard, &msg)
             }
-            Err(e) => self.fail(Status::Error, &format!("{F}: at t = {t}: {e}")),
+            Err(e) => self.fail(Status::Error, &format!("{f}: at t = {t}: {e}")),
         }
     }
 
@@ -397,7 +414,7 @@ impl<M: FmuModel> Instance<M> {
 
     #[inline(never)]
     fn get_real_general(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.get_values("fmi2GetReal", "Real", vrs, out, |a| match a {
+        self.get_values(self.names.get_real, "Real", vrs, out, |a| match a {
             Access::Real { get, .. } => Some(*get),
             _ => None,
         })
@@ -422,14 +439,14 @@ impl<M: FmuModel> Instance<M> {
 
     #[inline(never)]
     fn get_integer_general(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
-        self.get_values("fmi2GetInteger", "Integer", vrs, out, |a| match a {
+        self.get_values(self.names.get_integer, "Integer", vrs, out, |a| match a {
             Access::Integer { get, .. } => Some(*get),
             _ => None,
         })
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        self.get_values("fmi2GetBoolean", "Boolean", vrs, out, |a| match a {
+        self.get_values(self.names.get_boolean, "Boolean", vrs, out, |a| match a {
             Access::Boolean { get, .. } => Some(*get),
             _ => None,
         })
@@ -456,8 +473,8 @@ impl<M: FmuModel> Instance<M> {
             return Ok(());
         }
         let why = match (var.causality, phase) {
-            (crate::variables::Causality::Output, _) => "it is an output".to_string(),
-            (crate::variables::Causality::CalculatedParameter, _) => "it is a calculated parameter".to_string(),
+            (Causality::Output, _) => "it is an output".to_string(),
+            (Causality::CalculatedParameter, _) => "it is a calculated parameter".to_string(),
             (_, SetPhase::Stepping) => format!(
                 "it is a {:?} {:?} variable and may only be set before initialization ends",
                 var.variability, var.causality
@@ -531,7 +548,7 @@ impl<M: FmuModel> Instance<M> {
     #[inline(never)]
     fn set_real_general(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         self.set_values(
-            "fmi2SetReal",
+            self.names.set_real,
             "Real",
             vrs,
             values,
@@ -554,7 +571,7 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
         self.set_values(
-            "fmi2SetInteger",
+            self.names.set_integer,
             "Integer",
             vrs,
             values,
@@ -574,7 +591,7 @@ impl<M: FmuModel> Instance<M> {
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
         self.set_values(
-            "fmi2SetBoolean",
+            self.names.set_boolean,
             "Boolean",
             vrs,
             values,

@@ -17,36 +17,10 @@ pub type fmi2Byte = c_char;
 pub const FMI2_TRUE: fmi2Boolean = 1;
 pub const FMI2_FALSE: fmi2Boolean = 0;
 
-/// fmi2Status, ordered by severity so that `max` escalates.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
-}
+pub use crate::core::status::Status;
 
 /// fmi2Status as the C API passes it (an int, so that a foreign value cannot be UB).
 pub type fmi2Status = c_int;
-
-impl Status {
-    pub fn to_c(self) -> fmi2Status {
-        self as c_int
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Ok => "fmi2OK",
-            Status::Warning => "fmi2Warning",
-            Status::Discard => "fmi2Discard",
-            Status::Error => "fmi2Error",
-            Status::Fatal => "fmi2Fatal",
-            Status::Pending => "fmi2Pending",
-        }
-    }
-}
 
 /// fmi2Type (an int in the ABI).
 pub type fmi2Type = c_int;
