@@ -42,6 +42,24 @@ pub use crate::core::variables::{
 #[cfg(test)]
 mod test_model;
 
+/// Implements `FmuModel::info` for a concrete model type, caching its
+/// [`ModelInfo`] in a per-type static (immutable once built); the GUID is
+/// the FMI 2.0 description's hash, which both front-ends check.
+#[macro_export]
+macro_rules! model_info {
+    ($ty:ty) => {
+        fn info() -> &'static $crate::ModelInfo<$ty> {
+            static INFO: ::std::sync::OnceLock<$crate::ModelInfo<$ty>> = ::std::sync::OnceLock::new();
+            INFO.get_or_init(|| {
+                $crate::ModelInfo::build(
+                    <$ty as $crate::FmuModel>::variable_table(),
+                    $crate::fmi2::describe::guid_and_xml::<$ty>,
+                )
+            })
+        }
+    };
+}
+
 /// Define every FMI 2.0 function (co-simulation and Model Exchange, from the
 /// one list in [`fmi2::api`]) as a `#[no_mangle] extern "C"` symbol that
 /// forwards to [`fmi2::ffi`] for the given model type, and every FMI 3.0

@@ -124,23 +124,6 @@ impl<M: FmuModel> ModelInfo<M> {
     }
 }
 
-/// Implements `FmuModel::info` for a concrete model type, caching its
-/// [`ModelInfo`] in a per-type static (immutable once built).
-#[macro_export]
-macro_rules! model_info {
-    ($ty:ty) => {
-        fn info() -> &'static $crate::ModelInfo<$ty> {
-            static INFO: ::std::sync::OnceLock<$crate::ModelInfo<$ty>> = ::std::sync::OnceLock::new();
-            INFO.get_or_init(|| {
-                $crate::ModelInfo::build(
-                    <$ty as $crate::FmuModel>::variable_table(),
-                    $crate::fmi2::describe::guid_and_xml::<$ty>,
-                )
-            })
-        }
-    };
-}
-
 #[cfg(test)]
 mod tests {
     use crate::core::variables::{Access, SetPhase};

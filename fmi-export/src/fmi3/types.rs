@@ -33,8 +33,8 @@ pub const FMI3_TRUE: fmi3Boolean = 1;
 pub const FMI3_FALSE: fmi3Boolean = 0;
 
 /// fmi3Status as the C API passes it (an enum, i.e. an int). Its values are
-/// those of fmi2Status without fmi2Pending, so [`crate::fmi2::types::Status`] is
-/// reused; [`crate::fmi2::types::Status::Pending`] never reaches an FMI 3.0 caller.
+/// those of fmi2Status without fmi2Pending, so the core's [`crate::core::status::Status`] is
+/// used; [`crate::core::status::Status::Pending`] never reaches an FMI 3.0 caller.
 pub type fmi3Status = c_int;
 
 /// fmi3DependencyKind (an int in the ABI).
