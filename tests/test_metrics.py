@@ -112,14 +112,14 @@ def test_smooth_needs_few_reversals_and_a_slow_rate():
 
 
 def test_chattering_square_wave_is_not_smooth_a_slow_sine_is():
-    chatter = mt.loop_metrics(T, np.full_like(T, 50.0), 0 * T, square(10.0), 50.0, DELTA_MAX)
-    assert chatter["reversals_per_s"] == pytest.approx(20.0) and chatter["saturated_share"] == 1.0
-    assert chatter["smooth"] is False
+    chatter = mt.judge_run(T, np.full_like(T, 50.0), 0 * T, square(10.0), 50.0, DELTA_MAX)
+    assert chatter.reversals_per_s == pytest.approx(20.0) and chatter.saturated_share == 1.0
+    assert chatter.smooth is False
     slow = 0.1 * np.sin(2 * math.pi * 0.02 * T)  # 0.02 Hz: max rate 0.1 * 2 pi 0.02 rad/s = 0.72 deg/s
-    m = mt.loop_metrics(T, np.full_like(T, 50.0), 0 * T, slow, 50.0, DELTA_MAX)
-    assert m["max_rate_deg_s"] == pytest.approx(0.1 * 2 * math.pi * 0.02 * DEG, rel=1e-5)
-    assert m["reversals_per_s"] == 0.0  # positive over (50, 60] s; at 50 s it is 0 to rounding (no sign)
-    assert m["smooth"] is True
+    m = mt.judge_run(T, np.full_like(T, 50.0), 0 * T, slow, 50.0, DELTA_MAX)
+    assert m.max_rate_deg_s == pytest.approx(0.1 * 2 * math.pi * 0.02 * DEG, rel=1e-5)
+    assert m.reversals_per_s == 0.0  # positive over (50, 60] s; at 50 s it is 0 to rounding (no sign)
+    assert m.smooth is True
 
 
 # ---------------------------------------------------------------------------
@@ -167,7 +167,103 @@ def test_max_error_over_the_window():
 
 def test_max_abs_theta_and_delta_in_degrees():
     theta = math.radians(12.5) * np.sin(T)
-    m = mt.loop_metrics(T, EXP, theta, -0.5 * DELTA_MAX + 0 * T, 50.0, DELTA_MAX)
-    assert m["max_abs_theta_deg"] == pytest.approx(12.5, rel=1e-6)
-    assert m["max_abs_delta_e_deg"] == pytest.approx(15.0)
-    assert m["max_err"] == pytest.approx(50.0 * math.exp(-50.0 / TAU))
+    m = mt.judge_run(T, EXP, theta, -0.5 * DELTA_MAX + 0 * T, 50.0, DELTA_MAX)
+    assert m.max_abs_theta_deg == pytest.approx(12.5, rel=1e-6)
+    assert m.max_abs_delta_e_deg == pytest.approx(15.0)
+    assert m.max_err == pytest.approx(50.0 * math.exp(-50.0 / TAU))
+
+
+# ---------------------------------------------------------------------------
+# judge_run: every figure of a run, and of one leg of it
+# ---------------------------------------------------------------------------
+
+
+def staircase_fin(t):
+    """delta_e built sample by sample: chattering at +-delta_max before 10 s (neither in the window nor
+    in the rate), +delta_max from 10 to 52.5 s, -delta_max / 2 from 52.5 to 55 s, +delta_max / 5 from 55 s.
+    Over the window 50-60 s (samples 50000..60000): 2 reversals, 2500 of 10001 samples at the limit, and
+    the largest step 1.5 delta_max (45 deg) in one sample."""
+    d = np.where(t < 10.0 - 1e-9, square(5.0, t=t), DELTA_MAX)
+    i = np.arange(len(t))
+    d[(i >= 52500) & (i < 55000)] = -0.5 * DELTA_MAX
+    d[i >= 55000] = 0.2 * DELTA_MAX
+    return d
+
+
+def test_judge_run_figures_of_a_whole_run():
+    theta = math.radians(12.5) * np.sin(T)
+    f = mt.judge_run(T, EXP, theta, staircase_fin(T), 50.0, DELTA_MAX)
+    assert f.span == (0.0, 60.0) and f.window == (50.0, 60.0) and f.window_seconds == 10.0
+    assert f.y_cmd == 50.0 and f.y0 == 0.0
+    assert f.final_error == pytest.approx(-50.0 * math.exp(-60.0 / TAU), rel=1e-9)
+    assert f.max_err == pytest.approx(50.0 * math.exp(-50.0 / TAU), rel=1e-9)  # at the window's first sample
+    assert f.settle_tol == 0.1 and f.settled is True
+    assert f.rise_time == pytest.approx(TAU * math.log(9.0), abs=1e-6)
+    assert f.settling_band == 1.0  # 2 % of 50 m
+    assert f.settling_time == pytest.approx(TAU * math.log(50.0), abs=H)
+    assert f.overshoot_pct == 0.0 and f.peak == pytest.approx(50.0 * (1.0 - math.exp(-60.0 / TAU)), rel=1e-12)
+    assert f.max_abs_theta_deg == pytest.approx(12.5, rel=1e-6)
+    assert f.max_abs_delta_e_deg == pytest.approx(30.0, rel=1e-12)
+    assert f.reversals == 2 and f.reversals_per_s == pytest.approx(0.2, rel=1e-12)
+    assert f.delta_max == DELTA_MAX and f.saturated_share == pytest.approx(2500 / 10001, rel=1e-12)
+    assert f.rate_from == 10.0 and f.max_rate_deg_s == pytest.approx(45.0 / H, rel=1e-9)
+    assert f.smooth is False  # 0.2 reversals/s, but 45000 deg/s
+
+
+T2 = np.arange(120001) * H  # 0 .. 120 s: two legs of 60 s
+Y1 = 50.0 * (1.0 - math.exp(-60.0 / TAU))  # the depth at 60 s, where the command goes 50 -> 20 m
+
+
+def two_legs():
+    """y_e: the first-order step to 50 m, then from Y1 to 20 m; theta 20 deg in amplitude in the first
+    leg, 5 deg in the second; delta_e: a 3 deg jump at 30 s, then from 60 s a 2 deg/s ramp."""
+    y = np.where(T2 < 60.0, 50.0 * (1.0 - np.exp(-T2 / TAU)), 20.0 + (Y1 - 20.0) * np.exp(-(T2 - 60.0) / TAU))
+    theta = np.where(T2 < 60.0, math.radians(20.0), math.radians(5.0)) * np.sin(T2)
+    d = np.where(T2 < 30.0, 0.0, math.radians(3.0)) + np.where(T2 < 60.0, 0.0, math.radians(2.0) * (T2 - 60.0))
+    return y, theta, d
+
+
+def test_judge_run_figures_of_a_leg_are_those_of_its_samples_only():
+    y, theta, d = two_legs()
+    leg1 = mt.judge_run(T2, y, theta, d, 50.0, span=(0.0, 60.0), window=(50.0, 60.0))
+    assert leg1.max_abs_theta_deg == pytest.approx(20.0, rel=1e-6)
+    assert leg1.max_rate_deg_s == pytest.approx(3.0 / H, rel=1e-9)  # the jump at 30 s
+    assert leg1.max_err == pytest.approx(50.0 * math.exp(-50.0 / TAU), rel=1e-9)
+    f = mt.judge_run(T2, y, theta, d, 20.0, span=(60.0, 120.0), window=(110.0, 120.0))
+    assert f.span == (60.0, 120.0) and f.window == (110.0, 120.0) and f.window_seconds == 10.0
+    assert f.y0 == pytest.approx(Y1, rel=1e-12)  # the step starts where the leg does
+    assert f.rise_time == pytest.approx(TAU * math.log(9.0), abs=1e-6)
+    assert f.settling_band == pytest.approx(0.4, rel=1e-12)  # 2 % of 20 m
+    assert f.settling_time == pytest.approx(60.0 + TAU * math.log((Y1 - 20.0) / 0.4), abs=H)
+    assert f.overshoot_pct == 0.0 and f.peak == pytest.approx(20.0 + (Y1 - 20.0) * math.exp(-15.0), rel=1e-12)
+    assert f.max_err == pytest.approx((Y1 - 20.0) * math.exp(-50.0 / TAU), rel=1e-9)
+    assert f.final_error == pytest.approx((Y1 - 20.0) * math.exp(-60.0 / TAU), rel=1e-9)
+    assert f.max_abs_theta_deg == pytest.approx(5.0, rel=1e-6)  # not the first leg's 20 deg
+    assert f.rate_from == 60.0 and f.max_rate_deg_s == pytest.approx(2.0, rel=1e-9)  # not the jump at 30 s
+    assert f.max_abs_delta_e_deg == pytest.approx(3.0 + 2.0 * 60.0, rel=1e-9)
+    assert f.reversals == 0 and f.saturated_share == 1.0  # 123 deg > delta_max all over 110-120 s
+    assert f.settled is True and f.smooth is True
+
+
+def test_judge_run_window_of_a_shorter_run_is_its_last_10_s():
+    n30 = 30001  # 0 .. 30 s
+    f = mt.judge_run(T[:n30], EXP[:n30], 0 * T[:n30], staircase_fin(T)[:n30], 50.0)
+    assert f.window == (20.0, 30.0) and f.max_err == pytest.approx(50.0 * math.exp(-20.0 / TAU), rel=1e-9)
+    assert f.saturated_share == 1.0 and f.reversals == 0  # delta_max from 10 s on
+    short = mt.judge_run(T[:5001], EXP[:5001], 0 * T[:5001], square(1.0)[:5001], 50.0)  # 0 .. 5 s: all of it
+    assert short.window == (0.0, 5.0) and short.window_seconds == 5.0
+    assert short.max_err == 50.0 and short.reversals == 10  # y_e(0) = 0; the square wave flips twice a second
+
+
+def test_judge_run_window_not_covered_is_not_settled():
+    n = 55001  # 0 .. 55 s: the samples stop inside the window 50-60 s
+    f = mt.judge_run(T[:n], EXP[:n], 0 * T[:n], staircase_fin(T)[:n], 50.0, window=(50.0, 60.0))
+    assert f.max_err is None and f.settled is False
+    assert f.reversals == 2 and f.window_seconds == 5.0  # the samples 50-55 s are still judged (55 s: +delta_max/5)
+    tight = mt.judge_run(T, EXP, 0 * T, staircase_fin(T), 50.0, settle_tol=1e-4)  # max_err is 1.86e-4 m
+    assert tight.settled is False
+
+
+def test_judge_run_refuses_a_span_without_samples():
+    with pytest.raises(ValueError, match="no samples in the span"):
+        mt.judge_run(T, EXP, 0 * T, 0 * T, 50.0, span=(70.0, 80.0))

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_fmu.case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+from auv_fmu.defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
 from conftest import REPO_ROOT
 
 STUDY = [sys.executable, "-m", "auv_fmu", "monte-carlo"]

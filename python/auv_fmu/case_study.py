@@ -11,9 +11,10 @@ comparison (--no-paper-law skips it). Writes to <out>:
                             (the paper's Fig. 4)
   fig5_delta_e.png          delta_e in deg vs. time, one panel per run (the paper's Fig. 5)
   adaptation.png            the first run's k_hat (k_hat_t), weight norms, b_hat_1..4 and S (S_t)
-and prints per run a summary (rise and settling time, overshoot, final error, max |theta|, max
-|delta_e|, the smoothness of delta_e: sign reversals/s and share at +-delta_max over 50-60 s, max fin
-command rate after 10 s, smooth yes/no; final estimates), then both side by side. Progress goes to
+and prints per run a summary (auv_fmu.metrics.judge_run: rise and settling time, overshoot, final
+error, max |y_e - y_cmd| over 50-60 s, max |theta|, max |delta_e|, the smoothness of delta_e: sign
+reversals/s and share at +-delta_max over 50-60 s, max fin command rate after 10 s, smooth yes/no;
+a run shorter than 60 s is judged over its last 10 s; final estimates), then both side by side. Progress goes to
 stderr. The exit code is non-zero if a simulation raised.
 
 Usage: python -m auv_fmu case-study [--out out] [--step 0.01] [--master gauss-seidel|jacobi]
@@ -22,36 +23,19 @@ Usage: python -m auv_fmu case-study [--out out] [--step 0.01] [--master gauss-se
 """
 
 import argparse
-import math
 import os
 import sys
+from dataclasses import dataclass
 
 from . import figures, metrics as mt
+from .defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_DELTA_MAX, DEFAULT_STEP, SMOOTH_RATE_DEG_S
+from .defaults import SMOOTH_REVERSALS_PER_S, STOP_TIME
 from .fmu import start_value as typed_start
 from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop
 from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, write_csv
 
-# Section 5 of the paper, set explicitly (they are also the FMUs' defaults): initial state
-# v = 30 m/s, y_e = 0, omega_z1 = 0; command 50 m; NN 8-10-1 with zero weights; Gamma_ho = 5 I,
-# Gamma_ih = 0.2 I, Gamma_k = 0.05; S = de/dt + 4 e; epsilon = 0.3. The rest (tau_ref, Gamma_w,
-# Lambda, the k_hat bounds, the input scales) are the spec's choices, left at the FMU defaults.
-CASE_STUDY_PLANT = {"v_0": 30.0, "y_e_0": 0.0, "omega_z1_0": 0.0}
-CASE_STUDY_CONTROLLER = {
-    "y_cmd": 50.0,
-    "hidden": 10,
-    "Gamma_ho": 5.0,
-    "Gamma_ih": 0.2,
-    "Gamma_k": 0.05,
-    "lambda": 4.0,
-    "epsilon": 0.3,
-}
 PAPER_LAW = {"structure": 2}  # the paper's depth-channel law (target/fmu/parameter-sets/NnDepthController)
 STRUCTURES = {1: "pitch cascade", 2: "depth law"}  # the controller's Enumeration `structure`
-STOP_TIME = 60.0
-DEFAULT_STEP = 0.01
-DEG = mt.DEG
-SETTLING_BAND = mt.SETTLING_BAND  # of the command
-DEFAULT_DELTA_MAX = math.radians(30.0)
 # the diagnostics of each structure: (k_hat, its bounds' parameters, S, its boundary layer)
 ACTIVE_SIGNALS = {1: ("k_hat_t", None, "S_t", "epsilon_t"), 2: ("k_hat", ("k_min", "k_max"), "S", "epsilon")}
 K39_BOUNDS = (0.5, 2.0)  # the cascade projects k_hat_t onto these times k39_prior (CASCADE_CONTRACT)
@@ -73,47 +57,32 @@ def parse_args(argv=None, prog=None):
     return ap.parse_args(argv)
 
 
+@dataclass(frozen=True)
+class Summary:
+    """What the case study prints of one run: its figures (metrics.judge_run), y_e at 10 and 30 s
+    (the paper's Fig. 4 reads them) and the final estimates of the active structure."""
+
+    figures: mt.RunFigures
+    structure: int
+    y_e_10: float
+    y_e_30: float
+    finals: dict  # {name: value at the end}, e.g. k_hat_t, norm_W_ih, norm_W_ho, b_hat_1..4, S_t
+
+
 def summary_metrics(result, y_cmd, delta_max=DEFAULT_DELTA_MAX, structure=1):
-    """Step-response figures of the depth y_e for the command y_cmd, the smoothness of delta_e
-    (auv_fmu.metrics: sign reversals/s and share at +-delta_max over 50-60 s -- the last 10 s when
-    the run is shorter --, max fin command rate after 10 s, smooth) and the final estimates of the
-    active structure (1: pitch cascade, 2: depth law)."""
+    """The Summary of one run of the given controller structure (1: pitch cascade, 2: depth law); the
+    window of the tracking error and the smoothness is 50-60 s, the last 10 s when the run is shorter."""
     t = result["time"]
     y = result[PLANT_PREFIX + "y_e"]
-    de = result[CONTROLLER_PREFIX + "delta_e"]
-    band = SETTLING_BAND * abs(y_cmd)
-    overshoot_pct, peak = mt.overshoot(y, y_cmd)
-    window = mt.SETTLE_WINDOW if mt.covers(t, mt.SETTLE_WINDOW) else (float(t[-1]) - 10.0, float(t[-1]))
-    m = {
-        "y_cmd": y_cmd,
-        "y0": float(y[0]),
-        "t_end": float(t[-1]),
-        "rise_time": mt.rise_time(t, y, y_cmd),
-        "settling_time": mt.settling_time(t, y, y_cmd, band),
-        "settling_band": band,
-        "peak": peak,
-        "overshoot_pct": overshoot_pct,
-        "final_error": float(y[-1] - y_cmd),
-        "max_abs_theta_deg": mt.max_abs(result[PLANT_PREFIX + "theta"]) * DEG,
-        "max_abs_delta_e_deg": mt.max_abs(de) * DEG,
-        "y_e_10": mt.value_at(t, y, 10.0),
-        "y_e_30": mt.value_at(t, y, 30.0),
-        "max_err_50_60": mt.max_abs_error(t, y, y_cmd, mt.SETTLE_WINDOW),
-        "window": window,
-        "window_seconds": mt.window_seconds(t, window),
-        "saturated_share": mt.saturated_share(t, de, delta_max, window),
-        "reversals_per_s": mt.reversals_per_second(t, de, window),
-        "rate_after": mt.RATE_AFTER,
-        "max_rate_deg_s": mt.max_rate_deg_s(t, de, mt.RATE_AFTER),
-        "structure": structure,
-    }
-    m["smooth"] = mt.is_smooth(m["reversals_per_s"], m["max_rate_deg_s"])
+    f = mt.judge_run(t, y, result[PLANT_PREFIX + "theta"], result[CONTROLLER_PREFIX + "delta_e"], y_cmd, delta_max)
     k_name, _, s_name, _ = ACTIVE_SIGNALS.get(structure, ACTIVE_SIGNALS[2])
-    for name in (k_name, "norm_W_ih", "norm_W_ho", "b_hat_1", "b_hat_2", "b_hat_3", "b_hat_4", s_name):
-        key = CONTROLLER_PREFIX + name
-        if key in result:
-            m["final_" + name] = float(result[key][-1])
-    return m
+    names = (k_name, "norm_W_ih", "norm_W_ho", "b_hat_1", "b_hat_2", "b_hat_3", "b_hat_4", s_name)
+    finals = {n: float(result[CONTROLLER_PREFIX + n][-1]) for n in names if CONTROLLER_PREFIX + n in result}
+    return Summary(f, structure, mt.value_at(t, y, 10.0), mt.value_at(t, y, 30.0), finals)
+
+
+def window_text(f):
+    return f"{f.window[0]:g}-{f.window[1]:g} s"
 
 
 def fmt(x, unit="", digits=3):
@@ -121,66 +90,69 @@ def fmt(x, unit="", digits=3):
 
 
 def summary(m, args, label=None):
-    w0, w1 = m["window"]
+    f = m.figures
+    w = window_text(f)
     lines = [
-        f"case study{': ' + label if label else ''}: {args.master}, h = {args.step:g} s, {m['t_end']:g} s, "
-        f"command {m['y_cmd']:g} m"
+        f"case study{': ' + label if label else ''}: {args.master}, h = {args.step:g} s, {f.span[1]:g} s, "
+        f"command {f.y_cmd:g} m"
         + (f", plant parameters {os.path.basename(args.plant_parameters)}" if args.plant_parameters else ""),
-        f"  rise time (10-90 %):        {fmt(m['rise_time'], ' s', 2)}",
-        f"  {'settling time (+-' + format(m['settling_band'], 'g') + ' m):':<28}"
-        + ("not settled (outside the band at the end)" if m["settling_time"] is None else f"{m['settling_time']:.2f} s"),
-        f"  overshoot:                  {m['overshoot_pct']:.2f} % (peak {m['peak']:.3f} m)",
-        f"  final error y_e - y_cmd:    {m['final_error']:+.4f} m",
-        f"  y_e(10 s), y_e(30 s):       {fmt(m['y_e_10'], ' m', 2)}, {fmt(m['y_e_30'], ' m', 2)}",
-        f"  max |y_e - y_cmd| 50-60 s:  {fmt(m['max_err_50_60'], ' m', 4)}",
-        f"  max |theta|:                {m['max_abs_theta_deg']:.2f} deg",
-        f"  max |delta_e|:              {m['max_abs_delta_e_deg']:.2f} deg",
-        f"  {'delta_e, ' + format(w0, 'g') + '-' + format(w1, 'g') + ' s:':<28}"
-        f"{fmt(m['reversals_per_s'], '', 1)} sign reversals/s, "
-        f"at +-delta_max {fmt(100.0 * m['saturated_share'], '', 1)} % of the time",
-        f"  {'max fin rate after ' + format(m['rate_after'], 'g') + ' s:':<28}{m['max_rate_deg_s']:.4g} deg/s",
-        f"  smooth:                     {'yes' if m['smooth'] else 'no'} (criterion: <= {mt.SMOOTH_REVERSALS_PER_S:g} "
-        f"reversal/s and <= {mt.SMOOTH_RATE_DEG_S:g} deg/s)",
+        f"  rise time (10-90 %):        {fmt(f.rise_time, ' s', 2)}",
+        f"  {'settling time (+-' + format(f.settling_band, 'g') + ' m):':<28}"
+        + ("not settled (outside the band at the end)" if f.settling_time is None else f"{f.settling_time:.2f} s"),
+        f"  overshoot:                  {f.overshoot_pct:.2f} % (peak {f.peak:.3f} m)",
+        f"  final error y_e - y_cmd:    {f.final_error:+.4f} m",
+        f"  y_e(10 s), y_e(30 s):       {fmt(m.y_e_10, ' m', 2)}, {fmt(m.y_e_30, ' m', 2)}",
+        f"  {'max |y_e - y_cmd| ' + w + ':':<28}{fmt(f.max_err, ' m', 4)}",
+        f"  max |theta|:                {f.max_abs_theta_deg:.2f} deg",
+        f"  max |delta_e|:              {f.max_abs_delta_e_deg:.2f} deg",
+        f"  {'delta_e, ' + w + ':':<28}"
+        f"{fmt(f.reversals_per_s, '', 1)} sign reversals/s, "
+        f"at +-delta_max {fmt(100.0 * f.saturated_share, '', 1)} % of the time",
+        f"  {'max fin rate after ' + format(f.rate_from, 'g') + ' s:':<28}{f.max_rate_deg_s:.4g} deg/s",
+        f"  smooth:                     {'yes' if f.smooth else 'no'} (criterion: <= {SMOOTH_REVERSALS_PER_S:g} "
+        f"reversal/s and <= {SMOOTH_RATE_DEG_S:g} deg/s)",
     ]
-    k_name, _, s_name, _ = ACTIVE_SIGNALS.get(m["structure"], ACTIVE_SIGNALS[2])
-    finals = [f"{k[6:]} {m[k]:.6g}" for k in ("final_" + k_name, "final_norm_W_ih", "final_norm_W_ho") if k in m]
+    k_name, _, s_name, _ = ACTIVE_SIGNALS.get(m.structure, ACTIVE_SIGNALS[2])
+    finals = [f"{k} {m.finals[k]:.6g}" for k in (k_name, "norm_W_ih", "norm_W_ho") if k in m.finals]
     lines.append("  final: " + ", ".join(finals))
-    b = [f"{m['final_b_hat_' + str(i)]:.4g}" for i in range(1, 5) if "final_b_hat_" + str(i) in m]
+    b = [f"{m.finals['b_hat_' + str(i)]:.4g}" for i in range(1, 5) if "b_hat_" + str(i) in m.finals]
     if b:
         lines.append("  final b_hat_1..4: " + ", ".join(b))
     return "\n".join(lines)
 
 
-COMPARED = [  # (row label, key, format)
-    ("y_e(10 s) [m]", "y_e_10", "{:.2f}"),
-    ("y_e(30 s) [m]", "y_e_30", "{:.2f}"),
-    ("rise time 10-90 % [s]", "rise_time", "{:.2f}"),
-    ("settling time (2 %) [s]", "settling_time", "{:.2f}"),
-    ("overshoot [%]", "overshoot_pct", "{:.2f}"),
-    ("max |y_e - y_cmd| 50-60 s [m]", "max_err_50_60", "{:.4f}"),
-    ("max |theta| [deg]", "max_abs_theta_deg", "{:.2f}"),
-    ("max |delta_e| [deg]", "max_abs_delta_e_deg", "{:.2f}"),
-    ("reversals/s 50-60 s", "reversals_per_s", "{:.1f}"),
-    ("at +-delta_max 50-60 s [%]", "saturated_share", "pct"),
-    ("max fin rate after 10 s [deg/s]", "max_rate_deg_s", "{:.4g}"),
-    ("smooth", "smooth", "yesno"),
+COMPARED = [  # (row label, {w}: the window, Summary -> value, format)
+    ("y_e(10 s) [m]", lambda m: m.y_e_10, "{:.2f}"),
+    ("y_e(30 s) [m]", lambda m: m.y_e_30, "{:.2f}"),
+    ("rise time 10-90 % [s]", lambda m: m.figures.rise_time, "{:.2f}"),
+    ("settling time (2 %) [s]", lambda m: m.figures.settling_time, "{:.2f}"),
+    ("overshoot [%]", lambda m: m.figures.overshoot_pct, "{:.2f}"),
+    ("max |y_e - y_cmd| {w} [m]", lambda m: m.figures.max_err, "{:.4f}"),
+    ("max |theta| [deg]", lambda m: m.figures.max_abs_theta_deg, "{:.2f}"),
+    ("max |delta_e| [deg]", lambda m: m.figures.max_abs_delta_e_deg, "{:.2f}"),
+    ("reversals/s {w}", lambda m: m.figures.reversals_per_s, "{:.1f}"),
+    ("at +-delta_max {w} [%]", lambda m: m.figures.saturated_share, "pct"),
+    ("max fin rate after {rate} s [deg/s]", lambda m: m.figures.max_rate_deg_s, "{:.4g}"),
+    ("smooth", lambda m: m.figures.smooth, "yesno"),
 ]
 
 
 def comparison(runs):
-    """The runs' figures side by side: runs = [(label, metrics)]."""
-    def cell(m, key, f):
-        x = m.get(key)
+    """The runs' figures side by side: runs = [(label, Summary)] (the rows name the first run's window)."""
+    def cell(m, value, f):
+        x = value(m)
         if f == "yesno":
             return "yes" if x else "no"
         if x is None or x != x:
             return "n/a"
         return f"{100.0 * x:.1f}" if f == "pct" else f.format(x)
 
+    first = runs[0][1].figures
+    w, rate = window_text(first), format(first.rate_from, "g")
     width = max(len(label) for label, _ in runs) + 2
     lines = ["side by side:", f"  {'':<32}" + "".join(f"{label:>{width}}" for label, _ in runs)]
-    for row, key, f in COMPARED:
-        lines.append(f"  {row:<32}" + "".join(f"{cell(m, key, f):>{width}}" for _, m in runs))
+    for row, value, f in COMPARED:
+        lines.append(f"  {row.format(w=w, rate=rate):<32}" + "".join(f"{cell(m, value, f):>{width}}" for _, m in runs))
     return "\n".join(lines)
 
 
@@ -243,18 +215,18 @@ def main(argv=None, prog="auv-fmu case-study"):
     subtitle = f"{args.master}, h = {args.step:g} s" + (
         f", {os.path.basename(args.plant_parameters)}" if args.plant_parameters else ", forward-plane defaults")
     paths = {name: os.path.join(args.out, name) for name in ("fig4_depth.png", "fig5_delta_e.png", "adaptation.png")}
-    shown = [(label, result, m) for label, result, m, _ in runs]
+    shown = [(label, result, m.figures) for label, result, m, _ in runs]
     figures.plot_depth(shown, paths["fig4_depth.png"], subtitle)
     figures.plot_delta_e(shown, paths["fig5_delta_e.png"], subtitle)
     label, result, m, known = runs[0]
-    k_name, bound_names, s_name, eps_name = ACTIVE_SIGNALS.get(m["structure"], ACTIVE_SIGNALS[2])
+    k_name, bound_names, s_name, eps_name = ACTIVE_SIGNALS.get(m.structure, ACTIVE_SIGNALS[2])
     if bound_names:
         k_bounds = [known[b] for b in bound_names]
     elif known["k39_prior"] is not None:
         k_bounds = sorted(f * float(known["k39_prior"]) for f in K39_BOUNDS)
     else:
         k_bounds = [None]
-    cascade = m["structure"] == 1
+    cascade = m.structure == 1
     figures.plot_adaptation(result, paths["adaptation.png"], f"{label}; {subtitle}",
                             k_bounds=[float(k) for k in k_bounds] if None not in k_bounds else None,
                             epsilon=known[eps_name], k_name=k_name, s_name=s_name,

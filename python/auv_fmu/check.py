@@ -23,7 +23,7 @@ command input y_cmd (--command-input); every other controller input must be fed 
 the same name. --map CTRL=PLANT connects controller variable CTRL with plant variable PLANT where the
 names differ (the roles above then follow the mapping).
 
-Prints a table (scenario, max |y_e - y_cmd| over 50-60 s, max |theta|, reversals/s, max fin rate,
+Prints a table (scenario, max |y_e - y_cmd| over the window, max |theta|, reversals/s, max fin rate,
 pass/fail per criterion) and writes JUnit XML (--junit: one testcase per scenario and criterion).
 Exit code: 0 when every criterion passed, 1 when one failed, 2 on an error: a missing variable, an
 FMU that returned an error (a one-line message names the FMU, the function or the variable), bad
@@ -41,19 +41,20 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from types import SimpleNamespace
+from typing import Optional
 
 import numpy as np
 
 from . import metrics as mt
+from .defaults import (DEFAULT_DELTA_MAX, RATE_AFTER, SETTLE_WINDOW, SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, STOP_TIME,
+                       Y_CMD)
 from .fmu import FmuError, MissingVariable, start_value
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop, connections
 
 DEFAULT_SCENARIOS = ("gs-1ms", "gs-10ms", "gs-50ms", "jacobi-10ms", "jacobi-50ms")
 CRITERIA = ("settle", "pitch", "fin-bound", "finite", "reversals", "fin-rate")
 SMOOTHNESS = ("reversals", "fin-rate")
-STOP_TIME = 60.0
-Y_CMD = 50.0
-DEFAULT_DELTA_MAX_DEG = 30.0
+THETA_MAX_DEG = 30.0  # the pitch criterion
 SUITE = "auv-fmu check"
 EXIT_PASSED, EXIT_FAILED, EXIT_ERROR = 0, 1, 2
 
@@ -88,13 +89,13 @@ def parse_scenario(name):
 
 @dataclass
 class Limits:
-    settle_tol: float = 0.1  # m
-    window: tuple = mt.SETTLE_WINDOW  # s
-    theta_max_deg: float = 30.0
-    delta_max: float = math.radians(DEFAULT_DELTA_MAX_DEG)  # rad
+    settle_tol: float = SETTLED_TOLERANCE  # m
+    window: tuple = SETTLE_WINDOW  # s
+    theta_max_deg: float = THETA_MAX_DEG
+    delta_max: float = DEFAULT_DELTA_MAX  # rad
     max_reversals_per_s: float = 0.0
-    max_rate_deg_s: float = mt.SMOOTH_RATE_DEG_S
-    rate_after: float = mt.RATE_AFTER  # s
+    max_rate_deg_s: float = SMOOTH_RATE_DEG_S
+    rate_after: float = RATE_AFTER  # s
     smoothness: bool = True
 
 
@@ -119,7 +120,8 @@ class Outcome:
 class ScenarioResult:
     scenario: Scenario
     seconds: float = 0.0
-    metrics: dict = field(default_factory=dict)
+    figures: Optional[mt.RunFigures] = None  # the run's (None after an error)
+    non_finite: list = field(default_factory=list)  # the recorded outputs that went non-finite
     outcomes: list = field(default_factory=list)
     error: str = ""  # the one-line message of an FMU error (then no outcomes)
     error_type: str = ""
@@ -213,7 +215,7 @@ def default_delta_max(plant, ctrl, plant_start, controller_start):
             value = given.get("delta_max", start_value(v))
             if value is not None:
                 return float(value)
-    return math.radians(DEFAULT_DELTA_MAX_DEG)
+    return DEFAULT_DELTA_MAX
 
 
 # ---------------------------------------------------------------------------
@@ -222,39 +224,34 @@ def default_delta_max(plant, ctrl, plant_start, controller_start):
 
 
 def evaluate(result, roles, limits, y_cmd):
-    """(metrics, [Outcome per criterion]) of one closed-loop result."""
-    t = result["time"]
-    y_e = result[PLANT_PREFIX + roles.depth]
-    theta = result[PLANT_PREFIX + roles.pitch]
-    delta = result[CONTROLLER_PREFIX + roles.fin_out]
-    w0, w1 = limits.window
-    with np.errstate(invalid="ignore"):
-        m = mt.loop_metrics(t, y_e, theta, delta, y_cmd, limits.delta_max, limits.window, limits.rate_after)
-        m["reversals"] = mt.sign_reversals(t, delta, limits.window)
+    """(RunFigures, names of the non-finite outputs, [Outcome per criterion]) of one closed-loop result."""
+    f = mt.judge_run(result["time"], result[PLANT_PREFIX + roles.depth], result[PLANT_PREFIX + roles.pitch],
+                     result[CONTROLLER_PREFIX + roles.fin_out], y_cmd, limits.delta_max, limits.window,
+                     settle_tol=limits.settle_tol, rate_after=limits.rate_after)
+    w0, w1 = f.window
     bad = [name for name, values in result.items() if not np.all(np.isfinite(values))]
-    m["non_finite"] = bad
 
     def judge(ok, text):
         return ("pass" if ok else "fail"), text
 
-    err = m["max_err"]
+    err = f.max_err
     out = {
-        "settle": judge(err is not None and err <= limits.settle_tol,
+        "settle": judge(f.settled,
                         f"max |y_e - {y_cmd:g}| over {w0:g}-{w1:g} s = "
                         + (f"{err:.4g} m" if err is not None else "n/a (the run does not cover the window)")
                         + f" (limit {limits.settle_tol:g} m)"),
-        "pitch": judge(m["max_abs_theta_deg"] <= limits.theta_max_deg,
-                       f"max |theta| = {m['max_abs_theta_deg']:.4g} deg (limit {limits.theta_max_deg:g} deg)"),
-        "fin-bound": judge(m["max_abs_delta_e_deg"] <= limits.delta_max * mt.DEG * (1 + 1e-12),
-                           f"max |delta_e| = {m['max_abs_delta_e_deg']:.6g} deg "
+        "pitch": judge(f.max_abs_theta_deg <= limits.theta_max_deg,
+                       f"max |theta| = {f.max_abs_theta_deg:.4g} deg (limit {limits.theta_max_deg:g} deg)"),
+        "fin-bound": judge(f.max_abs_delta_e_deg <= limits.delta_max * mt.DEG * (1 + 1e-12),
+                           f"max |delta_e| = {f.max_abs_delta_e_deg:.6g} deg "
                            f"(limit delta_max = {limits.delta_max * mt.DEG:.6g} deg)"),
         "finite": judge(not bad, "every recorded output finite" if not bad else
                         f"non-finite values in {', '.join(bad[:6])}" + (" ..." if len(bad) > 6 else "")),
-        "reversals": judge(m["reversals_per_s"] <= limits.max_reversals_per_s,
-                           f"{m['reversals']} sign reversals of delta_e over {w0:g}-{w1:g} s "
-                           f"({m['reversals_per_s']:.4g}/s; limit {limits.max_reversals_per_s:g}/s)"),
-        "fin-rate": judge(m["max_rate_deg_s"] <= limits.max_rate_deg_s,
-                          f"max |d delta_e/dt| after {limits.rate_after:g} s = {m['max_rate_deg_s']:.1f} deg/s "
+        "reversals": judge(f.reversals_per_s <= limits.max_reversals_per_s,
+                           f"{f.reversals} sign reversals of delta_e over {w0:g}-{w1:g} s "
+                           f"({f.reversals_per_s:.4g}/s; limit {limits.max_reversals_per_s:g}/s)"),
+        "fin-rate": judge(f.max_rate_deg_s <= limits.max_rate_deg_s,
+                          f"max |d delta_e/dt| after {limits.rate_after:g} s = {f.max_rate_deg_s:.1f} deg/s "
                           f"(limit {limits.max_rate_deg_s:g} deg/s)"),
     }
     outcomes = []
@@ -263,7 +260,7 @@ def evaluate(result, roles, limits, y_cmd):
         if criterion in SMOOTHNESS and not limits.smoothness:
             status, text = "skip", "--no-smoothness (" + text + ")"
         outcomes.append(Outcome(criterion, status, text))
-    return m, outcomes
+    return f, bad, outcomes
 
 
 def run_scenario(sc, plant_fmu, controller_fmu, plant_start, controller_start, mapping, roles, limits, y_cmd):
@@ -275,7 +272,7 @@ def run_scenario(sc, plant_fmu, controller_fmu, plant_start, controller_start, m
     except Exception as exc:  # an FMI call failed (FmiError), a variable is missing, fmpy raised
         res.error, res.error_type = " ".join(str(exc).split()), type(exc).__name__
     else:
-        res.metrics, res.outcomes = evaluate(result, roles, limits, y_cmd)
+        res.figures, res.non_finite, res.outcomes = evaluate(result, roles, limits, y_cmd)
     res.seconds = time.monotonic() - t0
     return res
 
@@ -289,17 +286,17 @@ def _num(x, fmt):
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
-def table(results, y_cmd):
-    head = ["scenario", f"max|y_e-{y_cmd:g}| 50-60s", "max|theta|", "reversals/s", "max fin rate"] + list(CRITERIA)
+def table(results, y_cmd, window=SETTLE_WINDOW):
+    head = ["scenario", f"max|y_e-{y_cmd:g}| {window[0]:g}-{window[1]:g}s", "max|theta|", "reversals/s", "max fin rate"] + list(CRITERIA)
     rows = []
     for r in results:
         if r.error:
             rows.append([r.scenario.name, "-", "-", "-", "-"] + ["ERROR"] * len(CRITERIA))
             continue
-        m = r.metrics
+        f = r.figures
         marks = {"pass": "pass", "fail": "FAIL", "skip": "skip"}
-        rows.append([r.scenario.name, _num(m["max_err"], ".4f") + " m", _num(m["max_abs_theta_deg"], ".2f") + " deg",
-                     _num(m["reversals_per_s"], ".2f"), _num(m["max_rate_deg_s"], ".1f") + " deg/s"]
+        rows.append([r.scenario.name, _num(f.max_err, ".4f") + " m", _num(f.max_abs_theta_deg, ".2f") + " deg",
+                     _num(f.reversals_per_s, ".2f"), _num(f.max_rate_deg_s, ".1f") + " deg/s"]
                     + [marks[o.status] for o in r.outcomes])
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
     lines = ["  ".join(str(x).ljust(w) for x, w in zip(row, widths)).rstrip() for row in [head] + rows]
@@ -447,7 +444,7 @@ def main(argv=None, prog="auv-fmu check"):
         results.append(r)
         if r.error:
             print(f"check: {sc.name}: {r.error}", file=sys.stderr)
-    print(table(results, args.command))
+    print(table(results, args.command, limits.window))
     write_junit(args.junit, junit_xml(results, None, properties))
 
     errors = [r for r in results if r.error]

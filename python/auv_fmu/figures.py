@@ -52,8 +52,8 @@ RUN_COLORS = ("C0", "C3", "C2", "C1", "C4", "C5")
 
 
 def plot_depth(runs, path, subtitle):
-    """The paper's Fig. 4 for one or more runs side by side: runs = [(label, result, metrics)], the
-    metrics of case_study.summary_metrics (y_cmd). Top: y_e of each run, the filtered reference
+    """The paper's Fig. 4 for one or more runs side by side: runs = [(label, result, figures)], the
+    figures a metrics.RunFigures (y_cmd). Top: y_e of each run, the filtered reference
     y_ref (of the first run; the prefilter is the same in every structure) and the command; bottom:
     the tracking error y_e - y_ref of each run."""
     plt = _pyplot()
@@ -67,7 +67,7 @@ def plot_depth(runs, path, subtitle):
     first = runs[0][1]
     ax.plot(first["time"], first[CONTROLLER_PREFIX + "y_ref"], label="y_ref (filtered reference y_em)", color="k",
             linestyle="--", linewidth=0.8)
-    y_cmd = runs[0][2]["y_cmd"]
+    y_cmd = runs[0][2].y_cmd
     ax.axhline(y_cmd, color="0.5", linewidth=0.8, linestyle=":", label=f"command {y_cmd:g} m")
     ax.set_ylabel("depth y_e [m] (positive down)")
     ax.set_title("Depth response of the AUV (cf. the paper's Fig. 4)\n" + subtitle, fontsize=10)
@@ -81,20 +81,20 @@ def plot_depth(runs, path, subtitle):
     save(fig, path)
 
 
-def _smoothness_text(m):
-    if m.get("reversals_per_s") is None or m["reversals_per_s"] != m["reversals_per_s"]:
+def _smoothness_text(f):
+    if f.reversals_per_s != f.reversals_per_s:  # nan: under 2 samples in the window
         return ""
-    return (f"{m['window'][0]:g}-{m['window'][1]:g} s: {m['reversals_per_s']:.1f} sign reversals/s, "
-            f"{100.0 * m['saturated_share']:.1f} % at +-delta_max; max rate after {m['rate_after']:g} s "
-            f"{m['max_rate_deg_s']:.4g} deg/s: {'smooth' if m['smooth'] else 'NOT smooth'}")
+    return (f"{f.window[0]:g}-{f.window[1]:g} s: {f.reversals_per_s:.1f} sign reversals/s, "
+            f"{100.0 * f.saturated_share:.1f} % at +-delta_max; max rate after {f.rate_from:g} s "
+            f"{f.max_rate_deg_s:.4g} deg/s: {'smooth' if f.smooth else 'NOT smooth'}")
 
 
 def plot_delta_e(runs, path, subtitle):
-    """The paper's Fig. 5, one panel per run (runs = [(label, result, metrics)]): delta_e held over
+    """The paper's Fig. 5, one panel per run (runs = [(label, result, RunFigures)]): delta_e held over
     each step and its 1 s moving average, each panel titled with its smoothness figures."""
     plt = _pyplot()
     fig, axes = plt.subplots(len(runs), 1, sharex=True, figsize=(8, 1.0 + 3.2 * len(runs)), squeeze=False)
-    for ax, (label, result, m) in zip(axes[:, 0], runs):
+    for ax, (label, result, f) in zip(axes[:, 0], runs):
         t = result["time"]
         d = result[CONTROLLER_PREFIX + "delta_e"] * DEG
         ax.step(t, d, where="post", color="k", linewidth=0.6, label="delta_e (held over each step)")
@@ -103,7 +103,7 @@ def plot_delta_e(runs, path, subtitle):
         for s in (-1, 1):
             ax.axhline(s * lim, color="0.5", linewidth=0.8, linestyle=":")
         ax.set_ylabel("delta_e [deg]")
-        text = _smoothness_text(m)
+        text = _smoothness_text(f)
         ax.set_title(label + ("\n" + text if text else ""), fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", framealpha=0.9, fontsize=8)

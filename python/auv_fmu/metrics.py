@@ -1,6 +1,8 @@
 """Figures of merit of a depth-loop run, from sampled signals (numpy arrays over the communication
 points t_i): step response of the depth y_e to the command y_cmd, bounds, and the smoothness of the
-fin command delta_e (issue 8, item 4).
+fin command delta_e (issue 8, item 4). judge_run turns a run (or one leg of a mission) into all of
+them at once, a RunFigures; the case study, the mission, the Monte Carlo study and the check judge
+their runs with it and nothing else.
 
 Conventions: a window (t0, t1) holds the samples with t0 - 1e-9 <= t <= t1 + 1e-9; angles are
 returned in degrees where the name says so (_deg), else in SI units. A quantity that cannot be
@@ -8,19 +10,18 @@ computed (window not covered, no crossing) is None.
 """
 
 import math
+from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
+from .defaults import (DEFAULT_DELTA_MAX, RATE_AFTER, SETTLE_SECONDS, SETTLE_WINDOW, SETTLED_TOLERANCE,
+                       SETTLING_BAND, SMOOTH_RATE_DEG_S, SMOOTH_REVERSALS_PER_S)
+
 DEG = 180.0 / math.pi
 TIME_TOL = 1e-9
-
-SETTLE_WINDOW = (50.0, 60.0)  # s: the spec's settling window
-SETTLING_BAND = 0.02  # of the command: the band of the settling time
 ZERO_DEFLECTION = 1e-6  # rad: |delta_e| at or below this has no sign (sign reversals skip it)
 AT_LIMIT = 1e-9  # |delta_e| >= delta_max (1 - AT_LIMIT) counts as at the limit
-RATE_AFTER = 10.0  # s: the fin command rate is taken after this time
-SMOOTH_REVERSALS_PER_S = 1.0  # smooth: at most this many sign reversals per second ...
-SMOOTH_RATE_DEG_S = 60.0  # ... and a fin command rate of at most this (deg/s)
 
 
 def window_mask(t, window):
@@ -146,26 +147,73 @@ def is_smooth(reversals_per_s, rate_deg_s, max_reversals_per_s=SMOOTH_REVERSALS_
     return bool(reversals_per_s <= max_reversals_per_s and rate_deg_s <= max_rate)
 
 
-def loop_metrics(t, y_e, theta, delta_e, y_cmd, delta_max, window=SETTLE_WINDOW, rate_after=RATE_AFTER):
-    """The figures of one run (issue 8, item 4) as a dict:
-    max_err (max |y_e - y_cmd| over the window, m), rise_time (10-90 %, s), settling_time (band
-    2 % of the command, s), overshoot_pct, peak (m), max_abs_theta_deg, max_abs_delta_e_deg,
-    reversals_per_s (of delta_e over the window), saturated_share (over the window, 0..1),
-    max_rate_deg_s (after rate_after), smooth."""
+def settling_window(t):
+    """The window a run is judged over when none is given: SETTLE_WINDOW (50-60 s) when the samples
+    cover it, else their last SETTLE_SECONDS (10 s), or all of them when they span less."""
+    if covers(t, SETTLE_WINDOW):
+        return SETTLE_WINDOW
+    return max(float(t[0]), float(t[-1]) - SETTLE_SECONDS), float(t[-1])
+
+
+@dataclass(frozen=True)
+class RunFigures:
+    """The figures of one run, or of one leg of a mission (judge_run). The span is the stretch of
+    samples judged (the whole run, or a leg); the window the settling window inside it."""
+
+    y_cmd: float  # m: the command judged against
+    span: tuple  # (t0, t1) s
+    window: tuple  # (w0, w1) s: tracking error, sign reversals and saturation are taken over it
+    window_seconds: float  # s: the time the window's samples span
+    y0: float  # m: y_e at the span's start
+    final_error: float  # m: y_e - y_cmd at the span's end
+    max_err: Optional[float]  # m: max |y_e - y_cmd| over the window (None: the samples do not cover it)
+    settle_tol: float  # m
+    settled: bool  # max_err <= settle_tol
+    rise_time: Optional[float]  # s: 10-90 % of the step y0 -> y_cmd (None: a level never reached)
+    settling_band: float  # m: SETTLING_BAND of |y_cmd|
+    settling_time: Optional[float]  # s: the last sample time outside the band (None: outside at the end)
+    overshoot_pct: float  # % of the step y0 -> y_cmd
+    peak: float  # m: the extreme of y_e in the step's direction
+    max_abs_theta_deg: float  # over the span
+    max_abs_delta_e_deg: float  # over the span
+    reversals: int  # sign reversals of delta_e over the window
+    reversals_per_s: float  # reversals per second of the window's samples (nan: under 2 samples)
+    delta_max: float  # rad: the fin limit of saturated_share
+    saturated_share: float  # 0..1: share of the window's samples with |delta_e| at delta_max
+    rate_from: float  # s: the fin command rate is taken from max(span start, rate_after) ...
+    max_rate_deg_s: float  # ... to the span's end: max |d delta_e/dt| (deg/s)
+    smooth: bool  # reversals_per_s <= 1 and max_rate_deg_s <= 60 (is_smooth)
+
+
+def judge_run(t, y_e, theta, delta_e, y_cmd, delta_max=DEFAULT_DELTA_MAX, window=None, span=None,
+              settle_tol=SETTLED_TOLERANCE, rate_after=RATE_AFTER):
+    """The figures (RunFigures) of the samples t, y_e, theta (rad), delta_e (rad) for the command
+    y_cmd: those of the whole run, or of span = (t0, t1) only (a mission leg: its step response from
+    y_e(t0), its max |theta| and |delta_e|, its fin rate). The window (default: settling_window of the
+    span's samples) is where the tracking error, the sign reversals and the saturated share are taken."""
     t = np.asarray(t, dtype=float)
     y_e, theta, delta_e = (np.asarray(x, dtype=float) for x in (y_e, theta, delta_e))
-    ov, peak = overshoot(y_e, y_cmd)
-    m = {
-        "max_err": max_abs_error(t, y_e, y_cmd, window),
-        "rise_time": rise_time(t, y_e, y_cmd),
-        "settling_time": settling_time(t, y_e, y_cmd, SETTLING_BAND * abs(y_cmd)),
-        "overshoot_pct": ov,
-        "peak": peak,
-        "max_abs_theta_deg": max_abs(theta) * DEG,
-        "max_abs_delta_e_deg": max_abs(delta_e) * DEG,
-        "reversals_per_s": reversals_per_second(t, delta_e, window),
-        "saturated_share": saturated_share(t, delta_e, delta_max, window),
-        "max_rate_deg_s": max_rate_deg_s(t, delta_e, rate_after),
-    }
-    m["smooth"] = is_smooth(m["reversals_per_s"], m["max_rate_deg_s"])
-    return m
+    if span is not None:
+        keep = window_mask(t, span)
+        t, y_e, theta, delta_e = t[keep], y_e[keep], theta[keep], delta_e[keep]
+    if len(t) == 0:
+        raise ValueError(f"judge_run: no samples in the span {span}")
+    span = (float(t[0]), float(t[-1])) if span is None else (float(span[0]), float(span[1]))
+    window = settling_window(t) if window is None else (float(window[0]), float(window[1]))
+    with np.errstate(invalid="ignore"):  # a run that went non-finite is judged too (and fails)
+        overshoot_pct, peak = overshoot(y_e, y_cmd)
+        max_err = max_abs_error(t, y_e, y_cmd, window)
+        band = SETTLING_BAND * abs(y_cmd)
+        reversals_per_s = reversals_per_second(t, delta_e, window)
+        rate_from = max(span[0], rate_after)
+        max_rate = max_rate_deg_s(t, delta_e, rate_from, span[1])
+        return RunFigures(
+            y_cmd=y_cmd, span=span, window=window, window_seconds=window_seconds(t, window), y0=float(y_e[0]),
+            final_error=float(y_e[-1] - y_cmd), max_err=max_err, settle_tol=settle_tol,
+            settled=max_err is not None and bool(max_err <= settle_tol),
+            rise_time=rise_time(t, y_e, y_cmd), settling_band=band, settling_time=settling_time(t, y_e, y_cmd, band),
+            overshoot_pct=overshoot_pct, peak=peak,
+            max_abs_theta_deg=max_abs(theta) * DEG, max_abs_delta_e_deg=max_abs(delta_e) * DEG,
+            reversals=sign_reversals(t, delta_e, window), reversals_per_s=reversals_per_s,
+            delta_max=delta_max, saturated_share=saturated_share(t, delta_e, delta_max, window),
+            rate_from=rate_from, max_rate_deg_s=max_rate, smooth=is_smooth(reversals_per_s, max_rate))

@@ -9,7 +9,8 @@ plant FMU's parameter sets), each without and with the fin servo (fin-servo.json
   mission.png   depth and command, pitch, delta_e vs. time (one color per vehicle; the servo runs dashed)
 and prints per run and leg: max |y_e - cmd| over the last 10 s of the leg, max |theta| over the leg,
 sign reversals/s of delta_e over the last 10 s of the leg, max fin command rate over the leg (from
-10 s on, as everywhere), settled (<= 0.1 m) and smooth (<= 1 reversal/s, <= 60 deg/s).
+10 s on, as everywhere), settled (<= 0.1 m) and smooth (<= 1 reversal/s, <= 60 deg/s): each leg
+judged by auv_fmu.metrics.judge_run over its own samples.
 Exit code 0 when the runs completed (whatever the figures), 1 if a simulation raised, 2 on bad options.
 
 Usage: python -m auv_fmu mission [--out out] [--step 0.01] [--master gauss-seidel|jacobi]
@@ -18,40 +19,33 @@ Usage: python -m auv_fmu mission [--out out] [--step 0.01] [--master gauss-seide
 """
 
 import argparse
-import math
 import os
 import sys
 
-import numpy as np
-
 from . import metrics as mt
-from .case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+from .defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_STEP, SETTLE_SECONDS, SETTLED_TOLERANCE
 from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop, piecewise_constant
 from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, parameter_set
 from .util import write_csv as util_write_csv
 
 LEGS = ((0.0, 50.0), (60.0, 20.0), (120.0, 80.0))  # (from t [s], depth command [m])
-STOP_TIME = 180.0
-DEFAULT_STEP = 0.01
-TAIL = 10.0  # s: the settling and reversal figures of a leg are taken over its last TAIL seconds
-SETTLED = 0.1  # m
+MISSION_STOP_TIME = 180.0  # s
 # run name -> (vehicle parameter set of the plant FMU, fin servo)
 RUNS = {"forward": ("forward-plane", False), "stern": ("stern-plane", False),
         "forward_servo": ("forward-plane", True), "stern_servo": ("stern-plane", True)}
 FIN_SERVO = "fin-servo"
 SIGNALS = (PLANT_PREFIX + "y_e", CONTROLLER_PREFIX + "y_ref", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e",
            PLANT_PREFIX + "delta_applied")
-DEFAULT_DELTA_MAX = math.radians(30.0)
 
 
-def leg_windows(legs=LEGS, stop_time=STOP_TIME):
+def leg_windows(legs=LEGS, stop_time=MISSION_STOP_TIME):
     """[(t_start, t_end, command)] of the legs."""
     ends = [t for t, _ in legs[1:]] + [stop_time]
     return [(float(t0), float(t1), float(cmd)) for (t0, cmd), t1 in zip(legs, ends)]
 
 
-def fly(plant, controller, plant_start, controller_start=None, legs=LEGS, stop_time=STOP_TIME, step=DEFAULT_STEP,
-        master="gauss-seidel", progress=None, record=SIGNALS):
+def fly(plant, controller, plant_start, controller_start=None, legs=LEGS, stop_time=MISSION_STOP_TIME,
+        step=DEFAULT_STEP, master="gauss-seidel", progress=None, record=SIGNALS):
     """One mission: closed_loop with y_cmd = the legs' piecewise-constant command (held over each
     step, changed by the master at the legs' start times). Returns closed_loop's dict (record and
     controller.y_cmd)."""
@@ -63,21 +57,12 @@ def fly(plant, controller, plant_start, controller_start=None, legs=LEGS, stop_t
                        record=list(record) + [CONTROLLER_PREFIX + "y_cmd"])
 
 
-def leg_metrics(t, y_e, theta, delta_e, legs=LEGS, stop_time=STOP_TIME):
-    """Per leg (leg_windows) a dict: t0, t1, cmd, max_err (max |y_e - cmd| over [t1 - 10 s, t1], m),
-    max_abs_theta_deg (over [t0, t1]), reversals_per_s (of delta_e over [t1 - 10 s, t1]),
-    max_rate_deg_s (over the sample pairs in [max(t0, 10 s), t1]), settled (max_err <= 0.1 m), smooth."""
-    out = []
-    for t0, t1, cmd in leg_windows(legs, stop_time):
-        tail = (t1 - TAIL, t1)
-        err = mt.max_abs_error(t, y_e, cmd, tail)
-        rev = mt.reversals_per_second(t, delta_e, tail)
-        rate = mt.max_rate_deg_s(t, delta_e, max(t0, mt.RATE_AFTER), t1)
-        out.append({"t0": t0, "t1": t1, "cmd": cmd, "max_err": err,
-                    "max_abs_theta_deg": mt.max_abs(theta, t, (t0, t1)) * mt.DEG,
-                    "reversals_per_s": rev, "max_rate_deg_s": rate,
-                    "settled": err is not None and err <= SETTLED, "smooth": mt.is_smooth(rev, rate)})
-    return out
+def judge_legs(t, y_e, theta, delta_e, legs=LEGS, stop_time=MISSION_STOP_TIME):
+    """metrics.judge_run of each leg (leg_windows): its samples from its start t0 to its end t1, the
+    command of the leg, the settling window its last SETTLE_SECONDS (10 s); max |theta| over the leg,
+    the fin rate over the sample pairs in [max(t0, 10 s), t1]. Returns [RunFigures] (span = (t0, t1))."""
+    return [mt.judge_run(t, y_e, theta, delta_e, cmd, window=(t1 - SETTLE_SECONDS, t1), span=(t0, t1))
+            for t0, t1, cmd in leg_windows(legs, stop_time)]
 
 
 def parse_args(argv=None, prog=None):
@@ -94,16 +79,16 @@ def parse_args(argv=None, prog=None):
 
 
 def table(per_run):
-    """The printed figures: per_run = [(run name, [leg dict])]."""
+    """The printed figures: per_run = [(run name, [RunFigures of each leg])]."""
     lines = [f"{'run':<14} {'leg':<16} {'max|y_e-cmd|':>12} {'max|theta|':>10} {'rev/s':>6} {'max rate':>10} "
              f"{'settled':>7} {'smooth':>6}",
              f"{'':<14} {'':<16} {'last 10 s':>12} {'deg':>10} {'10 s':>6} {'deg/s':>10}"]
     for name, legs in per_run:
-        for m in legs:
-            leg = f"{m['t0']:g}-{m['t1']:g} s {m['cmd']:g} m"
-            lines.append(f"{name:<14} {leg:<16} {m['max_err']:>10.4f} m {m['max_abs_theta_deg']:>10.2f} "
-                         f"{m['reversals_per_s']:>6.1f} {m['max_rate_deg_s']:>10.4g} "
-                         f"{'yes' if m['settled'] else 'NO':>7} {'yes' if m['smooth'] else 'NO':>6}")
+        for f in legs:
+            leg = f"{f.span[0]:g}-{f.span[1]:g} s {f.y_cmd:g} m"
+            lines.append(f"{name:<14} {leg:<16} {f.max_err:>10.4f} m {f.max_abs_theta_deg:>10.2f} "
+                         f"{f.reversals_per_s:>6.1f} {f.max_rate_deg_s:>10.4g} "
+                         f"{'yes' if f.settled else 'NO':>7} {'yes' if f.smooth else 'NO':>6}")
     return "\n".join(lines)
 
 
@@ -174,17 +159,18 @@ def main(argv=None, prog="auv-fmu mission"):
             print(f"mission: simulation failed ({name}): {exc}", file=sys.stderr)
             return 1
         bar.close()
-    per_run = [(name, leg_metrics(r["time"], r[PLANT_PREFIX + "y_e"], r[PLANT_PREFIX + "theta"],
+    per_run = [(name, judge_legs(r["time"], r[PLANT_PREFIX + "y_e"], r[PLANT_PREFIX + "theta"],
                                   r[CONTROLLER_PREFIX + "delta_e"])) for name, r in results.items()]
     csv_path, png_path = os.path.join(args.out, "mission.csv"), os.path.join(args.out, "mission.png")
     write_csv(csv_path, results)
     controller = os.path.basename(args.controller_parameters) if args.controller_parameters else "controller defaults"
     subtitle = f"{args.master}, h = {args.step:g} s, {controller}"
     plot(png_path, results, subtitle)
-    print(f"mission: {', '.join(f'{cmd:g} m from {t:g} s' for t, cmd in LEGS)}, {STOP_TIME:g} s; {subtitle}")
+    print(f"mission: {', '.join(f'{cmd:g} m from {t:g} s' for t, cmd in LEGS)}, {MISSION_STOP_TIME:g} s; {subtitle}")
     print(table(per_run))
-    ok = all(m["settled"] and m["smooth"] for _, legs in per_run for m in legs)
-    print(f"every leg settled (<= {SETTLED:g} m over its last {TAIL:g} s) and smooth: {'yes' if ok else 'NO'}")
+    ok = all(f.settled and f.smooth for _, legs in per_run for f in legs)
+    print(f"every leg settled (<= {SETTLED_TOLERANCE:g} m over its last {SETTLE_SECONDS:g} s) and smooth: "
+          f"{'yes' if ok else 'NO'}")
     print(f"wrote {csv_path}\nwrote {png_path}")
     return 0
 

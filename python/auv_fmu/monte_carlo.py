@@ -11,7 +11,7 @@ target/fmu/AuvDepthPlant.fmu and target/fmu/NnDepthController.fmu (the controlle
 pitch cascade, or --controller-parameters FILE.json and --controller NAME=VALUE over them), and
 records: settled (|y_e - y_cmd| <= 0.1 m over 50-60 s, y_cmd = 50 m), the final error
 y_e(60 s) - y_cmd, max |theta|, max |delta_e| and the smoothness of the fin command delta_e
-(auv_fmu.metrics): sign reversals/s and share at +-delta_max over 50-60 s, max fin command rate
+(auv_fmu.metrics.judge_run): sign reversals/s and share at +-delta_max over 50-60 s, max fin command rate
 after 10 s, smooth (<= 1 reversal/s and <= 60 deg/s). A run that raises counts as neither settled
 nor smooth; its message goes into the CSV and the study goes on.
 
@@ -59,7 +59,8 @@ import numpy as np
 from distributed import WorkerPlugin
 
 from . import metrics as mt
-from .case_study import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
+from .defaults import (CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_DELTA_MAX, DEFAULT_STEP, RATE_AFTER,
+                       SETTLE_WINDOW, SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, SMOOTH_REVERSALS_PER_S, STOP_TIME)
 from .figures import plot_monte_carlo
 from .fmu import FmiError, Slave
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop
@@ -69,16 +70,15 @@ from .util import (BUILD_HINT, check_start_values, default_controller_fmu, defau
 DEFAULT_PLANT_FMU = default_plant_fmu()
 DEFAULT_CONTROLLER_FMU = default_controller_fmu()
 DISTURBANCES = (("k28", -0.5, 0.5), ("k38", -0.2, 0.2))  # (name, low, high): constant, drawn per run
-SETTLED_TOLERANCE = 0.1  # m, |y_e - y_cmd| over [SETTLE_FROM, stop]
-SETTLE_FROM = 50.0  # s
-STOP_TIME = 60.0
-DEFAULT_STEP = 0.01
 RECORD = (PLANT_PREFIX + "y_e", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e")  # what a run needs
 VEHICLES = {"forward": "forward-plane", "stern": "stern-plane"}  # --vehicle: the plant FMU's parameter set
 FIN_SERVO = "fin-servo"  # --fin-servo: the plant FMU's parameter set added to every run
-DEFAULT_DELTA_MAX = math.radians(30.0)  # rad, the controller's default (the share at the limit uses its value)
-OUTCOME_COLUMNS = ["settled", "final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg",
-                   "reversals_per_s", "saturated_share", "max_rate_deg_s", "smooth"]
+# runs.csv's columns of a run's figures: column -> the field of metrics.RunFigures
+OUTCOME_FIELDS = {"settled": "settled", "final_error_m": "final_error", "max_err_50_60_m": "max_err",
+                  "max_abs_theta_deg": "max_abs_theta_deg", "max_abs_delta_e_deg": "max_abs_delta_e_deg",
+                  "reversals_per_s": "reversals_per_s", "saturated_share": "saturated_share",
+                  "max_rate_deg_s": "max_rate_deg_s", "smooth": "smooth"}
+OUTCOME_COLUMNS = list(OUTCOME_FIELDS)
 
 
 # ---------------------------------------------------------------------------
@@ -182,22 +182,11 @@ class _Pair:
 
 
 def run_outcome(result, y_cmd, delta_max=DEFAULT_DELTA_MAX):
-    """The study's record of one simulation result (closed_loop's, with at least RECORD): settled,
-    final error, max |y_e - y_cmd| over 50-60 s, max |theta| and max |delta_e| in degrees, and the
-    smoothness of delta_e (auv_fmu.metrics): sign reversals/s and share at +-delta_max over 50-60 s,
-    max fin command rate after 10 s (deg/s), smooth."""
-    t, y = result["time"], result[PLANT_PREFIX + "y_e"]
-    d = result[CONTROLLER_PREFIX + "delta_e"]
-    window = (SETTLE_FROM, STOP_TIME)
-    max_err = mt.max_abs_error(t, y, y_cmd, window)
-    settled = max_err is not None and bool(max_err <= SETTLED_TOLERANCE)
-    reversals = mt.reversals_per_second(t, d, window)
-    rate = mt.max_rate_deg_s(t, d, mt.RATE_AFTER)
-    return {"settled": settled, "final_error_m": float(y[-1] - y_cmd), "max_err_50_60_m": max_err,
-            "max_abs_theta_deg": mt.max_abs(result[PLANT_PREFIX + "theta"]) * mt.DEG,
-            "max_abs_delta_e_deg": mt.max_abs(d) * mt.DEG,
-            "reversals_per_s": reversals, "saturated_share": mt.saturated_share(t, d, delta_max, window),
-            "max_rate_deg_s": rate, "smooth": mt.is_smooth(reversals, rate)}
+    """The study's record of one simulation result (closed_loop's, with at least RECORD): its
+    metrics.judge_run figures over 50-60 s as runs.csv's columns (OUTCOME_FIELDS)."""
+    f = mt.judge_run(result["time"], result[PLANT_PREFIX + "y_e"], result[PLANT_PREFIX + "theta"],
+                     result[CONTROLLER_PREFIX + "delta_e"], y_cmd, delta_max, SETTLE_WINDOW)
+    return {column: getattr(f, name) for column, name in OUTCOME_FIELDS.items()}
 
 
 def _extract_once(key, plant_fmu, controller_fmu):
@@ -262,10 +251,10 @@ def run_batch(runs, study, plant_fmu, controller_fmu, controller_start, y_cmd, s
 
 
 def failed_outcome(message):
-    nan = float("nan")
-    return {"settled": False, "final_error_m": nan, "max_err_50_60_m": nan, "max_abs_theta_deg": nan,
-            "max_abs_delta_e_deg": nan, "reversals_per_s": nan, "saturated_share": nan, "max_rate_deg_s": nan,
-            "smooth": False, "error": " ".join(str(message).split())}
+    """The record of a run that raised: neither settled nor smooth, every figure nan, the message."""
+    outcome = {column: float("nan") for column in OUTCOME_COLUMNS}
+    outcome.update(settled=False, smooth=False, error=" ".join(str(message).split()))
+    return outcome
 
 
 def free_all(key=None):
@@ -659,16 +648,16 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         f"  options:        {options}",
         f"  workers:        {n_workers} ({n_threads} threads, {where}), {len(batches)} tasks of up to {size} runs",
         f"  pass rate:      {share(settled, 'settled')}; |y_e - {y_cmd:g}| <= {SETTLED_TOLERANCE:g} m over "
-        f"{SETTLE_FROM:g}-{STOP_TIME:g} s",
-        f"  smooth:         {share(smooth, 'smooth')}; delta_e: <= {mt.SMOOTH_REVERSALS_PER_S:g} sign reversal/s "
-        f"over {SETTLE_FROM:g}-{STOP_TIME:g} s and fin command rate after {mt.RATE_AFTER:g} s "
-        f"<= {mt.SMOOTH_RATE_DEG_S:g} deg/s",
+        f"{SETTLE_WINDOW[0]:g}-{SETTLE_WINDOW[1]:g} s",
+        f"  smooth:         {share(smooth, 'smooth')}; delta_e: <= {SMOOTH_REVERSALS_PER_S:g} sign reversal/s "
+        f"over {SETTLE_WINDOW[0]:g}-{SETTLE_WINDOW[1]:g} s and fin command rate after {RATE_AFTER:g} s "
+        f"<= {SMOOTH_RATE_DEG_S:g} deg/s",
         f"  both:           {share(both, 'settled and smooth')}",
         f"  raised:         {int(errored.sum())}"
         + (f" (first: run {first_error}: {rows[first_error]['error']})" if errored.any() else ""),
         (f"  |final error|:  median {np.median(np.abs(table['final_error_m'][finite])):.3g} m, worst "
          + worst("final_error_m", "m", absolute=True)) if finite.any() else "  |final error|:  n/a",
-        f"  fin command:    worst rate after {mt.RATE_AFTER:g} s {worst('max_rate_deg_s', 'deg/s', digits=4)}, "
+        f"  fin command:    worst rate after {RATE_AFTER:g} s {worst('max_rate_deg_s', 'deg/s', digits=4)}, "
         f"most reversals {worst('reversals_per_s', '/s')}, "
         f"most time at +-delta_max {worst('saturated_share', '%', scale=100.0)}",
         f"  max |theta|:    {worst('max_abs_theta_deg', 'deg')}; max |delta_e|: {worst('max_abs_delta_e_deg', 'deg')}",
