@@ -19,12 +19,12 @@ import argparse
 import sys
 import time
 
+from .defaults import STOP_TIME
 from .fmu import Slave
 from .master import closed_loop
 from .util import default_controller_fmu, default_plant_fmu
 
 STEPS = (0.001, 0.01, 0.05)
-STOP_TIME = 60.0
 
 
 class _Timed:

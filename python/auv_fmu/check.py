@@ -287,7 +287,8 @@ def _num(x, fmt):
 
 
 def table(results, y_cmd, window=SETTLE_WINDOW):
-    head = ["scenario", f"max|y_e-{y_cmd:g}| {window[0]:g}-{window[1]:g}s", "max|theta|", "reversals/s", "max fin rate"] + list(CRITERIA)
+    head = ["scenario", f"max|y_e-{y_cmd:g}| {window[0]:g}-{window[1]:g}s", "max|theta|", "reversals/s",
+            "max fin rate"] + list(CRITERIA)
     rows = []
     for r in results:
         if r.error:

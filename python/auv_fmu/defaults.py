@@ -23,6 +23,9 @@ CASE_STUDY_CONTROLLER = {
 STOP_TIME = 60.0  # s: the case study's length (case study, Monte Carlo, check)
 DEFAULT_STEP = 0.01  # s: the communication step h
 DEFAULT_DELTA_MAX = math.radians(30.0)  # rad: the controller's fin limit, when an FMU does not say
+# the vehicles and the fin servo: parameter sets the plant FMU ships (resources/parameter-sets/<name>.json)
+VEHICLES = {"forward": "forward-plane", "stern": "stern-plane"}
+FIN_SERVO = "fin-servo"
 
 # The acceptance criteria (the spec's)
 SETTLE_WINDOW = (50.0, 60.0)  # s: the settling window of the 60 s case study, its last ...

@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 
+from .defaults import DEFAULT_STEP
 from .figures import plot_doublet
 from .fmu import Slave
 from .master import open_loop, piecewise_constant
@@ -33,7 +34,7 @@ def parse_args(argv=None, prog=None):
     ap.add_argument("--t-on", type=float, default=1.0, help="start of the doublet [s]")
     ap.add_argument("--width", type=float, default=2.0, help="duration of each half of the doublet [s]")
     ap.add_argument("--stop-time", type=float, default=30.0)
-    ap.add_argument("--step", type=float, default=0.01, help="communication step [s]")
+    ap.add_argument("--step", type=float, default=DEFAULT_STEP, help="communication step [s]")
     return ap.parse_args(argv)
 
 

@@ -10,6 +10,7 @@ import threading
 
 import numpy as np
 
+from .defaults import DEFAULT_STEP, STOP_TIME
 from .fmu import FMI2_WARNING, FmuError, MissingVariable, Slave
 
 PLANT_PREFIX = "plant."
@@ -102,7 +103,7 @@ def _time_args(times):
     return args
 
 
-def closed_loop(plant, controller, stop_time=60.0, step=0.01, master="gauss-seidel", plant_start=None,
+def closed_loop(plant, controller, stop_time=STOP_TIME, step=DEFAULT_STEP, master="gauss-seidel", plant_start=None,
                 controller_start=None, mapping=None, progress=None, start_time=0.0, record=None,
                 input_schedule=None):
     """Fixed-step co-simulation of a plant FMU and a controller FMU.

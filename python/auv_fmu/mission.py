@@ -23,7 +23,8 @@ import os
 import sys
 
 from . import metrics as mt
-from .defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_STEP, SETTLE_SECONDS, SETTLED_TOLERANCE
+from .defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_STEP, FIN_SERVO, SETTLE_SECONDS
+from .defaults import SETTLED_TOLERANCE, VEHICLES
 from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop, piecewise_constant
 from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, parameter_set
 from .util import write_csv as util_write_csv
@@ -31,9 +32,8 @@ from .util import write_csv as util_write_csv
 LEGS = ((0.0, 50.0), (60.0, 20.0), (120.0, 80.0))  # (from t [s], depth command [m])
 MISSION_STOP_TIME = 180.0  # s
 # run name -> (vehicle parameter set of the plant FMU, fin servo)
-RUNS = {"forward": ("forward-plane", False), "stern": ("stern-plane", False),
-        "forward_servo": ("forward-plane", True), "stern_servo": ("stern-plane", True)}
-FIN_SERVO = "fin-servo"
+RUNS = {"forward": (VEHICLES["forward"], False), "stern": (VEHICLES["stern"], False),
+        "forward_servo": (VEHICLES["forward"], True), "stern_servo": (VEHICLES["stern"], True)}
 SIGNALS = (PLANT_PREFIX + "y_e", CONTROLLER_PREFIX + "y_ref", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e",
            PLANT_PREFIX + "delta_applied")
 
@@ -97,7 +97,7 @@ def plot(path, results, subtitle):
     from .figures import _pyplot, finish
 
     plt = _pyplot()
-    colors = {"forward-plane": "C0", "stern-plane": "C3"}
+    colors = {VEHICLES["forward"]: "C0", VEHICLES["stern"]: "C3"}
     fig, ax = plt.subplots(3, 1, sharex=True, figsize=(9, 9.5))
     first = next(iter(results.values()))
     ax[0].step(first["time"], first[CONTROLLER_PREFIX + "y_cmd"], where="post", color="k", linewidth=0.9,

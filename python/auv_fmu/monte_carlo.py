@@ -59,8 +59,8 @@ import numpy as np
 from distributed import WorkerPlugin
 
 from . import metrics as mt
-from .defaults import (CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_DELTA_MAX, DEFAULT_STEP, RATE_AFTER,
-                       SETTLE_WINDOW, SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, SMOOTH_REVERSALS_PER_S, STOP_TIME)
+from .defaults import (CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_DELTA_MAX, DEFAULT_STEP, FIN_SERVO, RATE_AFTER,
+                       SETTLE_WINDOW, SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, SMOOTH_REVERSALS_PER_S, STOP_TIME, VEHICLES)
 from .figures import plot_monte_carlo
 from .fmu import FmiError, Slave
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop
@@ -71,8 +71,6 @@ DEFAULT_PLANT_FMU = default_plant_fmu()
 DEFAULT_CONTROLLER_FMU = default_controller_fmu()
 DISTURBANCES = (("k28", -0.5, 0.5), ("k38", -0.2, 0.2))  # (name, low, high): constant, drawn per run
 RECORD = (PLANT_PREFIX + "y_e", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e")  # what a run needs
-VEHICLES = {"forward": "forward-plane", "stern": "stern-plane"}  # --vehicle: the plant FMU's parameter set
-FIN_SERVO = "fin-servo"  # --fin-servo: the plant FMU's parameter set added to every run
 # runs.csv's columns of a run's figures: column -> the field of metrics.RunFigures
 OUTCOME_FIELDS = {"settled": "settled", "final_error_m": "final_error", "max_err_50_60_m": "max_err",
                   "max_abs_theta_deg": "max_abs_theta_deg", "max_abs_delta_e_deg": "max_abs_delta_e_deg",
