@@ -14,8 +14,8 @@ comparison (--no-paper-law skips it). Writes to <out>:
 and prints per run a summary (auv_fmu.metrics.judge_run: rise and settling time, overshoot, final
 error, max |y_e - y_cmd| over 50-60 s, max |theta|, max |delta_e|, the smoothness of delta_e: sign
 reversals/s and share at +-delta_max over 50-60 s, max fin command rate after 10 s, smooth yes/no;
-a run shorter than 60 s is judged over its last 10 s; final estimates), then both side by side. Progress goes to
-stderr. The exit code is non-zero if a simulation raised.
+a run shorter than 60 s is judged over its last 10 s; final estimates), then both side by side.
+Progress goes to stderr. The exit code is non-zero if a simulation raised.
 
 Usage: python -m auv_fmu case-study [--out out] [--step 0.01] [--master gauss-seidel|jacobi]
            [--stop-time 60] [--plant-parameters target/fmu/parameter-sets/AuvDepthPlant/stern-plane.json]
@@ -60,7 +60,7 @@ def parse_args(argv=None, prog=None):
 @dataclass(frozen=True)
 class Summary:
     """What the case study prints of one run: its figures (metrics.judge_run), y_e at 10 and 30 s
-    (the paper's Fig. 4 reads them) and the final estimates of the active structure."""
+    (to compare with the paper's Fig. 4) and the final estimates of the active structure."""
 
     figures: mt.RunFigures
     structure: int
