@@ -108,7 +108,7 @@ fn listed_functions() -> BTreeMap<String, Signature> {
 }
 
 #[test]
-fn the_headers_are_read() {
+fn the_fmi3_headers_are_read() {
     // The parser itself: the standard's 75 function types, two of them known in full.
     let standard = standard_functions();
     assert_eq!(standard.len(), 75, "{:?}", standard.keys());
@@ -118,7 +118,7 @@ fn the_headers_are_read() {
 }
 
 #[test]
-fn every_function_type_of_the_standard_is_listed_with_its_signature() {
+fn every_fmi3_function_type_of_the_standard_is_listed_with_its_signature() {
     let (standard, listed) = (standard_functions(), listed_functions());
     let mut wrong = Vec::new();
     for (name, (params, returns)) in &standard {
@@ -143,7 +143,7 @@ fn every_function_type_of_the_standard_is_listed_with_its_signature() {
 }
 
 #[test]
-fn the_list_has_no_function_the_standard_lacks() {
+fn the_fmi3_list_has_no_function_the_standard_lacks() {
     let standard = standard_functions();
     let extra: Vec<&str> = FUNCTIONS.iter().map(|f| f.name).filter(|n| !standard.contains_key(*n)).collect();
     assert!(extra.is_empty(), "listed but not in fmi3FunctionTypes.h: {extra:?}");
@@ -262,7 +262,7 @@ fn strip_name(p: &str) -> String {
 }
 
 #[test]
-fn the_types_the_list_names_are_the_standards() {
+fn the_fmi3_types_the_list_names_are_the_standards() {
     let standard = standard_types();
     let ours = rust_types();
     let mut wrong = Vec::new();

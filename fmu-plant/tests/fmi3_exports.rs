@@ -40,7 +40,7 @@ fn the_library_exports_exactly_the_listed_fmi3_functions() {
 }
 
 #[test]
-fn the_loader_finds_every_function_and_they_answer() {
+fn the_fmi3_loader_finds_every_function_and_they_answer() {
     let path = CString::new(library().to_string_lossy().as_bytes()).unwrap();
     // SAFETY: dlopen of the FMU binary; its initialisers are Rust statics only.
     let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };

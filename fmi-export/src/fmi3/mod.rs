@@ -21,9 +21,9 @@
 //! - fmi3EnterInitializationMode carries fmi2SetupExperiment's arguments and checks.
 //! - the FMU state and its serialized form are the FMI 2.0 ones (same
 //!   versioned format), so a state saved through one API loads through the other.
-//! - messages: the core names the FMI 2.0 functions; the FMI 3.0 logger
-//!   ([`crate::core::logging::Logger::fmi3`]) passes every message through
-//!   [`translate`], so a master reads fmi3SetFloat64, not fmi2SetReal.
+//! - messages: the core composes them with the FMI 3.0 names the instance
+//!   is given ([`names::NAMES`]), so a master reads fmi3SetFloat64, not fmi2SetReal.
+//! - the C API is one list ([`api`]): shims, [`api::Fmi3Api`] and its loader.
 
 pub mod api;
 pub mod describe;
