@@ -68,7 +68,7 @@ fn guid() -> CString {
 // The harness: one instance, its logger and safe wrappers of the C calls.
 // ---------------------------------------------------------------------------
 
-pub struct Harness {
+struct Harness {
     pub log: Box<Log>,
     /// Kept alive as long as the instance (the master owns the callbacks).
     #[allow(dead_code)]
@@ -79,19 +79,19 @@ pub struct Harness {
 impl Harness {
     /// A valid instance with debug logging off.
     #[track_caller]
-    pub fn new() -> Self {
+    fn new() -> Self {
         Self::with_logging(false)
     }
 
     #[track_caller]
-    pub fn with_logging(logging_on: bool) -> Self {
+    fn with_logging(logging_on: bool) -> Self {
         let h = Self::instantiate(Some(c"inst"), FMI2_CO_SIMULATION, Some(&guid()), logging_on);
         assert!(!h.c.is_null(), "fmi2Instantiate failed: {:?}", h.messages());
         h
     }
 
     /// fmi2Instantiate with the given arguments (`None` passes NULL); `c` may be NULL.
-    pub fn instantiate(name: Option<&CStr>, kind: fmi2Type, guid: Option<&CStr>, logging_on: bool) -> Self {
+    fn instantiate(name: Option<&CStr>, kind: fmi2Type, guid: Option<&CStr>, logging_on: bool) -> Self {
         let log = Box::new(Log(Mutex::new(Vec::new())));
         let functions = Box::new(callbacks(&log));
         let c = unsafe {
@@ -110,7 +110,7 @@ impl Harness {
 
     /// A valid instance in Step Complete at t = 0.
     #[track_caller]
-    pub fn ready() -> Self {
+    fn ready() -> Self {
         let h = Self::new();
         h.init();
         h
@@ -118,26 +118,26 @@ impl Harness {
 
     // --- the log -----------------------------------------------------------
 
-    pub fn entries(&self) -> Vec<Entry> {
+    fn entries(&self) -> Vec<Entry> {
         self.log.0.lock().unwrap().clone()
     }
-    pub fn messages(&self) -> Vec<String> {
+    fn messages(&self) -> Vec<String> {
         self.entries().into_iter().map(|e| e.message).collect()
     }
-    pub fn last(&self) -> String {
+    fn last(&self) -> String {
         self.messages().last().cloned().unwrap_or_default()
     }
-    pub fn clear(&self) {
+    fn clear(&self) {
         self.log.0.lock().unwrap().clear();
     }
-    pub fn logged(&self, needle: &str) -> bool {
+    fn logged(&self, needle: &str) -> bool {
         self.messages().iter().any(|m| m.contains(needle))
     }
 
     // --- status checks ----------------------------------------------------
 
     #[track_caller]
-    pub fn expect_ok(&self, status: fmi2Status) {
+    fn expect_ok(&self, status: fmi2Status) {
         assert_eq!(status, OK, "expected fmi2OK; log: {:?}", self.messages());
     }
 
@@ -145,12 +145,12 @@ impl Harness {
     /// message containing `needle`. Clears the log, so the next check only
     /// sees new messages.
     #[track_caller]
-    pub fn expect_error(&self, status: fmi2Status, needle: &str) {
+    fn expect_error(&self, status: fmi2Status, needle: &str) {
         self.expect_status(status, ERROR, needle);
     }
 
     #[track_caller]
-    pub fn expect_status(&self, status: fmi2Status, wanted: fmi2Status, needle: &str) {
+    fn expect_status(&self, status: fmi2Status, wanted: fmi2Status, needle: &str) {
         let entries = self.entries();
         assert_eq!(status, wanted, "wrong status (expected a message with {needle:?}); log: {entries:?}");
         let last = entries.last().unwrap_or_else(|| panic!("nothing logged; expected a message containing {needle:?}"));
@@ -161,91 +161,91 @@ impl Harness {
 
     // --- the call sequence ------------------------------------------------
 
-    pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
+    fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
         unsafe {
             fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as fmi2Boolean, stop.unwrap_or(0.0))
         }
     }
-    pub fn enter(&self) -> fmi2Status {
+    fn enter(&self) -> fmi2Status {
         unsafe { fmi2EnterInitializationMode(self.c) }
     }
-    pub fn exit(&self) -> fmi2Status {
+    fn exit(&self) -> fmi2Status {
         unsafe { fmi2ExitInitializationMode(self.c) }
     }
-    pub fn terminate(&self) -> fmi2Status {
+    fn terminate(&self) -> fmi2Status {
         unsafe { fmi2Terminate(self.c) }
     }
-    pub fn reset(&self) -> fmi2Status {
+    fn reset(&self) -> fmi2Status {
         unsafe { fmi2Reset(self.c) }
     }
-    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
         unsafe { fmi2DoStep(self.c, t, h, FMI2_TRUE) }
     }
     #[track_caller]
-    pub fn init(&self) {
+    fn init(&self) {
         self.expect_ok(self.setup(0.0, None));
         self.expect_ok(self.enter());
         self.expect_ok(self.exit());
     }
     /// fmi2FreeInstance now (Drop then frees nothing).
-    pub fn free(&mut self) {
+    fn free(&mut self) {
         unsafe { fmi2FreeInstance(self.c) };
         self.c = ptr::null_mut();
     }
 
     // --- values -----------------------------------------------------------
 
-    pub fn set_reals(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+    fn set_reals(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         unsafe { fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
-    pub fn set_real(&self, vr: u32, value: f64) -> fmi2Status {
+    fn set_real(&self, vr: u32, value: f64) -> fmi2Status {
         self.set_reals(&[vr], &[value])
     }
-    pub fn set_ints(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+    fn set_ints(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         unsafe { fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
-    pub fn set_int(&self, vr: u32, value: i32) -> fmi2Status {
+    fn set_int(&self, vr: u32, value: i32) -> fmi2Status {
         self.set_ints(&[vr], &[value])
     }
-    pub fn set_bools(&self, vrs: &[u32], values: &[bool]) -> fmi2Status {
+    fn set_bools(&self, vrs: &[u32], values: &[bool]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
         unsafe { fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) }
     }
-    pub fn set_bool(&self, vr: u32, value: bool) -> fmi2Status {
+    fn set_bool(&self, vr: u32, value: bool) -> fmi2Status {
         self.set_bools(&[vr], &[value])
     }
-    pub fn get_reals(&self, vrs: &[u32]) -> (fmi2Status, Vec<f64>) {
+    fn get_reals(&self, vrs: &[u32]) -> (fmi2Status, Vec<f64>) {
         let mut out = vec![f64::NAN; vrs.len()];
         let s = unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
-    pub fn get_ints(&self, vrs: &[u32]) -> (fmi2Status, Vec<i32>) {
+    fn get_ints(&self, vrs: &[u32]) -> (fmi2Status, Vec<i32>) {
         let mut out = vec![i32::MIN; vrs.len()];
         let s = unsafe { fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
-    pub fn get_bools(&self, vrs: &[u32]) -> (fmi2Status, Vec<fmi2Boolean>) {
+    fn get_bools(&self, vrs: &[u32]) -> (fmi2Status, Vec<fmi2Boolean>) {
         let mut out = vec![-1; vrs.len()];
         let s = unsafe { fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
     #[track_caller]
-    pub fn get(&self, vr: u32) -> f64 {
+    fn get(&self, vr: u32) -> f64 {
         let (s, v) = self.get_reals(&[vr]);
         assert_eq!(s, OK, "fmi2GetReal({vr}): {}", self.last());
         v[0]
     }
     #[track_caller]
-    pub fn get_int(&self, vr: u32) -> i32 {
+    fn get_int(&self, vr: u32) -> i32 {
         let (s, v) = self.get_ints(&[vr]);
         assert_eq!(s, OK, "fmi2GetInteger({vr}): {}", self.last());
         v[0]
     }
     #[track_caller]
-    pub fn get_bool(&self, vr: u32) -> bool {
+    fn get_bool(&self, vr: u32) -> bool {
         let (s, v) = self.get_bools(&[vr]);
         assert_eq!(s, OK, "fmi2GetBoolean({vr}): {}", self.last());
         assert!(v[0] == FMI2_TRUE || v[0] == FMI2_FALSE, "not an fmi2Boolean: {}", v[0]);
@@ -253,12 +253,12 @@ impl Harness {
     }
     /// The outputs (x, y) as bit patterns, for bit-for-bit comparisons.
     #[track_caller]
-    pub fn output_bits(&self) -> [u64; 2] {
+    fn output_bits(&self) -> [u64; 2] {
         [self.get(VR_X).to_bits(), self.get(VR_Y).to_bits()]
     }
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
     #[track_caller]
-    pub fn time(&self) -> f64 {
+    fn time(&self) -> f64 {
         let mut t = f64::NAN;
         self.expect_ok(unsafe { fmi2GetRealStatus(self.c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) });
         t
@@ -266,7 +266,7 @@ impl Harness {
 
     // --- logging ----------------------------------------------------------
 
-    pub fn debug_logging(&self, on: bool, categories: &[&CStr]) -> fmi2Status {
+    fn debug_logging(&self, on: bool, categories: &[&CStr]) -> fmi2Status {
         let p: Vec<fmi2String> = categories.iter().map(|c| c.as_ptr()).collect();
         let p = if p.is_empty() { ptr::null() } else { p.as_ptr() };
         unsafe { fmi2SetDebugLogging(self.c, on as fmi2Boolean, categories.len(), p) }
@@ -274,24 +274,24 @@ impl Harness {
 
     // --- FMU state --------------------------------------------------------
 
-    pub fn get_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
+    fn get_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2GetFMUstate(self.c, s) }
     }
     #[track_caller]
-    pub fn snapshot(&self) -> fmi2FMUstate {
+    fn snapshot(&self) -> fmi2FMUstate {
         let mut s = ptr::null_mut();
         self.expect_ok(self.get_state(&mut s));
         assert!(!s.is_null());
         s
     }
-    pub fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
+    fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2SetFMUstate(self.c, s) }
     }
-    pub fn free_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
+    fn free_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2FreeFMUstate(self.c, s) }
     }
     #[track_caller]
-    pub fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
+    fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
         let mut size = 0usize;
         self.expect_ok(unsafe { fmi2SerializedFMUstateSize(self.c, s, &mut size) });
         assert!(size > 0);
@@ -299,7 +299,7 @@ impl Harness {
         self.expect_ok(unsafe { fmi2SerializeFMUstate(self.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) });
         buf
     }
-    pub fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
+    fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), s) }
     }
 }

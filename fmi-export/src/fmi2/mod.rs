@@ -58,3 +58,44 @@ fn state_name(state: MachineState) -> &'static str {
         MachineState::ContinuousTimeMode => "ContinuousTimeMode",
     }
 }
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::NAMES;
+
+    /// The names a message may carry, but the FMU-state argument's.
+    pub(crate) fn call_names(n: &crate::core::names::Names) -> Vec<&'static str> {
+        vec![
+            n.set_debug_logging,
+            n.setup_experiment,
+            n.enter_initialization_mode,
+            n.exit_initialization_mode,
+            n.terminate,
+            n.reset,
+            n.do_step,
+            n.get_real,
+            n.get_integer,
+            n.get_boolean,
+            n.set_real,
+            n.set_integer,
+            n.set_boolean,
+            n.set_time,
+            n.set_continuous_states,
+            n.get_continuous_states,
+            n.get_nominals_of_continuous_states,
+            n.get_derivatives,
+            n.get_event_indicators,
+            n.enter_event_mode,
+            n.new_discrete_states,
+            n.enter_continuous_time_mode,
+            n.completed_integrator_step,
+        ]
+    }
+
+    #[test]
+    fn every_name_is_a_function_of_the_fmi2_api() {
+        for name in call_names(&NAMES) {
+            assert!(super::api::FUNCTION_NAMES.contains(&name), "{name} is no FMI 2.0 function");
+        }
+    }
+}
