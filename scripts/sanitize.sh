@@ -63,10 +63,13 @@ me_crates=(fmu-plant bouncing-ball stair)
 # plant CS and ME, controller CS; the plant's FMI 3.0 memory test).
 fmi3_plant_tests=(--test fmi3_random_calls --test fmi3_memory)
 fmi3_controller_tests=(--test fmi3_random_calls)
+# The export layer: its unit tests and its C API tests through the test model's
+# fmi2*/fmi3* symbols (tests/ffi.rs, tests/fmi3.rs).
+layer_tests=(--lib --test ffi --test fmi3)
 json="$(mktemp)"
 trap 'rm -f "$json"' EXIT
 echo "sanitize: building test binaries ($profile)"
-cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmi-export --lib >"$json"
+cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmi-export "${layer_tests[@]}" >"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${fmi3_plant_tests[@]}" >>"$json"
@@ -75,10 +78,10 @@ for crate in "${me_crates[@]}"; do
     cargo test "${profile_flag[@]}" --no-run --message-format=json -p "$crate" "${me_tests[@]}" >>"$json"
 done
 mapfile -t binaries < <(list_executables <"$json" | sort -u)  # "crate/target path"
-# the export layer's library tests, each hardening test of each of the two FMU
+# the export layer's library and C API tests, each hardening test of each of the two FMU
 # crates, and each Model Exchange hardening test of each of its crates
 # and the FMI 3.0 hardening tests (the arrays hold "--test NAME" pairs)
-expected=$((1 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2 \
+expected=$((1 + 2 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2 \
     + ${#fmi3_plant_tests[@]} / 2 + ${#fmi3_controller_tests[@]} / 2))
 if [ "${#binaries[@]}" -ne "$expected" ]; then
     printf 'sanitize: expected %s test binaries, found %s:\n' "$expected" "${#binaries[@]}" >&2
