@@ -97,6 +97,28 @@ pub fn derivative(k: &Coefficients, x: &State, delta_e: f64) -> State {
     }
 }
 
+/// A uniform water current, earth frame, m/s. Eq. (1)'s v and alpha are
+/// relative to the water, so the current only carries the vehicle: it adds
+/// to the kinematic rows dy_e/dt and dx_e/dt and leaves the hydrodynamic
+/// rows unchanged (exact for a steady current; the inertial force of a
+/// changing current on the vehicle is neglected).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Current {
+    /// Along X_e, m/s (negative: a head current for a vehicle moving along +X_e).
+    pub u: f64,
+    /// Down (along y_e), m/s: positive is a downwelling.
+    pub w: f64,
+}
+
+impl Current {
+    /// The earth-frame rates of `relative`, eq. (1)'s derivative in the
+    /// water: dy_e/dt + w, dx_e/dt + u (adding 0.0 keeps every bit).
+    #[inline]
+    pub fn carry(&self, relative: State) -> State {
+        State { y_e: relative.y_e + self.w, x_e: relative.x_e + self.u, ..relative }
+    }
+}
+
 /// The optional fin servo between the command and the plane: a first-order
 /// lag of time constant `tau` (s, > 0) with an optional rate limit (rad/s,
 /// 0 = none), delta' = clamp((command - delta)/tau, +-rate_max).
@@ -197,6 +219,19 @@ mod tests {
         assert_eq!(base.theta, w);
         assert!((base.y_e - v * t.sin()).abs() < 1e-15);
         assert!((base.x_e - v * t.cos()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_current_carries_the_vehicle_and_leaves_the_hydrodynamics_alone() {
+        let x = State { v: 20.0, alpha: 0.1, omega_z1: 0.05, theta: 0.3, y_e: 1.0, x_e: 2.0 };
+        let water = derivative(&k(), &x, 0.1);
+        let earth = Current { u: -2.0, w: 0.5 }.carry(water);
+        assert_eq!((earth.y_e, earth.x_e), (water.y_e + 0.5, water.x_e - 2.0));
+        assert_eq!(
+            (earth.v, earth.alpha, earth.omega_z1, earth.theta),
+            (water.v, water.alpha, water.omega_z1, water.theta)
+        );
+        assert_eq!(Current::default().carry(water), water, "no current: bit for bit eq. (1)");
     }
 
     const SERVO: Servo = Servo { tau: 0.1, rate_max: 0.0 };

@@ -6,7 +6,7 @@ pub mod dynamics;
 
 use coefficients::{Coefficients, Vehicle};
 
-use dynamics::{Servo, State};
+use dynamics::{Current, Servo, State};
 use fmi_export::{
     export_fmu, model_info, CoSimulation, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue,
     StateReader, StateWriter, Table, Variable,
@@ -30,6 +30,8 @@ pub struct AuvDepthPlant {
     /// The servo's position, rad (a state of the plant while the servo is on;
     /// starts at 0, the fin at neutral).
     pub servo_position: f64,
+    /// The water current (inputs u_current, w_current), m/s; none by default.
+    pub current: Current,
 }
 
 impl Default for AuvDepthPlant {
@@ -43,6 +45,7 @@ impl Default for AuvDepthPlant {
             tau_delta: 0.0,
             delta_rate_max: 0.0,
             servo_position: 0.0,
+            current: Current::default(),
         }
     }
 }
@@ -52,6 +55,12 @@ impl AuvDepthPlant {
     pub fn applied_deflection(&self) -> f64 {
         // delta_max is range-checked on set and on restore; min/max cannot panic regardless.
         self.delta_e.min(self.delta_max).max(-self.delta_max)
+    }
+
+    /// The depth rate over ground, dy_e/dt = v sin(Theta) + w_current (what a
+    /// differentiated pressure sensor measures; the current acts at once).
+    pub fn depth_rate(&self) -> f64 {
+        self.state.depth_rate() + self.current.w
     }
 
     /// The servo, if on (tau_delta > 0).
@@ -77,7 +86,8 @@ impl AuvDepthPlant {
 
     /// The right-hand side of eq. (1) and of the servo, in the order of
     /// [`AuvDepthPlant::continuous_states`]: eq. (1) sees the deflection that
-    /// acts (`delta_applied`); without the servo its position stays put.
+    /// acts (`delta_applied`), the current carries the vehicle; without the
+    /// servo its position stays put.
     pub fn state_derivatives(&self) -> [f64; 7] {
         self.derivatives_of(&self.state, self.servo_position)
     }
@@ -86,7 +96,7 @@ impl AuvDepthPlant {
     /// (the RK4 stages evaluate it without storing their states).
     #[inline]
     fn derivatives_of(&self, x: &State, servo_position: f64) -> [f64; 7] {
-        let body = dynamics::derivative(&self.k, x, self.delta_applied_at(servo_position));
+        let body = self.current.carry(dynamics::derivative(&self.k, x, self.delta_applied_at(servo_position)));
         let servo_rate = match self.servo() {
             Some(servo) => servo.rate(self.applied_deflection(), servo_position),
             None => 0.0,
@@ -184,14 +194,18 @@ coefficient_table!(
 
 // Value references: input 1, outputs 2-9, coefficients 10-32 (in the table above), delta_max 33,
 // initial conditions 34-39, servo parameters 40-41, output delta_applied 42, state derivatives 43-48,
-// servo position 49 and its derivative 50.
+// servo position 49 and its derivative 50, the current's inputs 51-52.
 
 /// What the derivatives depend on at continuous time: the states, the
 /// command (delta_e acts without the servo, servo_position with it).
 const BODY_STATES: &[&str] = &["v", "alpha", "theta"];
 const FORCE_DEPENDENCIES: &[&str] = &["v", "alpha", "omega_z1", "theta", "delta_e", "servo_position"];
+/// The kinematic rows: the current carries the vehicle.
+const DEPTH_RATE: &[&str] = &["v", "alpha", "theta", "w_current"];
+const SPEED_OVER_X_E: &[&str] = &["v", "alpha", "theta", "u_current"];
 /// ... and in Initialization Mode (where the states are their initial values).
-const INITIAL_BODY: &[&str] = &["v_0", "alpha_0", "theta_0"];
+const INITIAL_DEPTH_RATE: &[&str] = &["v_0", "alpha_0", "theta_0", "w_current"];
+const INITIAL_SPEED_OVER_X_E: &[&str] = &["v_0", "alpha_0", "theta_0", "u_current"];
 const INITIAL_SPEED: &[&str] = &["v_0", "alpha_0", "theta_0", "k11", "k14", "k18"];
 const INITIAL_ALPHA: &[&str] = &[
     "v_0",
@@ -232,6 +246,13 @@ const INITIAL_PITCH: &[&str] = &[
     "tau_delta",
 ];
 
+const CURRENT_U: &str = "Water current along X_e, m/s (uniform, earth frame; -2 is a 2 m/s head current): \
+    dx_e/dt = v cos(Theta) + u_current; eq. (1)'s hydrodynamics are relative to the water and unchanged \
+    (the inertial force of a changing current is neglected); default 0";
+const CURRENT_W: &str = "Water current down, m/s (uniform, earth frame; positive: a downwelling): \
+    dy_e/dt = v sin(Theta) + w_current, and dy_e with it at once; hydrodynamics unchanged (the inertial force \
+    of a changing current is neglected); default 0";
+
 fn coefficient_set(name: &'static str, description: &'static str, vehicle: Vehicle) -> ParameterSet {
     let plant = AuvDepthPlant { k: vehicle.coefficients(), ..AuvDepthPlant::default() };
     ParameterSet {
@@ -269,9 +290,8 @@ impl FmuModel for AuvDepthPlant {
         t.output("theta", 5, "rad", "Pitch angle theta", &[], |m| m.state.theta).initially(&["theta_0"]);
         t.output("y_e", 6, "m", "Depth y_e (positive down)", &[], |m| m.state.y_e).initially(&["y_e_0"]);
         t.output("x_e", 7, "m", "Distance travelled along X_e", &[], |m| m.state.x_e).initially(&["x_e_0"]);
-        t.output("dy_e", 8, "m/s", "Depth rate dy_e/dt = v sin(Theta)", &[], |m| m.state.depth_rate())
-            .initially(&[])
-            .initially(&["v_0", "alpha_0", "theta_0"]);
+        t.output("dy_e", 8, "m/s", "Depth rate dy_e/dt = v sin(Theta) + w_current", &["w_current"], |m| m.depth_rate())
+            .initially(&["v_0", "alpha_0", "theta_0", "w_current"]);
         t.output("Theta", 9, "rad", "Path angle Theta = theta - alpha", &[], |m| m.state.path_angle())
             .initially(&[])
             .initially(&["alpha_0", "theta_0"]);
@@ -352,14 +372,14 @@ impl FmuModel for AuvDepthPlant {
             m.state_derivatives()[3]
         })
         .initially(&["omega_z1_0"]);
-        t.derivative("der(y_e)", 47, "m/s", "dy_e/dt = v sin(Theta) (eq. 1)", "y_e", BODY_STATES, |m| {
+        t.derivative("der(y_e)", 47, "m/s", "dy_e/dt = v sin(Theta) + w_current (eq. 1)", "y_e", DEPTH_RATE, |m| {
             m.state_derivatives()[4]
         })
-        .initially(INITIAL_BODY);
-        t.derivative("der(x_e)", 48, "m/s", "dx_e/dt = v cos(Theta) (eq. 1)", "x_e", BODY_STATES, |m| {
+        .initially(INITIAL_DEPTH_RATE);
+        t.derivative("der(x_e)", 48, "m/s", "dx_e/dt = v cos(Theta) + u_current (eq. 1)", "x_e", SPEED_OVER_X_E, |m| {
             m.state_derivatives()[5]
         })
-        .initially(INITIAL_BODY);
+        .initially(INITIAL_SPEED_OVER_X_E);
         t.local_state(
             "servo_position",
             49,
@@ -378,6 +398,8 @@ impl FmuModel for AuvDepthPlant {
             |m| m.state_derivatives()[6],
         )
         .initially(&["delta_e", "delta_max", "tau_delta", "delta_rate_max"]);
+        t.input("u_current", 51, "m/s", CURRENT_U, |m| m.current.u, |m, v| m.current.u = v);
+        t.input("w_current", 52, "m/s", CURRENT_W, |m| m.current.w, |m, v| m.current.w = v);
         t.into_vec()
     }
 

@@ -1,7 +1,7 @@
 //! Model-level tests: the fin servo's parameters, output, validation and state.
 
 use super::*;
-use dynamics::{derivative, State};
+use dynamics::{derivative, Current, State};
 use fmi_export::core::snapshot::{load_model, save_model};
 use fmi_export::files::check_parameter_set;
 
@@ -345,4 +345,72 @@ fn continuous_states_round_trip_in_the_order_of_the_derivatives() {
     let body = derivative(&p.k, &p.state, 0.07).to_array();
     assert_eq!(&dx[..6], &body[..]);
     assert_eq!(dx[6], (0.1 - 0.07) / 0.1);
+}
+
+#[test]
+fn a_current_carries_the_vehicle_without_touching_eq_1() {
+    // v, alpha, omega_z1 and theta are relative to the water: bit for bit the same with a current;
+    // y_e and x_e move by w_current t and u_current t more, dy_e by w_current at once.
+    let x = State { alpha: 0.02, theta: 0.05, omega_z1: 0.01, ..State::AT_REST_30 };
+    let mut still = plant_at(x, 0.05, FIN_SERVO_TAU, FIN_SERVO_RATE);
+    let mut carried = still.clone();
+    carried.current = Current { u: -2.0, w: 0.5 };
+    assert_eq!(carried.depth_rate(), still.depth_rate() + 0.5, "dy_e shifts at once");
+    for _ in 0..30 {
+        step(&mut still, 0.1).unwrap();
+        step(&mut carried, 0.1).unwrap();
+    }
+    let (a, b) = (still.state, carried.state);
+    assert_eq!((a.v, a.alpha, a.omega_z1, a.theta), (b.v, b.alpha, b.omega_z1, b.theta));
+    assert_eq!(carried.servo_position, still.servo_position);
+    assert!((b.y_e - a.y_e - 0.5 * 3.0).abs() < 1e-11, "{} vs {}", b.y_e, a.y_e);
+    assert!((b.x_e - a.x_e + 2.0 * 3.0).abs() < 1e-10, "{} vs {}", b.x_e, a.x_e);
+    assert!((carried.depth_rate() - still.depth_rate() - 0.5).abs() < 1e-15);
+}
+
+#[test]
+fn no_current_is_bit_for_bit_eq_1() {
+    // A current of 0 (the default) adds +0.0 to the kinematic rows: the derivatives are eq. (1)'s own.
+    let x = State { v: 29.0, alpha: -0.03, omega_z1: 0.02, theta: -0.1, y_e: 4.0, x_e: 5.0 };
+    let p = plant_at(x, 0.1, 0.0, 0.0);
+    assert_eq!(p.current, Current::default());
+    let mut dx = [0.0; 7];
+    p.derivatives(&mut dx).unwrap();
+    assert_eq!(dx[..6], derivative(&p.k, &x, 0.1).to_array());
+    assert_eq!(p.depth_rate().to_bits(), x.depth_rate().to_bits());
+}
+
+#[test]
+fn currents_are_inputs_with_their_feedthrough_declared() {
+    let info = AuvDepthPlant::info();
+    for (name, vr) in [("u_current", 51), ("w_current", 52)] {
+        let v = info.by_name(name).unwrap();
+        assert_eq!((v.value_reference, v.causality, v.unit), (vr, fmi_export::Causality::Input, Some("m/s")), "{name}");
+        let fmi_export::Access::Real { get, .. } = v.access else { panic!("{name} is not a Real") };
+        assert_eq!(get(&AuvDepthPlant::default()), 0.0, "{name} starts at 0");
+    }
+    // Only the depth rate feeds w_current through at once; the derivatives of the kinematic rows see them.
+    assert_eq!(info.by_name("dy_e").unwrap().depends_on, Some(&["w_current"][..]));
+    assert!(info.by_name("der(y_e)").unwrap().depends_on.unwrap().contains(&"w_current"));
+    assert!(info.by_name("der(x_e)").unwrap().depends_on.unwrap().contains(&"u_current"));
+    for name in ["y_e", "x_e", "delta_applied", "der(v)", "der(alpha)", "der(omega_z1)"] {
+        let deps = info.by_name(name).unwrap().depends_on.unwrap();
+        assert!(!deps.contains(&"u_current") && !deps.contains(&"w_current"), "{name}: {deps:?}");
+    }
+}
+
+#[test]
+fn save_and_load_carry_the_current() {
+    let mut p = initialized(0.0, 0.0);
+    p.current = Current { u: -2.0, w: 0.5 };
+    step(&mut p, 0.3).unwrap();
+    let mut w = StateWriter::default();
+    save_model(&p, &mut w);
+    let mut r = StateReader::new(&w.bytes);
+    let mut q = load_model(&AuvDepthPlant::default(), &mut r).unwrap();
+    r.finish().unwrap();
+    assert_eq!(q, p);
+    step(&mut p, 0.3).unwrap();
+    step(&mut q, 0.3).unwrap();
+    assert_eq!(q, p);
 }

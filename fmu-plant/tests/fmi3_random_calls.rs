@@ -31,6 +31,8 @@ fn facts() -> Facts3 {
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)
+        .good("u_current", -3.0, 3.0)
+        .good("w_current", -1.0, 1.0)
         .max_step(1e4)
 }
 

@@ -19,6 +19,8 @@ fn hardening_10000_model_exchange_cycles_leak_nothing_and_do_not_grow_the_rss() 
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)
+        .good("u_current", -3.0, 3.0)
+        .good("w_current", -1.0, 1.0)
         .derivatives_need_positive("v");
     ts::memory_test_of(&api, &p, 1 << 20, fmi_testing::me_driver::me_lifecycle);
 }

@@ -29,6 +29,8 @@ fn profile() -> Profile {
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)
+        .good("u_current", -3.0, 3.0)
+        .good("w_current", -1.0, 1.0)
         .derivatives_need_positive("v")
 }
 

@@ -31,12 +31,16 @@ fn api() -> ts::Fmi2Api {
 ///   limit is only admissible with the servo on, which a per-variable range
 ///   cannot say, so rate limits count as wild values (an error is allowed,
 ///   and must name the variable);
+/// * the currents carry the vehicle: any u_current in +-3 m/s and w_current
+///   in +-1 m/s must work (no range limits them: any finite value is admitted);
 /// * steps longer than 10,000 s (1e6 internal steps of 10 ms) are refused.
 fn profile() -> Profile {
     Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)
+        .good("u_current", -3.0, 3.0)
+        .good("w_current", -1.0, 1.0)
         .max_step(1e4)
 }
 

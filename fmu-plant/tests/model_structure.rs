@@ -19,6 +19,7 @@ fn declared_dependencies_are_what_the_plant_reads() {
             &[("tau_delta", 0.1), ("delta_rate_max", 0.5), ("delta_e", 0.1), ("theta_0", 0.1)],
         ),
         OperatingPoint::new("saturated fin servo", &[("tau_delta", 0.1), ("delta_e", 1.0)]),
+        OperatingPoint::new("currents", &[("u_current", -2.0), ("w_current", 0.5), ("theta_0", 0.1)]),
         // The weight terms are 0 for the default vehicle: with them, the pitch enters dv/dt and dalpha/dt.
         OperatingPoint::new("weight terms", &[("k14", -0.5), ("k25", 0.3), ("theta_0", 0.1), ("alpha_0", 0.02)]),
     ];

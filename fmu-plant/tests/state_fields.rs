@@ -21,6 +21,8 @@ const DELTA_MAX: u32 = 33;
 const V_0: u32 = 34;
 const TAU_DELTA: u32 = 40;
 const DELTA_RATE_MAX: u32 = 41;
+const U_CURRENT: u32 = 51;
+const W_CURRENT: u32 = 52;
 
 /// Byte offsets, within the model part, of the internal f64 fields, found
 /// by walking save_state's write order: the state of eq. (1) (6, with its
@@ -121,11 +123,13 @@ fn settable_values_that_fmi2_set_real_would_reject_are_rejected_on_restore() {
     let layout = SerialLayout::parse(&bytes).unwrap();
     // Every settable variable of the table is saved, in its order, by value reference.
     let saved: Vec<u32> = layout.saved_variables(&bytes).unwrap().iter().map(|v| v.value_reference).collect();
-    let expected: Vec<u32> = std::iter::once(DELTA_E).chain(10..=41).collect();
+    let expected: Vec<u32> = std::iter::once(DELTA_E).chain(10..=41).chain([U_CURRENT, W_CURRENT]).collect();
     assert_eq!(saved, expected);
 
-    let cases: [(&str, u32, f64, &str); 9] = [
+    let cases: [(&str, u32, f64, &str); 11] = [
         ("delta_e", DELTA_E, f64::NAN, "'delta_e' (value reference 1) = NaN is not finite"),
+        ("u_current", U_CURRENT, f64::INFINITY, "'u_current' (value reference 51) = inf is not finite"),
+        ("w_current", W_CURRENT, f64::NAN, "'w_current' (value reference 52) = NaN is not finite"),
         ("k29", K29, f64::NEG_INFINITY, "'k29' (value reference 22) = -inf is not finite"),
         ("v_0", V_0, f64::INFINITY, "'v_0' (value reference 34) = inf is not finite"),
         ("delta_max", DELTA_MAX, f64::NAN, "'delta_max' (value reference 33) = NaN is not finite"),
