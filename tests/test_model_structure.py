@@ -48,7 +48,8 @@ def test_plant_initial_unknowns_depend_on_initial_conditions_not_on_delta_e():
     md = read_model_description(str(FMU_DIR / "AuvDepthPlant.fmu"))
     deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.initialUnknowns}
     assert deps["y_e"] == ["y_e_0"]
-    assert deps["dy_e"] == ["alpha_0", "theta_0", "v_0"]
+    # The depth rate is over ground: the downwelling w_current adds to it at once.
+    assert deps["dy_e"] == ["alpha_0", "theta_0", "v_0", "w_current"]
     assert deps["Theta"] == ["alpha_0", "theta_0"]
     # Only the applied deflection passes the input through (with the fin servo off): the sensors the
     # controller reads do not depend on delta_e at initialization.
@@ -60,7 +61,10 @@ def test_plant_initial_unknowns_depend_on_initial_conditions_not_on_delta_e():
     assert "delta_e" in deps["der(alpha)"] and "delta_e" in deps["der(omega_z1)"]
     assert "delta_e" in deps["der(servo_position)"] and "delta_e" not in deps["der(y_e)"]
     feedthrough = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs if u.dependencies}
-    assert feedthrough == {"delta_applied": ["delta_e"]}, "only delta_applied passes delta_e through"
+    assert feedthrough == {"delta_applied": ["delta_e"], "dy_e": ["w_current"]}, \
+        "only delta_applied passes delta_e through, only dy_e the current"
+    assert "w_current" in deps["der(y_e)"] and "u_current" in deps["der(x_e)"]
+    assert not any(c in deps[n] for c in ("u_current", "w_current") for n in ("der(v)", "der(alpha)", "der(omega_z1)"))
 
 
 def test_controller_feedthrough_is_declared():
