@@ -131,6 +131,36 @@ def test_bad_input_schedules_are_refused(plant_fmu, controller_fmu, schedule, er
         closed_loop(plant_fmu, controller_fmu, stop_time=0.1, input_schedule=schedule)
 
 
+@pytest.mark.parametrize("schedule, error, text", [
+    ({"nope": lambda t: 0.0}, MissingVariable, "has no variable 'nope'"),
+    ({"delta_e": lambda t: 0.0}, FmuError, "input delta_e is fed by the controller"),
+    ({"y_e": lambda t: 0.0}, FmuError, "y_e is a Real output"),
+    ({"w_current": 0.5}, TypeError, "expected a function of time"),
+])
+def test_bad_plant_schedules_are_refused(plant_fmu, controller_fmu, schedule, error, text):
+    with pytest.raises(error, match=text):
+        closed_loop(plant_fmu, controller_fmu, stop_time=0.1, plant_schedule=schedule)
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_a_plant_schedule_is_set_before_the_plants_outputs_are_read(plant_fmu, controller_fmu, master):
+    """f(t_i) reaches the plant at t_i with either master: dy_e (direct feedthrough of w_current)
+    shows it in the same row, and over [t_i, t_i+1] the depth moves by it."""
+    from auv_fmu.master import piecewise_constant
+
+    record = ["plant.y_e", "plant.dy_e", "controller.delta_e"]
+    plain = closed_loop(plant_fmu, controller_fmu, stop_time=1.0, master=master, record=record)
+    f = piecewise_constant([(0.0, 0.0), (0.5, 0.25)])
+    sched = closed_loop(plant_fmu, controller_fmu, stop_time=1.0, master=master, record=record + ["plant.w_current"],
+                        plant_schedule={"w_current": f})
+    t = sched["time"]
+    assert np.array_equal(sched["plant.w_current"], [f(x) for x in t])
+    i = int(np.flatnonzero(t >= 0.5 - 1e-9)[0])
+    assert np.array_equal(plain["plant.y_e"][:i + 1], sched["plant.y_e"][:i + 1])
+    assert sched["plant.dy_e"][i] - plain["plant.dy_e"][i] == pytest.approx(0.25, abs=1e-12)
+    assert sched["plant.y_e"][i + 1] - plain["plant.y_e"][i + 1] == pytest.approx(0.25 * 0.01, rel=0.05)
+
+
 def run(*cmd):
     return subprocess.run([sys.executable, *map(str, cmd)], capture_output=True, text=True, timeout=120,
                           cwd=REPO_ROOT)

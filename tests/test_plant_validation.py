@@ -93,7 +93,9 @@ def test_causality_and_variability(variables, md):
         assert v[name].causality == "parameter", name
         assert v[name].variability == "fixed", name
     inputs = [x.name for x in md.modelVariables if x.causality == "input"]
-    assert inputs == ["delta_e"]
+    assert inputs == ["delta_e", "u_current", "w_current"]  # the water current: issue 16
+    for name in ("u_current", "w_current"):
+        assert (v[name].variability, v[name].unit, float(v[name].start)) == ("continuous", "m/s", 0.0), name
     outputs = sorted(x.name for x in md.modelVariables if x.causality == "output")
     assert outputs == sorted(OUTPUTS + ["delta_applied"])  # delta_applied: the fin servo's output (issue 8)
     structure_outputs = sorted(u.variable.name for u in md.outputs)

@@ -105,7 +105,7 @@ def _time_args(times):
 
 def closed_loop(plant, controller, stop_time=STOP_TIME, step=DEFAULT_STEP, master="gauss-seidel", plant_start=None,
                 controller_start=None, mapping=None, progress=None, start_time=0.0, record=None,
-                input_schedule=None):
+                input_schedule=None, plant_schedule=None):
     """Fixed-step co-simulation of a plant FMU and a controller FMU.
 
     plant, controller: .fmu paths (instantiated here and freed at the end) or Slaves in the
@@ -120,6 +120,12 @@ def closed_loop(plant, controller, stop_time=STOP_TIME, step=DEFAULT_STEP, maste
     communication point t_i together with the sensors (so over [t_i, t_i+1] the controller holds
     f(t_i), with either master), and f(t_0) in initialization mode, after controller_start (which it
     overrides). The result holds "controller.<input>": f(t_i) at every communication point.
+
+    plant_schedule: likewise {plant input: f(t)} for Real plant inputs that no controller output
+    feeds (e.g. {"w_current": piecewise_constant([(0, 0), (60, 0.5)])}). With either master f(t_i)
+    is set at t_i before the plant's outputs are read (an output with direct feedthrough of it, such
+    as dy_e of w_current, shows it at once) and held over [t_i, t_i+1]; f(t_0) in initialization
+    mode, after plant_start. The result holds "plant.<input>": f(t_i).
 
     Initialization: both FMUs enter initialization mode with their start values, the plant's
     outputs are copied to the controller's sensor inputs and the controller's outputs to the plant's
@@ -148,7 +154,7 @@ def closed_loop(plant, controller, stop_time=STOP_TIME, step=DEFAULT_STEP, maste
 
     A failed FMI call raises FmiError naming the FMU, the function and the time (with the FMU's
     message); a missing mapped or scheduled variable MissingVariable; a scheduled variable that is no
-    unconnected Real controller input FmuError; a schedule entry that is not callable TypeError."""
+    unconnected Real input of its FMU FmuError; a schedule entry that is not callable TypeError."""
     master = normalize_master(master)
     times = communication_points(start_time, stop_time, step)
     owned = []
@@ -160,25 +166,26 @@ def closed_loop(plant, controller, stop_time=STOP_TIME, step=DEFAULT_STEP, maste
             controller = Slave(controller, role="controller")
             owned.append(controller)
         return _run(plant, controller, times, master, plant_start, controller_start, mapping, progress, record,
-                    input_schedule)
+                    input_schedule, plant_schedule)
     finally:
         for s in reversed(owned):
             s.close()
 
 
-def scheduled_inputs(ctrl, sensors, input_schedule):
-    """The names and functions of input_schedule ({controller input: f(t)}), checked: each a Real
-    input of the controller that no sensor connection feeds, each f callable."""
+def scheduled_inputs(inst, fed, input_schedule, feeder="the plant"):
+    """The names and functions of input_schedule ({input of inst: f(t)}), checked: each a Real
+    input of inst that no connection feeds (fed: the names the connections feed, from feeder),
+    each f callable."""
     names, functions = [], []
-    fed = {c for _, c in sensors}
+    fed = set(fed)
     for name, f in dict(input_schedule or {}).items():
-        v = ctrl.variables.get(name)
+        v = inst.variables.get(name)
         if v is None:
-            raise MissingVariable(f"{ctrl.label} has no variable {name!r} (in the input schedule)")
+            raise MissingVariable(f"{inst.label} has no variable {name!r} (in the input schedule)")
         if v.causality != "input" or v.type != "Real":
-            raise FmuError(f"{ctrl.label}: {name} is a {v.type} {v.causality}; the input schedule drives Real inputs")
+            raise FmuError(f"{inst.label}: {name} is a {v.type} {v.causality}; the input schedule drives Real inputs")
         if name in fed:
-            raise FmuError(f"{ctrl.label}: input {name} is fed by the plant; it cannot also be scheduled")
+            raise FmuError(f"{inst.label}: input {name} is fed by {feeder}; it cannot also be scheduled")
         if not callable(f):
             raise TypeError(f"input schedule of {name}: expected a function of time, got {type(f).__name__}")
         names.append(name)
@@ -186,17 +193,19 @@ def scheduled_inputs(ctrl, sensors, input_schedule):
     return names, functions
 
 
-def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, progress, record, input_schedule):
+def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, progress, record, input_schedule,
+         plant_schedule):
     n = len(times) - 1
     sensors, actuators = connections(plant, ctrl, mapping)
-    s_names, s_funcs = scheduled_inputs(ctrl, sensors, input_schedule)
+    s_names, s_funcs = scheduled_inputs(ctrl, [c for _, c in sensors], input_schedule)
+    ps_names, ps_funcs = scheduled_inputs(plant, [p for _, p in actuators], plant_schedule, "the controller")
     p_out = [v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"]
     c_out = [v.name for v in ctrl.md.modelVariables if v.causality == "output" and v.type == "Real"]
     if record is None:
-        p_rec, c_rec, s_rec = p_out, c_out, s_names
+        p_rec, c_rec, s_rec, ps_rec = p_out, c_out, s_names, ps_names
     else:
         record = list(record)
-        bad = [k for k in record if not ((k.startswith(PLANT_PREFIX) and k[len(PLANT_PREFIX):] in p_out)
+        bad = [k for k in record if not ((k.startswith(PLANT_PREFIX) and k[len(PLANT_PREFIX):] in p_out + ps_names)
                                          or (k.startswith(CONTROLLER_PREFIX)
                                              and k[len(CONTROLLER_PREFIX):] in c_out + s_names))]
         if bad:
@@ -205,6 +214,7 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
         p_rec = [n_ for n_ in p_out if PLANT_PREFIX + n_ in record]
         c_rec = [n_ for n_ in c_out if CONTROLLER_PREFIX + n_ in record]
         s_rec = [n_ for n_ in s_names if CONTROLLER_PREFIX + n_ in record]
+        ps_rec = [n_ for n_ in ps_names if PLANT_PREFIX + n_ in record]
     # One fmi2GetReal per FMU and step reads into that step's row of the record: first the values
     # the other FMU is given (in the order of its value references), then the other recorded
     # outputs; so each fmi2SetReal passes a pointer to the start of the row just read.
@@ -240,6 +250,19 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
         if s > FMI2_WARNING:
             raise ctrl.error("fmi2SetReal", s, t)
 
+    # the plant's scheduled inputs likewise, in rec_ps
+    npsch = len(ps_names)
+    rec_ps = np.zeros((n + 1, npsch))
+    psch_vr, psch_buf, npsch_ = plant.vrs(ps_names), (ctypes.c_double * max(npsch, 1))(), ctypes.c_size_t(npsch)
+
+    def set_plant_scheduled(i):
+        t = times[i]
+        for k, f in enumerate(ps_funcs):
+            psch_buf[k] = rec_ps[i, k] = float(f(t))
+        s = p_set(pc, psch_vr, npsch_, psch_buf)
+        if s > FMI2_WARNING:
+            raise plant.error("fmi2SetReal", s, t)
+
     def check(inst, function, status, t):
         if status > FMI2_WARNING:
             raise inst.error(function, status, t)
@@ -250,6 +273,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
     t0 = times[0]
     if nsch:
         set_scheduled(0)
+    if npsch:
+        set_plant_scheduled(0)
     check(plant, "fmi2GetReal", p_get(pc, p_vr, npr_, prow), t0)
     check(ctrl, "fmi2SetReal", c_set(cc, s_vr, ns_, prow), t0)
     check(ctrl, "fmi2GetReal", c_get(cc, c_vr, ncr_, crow), t0)
@@ -264,6 +289,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
         t = times[i]
         prow.value = p_base + i * p_stride
         crow.value = c_base + i * c_stride
+        if npsch and i > 0:  # (row 0: set in initialization)
+            set_plant_scheduled(i)
         s = p_get(pc, p_vr, npr_, prow)
         if s > FMI2_WARNING:
             raise plant.error("fmi2GetReal", s, t)
@@ -310,6 +337,8 @@ def _run(plant, ctrl, times, master, plant_start, controller_start, mapping, pro
         result[CONTROLLER_PREFIX + name] = rec_c[:, c_read.index(name)].copy()
     for name in s_rec:
         result[CONTROLLER_PREFIX + name] = rec_s[:, s_names.index(name)].copy()
+    for name in ps_rec:
+        result[PLANT_PREFIX + name] = rec_ps[:, ps_names.index(name)].copy()
     return result
 
 
