@@ -1,5 +1,6 @@
 //! Serde data model of the FMI 2.0 `fmiModelDescription` (fmi2ModelDescription.xsd
-//! and the schemas it includes), written and parsed as XML with serde-xml-rs.
+//! and the schemas it includes), written and parsed as XML with serde-xml-rs;
+//! the FMI 3.0 one is [`fmi3`], which reuses the parts both versions share.
 //!
 //! Attributes are fields renamed `@name`; child elements are fields named after
 //! the element; an `xs:choice` of type elements (`<Real>`, `<Integer>`, ...) is a
@@ -30,6 +31,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 pub mod float;
+pub mod fmi3;
 pub mod list_attr;
 mod structure;
 mod types;
@@ -179,15 +181,7 @@ impl FmiModelDescription {
     /// Writes the description as an indented XML document starting with
     /// `<?xml version="1.0" encoding="UTF-8"?>`.
     pub fn to_xml(&self) -> Result<String, Error> {
-        let emitter = xml::EmitterConfig::new().perform_indent(true).indent_string("  ");
-        let out = serde_xml_rs::SerdeXml::new().emitter(emitter).to_string(self)?;
-        // xml-rs escapes `\n` and `\r` in attribute values but writes tabs raw, which
-        // a parser normalizes to spaces. Every character of the document outside
-        // markup is inside an attribute value (the model has no text content and
-        // indentation uses spaces), so escaping all tabs is exact.
-        let mut out = out.replace('\t', "&#x9;");
-        out.push('\n');
-        Ok(out)
+        write_document(self)
     }
 
     /// Parses a `modelDescription.xml` document.
@@ -200,6 +194,20 @@ impl FmiModelDescription {
     pub fn variable_index(&self, name: &str) -> Option<u32> {
         self.model_variables.variables.iter().position(|v| v.name == name).map(|i| i as u32 + 1)
     }
+}
+
+/// Writes a data model whose text is all in attributes (FMI 2.0 and 3.0) as an
+/// indented XML document starting with `<?xml version="1.0" encoding="UTF-8"?>`.
+fn write_document<T: Serialize>(model: &T) -> Result<String, Error> {
+    let emitter = xml::EmitterConfig::new().perform_indent(true).indent_string("  ");
+    let out = serde_xml_rs::SerdeXml::new().emitter(emitter).to_string(model)?;
+    // xml-rs escapes `\n` and `\r` in attribute values but writes tabs raw, which
+    // a parser normalizes to spaces. Every character of the document outside
+    // markup is inside an attribute value (the models have no text content and
+    // indentation uses spaces), so escaping all tabs is exact.
+    let mut out = out.replace('\t', "&#x9;");
+    out.push('\n');
+    Ok(out)
 }
 
 /// `<CoSimulation>`: capabilities of the co-simulation interface
