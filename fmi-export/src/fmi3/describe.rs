@@ -1,22 +1,21 @@
-//! The FMI 3.0 modelDescription.xml (fmi3ModelDescription.xsd), written from
-//! the same variable table as the FMI 2.0 one by a small string writer with
-//! XML escaping. What differs from FMI 2.0: typed variable elements
-//! (`<Float64>`, `<Int32>`, `<Boolean>`, `<Enumeration>`) instead of
-//! `<ScalarVariable>`; `instantiationToken` for the GUID; ModelStructure
-//! entries (`<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>`)
-//! refer to value references, not indices; `derivative` names the state's
-//! value reference; the one independent variable `time` is declared
-//! (added where the table has none, with the event indicators' variables:
-//! [`Extras`]); `<EnumerationType>` in TypeDefinitions.
+//! The FMI 3.0 modelDescription.xml (fmi3ModelDescription.xsd), built from
+//! the same variable table as the FMI 2.0 one as the typed data model
+//! [`model_description::fmi3`], which writes the XML. What differs from FMI
+//! 2.0: typed variable elements (`<Float64>`, `<Int32>`, `<Boolean>`,
+//! `<Enumeration>`) instead of `<ScalarVariable>`; `instantiationToken` for
+//! the GUID; ModelStructure entries (`<Output>`, `<ContinuousStateDerivative>`,
+//! `<InitialUnknown>`) refer to value references, not indices; `derivative`
+//! names the state's value reference; the one independent variable `time` is
+//! declared (added where the table has none, with the event indicators'
+//! variables: [`Extras`]); `<EnumerationType>` in TypeDefinitions.
 
 use crate::describe::enumeration_types;
 use crate::logging::CATEGORIES;
 use crate::model::{CoSimulation, FmuModel};
 use crate::units;
-use crate::variables::{Access, Causality, Initial, Variability, Variable};
-use model_description::float;
+use crate::variables::{Access, Causality, Variable};
+use model_description::fmi3 as md;
 use std::collections::BTreeSet;
-use std::fmt::Write;
 
 /// The variables an FMI 3.0 description needs beyond the table: the one
 /// independent variable `time` (FMI 3.0 requires exactly one) where the
@@ -55,287 +54,208 @@ pub fn indicator_name(k: usize) -> String {
     format!("event_indicator_{}", k + 1)
 }
 
-/// An attribute value with XML's special characters escaped (also
-/// whitespace characters that attribute normalisation would fold).
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out += "&amp;",
-            '<' => out += "&lt;",
-            '>' => out += "&gt;",
-            '"' => out += "&quot;",
-            '\'' => out += "&apos;",
-            '\n' => out += "&#10;",
-            '\r' => out += "&#13;",
-            '\t' => out += "&#9;",
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Attributes written in order, skipping `None`.
-struct Attrs(String);
-
-impl Attrs {
-    fn new() -> Self {
-        Attrs(String::new())
-    }
-    fn add(&mut self, name: &str, value: impl AsRef<str>) -> &mut Self {
-        let _ = write!(self.0, " {name}=\"{}\"", escape(value.as_ref()));
-        self
-    }
-    fn opt(&mut self, name: &str, value: Option<impl AsRef<str>>) -> &mut Self {
-        if let Some(v) = value {
-            self.add(name, v);
-        }
-        self
-    }
-}
-
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial_name(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
-    }
-}
-
-fn bool_name(b: bool) -> &'static str {
-    if b {
-        "true"
-    } else {
-        "false"
-    }
-}
-
-/// The capability attributes common to ModelExchange and CoSimulation.
-fn common_capabilities<M: FmuModel>(a: &mut Attrs) {
-    a.add("modelIdentifier", M::MODEL_IDENTIFIER)
-        .add("needsExecutionTool", "false")
-        .add("canBeInstantiatedOnlyOncePerProcess", "false")
-        .add("canGetAndSetFMUState", "true")
-        .add("canSerializeFMUState", "true")
-        .add("providesDirectionalDerivatives", "false")
-        .add("providesAdjointDerivatives", "false")
-        .add("providesPerElementDependencies", "false");
-}
-
 /// A ModelStructure entry: the unknown's value reference and its
 /// dependencies' (ascending, each `dependent`).
-fn unknown<M>(out: &mut String, element: &str, vars: &[Variable<M>], v: &Variable<M>, deps: &[&str]) {
+fn unknown<M>(vars: &[Variable<M>], v: &Variable<M>, deps: &[&str]) -> md::Unknown {
     let mut refs: Vec<u32> =
         deps.iter().filter_map(|n| vars.iter().find(|x| x.name == *n)).map(|x| x.value_reference).collect();
     refs.sort_unstable();
     refs.dedup();
-    let list: Vec<String> = refs.iter().map(u32::to_string).collect();
-    let kinds = vec!["dependent"; refs.len()];
-    let mut a = Attrs::new();
-    a.add("valueReference", v.value_reference.to_string())
-        .add("dependencies", list.join(" "))
-        .add("dependenciesKind", kinds.join(" "));
-    let _ = writeln!(out, "    <{element}{}/>", a.0);
+    md::Unknown {
+        value_reference: v.value_reference,
+        dependencies_kind: Some(vec![md::DependencyKind::Dependent; refs.len()]),
+        dependencies: Some(refs),
+    }
 }
 
-/// The FMI 3.0 modelDescription.xml of the model with this table and token.
-pub fn model_description_xml<M: FmuModel>(vars: &[Variable<M>], token: &str) -> String {
-    let defaults = M::default();
-    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let mut root = Attrs::new();
-    root.add("fmiVersion", "3.0")
-        .add("modelName", M::MODEL_NAME)
-        .add("instantiationToken", token)
-        .add("description", M::DESCRIPTION)
-        .add("generationTool", format!("fmi-export {}", env!("CARGO_PKG_VERSION")))
-        .add("variableNamingConvention", "flat");
-    let _ = writeln!(x, "<fmiModelDescription{}>", root.0);
+/// The variable element of table entry `v`, its start taken from the model's defaults.
+fn variable<M: FmuModel>(vars: &[Variable<M>], v: &Variable<M>, defaults: &M) -> md::Variable {
+    // The attributes every element has, then the type's own.
+    macro_rules! element {
+        ($kind:ident($element:ident { $($field:ident: $value:expr),* $(,)? })) => {
+            md::Variable::$kind(md::$element {
+                name: v.name.into(),
+                value_reference: v.value_reference,
+                description: Some(v.description.into()),
+                causality: Some(v.causality.into()),
+                variability: Some(v.variability),
+                initial: v.initial,
+                $($field: $value,)*
+                ..Default::default()
+            })
+        };
+    }
+    let start = v.has_start();
+    match (&v.access, v.enumeration) {
+        (Access::Integer { get, .. }, Some(e)) => element!(Enumeration(EnumerationVariable {
+            declared_type: e.name.into(),
+            start: start.then(|| get(defaults).into()),
+        })),
+        (Access::Real { get, .. }, _) => element!(Float64(Float64Variable {
+            unit: v.unit.map(Into::into),
+            display_unit: v.display_unit.map(Into::into),
+            min: v.min,
+            max: v.max,
+            start: start.then(|| get(defaults)),
+            derivative: v.derivative_of.and_then(|of| vars.iter().find(|s| s.name == of)).map(|s| s.value_reference),
+        })),
+        (Access::Integer { get, .. }, None) => element!(Int32(Int32Variable {
+            min: v.min.map(|m| m as i32),
+            max: v.max.map(|m| m as i32),
+            start: start.then(|| get(defaults)),
+        })),
+        (Access::Boolean { get, .. }, _) => element!(Boolean(BooleanVariable { start: start.then(|| get(defaults)) })),
+    }
+}
 
-    if M::MODEL_EXCHANGE {
-        let mut a = Attrs::new();
-        common_capabilities::<M>(&mut a);
-        a.add("needsCompletedIntegratorStep", "false").add("providesEvaluateDiscreteStates", "false");
-        let _ = writeln!(x, "  <ModelExchange{}/>", a.0);
+/// A continuous Float64 the description adds to the table's variables.
+fn added_float64(
+    name: String,
+    value_reference: u32,
+    causality: md::Causality,
+    description: String,
+) -> md::Float64Variable {
+    md::Float64Variable {
+        name,
+        value_reference,
+        description: Some(description),
+        causality: Some(causality),
+        variability: Some(md::Variability::Continuous),
+        ..Default::default()
     }
-    let mut a = Attrs::new();
-    common_capabilities::<M>(&mut a);
-    a.add("canHandleVariableCommunicationStepSize", "true");
-    if let CoSimulation::Euler { step } = M::CO_SIMULATION {
-        a.add("fixedInternalStepSize", float::format(step));
-    }
-    a.add("maxOutputDerivativeOrder", "0")
-        .add("providesIntermediateUpdate", "false")
-        .add("mightReturnEarlyFromDoStep", "false")
-        .add("canReturnEarlyAfterIntermediateUpdate", "false")
-        .add("hasEventMode", "false")
-        .add("providesEvaluateDiscreteStates", "false");
-    let _ = writeln!(x, "  <CoSimulation{}/>", a.0);
+}
+
+/// The FMI 3.0 description of the model with this table and token.
+pub fn model_description<M: FmuModel>(vars: &[Variable<M>], token: &str) -> md::FmiModelDescription {
+    let defaults = M::default();
+    let extra = extras::<M>(vars);
+    let time = extra.time.map(|vr| md::Float64Variable {
+        unit: Some("s".into()),
+        ..added_float64(TIME_NAME.into(), vr, md::Causality::Independent, "Simulation time".into())
+    });
+    let indicators = extra.indicators.iter().enumerate().map(|(k, &vr)| md::Float64Variable {
+        initial: Some(md::Initial::Calculated),
+        ..added_float64(
+            indicator_name(k),
+            vr,
+            md::Causality::Local,
+            format!("Event indicator {} (fmi3GetEventIndicators)", k + 1),
+        )
+    });
+    let variables = (time.into_iter().map(md::Variable::Float64))
+        .chain(vars.iter().map(|v| variable(vars, v, &defaults)))
+        .chain(indicators.map(md::Variable::Float64))
+        .collect();
 
     // Units: those the variables name, and "s" for time.
     let mut used: BTreeSet<&str> = vars.iter().filter_map(|v| v.unit).collect();
     used.insert("s");
-    x += "  <UnitDefinitions>\n";
-    for u in units::CATALOGUE.iter().filter(|u| used.contains(u.name)) {
-        let _ = writeln!(x, "    <Unit name=\"{}\">", escape(u.name));
-        let mut b = Attrs::new();
-        for (name, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
-            if e != 0 {
-                b.add(name, e.to_string());
-            }
-        }
-        if [u.kg, u.m, u.s, u.rad].iter().all(|&e| e == 0) {
-            b.add("factor", "1");
-        }
-        let _ = writeln!(x, "      <BaseUnit{}/>", b.0);
-        for &(name, factor) in u.display {
-            let _ = writeln!(x, "      <DisplayUnit name=\"{}\" factor=\"{}\"/>", escape(name), float::format(factor));
-        }
-        x += "    </Unit>\n";
+    let enumerations: Vec<md::TypeDefinition> = enumeration_types(vars)
+        .into_iter()
+        .map(|e| {
+            md::TypeDefinition::EnumerationType(md::EnumerationType {
+                name: e.name.into(),
+                description: Some(e.description.into()),
+                quantity: None,
+                items: e
+                    .items
+                    .iter()
+                    .map(|i| md::Item {
+                        name: i.name.into(),
+                        value: i.value.into(),
+                        description: Some(i.description.into()),
+                    })
+                    .collect(),
+            })
+        })
+        .collect();
+    let experiment = M::default_experiment();
+    md::FmiModelDescription {
+        fmi_version: "3.0".into(),
+        model_name: M::MODEL_NAME.into(),
+        instantiation_token: token.into(),
+        description: Some(M::DESCRIPTION.into()),
+        generation_tool: Some(format!("fmi-export {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("flat".into()),
+        model_exchange: M::MODEL_EXCHANGE.then(|| md::ModelExchange {
+            model_identifier: M::MODEL_IDENTIFIER.into(),
+            needs_execution_tool: Some(false),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_get_and_set_fmu_state: Some(true),
+            can_serialize_fmu_state: Some(true),
+            provides_directional_derivatives: Some(false),
+            provides_adjoint_derivatives: Some(false),
+            provides_per_element_dependencies: Some(false),
+            needs_completed_integrator_step: Some(false),
+            provides_evaluate_discrete_states: Some(false),
+        }),
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: M::MODEL_IDENTIFIER.into(),
+            needs_execution_tool: Some(false),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_get_and_set_fmu_state: Some(true),
+            can_serialize_fmu_state: Some(true),
+            provides_directional_derivatives: Some(false),
+            provides_adjoint_derivatives: Some(false),
+            provides_per_element_dependencies: Some(false),
+            can_handle_variable_communication_step_size: Some(true),
+            fixed_internal_step_size: match M::CO_SIMULATION {
+                CoSimulation::Euler { step } => Some(step),
+                CoSimulation::ModelStep | CoSimulation::Rk4 { .. } => None,
+            },
+            max_output_derivative_order: Some(0),
+            recommended_intermediate_input_smoothness: None,
+            provides_intermediate_update: Some(false),
+            might_return_early_from_do_step: Some(false),
+            can_return_early_after_intermediate_update: Some(false),
+            has_event_mode: Some(false),
+            provides_evaluate_discrete_states: Some(false),
+        }),
+        unit_definitions: Some(md::UnitDefinitions {
+            units: units::CATALOGUE.iter().filter(|u| used.contains(u.name)).map(units::to_unit).collect(),
+        }),
+        type_definitions: (!enumerations.is_empty()).then_some(md::TypeDefinitions { types: enumerations }),
+        log_categories: Some(md::LogCategories {
+            categories: CATEGORIES
+                .iter()
+                .map(|&(name, d)| md::Category { name: name.into(), description: Some(super::translate(d)) })
+                .collect(),
+        }),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(experiment.start_time),
+            stop_time: Some(experiment.stop_time),
+            tolerance: None,
+            step_size: Some(experiment.step_size),
+        }),
+        model_variables: md::ModelVariables { variables },
+        // In the XSD's order: outputs, state derivatives (their order is the
+        // state vector's), initial unknowns, event indicators.
+        model_structure: md::ModelStructure {
+            outputs: (vars.iter().filter(|v| v.causality == Causality::Output))
+                .map(|v| unknown(vars, v, v.depends_on.unwrap_or_default()))
+                .collect(),
+            continuous_state_derivatives: (vars.iter().filter(|v| v.derivative_of.is_some()))
+                .map(|v| unknown(vars, v, v.depends_on.unwrap_or_default()))
+                .collect(),
+            clocked_states: Vec::new(),
+            initial_unknowns: (vars.iter().filter(|v| v.is_initial_unknown()))
+                .map(|v| unknown(vars, v, v.initial_depends_on.unwrap_or_default()))
+                .collect(),
+            event_indicators: (extra.indicators.iter())
+                .map(|&vr| md::Unknown { value_reference: vr, ..Default::default() })
+                .collect(),
+        },
+        ..Default::default()
     }
-    x += "  </UnitDefinitions>\n";
-
-    let enums = enumeration_types(vars);
-    if !enums.is_empty() {
-        x += "  <TypeDefinitions>\n";
-        for e in enums {
-            let _ = writeln!(
-                x,
-                "    <EnumerationType name=\"{}\" description=\"{}\">",
-                escape(e.name),
-                escape(e.description)
-            );
-            for i in e.items {
-                let _ = writeln!(
-                    x,
-                    "      <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
-                    escape(i.name),
-                    i.value,
-                    escape(i.description)
-                );
-            }
-            x += "    </EnumerationType>\n";
-        }
-        x += "  </TypeDefinitions>\n";
-    }
-
-    x += "  <LogCategories>\n";
-    for &(name, d) in CATEGORIES {
-        let _ =
-            writeln!(x, "    <Category name=\"{}\" description=\"{}\"/>", escape(name), escape(&super::translate(d)));
-    }
-    x += "  </LogCategories>\n";
-
-    let e = M::default_experiment();
-    let _ = writeln!(
-        x,
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
-        float::format(e.start_time),
-        float::format(e.stop_time),
-        float::format(e.step_size)
-    );
-
-    x += "  <ModelVariables>\n";
-    let extra = extras::<M>(vars);
-    if let Some(vr) = extra.time {
-        let _ = writeln!(
-            x,
-            "    <Float64 name=\"{TIME_NAME}\" valueReference=\"{vr}\" causality=\"independent\" variability=\"continuous\" unit=\"s\" description=\"Simulation time\"/>"
-        );
-    }
-    for v in vars {
-        let mut a = Attrs::new();
-        a.add("name", v.name)
-            .add("valueReference", v.value_reference.to_string())
-            .add("description", v.description)
-            .add("causality", causality_name(v.causality))
-            .add("variability", variability_name(v.variability))
-            .opt("initial", v.initial.map(initial_name));
-        let start = v.has_start();
-        let element = match (&v.access, v.enumeration) {
-            (Access::Integer { get, .. }, Some(e)) => {
-                a.add("declaredType", e.name).opt("start", start.then(|| get(&defaults).to_string()));
-                "Enumeration"
-            }
-            (Access::Real { get, .. }, _) => {
-                let state_vr =
-                    v.derivative_of.and_then(|of| vars.iter().find(|s| s.name == of)).map(|s| s.value_reference);
-                a.opt("unit", v.unit)
-                    .opt("displayUnit", v.display_unit)
-                    .opt("min", v.min.map(float::format))
-                    .opt("max", v.max.map(float::format))
-                    .opt("start", start.then(|| float::format(get(&defaults))))
-                    .opt("derivative", state_vr.map(|r| r.to_string()));
-                "Float64"
-            }
-            (Access::Integer { get, .. }, None) => {
-                a.opt("min", v.min.map(|m| (m as i32).to_string()))
-                    .opt("max", v.max.map(|m| (m as i32).to_string()))
-                    .opt("start", start.then(|| get(&defaults).to_string()));
-                "Int32"
-            }
-            (Access::Boolean { get, .. }, _) => {
-                a.opt("start", start.then(|| bool_name(get(&defaults))));
-                "Boolean"
-            }
-        };
-        let _ = writeln!(x, "    <{element}{}/>", a.0);
-    }
-    for (k, vr) in extra.indicators.iter().enumerate() {
-        let _ = writeln!(
-            x,
-            "    <Float64 name=\"{}\" valueReference=\"{vr}\" causality=\"local\" variability=\"continuous\" initial=\"calculated\" description=\"Event indicator {} (fmi3GetEventIndicators)\"/>",
-            indicator_name(k),
-            k + 1
-        );
-    }
-    x += "  </ModelVariables>\n";
-
-    // ModelStructure, in the XSD's order: outputs, state derivatives (their
-    // order is the state vector's), initial unknowns.
-    x += "  <ModelStructure>\n";
-    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
-        unknown(&mut x, "Output", vars, v, v.depends_on.unwrap_or_default());
-    }
-    for v in vars.iter().filter(|v| v.derivative_of.is_some()) {
-        unknown(&mut x, "ContinuousStateDerivative", vars, v, v.depends_on.unwrap_or_default());
-    }
-    for v in vars.iter().filter(|v| v.is_initial_unknown()) {
-        unknown(&mut x, "InitialUnknown", vars, v, v.initial_depends_on.unwrap_or_default());
-    }
-    for vr in &extra.indicators {
-        let _ = writeln!(x, "    <EventIndicator valueReference=\"{vr}\"/>");
-    }
-    x += "  </ModelStructure>\n";
-    x += "</fmiModelDescription>\n";
-    x
 }
 
 /// The FMI 3.0 description of `M`, with the GUID of the FMI 2.0 one as
 /// instantiationToken (the binary checks one token for both APIs).
 pub fn xml<M: FmuModel>() -> String {
     let info = M::info();
-    model_description_xml::<M>(info.variables(), &info.guid)
+    model_description::<M>(info.variables(), &info.guid)
+        .to_xml()
+        .unwrap_or_else(|e| panic!("{}: cannot write the FMI 3.0 modelDescription: {e}", M::MODEL_IDENTIFIER))
 }
 
 /// documentation/index.html of the FMI 3.0 FMU: the FMI 2.0 page with the

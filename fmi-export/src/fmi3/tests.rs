@@ -1,6 +1,7 @@
 //! The FMI 3.0 API of the test model, through the real `extern "C"` symbols
 //! `export_fmu!(Decay)` generates, with a recording fmi3LogMessageCallback;
-//! and the FMI 3.0 modelDescription.xml parsed back with an XML parser.
+//! and the FMI 3.0 modelDescription.xml parsed back into the typed model
+//! (and once with the `xml` crate, independent of serde).
 
 use super::types::*;
 use crate::test_model::__fmi2_exports as fmi2;
@@ -407,68 +408,142 @@ fn messages_with_fmi2_names_are_translated() {
 // The FMI 3.0 modelDescription.xml, parsed back.
 // ---------------------------------------------------------------------------
 
-/// An element of the parsed document.
-#[derive(Debug, Clone)]
-struct El {
-    name: String,
-    attrs: Vec<(String, String)>,
-    children: Vec<El>,
-}
-
-impl El {
-    fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
-    }
-    fn child(&self, name: &str) -> Option<&El> {
-        self.children.iter().find(|c| c.name == name)
-    }
-    fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a El> + 'a {
-        self.children.iter().filter(move |c| c.name == name)
-    }
-}
-
-fn parse(xml: &str) -> El {
-    use xml::reader::{EventReader, XmlEvent};
-    let mut stack: Vec<El> = vec![El { name: String::new(), attrs: vec![], children: vec![] }];
-    for event in EventReader::from_str(xml) {
-        match event.expect("well-formed XML") {
-            XmlEvent::StartElement { name, attributes, .. } => stack.push(El {
-                name: name.local_name,
-                attrs: attributes.into_iter().map(|a| (a.name.local_name, a.value)).collect(),
-                children: vec![],
-            }),
-            XmlEvent::EndElement { .. } => {
-                let el = stack.pop().unwrap();
-                stack.last_mut().unwrap().children.push(el);
-            }
-            _ => {}
-        }
-    }
-    stack.pop().unwrap().children.remove(0)
-}
-
-fn list(s: Option<&str>) -> Vec<u32> {
-    s.unwrap_or_default().split_whitespace().map(|x| x.parse().unwrap()).collect()
+/// The table's dependency names as ascending value references.
+fn value_references(table: &[crate::Variable<Decay>], names: Option<&[&str]>) -> Option<Vec<u32>> {
+    let mut refs: Vec<u32> =
+        names.unwrap().iter().map(|n| table.iter().find(|x| x.name == *n).unwrap().value_reference).collect();
+    refs.sort_unstable();
+    Some(refs)
 }
 
 #[test]
 fn model_description_parses_back_to_the_table() {
     use crate::variables::{Access, Causality};
+    use model_description::fmi3 as md;
     let xml = super::describe::xml::<Decay>();
-    let root = parse(&xml);
-    assert_eq!(root.name, "fmiModelDescription");
-    assert_eq!(root.attr("fmiVersion"), Some("3.0"));
-    assert_eq!(root.attr("instantiationToken"), Some(Decay::info().guid.as_str()));
-    assert_eq!(root.attr("modelName"), Some(Decay::MODEL_NAME));
-    assert_eq!(root.attr("description"), Some(Decay::DESCRIPTION));
-    assert!(root.child("ModelExchange").is_none(), "Decay is co-simulation only");
-    let cs = root.child("CoSimulation").unwrap();
-    assert_eq!(cs.attr("modelIdentifier"), Some("Decay"));
-    assert_eq!(cs.attr("hasEventMode"), Some("false"));
-    assert_eq!(cs.attr("canSerializeFMUState"), Some("true"));
-    let order: Vec<&str> = root.children.iter().map(|c| c.name.as_str()).collect();
+    assert!(!xml.contains("fmi2"), "FMI 2.0 names in the FMI 3.0 description");
+    let d = md::FmiModelDescription::from_xml(&xml).expect("the written description parses");
+    assert_eq!(d.fmi_version, "3.0");
+    assert_eq!(d.instantiation_token, Decay::info().guid);
+    assert_eq!(d.model_name, Decay::MODEL_NAME);
+    assert_eq!(d.description.as_deref(), Some(Decay::DESCRIPTION));
+    assert!(d.model_exchange.is_none(), "Decay is co-simulation only");
+    let cs = d.co_simulation.as_ref().unwrap();
+    assert_eq!(cs.model_identifier, "Decay");
+    assert_eq!((cs.has_event_mode, cs.can_serialize_fmu_state), (Some(false), Some(true)));
+    assert_eq!(cs.fixed_internal_step_size, None, "Decay steps itself");
+    let units: Vec<&str> = d.unit_definitions.as_ref().unwrap().units.iter().map(|u| u.name.as_str()).collect();
+    assert_eq!(units, ["1", "s", "m", "m/s", "1/s"], "the units the table names and s, in catalogue order");
+    let [md::TypeDefinition::EnumerationType(mode)] = d.type_definitions.as_ref().unwrap().types.as_slice() else {
+        panic!("{:?}", d.type_definitions)
+    };
+    let items: Vec<(&str, i64)> = mode.items.iter().map(|i| (i.name.as_str(), i.value)).collect();
+    assert_eq!((mode.name.as_str(), items), ("Mode", vec![("slow", 1), ("fast", 3)]));
+    let cats: Vec<&str> = d.log_categories.as_ref().unwrap().categories.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(cats, crate::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
+    let (e, want) = (d.default_experiment.as_ref().unwrap(), Decay::default_experiment());
     assert_eq!(
-        order,
+        (e.start_time, e.stop_time, e.step_size),
+        (Some(want.start_time), Some(want.stop_time), Some(want.step_size))
+    );
+
+    // Every variable of the table once, in table order after the added time,
+    // with its type, attributes and start.
+    let vars = &d.model_variables.variables;
+    let defaults = Decay::default();
+    let table = Decay::info().variables();
+    let md::Variable::Float64(time) = &vars[0] else { panic!("{:?}", vars[0]) };
+    assert_eq!((time.name.as_str(), time.value_reference), ("time", VR_TIME));
+    assert_eq!((time.causality, time.unit.as_deref()), (Some(md::Causality::Independent), Some("s")));
+    assert_eq!(vars.len(), table.len() + 1);
+    for (v, el) in table.iter().zip(&vars[1..]) {
+        assert_eq!((el.name(), el.value_reference()), (v.name, v.value_reference));
+        assert_eq!(el.description(), Some(v.description), "{}", v.name);
+        assert_eq!(el.causality(), Some(v.causality.into()), "{}", v.name);
+        assert_eq!((el.variability(), el.initial()), (Some(v.variability), v.initial), "{}", v.name);
+        let start = v.has_start();
+        match (&v.access, v.enumeration, el) {
+            (Access::Integer { get, .. }, Some(e), md::Variable::Enumeration(x)) => {
+                assert_eq!(x.declared_type, e.name);
+                assert_eq!(x.start, start.then(|| get(&defaults).into()), "{}", v.name);
+            }
+            (Access::Real { get, .. }, None, md::Variable::Float64(x)) => {
+                assert_eq!((x.unit.as_deref(), x.display_unit.as_deref()), (v.unit, v.display_unit), "{}", v.name);
+                assert_eq!((x.min, x.max), (v.min, v.max), "{}", v.name);
+                assert_eq!(x.start.map(f64::to_bits), start.then(|| get(&defaults).to_bits()), "{}", v.name);
+                assert_eq!(x.derivative, None, "Decay has no derivatives");
+            }
+            (Access::Integer { get, .. }, None, md::Variable::Int32(x)) => {
+                assert_eq!(x.start, start.then(|| get(&defaults)), "{}", v.name);
+                assert_eq!((x.min, x.max), (Some(1), Some(100)));
+            }
+            (Access::Boolean { get, .. }, None, md::Variable::Boolean(x)) => {
+                assert_eq!(x.start, start.then(|| get(&defaults)), "{}", v.name);
+            }
+            _ => panic!("{} is written as {el:?}", v.name),
+        }
+    }
+    // ModelStructure: outputs and initial unknowns by value reference, with
+    // the dependencies' value references, each `dependent`.
+    let ms = &d.model_structure;
+    let entries = |list: &[md::Unknown]| -> Vec<(u32, Option<Vec<u32>>)> {
+        for u in list {
+            let n = u.dependencies.as_ref().map_or(0, Vec::len);
+            assert_eq!(u.dependencies_kind, Some(vec![md::DependencyKind::Dependent; n]), "{u:?}");
+        }
+        list.iter().map(|u| (u.value_reference, u.dependencies.clone())).collect()
+    };
+    let outputs = table.iter().filter(|v| v.causality == Causality::Output);
+    let expected: Vec<_> = outputs.map(|v| (v.value_reference, value_references(table, v.depends_on))).collect();
+    assert_eq!(entries(&ms.outputs), expected);
+    assert_eq!(entries(&ms.outputs), [(VR_X, Some(vec![])), (VR_Y, Some(vec![VR_U]))]);
+    let initial = table.iter().filter(|v| v.is_initial_unknown());
+    let expected: Vec<_> =
+        initial.map(|v| (v.value_reference, value_references(table, v.initial_depends_on))).collect();
+    assert_eq!(entries(&ms.initial_unknowns), expected);
+    assert_eq!(entries(&ms.initial_unknowns), [(VR_X, Some(vec![VR_X0])), (VR_Y, Some(vec![VR_X0, 5]))]);
+    assert!(ms.continuous_state_derivatives.is_empty() && ms.event_indicators.is_empty());
+}
+
+/// An element's start tag: nesting depth (0 for the root), name, attributes.
+type StartTag = (usize, String, Vec<(String, String)>);
+
+/// The start tags of `xml`, read by the `xml` crate's parser (not the serde
+/// model), which fails on malformed XML.
+fn start_tags(xml: &str) -> Vec<StartTag> {
+    use xml::reader::{EventReader, XmlEvent};
+    let (mut tags, mut depth) = (Vec::new(), 0);
+    for event in EventReader::from_str(xml) {
+        match event.expect("well-formed XML") {
+            XmlEvent::StartElement { name, attributes, .. } => {
+                let attributes = attributes.into_iter().map(|a| (a.name.local_name, a.value)).collect();
+                tags.push((depth, name.local_name, attributes));
+                depth += 1;
+            }
+            XmlEvent::EndElement { .. } => depth -= 1,
+            _ => {}
+        }
+    }
+    tags
+}
+
+#[test]
+fn another_parser_reads_the_escaped_description_in_schema_order() {
+    // Decay's table with XML's special characters in a description and the token.
+    let tricky = "x < 1 & \"y\" > 'z'\tend";
+    let mut table = Decay::variable_table();
+    table[0].description = tricky;
+    let xml = super::describe::model_description::<Decay>(&table, "{a&b<c>\"d\"}").to_xml().unwrap();
+    let tags = start_tags(&xml);
+    let attr = |tag: &StartTag, name: &str| tag.2.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone());
+    assert_eq!(tags[0].1, "fmiModelDescription");
+    assert_eq!(attr(&tags[0], "instantiationToken").as_deref(), Some("{a&b<c>\"d\"}"));
+    let a = tags.iter().find(|t| attr(t, "name").as_deref() == Some("a")).unwrap();
+    assert_eq!((a.1.as_str(), attr(a, "description").as_deref()), ("Float64", Some(tricky)));
+    // The root's children in the XSD's order.
+    let children: Vec<&str> = tags.iter().filter(|t| t.0 == 1).map(|t| t.1.as_str()).collect();
+    assert_eq!(
+        children,
         [
             "CoSimulation",
             "UnitDefinitions",
@@ -479,93 +554,7 @@ fn model_description_parses_back_to_the_table() {
             "ModelStructure"
         ]
     );
-    let mode = root.child("TypeDefinitions").unwrap().child("EnumerationType").unwrap();
-    let items: Vec<(&str, &str)> =
-        mode.all("Item").map(|i| (i.attr("name").unwrap(), i.attr("value").unwrap())).collect();
-    assert_eq!((mode.attr("name"), items), (Some("Mode"), vec![("slow", "1"), ("fast", "3")]));
-    let cats: Vec<&str> =
-        root.child("LogCategories").unwrap().all("Category").map(|c| c.attr("name").unwrap()).collect();
-    assert_eq!(cats, crate::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
-    assert!(!xml.contains("fmi2"), "FMI 2.0 names in the FMI 3.0 description");
-
-    // Every variable of the table once, with its type, attributes and start.
-    let vars = root.child("ModelVariables").unwrap();
-    let defaults = Decay::default();
-    let table = Decay::info().variables();
-    let time = vars.children.first().unwrap();
-    assert_eq!(
-        (time.name.as_str(), time.attr("name"), time.attr("causality")),
-        ("Float64", Some("time"), Some("independent"))
-    );
-    assert_eq!(time.attr("valueReference"), Some("9"));
-    assert_eq!(vars.children.len(), table.len() + 1);
-    for (v, el) in table.iter().zip(&vars.children[1..]) {
-        assert_eq!(el.attr("name"), Some(v.name));
-        assert_eq!(el.attr("valueReference"), Some(v.value_reference.to_string().as_str()));
-        assert_eq!(el.attr("description"), Some(v.description));
-        let causality = format!("{:?}", v.causality);
-        assert!(el.attr("causality").unwrap().eq_ignore_ascii_case(&causality), "{}", v.name);
-        assert!(el.attr("variability").unwrap().eq_ignore_ascii_case(&format!("{:?}", v.variability)));
-        assert_eq!(el.attr("initial").is_some(), v.initial.is_some(), "{}", v.name);
-        let start = el.attr("start");
-        assert_eq!(start.is_some(), v.has_start(), "{}", v.name);
-        match (&v.access, v.enumeration) {
-            (Access::Integer { get, .. }, Some(e)) => {
-                assert_eq!(el.name, "Enumeration");
-                assert_eq!(el.attr("declaredType"), Some(e.name));
-                assert_eq!(start.map(|s| s.parse::<i32>().unwrap()), Some(get(&defaults)));
-            }
-            (Access::Real { get, .. }, _) => {
-                assert_eq!(el.name, "Float64");
-                assert_eq!(el.attr("unit"), v.unit);
-                if let Some(s) = start {
-                    assert_eq!(s.parse::<f64>().unwrap().to_bits(), get(&defaults).to_bits(), "{}", v.name);
-                }
-                assert_eq!(el.attr("min").map(|m| m.parse::<f64>().unwrap()), v.min);
-            }
-            (Access::Integer { get, .. }, None) => {
-                assert_eq!(el.name, "Int32");
-                assert_eq!(start.map(|s| s.parse::<i32>().unwrap()), Some(get(&defaults)));
-                assert_eq!(el.attr("max"), Some("100"));
-            }
-            (Access::Boolean { get, .. }, _) => {
-                assert_eq!(el.name, "Boolean");
-                assert_eq!(start, Some(if get(&defaults) { "true" } else { "false" }));
-            }
-        }
-    }
-    // ModelStructure: outputs and initial unknowns by value reference, with
-    // the dependencies' value references.
-    let ms = root.child("ModelStructure").unwrap();
-    let outputs: Vec<(u32, Vec<u32>)> =
-        ms.all("Output").map(|o| (list(o.attr("valueReference"))[0], list(o.attr("dependencies")))).collect();
-    let expected: Vec<(u32, Vec<u32>)> = table
-        .iter()
-        .filter(|v| v.causality == Causality::Output)
-        .map(|v| {
-            let mut d: Vec<u32> = v
-                .depends_on
-                .unwrap()
-                .iter()
-                .map(|n| table.iter().find(|x| x.name == *n).unwrap().value_reference)
-                .collect();
-            d.sort();
-            (v.value_reference, d)
-        })
-        .collect();
-    assert_eq!(outputs, expected);
-    assert_eq!(outputs, vec![(VR_X, vec![]), (VR_Y, vec![VR_U])]);
-    let init: Vec<(u32, Vec<u32>)> =
-        ms.all("InitialUnknown").map(|o| (list(o.attr("valueReference"))[0], list(o.attr("dependencies")))).collect();
-    assert_eq!(init, vec![(VR_X, vec![VR_X0]), (VR_Y, vec![VR_X0, 5])]);
-    assert_eq!(ms.all("ContinuousStateDerivative").count(), 0);
-}
-
-#[test]
-fn attribute_values_are_escaped() {
-    assert_eq!(super::describe::escape("a<b & \"c\"\n'd'>"), "a&lt;b &amp; &quot;c&quot;&#10;&apos;d&apos;&gt;");
-    let el = parse(&format!("<x a=\"{}\"/>", super::describe::escape("1 < 2 & \"q\"\n")));
-    assert_eq!(el.attr("a"), Some("1 < 2 & \"q\"\n"));
+    assert!(tags.iter().any(|t| t.1 == "EnumerationType") && tags.iter().any(|t| t.1 == "Output"));
 }
 
 #[test]
