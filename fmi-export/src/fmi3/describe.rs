@@ -9,11 +9,11 @@
 //! declared (added where the table has none, with the event indicators'
 //! variables: [`Extras`]); `<EnumerationType>` in TypeDefinitions.
 
-use crate::describe::enumeration_types;
-use crate::logging::CATEGORIES;
-use crate::model::{CoSimulation, FmuModel};
-use crate::units;
-use crate::variables::{Access, Causality, Variable};
+use crate::core::logging::CATEGORIES;
+use crate::core::model::{CoSimulation, FmuModel};
+use crate::core::table::enumeration_types;
+use crate::core::units;
+use crate::core::variables::{Access, Causality, Initial, Variability, Variable};
 use model_description::fmi3 as md;
 use std::collections::BTreeSet;
 
@@ -54,6 +54,59 @@ pub fn indicator_name(k: usize) -> String {
     format!("event_indicator_{}", k + 1)
 }
 
+/// The data model's form of the table's causality, variability and initial.
+fn causality(c: Causality) -> md::Causality {
+    match c {
+        Causality::Parameter => md::Causality::Parameter,
+        Causality::CalculatedParameter => md::Causality::CalculatedParameter,
+        Causality::Input => md::Causality::Input,
+        Causality::Output => md::Causality::Output,
+        Causality::Local => md::Causality::Local,
+        Causality::Independent => md::Causality::Independent,
+    }
+}
+
+fn variability(v: Variability) -> md::Variability {
+    match v {
+        Variability::Constant => md::Variability::Constant,
+        Variability::Fixed => md::Variability::Fixed,
+        Variability::Tunable => md::Variability::Tunable,
+        Variability::Discrete => md::Variability::Discrete,
+        Variability::Continuous => md::Variability::Continuous,
+    }
+}
+
+fn initial(i: Initial) -> md::Initial {
+    match i {
+        Initial::Exact => md::Initial::Exact,
+        Initial::Approx => md::Initial::Approx,
+        Initial::Calculated => md::Initial::Calculated,
+    }
+}
+
+/// The data model's form of a unit (FMI 3.0 units are FMI 2.0's).
+fn to_unit(spec: &units::UnitSpec) -> md::Unit {
+    let nz = |e: i32| if e == 0 { None } else { Some(e) };
+    let exps = [spec.kg, spec.m, spec.s, spec.rad];
+    md::Unit {
+        name: spec.name.to_string(),
+        base_unit: Some(md::BaseUnit {
+            kg: nz(spec.kg),
+            m: nz(spec.m),
+            s: nz(spec.s),
+            rad: nz(spec.rad),
+            // A dimensionless "1" still needs a BaseUnit, with factor 1.
+            factor: if exps.iter().all(|&e| e == 0) { Some(1.0) } else { None },
+            ..Default::default()
+        }),
+        display_units: spec
+            .display
+            .iter()
+            .map(|&(name, factor)| md::DisplayUnit { name: name.to_string(), factor: Some(factor), offset: None })
+            .collect(),
+    }
+}
+
 /// A ModelStructure entry: the unknown's value reference and its
 /// dependencies' (ascending, each `dependent`).
 fn unknown<M>(vars: &[Variable<M>], v: &Variable<M>, deps: &[&str]) -> md::Unknown {
@@ -77,9 +130,9 @@ fn variable<M: FmuModel>(vars: &[Variable<M>], v: &Variable<M>, defaults: &M) ->
                 name: v.name.into(),
                 value_reference: v.value_reference,
                 description: Some(v.description.into()),
-                causality: Some(v.causality.into()),
-                variability: Some(v.variability),
-                initial: v.initial,
+                causality: Some(causality(v.causality)),
+                variability: Some(variability(v.variability)),
+                initial: v.initial.map(initial),
                 $($field: $value,)*
                 ..Default::default()
             })
@@ -212,13 +265,13 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], token: &str) -> md::
             provides_evaluate_discrete_states: Some(false),
         }),
         unit_definitions: Some(md::UnitDefinitions {
-            units: units::CATALOGUE.iter().filter(|u| used.contains(u.name)).map(units::to_unit).collect(),
+            units: units::CATALOGUE.iter().filter(|u| used.contains(u.name)).map(to_unit).collect(),
         }),
         type_definitions: (!enumerations.is_empty()).then_some(md::TypeDefinitions { types: enumerations }),
         log_categories: Some(md::LogCategories {
             categories: CATEGORIES
                 .iter()
-                .map(|&(name, d)| md::Category { name: name.into(), description: Some(super::translate(d)) })
+                .map(|&(name, d)| md::Category { name: name.into(), description: Some(d.into()) })
                 .collect(),
         }),
         default_experiment: Some(md::DefaultExperiment {
@@ -258,30 +311,21 @@ pub fn xml<M: FmuModel>() -> String {
         .unwrap_or_else(|e| panic!("{}: cannot write the FMI 3.0 modelDescription: {e}", M::MODEL_IDENTIFIER))
 }
 
-/// documentation/index.html of the FMI 3.0 FMU: the FMI 2.0 page with the
-/// FMI 3.0 interfaces, token and binary folder.
+/// documentation/index.html of the FMI 3.0 FMU.
 pub fn documentation_html<M: FmuModel>() -> String {
-    let page = crate::describe::documentation_html::<M>();
     let interfaces = if M::MODEL_EXCHANGE { "Co-Simulation and Model Exchange" } else { "Co-Simulation" };
     let id = M::MODEL_IDENTIFIER;
-    let note = format!(
+    let interface = format!(
         "<p>FMI 3.0 {interfaces}, instantiationToken <code>{guid}</code>. Binaries: \
          <code>binaries/x86_64-linux/{id}.so</code> (the same library also exports the FMI 2.0 API). \
          Enumerations are read and written with fmi3GetInt64/fmi3SetInt64, Integers with \
          fmi3GetInt32/fmi3SetInt32, Reals with fmi3GetFloat64/fmi3SetFloat64.</p>",
         guid = M::info().guid
     );
-    // The FMI 2.0 page's first paragraph names its interface, GUID and binary folder.
-    match page.find("<p>FMI 2.0").and_then(|a| page[a..].find("</p>").map(|b| (a, a + b + 4))) {
-        Some((a, b)) => format!("{}{note}{}", &page[..a], &page[b..]),
-        None => page,
-    }
+    crate::files::documentation_html::<M>(&interface, "Set and read with fmi3SetInt64/fmi3GetInt64.")
 }
 
 /// Write the FMI 3.0 modelDescription.xml, documentation and parameter sets into `dir`.
 pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
-    crate::describe::write_files::<M>(dir)?;
-    std::fs::write(dir.join("modelDescription.xml"), xml::<M>())?;
-    std::fs::write(dir.join("documentation/index.html"), documentation_html::<M>())?;
-    Ok(())
+    crate::files::write_files::<M>(dir, &xml::<M>(), &documentation_html::<M>())
 }

@@ -246,17 +246,3 @@ pub enum Causality {
     /// `independent`.
     Independent,
 }
-
-impl From<crate::Causality> for Causality {
-    /// The same causality in FMI 3.0.
-    fn from(c: crate::Causality) -> Self {
-        match c {
-            crate::Causality::Parameter => Causality::Parameter,
-            crate::Causality::CalculatedParameter => Causality::CalculatedParameter,
-            crate::Causality::Input => Causality::Input,
-            crate::Causality::Output => Causality::Output,
-            crate::Causality::Local => Causality::Local,
-            crate::Causality::Independent => Causality::Independent,
-        }
-    }
-}

@@ -3,11 +3,13 @@
 //! and the FMI 3.0 modelDescription.xml parsed back into the typed model
 //! (and once with the `xml` crate, independent of serde).
 
-use super::types::*;
-use crate::test_model::__fmi2_exports as fmi2;
-use crate::test_model::__fmi3_exports::*;
-use crate::test_model::Decay;
-use crate::FmuModel;
+mod common;
+
+use common::test_model::__fmi2_exports as fmi2;
+use common::test_model::__fmi3_exports::*;
+use common::test_model::Decay;
+use fmi_export::fmi3::types::*;
+use fmi_export::FmuModel;
 use std::ffi::{c_char, CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
@@ -279,8 +281,8 @@ fn integers_enumerations_and_booleans_go_through_their_fmi3_types() {
 fn do_step_equals_fmi2_bit_for_bit_and_reports_its_outputs_and_time() {
     let h = H::ready();
     let guid = token();
-    let fns = crate::types::fmi2CallbackFunctions {
-        logger: crate::ffi_tests::test_logger(),
+    let fns = fmi_export::fmi2::types::fmi2CallbackFunctions {
+        logger: common::test_logger(),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
@@ -395,21 +397,12 @@ fn unsupported_functions_return_an_error_saying_why() {
     assert!(c.is_null() && log.lock().unwrap()[0].2.contains("Scheduled Execution"));
 }
 
-#[test]
-fn messages_with_fmi2_names_are_translated() {
-    assert_eq!(super::translate("fmi2SetReal: 'u' = NaN"), "fmi3SetFloat64: 'u' = NaN");
-    assert_eq!(super::translate("fmi2GetFMUstate: x"), "fmi3GetFMUState: x");
-    assert_eq!(super::translate("fmi2DeSerializeFMUstate: x"), "fmi3DeserializeFMUState: x");
-    assert_eq!(super::translate("returns fmi2Error"), "returns fmi3Error");
-    assert_eq!(super::translate("(instance is in state StepComplete)"), "(instance is in state StepMode)");
-}
-
 // ---------------------------------------------------------------------------
 // The FMI 3.0 modelDescription.xml, parsed back.
 // ---------------------------------------------------------------------------
 
 /// The table's dependency names as ascending value references.
-fn value_references(table: &[crate::Variable<Decay>], names: Option<&[&str]>) -> Option<Vec<u32>> {
+fn value_references(table: &[fmi_export::Variable<Decay>], names: Option<&[&str]>) -> Option<Vec<u32>> {
     let mut refs: Vec<u32> =
         names.unwrap().iter().map(|n| table.iter().find(|x| x.name == *n).unwrap().value_reference).collect();
     refs.sort_unstable();
@@ -418,9 +411,9 @@ fn value_references(table: &[crate::Variable<Decay>], names: Option<&[&str]>) ->
 
 #[test]
 fn model_description_parses_back_to_the_table() {
-    use crate::variables::{Access, Causality};
+    use fmi_export::core::variables::{Access, Causality};
     use model_description::fmi3 as md;
-    let xml = super::describe::xml::<Decay>();
+    let xml = fmi_export::fmi3::describe::xml::<Decay>();
     assert!(!xml.contains("fmi2"), "FMI 2.0 names in the FMI 3.0 description");
     let d = md::FmiModelDescription::from_xml(&xml).expect("the written description parses");
     assert_eq!(d.fmi_version, "3.0");
@@ -440,7 +433,7 @@ fn model_description_parses_back_to_the_table() {
     let items: Vec<(&str, i64)> = mode.items.iter().map(|i| (i.name.as_str(), i.value)).collect();
     assert_eq!((mode.name.as_str(), items), ("Mode", vec![("slow", 1), ("fast", 3)]));
     let cats: Vec<&str> = d.log_categories.as_ref().unwrap().categories.iter().map(|c| c.name.as_str()).collect();
-    assert_eq!(cats, crate::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
+    assert_eq!(cats, fmi_export::core::logging::CATEGORIES.iter().map(|c| c.0).collect::<Vec<_>>());
     let (e, want) = (d.default_experiment.as_ref().unwrap(), Decay::default_experiment());
     assert_eq!(
         (e.start_time, e.stop_time, e.step_size),
@@ -459,8 +452,11 @@ fn model_description_parses_back_to_the_table() {
     for (v, el) in table.iter().zip(&vars[1..]) {
         assert_eq!((el.name(), el.value_reference()), (v.name, v.value_reference));
         assert_eq!(el.description(), Some(v.description), "{}", v.name);
-        assert_eq!(el.causality(), Some(v.causality.into()), "{}", v.name);
-        assert_eq!((el.variability(), el.initial()), (Some(v.variability), v.initial), "{}", v.name);
+        // The data model's enums and the table's have the same variant names.
+        let names = |x: &dyn std::fmt::Debug| format!("{x:?}");
+        assert_eq!(names(&el.causality().unwrap()), names(&v.causality), "{}", v.name);
+        assert_eq!(names(&el.variability().unwrap()), names(&v.variability), "{}", v.name);
+        assert_eq!(el.initial().map(|i| names(&i)), v.initial.map(|i| names(&i)), "{}", v.name);
         let start = v.has_start();
         match (&v.access, v.enumeration, el) {
             (Access::Integer { get, .. }, Some(e), md::Variable::Enumeration(x)) => {
@@ -533,7 +529,7 @@ fn another_parser_reads_the_escaped_description_in_schema_order() {
     let tricky = "x < 1 & \"y\" > 'z'\tend";
     let mut table = Decay::variable_table();
     table[0].description = tricky;
-    let xml = super::describe::model_description::<Decay>(&table, "{a&b<c>\"d\"}").to_xml().unwrap();
+    let xml = fmi_export::fmi3::describe::model_description::<Decay>(&table, "{a&b<c>\"d\"}").to_xml().unwrap();
     let tags = start_tags(&xml);
     let attr = |tag: &StartTag, name: &str| tag.2.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone());
     assert_eq!(tags[0].1, "fmiModelDescription");
@@ -573,7 +569,7 @@ fn setting_debug_logging_accepts_known_categories_only() {
 
 #[test]
 fn documentation_names_the_fmi3_interfaces_token_and_folder() {
-    let page = super::describe::documentation_html::<Decay>();
+    let page = fmi_export::fmi3::describe::documentation_html::<Decay>();
     assert!(page.contains("FMI 3.0 Co-Simulation, instantiationToken"), "{page}");
     assert!(page.contains(&Decay::info().guid) && page.contains("binaries/x86_64-linux/Decay.so"));
     assert!(!page.contains("binaries/linux64"), "the FMI 2.0 paragraph is replaced");
