@@ -23,6 +23,7 @@
 
 pub mod core;
 pub mod describe;
+pub mod description;
 pub mod files;
 pub mod fmi2;
 pub mod fmi3;

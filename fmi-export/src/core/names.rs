@@ -38,3 +38,34 @@ pub struct Names {
     /// The standard's name of a state, as messages show it.
     pub state: fn(MachineState) -> &'static str,
 }
+
+impl Names {
+    /// Every call name a message may carry (not the FMU-state argument's).
+    pub fn calls(&self) -> [&'static str; 23] {
+        [
+            self.set_debug_logging,
+            self.setup_experiment,
+            self.enter_initialization_mode,
+            self.exit_initialization_mode,
+            self.terminate,
+            self.reset,
+            self.do_step,
+            self.get_real,
+            self.get_integer,
+            self.get_boolean,
+            self.set_real,
+            self.set_integer,
+            self.set_boolean,
+            self.set_time,
+            self.set_continuous_states,
+            self.get_continuous_states,
+            self.get_nominals_of_continuous_states,
+            self.get_derivatives,
+            self.get_event_indicators,
+            self.enter_event_mode,
+            self.new_discrete_states,
+            self.enter_continuous_time_mode,
+            self.completed_integrator_step,
+        ]
+    }
+}

@@ -186,6 +186,14 @@ mod tests {
         assert_eq!(ours, standard);
     }
 
+    /// The names the core's messages carry for FMI 2.0 are functions of the list.
+    #[test]
+    fn every_name_of_the_messages_is_a_function_of_the_list() {
+        for name in crate::fmi2::NAMES.calls() {
+            assert!(super::FUNCTION_NAMES.contains(&name), "{name} is no FMI 2.0 function");
+        }
+    }
+
     #[test]
     fn the_table_of_the_test_model_is_its_symbols() {
         let api = crate::fmi2_api!(crate::test_model::__fmi2_exports);

@@ -6,32 +6,10 @@ use crate::core::logging::CATEGORIES;
 use crate::core::model::FmuModel;
 use crate::core::table::enumeration_types;
 use crate::core::units;
-use crate::core::variables::{Access, Causality, Initial, Variability, Variable};
+use crate::core::variables::{Access, Causality, Variable};
+use crate::description::{initial, to_unit, variability};
 use model_description as md;
 use std::collections::BTreeSet;
-
-/// The model-description form of a unit.
-fn to_unit(spec: &units::UnitSpec) -> md::Unit {
-    let nz = |e: i32| if e == 0 { None } else { Some(e) };
-    let exps = [spec.kg, spec.m, spec.s, spec.rad];
-    md::Unit {
-        name: spec.name.to_string(),
-        base_unit: Some(md::BaseUnit {
-            kg: nz(spec.kg),
-            m: nz(spec.m),
-            s: nz(spec.s),
-            rad: nz(spec.rad),
-            // A dimensionless "1" still needs a BaseUnit, with factor 1.
-            factor: if exps.iter().all(|&e| e == 0) { Some(1.0) } else { None },
-            ..Default::default()
-        }),
-        display_units: spec
-            .display
-            .iter()
-            .map(|&(name, factor)| md::DisplayUnit { name: name.to_string(), factor: Some(factor), offset: None })
-            .collect(),
-    }
-}
 
 /// The data model's form of the table's causality, variability and initial.
 fn causality(c: Causality) -> md::Causality {
@@ -42,24 +20,6 @@ fn causality(c: Causality) -> md::Causality {
         Causality::Output => md::Causality::Output,
         Causality::Local => md::Causality::Local,
         Causality::Independent => md::Causality::Independent,
-    }
-}
-
-fn variability(v: Variability) -> md::Variability {
-    match v {
-        Variability::Constant => md::Variability::Constant,
-        Variability::Fixed => md::Variability::Fixed,
-        Variability::Tunable => md::Variability::Tunable,
-        Variability::Discrete => md::Variability::Discrete,
-        Variability::Continuous => md::Variability::Continuous,
-    }
-}
-
-fn initial(i: Initial) -> md::Initial {
-    match i {
-        Initial::Exact => md::Initial::Exact,
-        Initial::Approx => md::Initial::Approx,
-        Initial::Calculated => md::Initial::Calculated,
     }
 }
 
@@ -346,7 +306,7 @@ mod tests {
         assert!(e.contains("independent variable 'time' has a setter"), "{e}");
         let mut vars = with_reference_kinds();
         let i = vars.iter().position(|v| v.name == "z").unwrap();
-        vars[i].initial = Some(Initial::Calculated);
+        vars[i].initial = Some(crate::core::variables::Initial::Calculated);
         let e = validate_table(&vars).unwrap_err();
         assert!(e.contains("'z' is a Output with a setter"), "{e}");
     }

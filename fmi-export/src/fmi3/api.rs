@@ -275,6 +275,14 @@ macro_rules! fmi3_api {
 
 #[cfg(test)]
 mod tests {
+    /// The names the core's messages carry for FMI 3.0 are functions of the list.
+    #[test]
+    fn fmi3_every_name_of_the_messages_is_a_function_of_the_list() {
+        for name in crate::fmi3::names::NAMES.calls() {
+            assert!(super::FUNCTIONS.iter().any(|f| f.name == name), "{name} is no FMI 3.0 function");
+        }
+    }
+
     #[test]
     fn the_table_of_the_test_model_is_its_symbols() {
         let api = crate::fmi3_api!(crate::test_model::__fmi3_exports);

@@ -13,7 +13,8 @@ use crate::core::logging::CATEGORIES;
 use crate::core::model::{CoSimulation, FmuModel};
 use crate::core::table::enumeration_types;
 use crate::core::units;
-use crate::core::variables::{Access, Causality, Initial, Variability, Variable};
+use crate::core::variables::{Access, Causality, Variable};
+use crate::description::{initial, to_unit, variability};
 use model_description::fmi3 as md;
 use std::collections::BTreeSet;
 
@@ -63,47 +64,6 @@ fn causality(c: Causality) -> md::Causality {
         Causality::Output => md::Causality::Output,
         Causality::Local => md::Causality::Local,
         Causality::Independent => md::Causality::Independent,
-    }
-}
-
-fn variability(v: Variability) -> md::Variability {
-    match v {
-        Variability::Constant => md::Variability::Constant,
-        Variability::Fixed => md::Variability::Fixed,
-        Variability::Tunable => md::Variability::Tunable,
-        Variability::Discrete => md::Variability::Discrete,
-        Variability::Continuous => md::Variability::Continuous,
-    }
-}
-
-fn initial(i: Initial) -> md::Initial {
-    match i {
-        Initial::Exact => md::Initial::Exact,
-        Initial::Approx => md::Initial::Approx,
-        Initial::Calculated => md::Initial::Calculated,
-    }
-}
-
-/// The data model's form of a unit (FMI 3.0 units are FMI 2.0's).
-fn to_unit(spec: &units::UnitSpec) -> md::Unit {
-    let nz = |e: i32| if e == 0 { None } else { Some(e) };
-    let exps = [spec.kg, spec.m, spec.s, spec.rad];
-    md::Unit {
-        name: spec.name.to_string(),
-        base_unit: Some(md::BaseUnit {
-            kg: nz(spec.kg),
-            m: nz(spec.m),
-            s: nz(spec.s),
-            rad: nz(spec.rad),
-            // A dimensionless "1" still needs a BaseUnit, with factor 1.
-            factor: if exps.iter().all(|&e| e == 0) { Some(1.0) } else { None },
-            ..Default::default()
-        }),
-        display_units: spec
-            .display
-            .iter()
-            .map(|&(name, factor)| md::DisplayUnit { name: name.to_string(), factor: Some(factor), offset: None })
-            .collect(),
     }
 }
 

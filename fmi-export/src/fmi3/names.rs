@@ -49,15 +49,3 @@ fn state_name(state: MachineState) -> &'static str {
         MachineState::ContinuousTimeMode => "ContinuousTimeMode",
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::NAMES;
-
-    #[test]
-    fn every_name_is_a_function_of_the_fmi3_api() {
-        for name in crate::fmi2::tests::call_names(&NAMES) {
-            assert!(crate::fmi3::api::FUNCTIONS.iter().any(|f| f.name == name), "{name} is no FMI 3.0 function");
-        }
-    }
-}
