@@ -138,6 +138,8 @@ const INITIAL_CONDITIONS: [&str; 6] = ["v_0", "alpha_0", "omega_z1_0", "theta_0"
 /// The optional fin servo: its parameters and its output (after the eight of eq. (1)).
 const SERVO_PARAMETERS: [&str; 2] = ["tau_delta", "delta_rate_max"];
 const SERVO_OUTPUT: &str = "delta_applied";
+/// The water current's inputs (issue 16), m/s, default 0.
+const CURRENT_INPUTS: [&str; 2] = ["u_current", "w_current"];
 
 // ---------------------------------------------------------------------------
 // The reference: eq. (1), integrated here.
@@ -433,7 +435,9 @@ fn model_description_as_parsed_by_the_fmi_crate() {
         assert_eq!(sv.variability.unwrap_or_default(), variability, "{name}: variability");
         assert!(matches!(sv.elem, ScalarVariableElement::Real(_)), "{name} must be Real");
     };
-    expect("delta_e", Causality::Input, Variability::Continuous);
+    for name in std::iter::once(&"delta_e").chain(&CURRENT_INPUTS) {
+        expect(name, Causality::Input, Variability::Continuous);
+    }
     for name in OUTPUTS.iter().chain(&[SERVO_OUTPUT]) {
         expect(name, Causality::Output, Variability::Continuous);
     }
@@ -448,7 +452,8 @@ fn model_description_as_parsed_by_the_fmi_crate() {
     }
     assert_eq!(
         md.num_variables(),
-        1 + OUTPUTS.len()
+        1 + CURRENT_INPUTS.len()
+            + OUTPUTS.len()
             + 1
             + COEFFICIENT_NAMES.len()
             + 1
