@@ -1,20 +1,32 @@
-//! What the reference model knows about an FMU, read from the
-//! modelDescription.xml it ships — with a generic XML reader (xml-rs events)
-//! by the element and attribute names of fmi2ModelDescription.xsd, not
-//! through the data model or the variable tables that wrote the file, so a
-//! fact the description gets wrong shows up as a disagreement with the
-//! binary.
+//! What the drivers know about an FMU, read from the modelDescription.xml
+//! it ships, FMI 2.0 or FMI 3.0 — with a generic XML reader (xml-rs events)
+//! by the element and attribute names of fmi2ModelDescription.xsd and
+//! fmi3ModelDescription.xsd, not through the data model or the variable
+//! tables that wrote the file, so a fact the description gets wrong shows up
+//! as a disagreement with the binary.
 //!
-//! Only what the hardening tests need is read: the GUID, the
-//! `<CoSimulation>` capability flags, the log categories, the type
-//! definitions' ranges and enumeration items, and each ScalarVariable's value
-//! reference, type, causality, variability, initial, range and start.
+//! Only what the hardening tests need is read: the GUID (FMI 3.0: the
+//! instantiationToken), the interfaces' capability flags, the log
+//! categories, the type definitions' ranges and enumeration items, each
+//! variable's value reference, type, causality, variability, initial, range
+//! and start, the continuous states and their derivatives, and the number of
+//! event indicators. Both versions give the same [`Description`].
 
 use std::collections::BTreeMap;
 use xml::reader::{EventReader, XmlEvent};
 
-/// The base type of a variable, as the C API accesses it (an Enumeration is
-/// read and written with fmi2Get/SetInteger, FMI 2.0 section 2.2.7).
+/// The version of the standard a description is written for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FmiVersion {
+    #[default]
+    V2,
+    V3,
+}
+
+/// The base type of a variable, as the C API accesses it. FMI 2.0: an
+/// Enumeration is read and written with fmi2Get/SetInteger (section 2.2.7);
+/// FMI 3.0: Float64 is Real, Int32 and Enumeration are Integer (an
+/// Enumeration, with its items, through fmi3Get/SetInt64).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
     Real,
@@ -23,7 +35,7 @@ pub enum VarType {
     String,
 }
 
-/// `causality` (FMI 2.0 section 2.2.7; default "local").
+/// `causality` (FMI 2.0 section 2.2.7, FMI 3.0 section 2.4.7; default "local").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
     Parameter,
@@ -34,7 +46,8 @@ pub enum Causality {
     Independent,
 }
 
-/// `variability` (default "continuous").
+/// `variability` (default FMI 2.0: "continuous"; FMI 3.0: "continuous" for
+/// Float64, "discrete" otherwise).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
     Constant,
@@ -44,7 +57,7 @@ pub enum Variability {
     Continuous,
 }
 
-/// `initial` (no default: section 2.2.7 derives it; see `reference::effective_initial`).
+/// `initial` (no default: the standard derives it; see `reference::effective_initial`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Initial {
     Exact,
@@ -52,7 +65,7 @@ pub enum Initial {
     Calculated,
 }
 
-/// One `<ScalarVariable>`, its declaredType resolved.
+/// One variable, its declaredType resolved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescribedVariable {
     pub name: String,
@@ -69,8 +82,10 @@ pub struct DescribedVariable {
     pub items: Option<Vec<i32>>,
     /// `start` (Boolean: 1 for true, 0 for false).
     pub start: Option<f64>,
-    /// A Real's `derivative` attribute: the 1-based index (in ModelVariables)
-    /// of the state this variable is the derivative of.
+    /// A Real's `derivative` attribute, resolved: the index (in
+    /// [`Description::variables`]) of the state this variable is the
+    /// derivative of (FMI 2.0 writes the 1-based index, FMI 3.0 the value
+    /// reference).
     pub derivative: Option<usize>,
 }
 
@@ -85,12 +100,15 @@ pub struct CoSimulationCaps {
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
+    /// FMI 3.0 `hasEventMode` (FMI 2.0: false).
+    pub has_event_mode: bool,
 }
 
 /// The `<ModelExchange>` element's capability flags (xsd defaults: false).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ModelExchangeCaps {
     pub model_identifier: String,
+    /// FMI 2.0 `completedIntegratorStepNotNeeded`; FMI 3.0: not `needsCompletedIntegratorStep`.
     pub completed_integrator_step_not_needed: bool,
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
@@ -100,18 +118,21 @@ pub struct ModelExchangeCaps {
 /// The facts of one modelDescription.xml.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Description {
+    pub version: FmiVersion,
+    /// FMI 2.0 `guid`, FMI 3.0 `instantiationToken`.
     pub guid: String,
     pub model_name: String,
     /// None when the FMU has no `<CoSimulation>` element.
     pub co_simulation: Option<CoSimulationCaps>,
     /// None when the FMU has no `<ModelExchange>` element.
     pub model_exchange: Option<ModelExchangeCaps>,
-    /// `numberOfEventIndicators` (default 0).
+    /// FMI 2.0 `numberOfEventIndicators` (default 0); FMI 3.0 the number of
+    /// `<EventIndicator>` elements.
     pub number_of_event_indicators: usize,
-    /// `<ModelStructure><Derivatives>`: the 1-based ModelVariables indices of
-    /// the state derivatives, in order (the order of the continuous-state
-    /// vector of fmi2GetContinuousStates, FMI 2.0 section 2.2.8).
-    pub derivatives: Vec<usize>,
+    /// The continuous states as (state, derivative) indices into
+    /// `variables`, in the order of the state vector (FMI 2.0
+    /// `<Derivatives>`, FMI 3.0 `<ContinuousStateDerivative>`).
+    pub states: Vec<(usize, usize)>,
     /// `<LogCategories>` names, in order.
     pub log_categories: Vec<String>,
     pub variables: Vec<DescribedVariable>,
@@ -151,8 +172,8 @@ fn causality(x: Option<&str>) -> Result<Causality, String> {
     })
 }
 
-fn variability(x: Option<&str>) -> Result<Variability, String> {
-    Ok(match x.unwrap_or("continuous") {
+fn variability(x: &str) -> Result<Variability, String> {
+    Ok(match x {
         "constant" => Variability::Constant,
         "fixed" => Variability::Fixed,
         "tunable" => Variability::Tunable,
@@ -172,7 +193,8 @@ fn initial(x: Option<&str>) -> Result<Option<Initial>, String> {
     })
 }
 
-/// A variable's type element (`<Real>`, ...) before its declaredType is resolved.
+/// A variable's type element (FMI 2.0 `<Real>` in a ScalarVariable, FMI 3.0
+/// the variable element itself) before its declaredType is resolved.
 struct TypeElement {
     ty: VarType,
     enumeration: bool,
@@ -180,16 +202,21 @@ struct TypeElement {
     min: Option<f64>,
     max: Option<f64>,
     start: Option<f64>,
-    derivative: Option<usize>,
+    /// The raw `derivative` attribute (FMI 2.0 an index, FMI 3.0 a value reference).
+    derivative: Option<u32>,
 }
 
-fn type_element(local: &str, a: &Attrs) -> Result<Option<TypeElement>, String> {
-    let (ty, enumeration) = match local {
-        "Real" => (VarType::Real, false),
-        "Integer" => (VarType::Integer, false),
-        "Enumeration" => (VarType::Integer, true),
-        "Boolean" => (VarType::Boolean, false),
-        "String" => (VarType::String, false),
+/// The type element named `local` (None: not a type element of `version`).
+fn type_element(version: FmiVersion, local: &str, a: &Attrs) -> Result<Option<TypeElement>, String> {
+    let (ty, enumeration) = match (version, local) {
+        (FmiVersion::V2, "Real") | (FmiVersion::V3, "Float64") => (VarType::Real, false),
+        (FmiVersion::V2, "Integer") | (FmiVersion::V3, "Int32") => (VarType::Integer, false),
+        (_, "Enumeration") => (VarType::Integer, true),
+        (_, "Boolean") => (VarType::Boolean, false),
+        (_, "String") => (VarType::String, false),
+        (FmiVersion::V3, other) if other.starts_with("Float") || other.contains("Int") || other == "Binary" => {
+            return Err(format!("<{other}>: a type the drivers do not access"))
+        }
         _ => return Ok(None),
     };
     let start = match ty {
@@ -204,18 +231,21 @@ fn type_element(local: &str, a: &Attrs) -> Result<Option<TypeElement>, String> {
         min: number(a, "min")?,
         max: number(a, "max")?,
         start,
-        derivative: number(a, "derivative")?.map(|d| d as usize),
+        derivative: number(a, "derivative")?.map(|d| d as u32),
     }))
 }
 
 impl Description {
-    /// Parse the text of a modelDescription.xml.
+    /// Parse the text of an FMI 2.0 or FMI 3.0 modelDescription.xml.
     pub fn parse(xml: &str) -> Result<Description, String> {
+        use FmiVersion::{V2, V3};
         let mut d = Description::default();
         let mut types: BTreeMap<String, SimpleType> = BTreeMap::new();
-        // The SimpleType being read (name, value), and the ScalarVariable.
+        // The SimpleType being read (name, value), and the variable (its
+        // attributes: FMI 2.0 of the ScalarVariable, FMI 3.0 of the element).
         let mut simple: Option<(String, SimpleType)> = None;
         let mut var: Option<(Attrs, Option<TypeElement>)> = None;
+        let mut raw_states: Vec<u32> = Vec::new();
         let mut path: Vec<String> = Vec::new();
         for event in EventReader::new(xml.as_bytes()) {
             match event.map_err(|e| format!("modelDescription.xml: {e}"))? {
@@ -224,18 +254,26 @@ impl Description {
                     let a: Attrs = attributes.into_iter().map(|a| (a.name.local_name, a.value)).collect();
                     let parent = path.last().map(String::as_str).unwrap_or("");
                     let at = |what: &str| format!("<{local}> in <{parent}>: {what}");
-                    match (parent, local.as_str()) {
-                        ("", "fmiModelDescription") => {
-                            if a.get("fmiVersion").map(String::as_str) != Some("2.0") {
-                                return Err(format!("fmiVersion {:?}, not 2.0", a.get("fmiVersion")));
-                            }
-                            d.guid = a.get("guid").cloned().ok_or_else(|| at("no guid"))?;
+                    let v = d.version;
+                    match (v, parent, local.as_str()) {
+                        (_, "", "fmiModelDescription") => {
+                            let version = a.get("fmiVersion").map(String::as_str).unwrap_or("");
+                            let token = match version {
+                                "2.0" => "guid",
+                                x if x.starts_with("3.") => {
+                                    d.version = V3;
+                                    "instantiationToken"
+                                }
+                                x => return Err(format!("fmiVersion {x:?}, neither 2.0 nor 3.x")),
+                            };
+                            d.guid = a.get(token).cloned().ok_or_else(|| at(&format!("no {token}")))?;
                             d.model_name = a.get("modelName").cloned().unwrap_or_default();
                             d.number_of_event_indicators =
                                 number(&a, "numberOfEventIndicators").map_err(|e| at(&e))?.unwrap_or(0.0) as usize;
                         }
-                        ("fmiModelDescription", "CoSimulation") => {
+                        (_, "fmiModelDescription", "CoSimulation") => {
                             let flag = |k: &str| boolean(&a, k).map_err(|e| at(&e));
+                            let fmu_state = if v == V2 { "FMUstate" } else { "FMUState" };
                             d.co_simulation = Some(CoSimulationCaps {
                                 model_identifier: a.get("modelIdentifier").cloned().ok_or_else(|| at("no id"))?,
                                 can_handle_variable_communication_step_size: flag(
@@ -246,33 +284,60 @@ impl Description {
                                     .map_err(|e| at(&e))?
                                     .unwrap_or(0.0) as u32,
                                 can_run_asynchronuously: flag("canRunAsynchronuously")?,
-                                can_get_and_set_fmu_state: flag("canGetAndSetFMUstate")?,
-                                can_serialize_fmu_state: flag("canSerializeFMUstate")?,
-                                provides_directional_derivative: flag("providesDirectionalDerivative")?,
+                                can_get_and_set_fmu_state: flag(&format!("canGetAndSet{fmu_state}"))?,
+                                can_serialize_fmu_state: flag(&format!("canSerialize{fmu_state}"))?,
+                                provides_directional_derivative: flag(if v == V2 {
+                                    "providesDirectionalDerivative"
+                                } else {
+                                    "providesDirectionalDerivatives"
+                                })?,
+                                has_event_mode: flag("hasEventMode")?,
                             });
                         }
-                        ("fmiModelDescription", "ModelExchange") => {
+                        (_, "fmiModelDescription", "ModelExchange") => {
                             let flag = |k: &str| boolean(&a, k).map_err(|e| at(&e));
+                            let fmu_state = if v == V2 { "FMUstate" } else { "FMUState" };
                             d.model_exchange = Some(ModelExchangeCaps {
                                 model_identifier: a.get("modelIdentifier").cloned().ok_or_else(|| at("no id"))?,
-                                completed_integrator_step_not_needed: flag("completedIntegratorStepNotNeeded")?,
-                                can_get_and_set_fmu_state: flag("canGetAndSetFMUstate")?,
-                                can_serialize_fmu_state: flag("canSerializeFMUstate")?,
-                                provides_directional_derivative: flag("providesDirectionalDerivative")?,
+                                completed_integrator_step_not_needed: if v == V2 {
+                                    flag("completedIntegratorStepNotNeeded")?
+                                } else {
+                                    !flag("needsCompletedIntegratorStep")?
+                                },
+                                can_get_and_set_fmu_state: flag(&format!("canGetAndSet{fmu_state}"))?,
+                                can_serialize_fmu_state: flag(&format!("canSerialize{fmu_state}"))?,
+                                provides_directional_derivative: flag(if v == V2 {
+                                    "providesDirectionalDerivative"
+                                } else {
+                                    "providesDirectionalDerivatives"
+                                })?,
                             });
                         }
-                        ("Derivatives", "Unknown") => {
+                        (V2, "Derivatives", "Unknown") => {
                             let i = number(&a, "index").map_err(|e| at(&e))?.ok_or_else(|| at("no index"))?;
-                            d.derivatives.push(i as usize);
+                            raw_states.push(i as u32);
                         }
-                        ("LogCategories", "Category") => {
+                        (V3, "ModelStructure", "ContinuousStateDerivative") => {
+                            let vr = number(&a, "valueReference").map_err(|e| at(&e))?;
+                            raw_states.push(vr.ok_or_else(|| at("no valueReference"))? as u32);
+                        }
+                        (V3, "ModelStructure", "EventIndicator") => d.number_of_event_indicators += 1,
+                        (_, "LogCategories", "Category") => {
                             d.log_categories.push(a.get("name").cloned().ok_or_else(|| at("no name"))?);
                         }
-                        ("TypeDefinitions", "SimpleType") => {
-                            simple =
-                                Some((a.get("name").cloned().ok_or_else(|| at("no name"))?, SimpleType::default()));
+                        (V2, "TypeDefinitions", "SimpleType")
+                        | (V3, "TypeDefinitions", "Float64Type" | "Int32Type" | "EnumerationType") => {
+                            let mut t = SimpleType::default();
+                            if v == V3 {
+                                t.min = number(&a, "min").map_err(|e| at(&e))?;
+                                t.max = number(&a, "max").map_err(|e| at(&e))?;
+                                if local == "EnumerationType" {
+                                    t.items = Some(Vec::new());
+                                }
+                            }
+                            simple = Some((a.get("name").cloned().ok_or_else(|| at("no name"))?, t));
                         }
-                        ("SimpleType", "Real" | "Integer" | "Enumeration") => {
+                        (V2, "SimpleType", "Real" | "Integer" | "Enumeration") => {
                             if let Some((_, t)) = simple.as_mut() {
                                 t.min = number(&a, "min").map_err(|e| at(&e))?;
                                 t.max = number(&a, "max").map_err(|e| at(&e))?;
@@ -281,19 +346,23 @@ impl Description {
                                 }
                             }
                         }
-                        ("Enumeration", "Item") => {
+                        (V2, "Enumeration", "Item") | (V3, "EnumerationType", "Item") => {
                             if let Some((_, SimpleType { items: Some(items), .. })) = simple.as_mut() {
                                 let v = number(&a, "value").map_err(|e| at(&e))?.ok_or_else(|| at("no value"))?;
                                 items.push(v as i32);
                             }
                         }
-                        ("ModelVariables", "ScalarVariable") => var = Some((a, None)),
-                        ("ScalarVariable", _) => {
+                        (V2, "ModelVariables", "ScalarVariable") => var = Some((a, None)),
+                        (V2, "ScalarVariable", _) => {
                             if let Some((_, te)) = var.as_mut() {
-                                if let Some(t) = type_element(&local, &a).map_err(|e| at(&e))? {
+                                if let Some(t) = type_element(v, &local, &a).map_err(|e| at(&e))? {
                                     *te = Some(t);
                                 }
                             }
+                        }
+                        (V3, "ModelVariables", _) => {
+                            let te = type_element(v, &local, &a).map_err(|e| at(&e))?;
+                            var = Some((a, Some(te.ok_or_else(|| at("not a variable element"))?)));
                         }
                         _ => {}
                     }
@@ -301,15 +370,16 @@ impl Description {
                 }
                 XmlEvent::EndElement { name } => {
                     path.pop();
-                    match name.local_name.as_str() {
-                        "SimpleType" => {
+                    let parent = path.last().map(String::as_str).unwrap_or("");
+                    match (parent, name.local_name.as_str()) {
+                        ("TypeDefinitions", _) => {
                             if let Some((n, t)) = simple.take() {
                                 types.insert(n, t);
                             }
                         }
-                        "ScalarVariable" => {
+                        ("ModelVariables", _) => {
                             if let Some((a, te)) = var.take() {
-                                d.variables.push(Self::variable(&a, te, &types)?);
+                                d.variables.push(Self::variable(d.version, &a, te, &types)?);
                             }
                         }
                         _ => {}
@@ -321,27 +391,52 @@ impl Description {
         if d.guid.is_empty() {
             return Err("no <fmiModelDescription> element".into());
         }
-        for &k in &d.derivatives {
-            let state = d.variables.get(k.wrapping_sub(1)).and_then(|v| v.derivative);
-            if !state.is_some_and(|s| (1..=d.variables.len()).contains(&s)) {
-                return Err(format!("<Derivatives> index {k} is not a Real with a valid derivative attribute"));
-            }
-        }
+        d.resolve_states(&raw_states)?;
         Ok(d)
     }
 
-    /// The continuous states, in the order of `<Derivatives>`: (state, derivative) indices into `variables`.
+    /// The `derivative` attributes and the state list as indices into `variables`.
+    fn resolve_states(&mut self, raw_states: &[u32]) -> Result<(), String> {
+        let version = self.version;
+        let index_of = |vars: &[DescribedVariable], raw: u32| match version {
+            FmiVersion::V2 => (raw as usize).checked_sub(1).filter(|i| *i < vars.len()),
+            FmiVersion::V3 => vars.iter().position(|v| v.value_reference == raw),
+        };
+        let raw_derivatives: Vec<Option<u32>> =
+            self.variables.iter().map(|v| v.derivative.map(|d| d as u32)).collect();
+        for (k, raw) in raw_derivatives.into_iter().enumerate() {
+            if let Some(raw) = raw {
+                let state = index_of(&self.variables, raw);
+                if state.is_none() {
+                    return Err(format!("'{}': derivative=\"{raw}\" is no variable", self.variables[k].name));
+                }
+                self.variables[k].derivative = state;
+            }
+        }
+        for &raw in raw_states {
+            let k = index_of(&self.variables, raw);
+            let state = k.and_then(|k| self.variables[k].derivative);
+            match (k, state) {
+                (Some(k), Some(s)) => self.states.push((s, k)),
+                _ => return Err(format!("state derivative {raw} is not a Real with a valid derivative attribute")),
+            }
+        }
+        Ok(())
+    }
+
+    /// The continuous states, in the order of the state vector: (state, derivative) indices into `variables`.
     pub fn continuous_states(&self) -> Vec<(usize, usize)> {
-        self.derivatives.iter().map(|&k| (self.variables[k - 1].derivative.unwrap() - 1, k - 1)).collect()
+        self.states.clone()
     }
 
     fn variable(
+        version: FmiVersion,
         a: &Attrs,
         te: Option<TypeElement>,
         types: &BTreeMap<String, SimpleType>,
     ) -> Result<DescribedVariable, String> {
-        let name = a.get("name").cloned().ok_or("a ScalarVariable without name")?;
-        let at = |what: String| format!("ScalarVariable '{name}': {what}");
+        let name = a.get("name").cloned().ok_or("a variable without name")?;
+        let at = |what: String| format!("variable '{name}': {what}");
         let te = te.ok_or_else(|| at("no type element".into()))?;
         let value_reference = a
             .get("valueReference")
@@ -358,17 +453,21 @@ impl Description {
         };
         let lowest = items.as_ref().and_then(|i| i.iter().min()).map(|&x| x as f64);
         let highest = items.as_ref().and_then(|i| i.iter().max()).map(|&x| x as f64);
+        let default_variability = match (version, te.ty) {
+            (FmiVersion::V3, VarType::Real) | (FmiVersion::V2, _) => "continuous",
+            (FmiVersion::V3, _) => "discrete",
+        };
         Ok(DescribedVariable {
             value_reference,
             ty: te.ty,
             causality: causality(a.get("causality").map(String::as_str)).map_err(at)?,
-            variability: variability(a.get("variability").map(String::as_str)).map_err(at)?,
+            variability: variability(a.get("variability").map_or(default_variability, String::as_str)).map_err(at)?,
             initial: initial(a.get("initial").map(String::as_str)).map_err(at)?,
             min: te.min.or(declared.and_then(|t| t.min)).or(lowest),
             max: te.max.or(declared.and_then(|t| t.max)).or(highest),
             items,
             start: te.start,
-            derivative: te.derivative,
+            derivative: te.derivative.map(|d| d as usize),
             name,
         })
     }
@@ -444,7 +543,50 @@ mod tests {
         // (state, derivative) in the order of <Derivatives>: h first, then v.
         assert_eq!(d.continuous_states(), [(2, 1), (0, 3)]);
         let bad = xml.replace("derivative=\"1\"", "derivative=\"9\"");
-        assert!(Description::parse(&bad).unwrap_err().contains("Derivatives"));
+        assert!(Description::parse(&bad).unwrap_err().contains("derivative=\"9\""));
+    }
+
+    #[test]
+    fn reads_an_fmi3_description_into_the_same_facts() {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="B" instantiationToken="{t}">
+  <ModelExchange modelIdentifier="b" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
+  <CoSimulation modelIdentifier="b" canGetAndSetFMUState="true" hasEventMode="false"/>
+  <TypeDefinitions>
+    <EnumerationType name="Mode"><Item name="a" value="1"/><Item name="b" value="2"/></EnumerationType>
+  </TypeDefinitions>
+  <LogCategories><Category name="logEvents"/></LogCategories>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent"/>
+    <Float64 name="h" valueReference="1" causality="output" initial="exact" start="1" min="0"/>
+    <Float64 name="der(h)" valueReference="2" derivative="1"/>
+    <Int32 name="n" valueReference="3" causality="output" start="0"/>
+    <Enumeration name="mode" valueReference="4" causality="parameter" variability="tunable" declaredType="Mode" start="2"/>
+    <Boolean name="on" valueReference="5" causality="input" start="true"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="1"/>
+    <ContinuousStateDerivative valueReference="2"/>
+    <EventIndicator valueReference="1"/>
+  </ModelStructure>
+</fmiModelDescription>"#;
+        let d = Description::parse(xml).unwrap();
+        assert_eq!((d.version, d.guid.as_str(), d.number_of_event_indicators), (FmiVersion::V3, "{t}", 1));
+        let me = d.model_exchange.as_ref().unwrap();
+        assert!(me.can_get_and_set_fmu_state && me.can_serialize_fmu_state && me.completed_integrator_step_not_needed);
+        let cs = d.co_simulation.as_ref().unwrap();
+        assert!(cs.can_get_and_set_fmu_state && !cs.can_serialize_fmu_state && !cs.has_event_mode);
+        assert_eq!(d.continuous_states(), [(1, 2)]);
+        let v = |n: &str| d.variables.iter().find(|v| v.name == n).unwrap();
+        assert_eq!((v("time").causality, v("h").start, v("h").min), (Causality::Independent, Some(1.0), Some(0.0)));
+        // FMI 3.0: a non-Float64 variable is discrete unless it says otherwise.
+        assert_eq!((v("n").ty, v("n").variability), (VarType::Integer, Variability::Discrete));
+        assert_eq!((v("der(h)").variability, v("der(h)").derivative), (Variability::Continuous, Some(1)));
+        let m = v("mode");
+        assert_eq!((m.items.clone(), m.min, m.max, m.start), (Some(vec![1, 2]), Some(1.0), Some(2.0), Some(2.0)));
+        assert_eq!((v("on").ty, v("on").start), (VarType::Boolean, Some(1.0)));
+        assert!(Description::parse(&xml.replace("<Int32", "<UInt16").replace("</Int32", "</UInt16")).is_err());
+        assert!(Description::parse(&xml.replace("derivative=\"1\"", "derivative=\"9\"")).is_err());
     }
 
     #[test]

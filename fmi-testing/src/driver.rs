@@ -23,8 +23,18 @@
 // are boxed because the FMU holds their addresses.
 #![allow(clippy::too_many_arguments, clippy::vec_box, clippy::nonminimal_bool)]
 
-use crate::harness::*;
-use crate::reference::{mentions, settable, Expect, Function, Next, Policy, Quality, RefState, ALL_STATES};
+use crate::coverage::Coverage;
+use crate::description::{Causality, VarType};
+use crate::fmi2::*;
+use crate::log::{callbacks, mentions, Log, LogEntry};
+use crate::memory::{counting_installed, leak_checked};
+use crate::profile::{
+    bits, Values, bad_integers, bad_reals, boolean_quality, good_integer, good_real, integer_quality, real_quality, value_bits,
+    Profile, VarInfo, HUGE_STEP, WILD_REALS,
+};
+use crate::reference::{settable, Expect, Function, Next, Policy, Quality, RefState, CO_SIMULATION};
+use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
+use crate::serial::{SerialLayout, SerialMeta};
 use std::ffi::{CStr, CString};
 use std::ptr;
 
@@ -82,99 +92,9 @@ impl RefMeta {
     }
 }
 
-/// The bits a value of type `ty` reads back as: a Real's f64 bits, an
-/// Integer as u32, a Boolean as 0 or 1 ([`Policy::NONZERO_IS_TRUE`]).
-pub fn value_bits(ty: VarType, x: f64) -> u64 {
-    match ty {
-        VarType::Real => x.to_bits(),
-        VarType::Integer => x as i32 as u32 as u64,
-        VarType::Boolean => (x != 0.0) as u64,
-        VarType::String => 0,
-    }
-}
-
 // ===========================================================================
-// Random choices from proptest's words
+// Random values
 // ===========================================================================
-
-/// The words of one random operation: a selector and three words from which
-/// the operation's choices are taken in mixed radix, so that proptest's
-/// shrinking (towards 0) gives the plainest operation and arguments.
-pub type OpWords = (u16, u64, u64, u64);
-
-pub struct Picker {
-    w: [u64; 3],
-    k: usize,
-}
-
-impl Picker {
-    pub fn new(w: [u64; 3]) -> Picker {
-        Picker { w, k: 0 }
-    }
-    /// A number in 0..n (0 for n <= 1).
-    pub fn pick(&mut self, n: usize) -> usize {
-        if n <= 1 {
-            return 0;
-        }
-        let i = self.k % 3;
-        self.k += 1;
-        let v = self.w[i] % n as u64;
-        self.w[i] /= n as u64;
-        v as usize
-    }
-    /// True with probability num/den; false when the words are 0.
-    pub fn rare(&mut self, num: usize, den: usize) -> bool {
-        self.pick(den) >= den - num
-    }
-    pub fn one_of<T: Copy>(&mut self, xs: &[T]) -> T {
-        xs[self.pick(xs.len())]
-    }
-    /// A fraction in [0, 1].
-    pub fn frac(&mut self) -> f64 {
-        self.pick(1 << 16) as f64 / ((1 << 16) - 1) as f64
-    }
-}
-
-pub(crate) const WILD_REALS: [f64; 12] =
-    [0.0, -0.0, 1.0, -1.0, 1e6, -1e6, 1e300, -1e300, 5e-324, f64::MAX, f64::MIN, f64::MIN_POSITIVE];
-
-fn bad_reals(v: Option<&VarInfo>) -> Vec<f64> {
-    let mut xs = vec![f64::NAN, -f64::NAN, f64::from_bits(0x7ff0_0000_0000_0001), f64::INFINITY, f64::NEG_INFINITY];
-    if let Some(v) = v {
-        xs.extend(v.min.map(|m| m - 1.0 - m.abs() * 1e-3));
-        xs.extend(v.max.map(|m| m + 1.0 + m.abs() * 1e-3));
-    }
-    xs
-}
-
-fn good_real(p: &mut Picker, v: &VarInfo) -> f64 {
-    let (lo, hi) = v.good;
-    if !(lo <= hi) {
-        // No good range (an output): any value; the set is refused anyway.
-        return 0.0;
-    }
-    if p.rare(1, 8) {
-        return v.start.clamp(lo, hi);
-    }
-    (lo + p.frac() * (hi - lo)).clamp(lo, hi)
-}
-
-fn good_integer(p: &mut Picker, v: &VarInfo) -> i32 {
-    let goods: Vec<i32> = match &v.items {
-        Some(items) => items.iter().copied().filter(|x| (v.good.0..=v.good.1).contains(&(*x as f64))).collect(),
-        None if v.good.0 <= v.good.1 => (v.good.0.ceil() as i32..=v.good.1.floor() as i32).collect(),
-        None => Vec::new(),
-    };
-    if goods.is_empty() {
-        if v.start.is_finite() {
-            v.start as i32
-        } else {
-            0
-        }
-    } else {
-        p.one_of(&goods)
-    }
-}
 
 fn random_real(p: &mut Picker, v: Option<&VarInfo>) -> f64 {
     match (p.pick(6), v) {
@@ -203,153 +123,6 @@ fn random_boolean(p: &mut Picker) -> fmi2Boolean {
         p.one_of(&[2, -1, i32::MIN])
     } else {
         p.pick(2) as fmi2Boolean
-    }
-}
-
-// ===========================================================================
-// Coverage
-// ===========================================================================
-
-/// Why a call may return fmi2OK or fmi2Error (the `why` of [`Expect::OkOrError`]).
-pub const UNDETERMINED: [&str; 5] = [
-    "initialization after wild values",
-    "a step after wild values",
-    "restoring edited model bytes",
-    "communication point in the tolerance band",
-    "a step beyond any profile's bound",
-];
-
-/// What the calls of a run did; the test asserts the generator is not
-/// vacuous and prints the shares.
-#[derive(Debug, Clone, Default)]
-pub struct Coverage {
-    pub cases: u64,
-    pub calls: u64,
-    /// Calls made in each state of [`ALL_STATES`] (the state before the call).
-    pub calls_in: [u64; ALL_STATES.len()],
-    /// Returned statuses 0..=4.
-    pub statuses: [u64; 5],
-    /// Calls whose status the reference could not predict (fmi2OK or
-    /// fmi2Error allowed), by reason ([`UNDETERMINED`]). (An array, not a
-    /// map: a sequence's coverage outlives its leak check.)
-    pub undetermined: [u64; UNDETERMINED.len()],
-    /// fmi2Error results whose message was checked for the names.
-    pub messages_checked: u64,
-    /// Values read back and compared with what was set (or the start value).
-    pub values_compared: u64,
-    pub steps_ok: u64,
-    pub states_restored: u64,
-    pub corrupt_states_accepted: u64,
-    pub corrupt_states_rejected: u64,
-    pub round_trips_compared: u64,
-    pub instantiate_null: u64,
-}
-
-impl Coverage {
-    pub fn merge(&mut self, o: &Coverage) {
-        self.cases += o.cases;
-        self.calls += o.calls;
-        for (a, b) in self.calls_in.iter_mut().zip(o.calls_in) {
-            *a += b;
-        }
-        for i in 0..5 {
-            self.statuses[i] += o.statuses[i];
-        }
-        for (a, b) in self.undetermined.iter_mut().zip(o.undetermined) {
-            *a += b;
-        }
-        self.messages_checked += o.messages_checked;
-        self.values_compared += o.values_compared;
-        self.steps_ok += o.steps_ok;
-        self.states_restored += o.states_restored;
-        self.corrupt_states_accepted += o.corrupt_states_accepted;
-        self.corrupt_states_rejected += o.corrupt_states_rejected;
-        self.round_trips_compared += o.round_trips_compared;
-        self.instantiate_null += o.instantiate_null;
-    }
-
-    fn in_state(&self) -> u64 {
-        self.calls_in.iter().sum()
-    }
-
-    /// The share of the calls on an instance that were made in state `s`.
-    pub fn share_in(&self, s: RefState) -> f64 {
-        self.calls_in[s.index()] as f64 / self.in_state().max(1) as f64
-    }
-
-    /// The share of the calls on an instance whose status was not predicted exactly.
-    pub fn share_undetermined(&self) -> f64 {
-        self.undetermined.iter().sum::<u64>() as f64 / self.in_state().max(1) as f64
-    }
-
-    /// The shares of calls per state, statuses and undetermined calls, one line each.
-    pub fn report(&self, name: &str) -> String {
-        let pct = |x: u64| 100.0 * x as f64 / self.in_state().max(1) as f64;
-        let states: Vec<String> = ALL_STATES
-            .iter()
-            .filter(|s| self.calls_in[s.index()] > 0)
-            .map(|s| format!("{s:?} {:.1} %", pct(self.calls_in[s.index()])))
-            .collect();
-        let statuses: Vec<String> = ["OK", "Warning", "Discard", "Error", "Fatal"]
-            .iter()
-            .zip(self.statuses)
-            .map(|(n, k)| format!("{n} {k}"))
-            .collect();
-        let und: Vec<String> = UNDETERMINED
-            .iter()
-            .zip(self.undetermined)
-            .filter(|(_, n)| *n > 0)
-            .map(|(k, n)| format!("{k}: {n}"))
-            .collect();
-        format!(
-            "{name}: {} cases, {} calls ({} on an instance)\n  calls per state: {}\n  statuses: {}\n  undetermined (OK or Error allowed): {:.2} % [{}]\n  error messages checked: {}, values compared: {}, steps OK: {}, states restored: {}, round trips: {}, corrupted states rejected/accepted: {}/{}",
-            self.cases,
-            self.calls,
-            self.in_state(),
-            states.join(", "),
-            statuses.join(", "),
-            100.0 * self.share_undetermined(),
-            und.join(", "),
-            self.messages_checked,
-            self.values_compared,
-            self.steps_ok,
-            self.states_restored,
-            self.round_trips_compared,
-            self.corrupt_states_rejected,
-            self.corrupt_states_accepted,
-        )
-    }
-
-    /// Panics unless a run of at least 32 cases reached every state the
-    /// FMUs can reach, exercised steps, restores and values read back (with
-    /// [`Mix::All`] also corrupted states and error messages), kept the calls
-    /// in the Error state below 10 % and the undetermined calls below 2 %.
-    pub fn assert_meaningful(&self, mix: Mix) {
-        if self.cases < 32 {
-            return;
-        }
-        use RefState::*;
-        for s in [Instantiated, InitializationMode, StepComplete, Terminated] {
-            assert!(self.calls_in[s.index()] > 0, "no call was made in state {s:?}: {self:?}");
-        }
-        assert!(self.steps_ok > 10 * self.cases / 32, "too few successful steps: {self:?}");
-        assert!(self.states_restored > 0 && self.round_trips_compared > 0, "no FMU state was restored: {self:?}");
-        assert!(self.statuses[OK as usize] > 0 && self.values_compared > 0, "{self:?}");
-        if mix == Mix::All {
-            assert!(self.calls_in[Error.index()] > 0, "no call was made in state Error: {self:?}");
-            assert!(self.corrupt_states_rejected > 0, "no corrupted FMU state was tried: {self:?}");
-            assert!(self.statuses[ERROR as usize] > 0 && self.messages_checked > 0, "{self:?}");
-        }
-        assert!(
-            self.share_in(Error) < 0.10,
-            "{:.1} % of the calls were made in the Error state",
-            100.0 * self.share_in(Error)
-        );
-        assert!(
-            self.share_undetermined() < 0.02,
-            "{:.2} % of the calls were undetermined",
-            100.0 * self.share_undetermined()
-        );
     }
 }
 
@@ -525,18 +298,6 @@ impl Api {
     }
 }
 
-/// Values for a typed set call.
-pub(crate) enum Values {
-    Real(Vec<f64>),
-    Integer(Vec<i32>),
-    Boolean(Vec<fmi2Boolean>),
-    String(Vec<CString>),
-}
-
-pub(crate) fn bits(xs: &[f64]) -> Vec<u64> {
-    xs.iter().map(|x| x.to_bits()).collect()
-}
-
 /// How a step's arguments relate to the instance's time and stop time.
 #[derive(Debug, PartialEq, PartialOrd)]
 enum StepArgs {
@@ -553,8 +314,7 @@ enum StepArgs {
 /// [`CountingAlloc`] installed). `Err` describes the first wrong status with
 /// the trace of calls before it.
 pub fn run_sequence(api: &Fmi2Api, p: &Profile, mix: Mix, ops: &[OpWords]) -> Result<Coverage, String> {
-    let before = thread_live();
-    let (result, cov) = {
+    leak_checked("the sequence", || {
         let mut d = Driver::new(api, p);
         for (i, op) in ops.iter().enumerate() {
             if d.failure.is_some() {
@@ -566,29 +326,71 @@ pub fn run_sequence(api: &Fmi2Api, p: &Profile, mix: Mix, ops: &[OpWords]) -> Re
         }
         d.cleanup();
         let cov = d.cov.clone();
-        (d.finish(), cov)
-    };
-    let after = thread_live();
-    result?;
-    if after != before {
-        return Err(format!(
-            "leak: {} blocks ({} bytes) allocated during the sequence are still live after freeing every instance and FMU state",
-            after.0 - before.0,
-            after.1 - before.1
-        ));
-    }
-    Ok(cov)
+        d.finish().map(|()| cov)
+    })
 }
 
 /// Do everything a first sequence does once (the model's lazily built
 /// variable table, the logger's first use), so that the leak check of
 /// [`run_sequence`] sees only what a sequence leaves behind.
 pub fn warm_up(api: &Fmi2Api, p: &Profile) {
-    let ops: Vec<OpWords> = (0..64u16)
-        .map(|i| (i * 37, 0x9e37_79b9_7f4a_7c15u64.wrapping_mul(i as u64 + 1), i as u64, !(i as u64)))
-        .collect();
+    let ops = warm_up_ops();
     let _ = run_sequence(api, p, Mix::All, &ops);
     let _ = run_sequence(api, p, Mix::MostlyValid, &ops);
+}
+
+/// Random call sequences of `len` operations, `cases` of them, each checked
+/// by [`run_sequence`] against the reference model; the union of what they
+/// reached must cover the main states ([`assert_meaningful`]).
+/// Needs `CountingAlloc` as the test binary's global allocator.
+pub fn random_call_sequences(
+    name: &str,
+    api: &Fmi2Api,
+    p: &Profile,
+    mix: Mix,
+    cases: u32,
+    len: std::ops::RangeInclusive<usize>,
+) {
+    assert!(counting_installed(), "{name}: install CountingAlloc as #[global_allocator]");
+    let caps = p.caps.as_ref().unwrap_or_else(|| panic!("{name}: the description has no <CoSimulation>"));
+    assert!(
+        caps.can_get_and_set_fmu_state && caps.can_serialize_fmu_state && !caps.can_run_asynchronuously,
+        "{name}: the driver needs canGetAndSetFMUstate, canSerializeFMUstate and no asynchronous steps"
+    );
+    warm_up(api, p);
+    random_sequences(
+        name,
+        cases,
+        len,
+        |ops| run_sequence(api, p, mix, ops),
+        |cov| cov.report(name, &RefState::names(), &Function::names_in(CO_SIMULATION)),
+        |cov| assert_meaningful(cov, mix),
+    );
+}
+
+/// Panics unless a run of at least 32 cases reached every state the
+/// FMUs can reach, exercised steps, restores and values read back (with
+/// [`Mix::All`] also corrupted states and error messages), kept the calls
+/// in the Error state below 10 % and the undetermined calls below 2 %.
+pub fn assert_meaningful(cov: &Coverage, mix: Mix) {
+    if cov.cases < 32 {
+        return;
+    }
+    use RefState::*;
+    let mut reached = vec![Instantiated, InitializationMode, StepComplete, Terminated];
+    if mix == Mix::All {
+        reached.push(Error);
+    }
+    let reached: Vec<(usize, String)> = reached.into_iter().map(|s| (s.index(), format!("{s:?}"))).collect();
+    cov.assert_states(&reached, 0.0, Error.index());
+    assert!(cov.steps_ok > 10 * cov.cases / 32, "too few successful steps: {cov:?}");
+    assert!(cov.states_restored > 0 && cov.round_trips_compared > 0, "no FMU state was restored: {cov:?}");
+    assert!(cov.statuses[OK as usize] > 0 && cov.values_compared > 0, "{cov:?}");
+    if mix == Mix::All {
+        assert!(cov.corrupt_states_rejected > 0, "no corrupted FMU state was tried: {cov:?}");
+        assert!(cov.statuses[ERROR as usize] > 0 && cov.messages_checked > 0, "{cov:?}");
+    }
+    assert!(cov.share_undetermined() < 0.02, "{:.2} % of the calls were undetermined", 100.0 * cov.share_undetermined());
 }
 
 /// A call in flight: the log position and state before it.
@@ -608,7 +410,7 @@ impl<'a> Driver<'a> {
             junk: Vec::new(),
             trace: Vec::new(),
             failure: None,
-            cov: Coverage { cases: 1, ..Coverage::default() },
+            cov: Coverage::one_case(),
         };
         d.instantiate_valid();
         d
@@ -677,17 +479,11 @@ impl<'a> Driver<'a> {
     /// true if it returned fmi2OK as expected.
     fn done(&mut self, pending: Pending, f: Function, what: &str, exp: &Expect, got: fmi2Status) -> bool {
         let state = pending.state;
-        self.cov.calls += 1;
-        if let Some(s) = state {
-            self.cov.calls_in[s.index()] += 1;
-        }
-        if (OK..=FATAL).contains(&got) {
-            self.cov.statuses[got as usize] += 1;
-        }
-        if let Expect::OkOrError { why, .. } = exp {
-            let i = UNDETERMINED.iter().position(|w| w == why).expect("a reason of UNDETERMINED");
-            self.cov.undetermined[i] += 1;
-        }
+        let why = match exp {
+            Expect::OkOrError { why, .. } => Some(*why),
+            _ => None,
+        };
+        self.cov.count(state.map(RefState::index), f.index(), got, why);
         self.trace.push(format!("{what} in {state:?} -> {got} (expected {exp:?})"));
         let mut fine = true;
         if !(OK..=FATAL).contains(&got) {
@@ -1066,7 +862,7 @@ impl<'a> Driver<'a> {
                 }
                 let (q, b) = match values.as_ref().unwrap() {
                     Values::Real(x) => (real_quality(v, x[i]), x[i].to_bits()),
-                    Values::Integer(x) => (integer_quality(v, x[i]), x[i] as u32 as u64),
+                    Values::Integer(x) => (integer_quality(v, x[i]), value_bits(VarType::Integer, x[i] as f64)),
                     Values::Boolean(x) => (boolean_quality(x[i]), (x[i] != FMI2_FALSE) as u64),
                     Values::String(_) => (Quality::Good, 0),
                 };
@@ -1194,18 +990,7 @@ impl<'a> Driver<'a> {
             return self.set_random(pk);
         }
         let v = pool[pk.pick(pool.len())];
-        let bad_ints: Vec<i32> = {
-            let mut xs: Vec<i64> = Vec::new();
-            xs.extend(v.min.map(|m| m as i64 - 1));
-            xs.extend(v.max.map(|m| m as i64 + 1));
-            if let Some(items) = &v.items {
-                xs.extend(
-                    (v.min.unwrap_or(0.0) as i64..=v.max.unwrap_or(0.0) as i64)
-                        .filter(|x| !items.contains(&(*x as i32))),
-                );
-            }
-            xs.into_iter().filter(|x| i32::try_from(*x).is_ok()).map(|x| x as i32).collect()
-        };
+        let bad_ints = bad_integers(v);
         let api = match v.ty {
             // A Boolean or an Integer without a range has no bad value of its
             // own type: the Real API is the wrong one for it.
@@ -1320,7 +1105,7 @@ impl<'a> Driver<'a> {
                     let mut buf = vec![CANARY as i32; n + 1];
                     let s =
                         (self.api.get_integer)(c, vp, n, if null_values { ptr::null_mut() } else { buf.as_mut_ptr() });
-                    out = buf.iter().map(|x| *x as u32 as u64).collect();
+                    out = buf.iter().map(|x| value_bits(VarType::Integer, *x as f64)).collect();
                     out[n] = if buf[n] == CANARY as i32 { CANARY } else { 0 };
                     s
                 }

@@ -2,15 +2,25 @@
 //! `fmi-export`, each call checked against an independent reference model of
 //! an FMI 3.0 instance, and a memory test of FMI 3.0 lifecycles.
 //!
-//! The reference ([`allowed`], [`next_state`], [`settable`]) is written from
-//! the FMI 3.0 standard (section 3.2: the Model Exchange state machine,
+//! The reference ([`crate::fmi3_reference`]: `allowed`, `next_state`,
+//! `settable`) is written from the FMI 3.0 standard (section 3.2: the Model Exchange state machine,
 //! section 4.2: the Co-Simulation state machine, section 2.3.x: the functions
 //! allowed in each state; section 2.4.7: which variables fmi3Set{VariableType}
 //! may write in which state), not from the exporter's `state_machine.rs`.
 //! The facts of the FMU (variables, ranges, start values, continuous states,
 //! event indicators, log categories, capabilities) come from the FMI 3.0
-//! modelDescription.xml it ships ([`Facts3::shipped`] runs its describe tool
-//! with `--fmi3`).
+//! modelDescription.xml it ships ([`Profile::shipped_fmi3`] runs its describe
+//! tool with `--fmi3`; the same reader and value generation as FMI 2.0).
+//!
+//! Model Exchange sequences integrate like a master: explicit Euler steps
+//! (fmi3SetTime, fmi3SetContinuousStates, fmi3GetEventIndicators,
+//! fmi3CompletedIntegratorStep) up to the announced next event time; a sign
+//! change of an event indicator (state event) or a reached time event leads
+//! through fmi3EnterEventMode and fmi3UpdateDiscreteStates (until no
+//! discrete state needs an update) back to Continuous-Time Mode, and a
+//! model's terminateSimulation to fmi3Terminate. Co-Simulation handles the
+//! events inside fmi3DoStep; a model's request to stop ends the step with
+//! terminateSimulation and lastSuccessfulTime within the step.
 //!
 //! Every call has exactly one expected status: fmi3OK for a legal call with
 //! good arguments, fmi3Error, logged with a message that names the function
@@ -51,767 +61,37 @@
 // the FMU's C functions (never dereferenced here).
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments, clippy::type_complexity)]
 
-use crate::description::{Causality, Initial, VarType, Variability};
-use crate::driver::{OpWords, Picker};
-use crate::harness::{counting_installed, rss_bytes, thread_live, VarInfo};
-use crate::reference::{effective_initial, mentions};
+pub use crate::coverage::Events;
+use crate::coverage::Coverage;
+use crate::description::{Causality, VarType};
+pub use crate::fmi3_api::Fmi3Api;
+pub use crate::fmi3_reference::{allowed, next_state, settable, Kind, ALL_F3, ALL_S3, F3, S3};
+use crate::log::{fmi3_log_message, mentions, Log, LogEntry};
+use crate::memory::{counting_installed, leak_checked};
+use crate::profile::{bad_integers, bad_reals, good_integer, good_real, value_bits, Profile, VarInfo};
+use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
 use fmi_export::fmi3::types::*;
-use proptest::prelude::any;
-use proptest::test_runner::{Config, TestCaseError, TestError, TestRunner};
 use std::collections::BTreeMap;
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::CString;
 use std::ptr;
-use std::sync::Mutex;
-use xml::reader::{EventReader, XmlEvent};
 
 pub const OK: fmi3Status = 0;
 pub const WARNING: fmi3Status = 1;
 pub const ERROR: fmi3Status = 3;
 
-// ===========================================================================
-// The C API as a table of function pointers
-// ===========================================================================
-
 type I = fmi3Instance;
-type Vr = *const fmi3ValueReference;
 
-/// The FMI 3.0 functions the driver calls (fmi3Functions.h of FMI 3.0),
-/// built from a model crate's `export_fmu!` symbols with [`fmi3_api!`](crate::fmi3_api).
-pub struct Fmi3Api {
-    pub instantiate_model_exchange: unsafe extern "C" fn(
-        fmi3String,
-        fmi3String,
-        fmi3String,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3InstanceEnvironment,
-        fmi3LogMessageCallback,
-    ) -> I,
-    pub instantiate_co_simulation: unsafe extern "C" fn(
-        fmi3String,
-        fmi3String,
-        fmi3String,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        Vr,
-        usize,
-        fmi3InstanceEnvironment,
-        fmi3LogMessageCallback,
-        fmi3IntermediateUpdateCallback,
-    ) -> I,
-    pub free_instance: unsafe extern "C" fn(I),
-    pub set_debug_logging: unsafe extern "C" fn(I, fmi3Boolean, usize, *const fmi3String) -> fmi3Status,
-    pub enter_initialization_mode: unsafe extern "C" fn(I, fmi3Boolean, f64, f64, fmi3Boolean, f64) -> fmi3Status,
-    pub exit_initialization_mode: unsafe extern "C" fn(I) -> fmi3Status,
-    pub enter_event_mode: unsafe extern "C" fn(I) -> fmi3Status,
-    pub terminate: unsafe extern "C" fn(I) -> fmi3Status,
-    pub reset: unsafe extern "C" fn(I) -> fmi3Status,
-    pub get_float64: unsafe extern "C" fn(I, Vr, usize, *mut f64, usize) -> fmi3Status,
-    pub set_float64: unsafe extern "C" fn(I, Vr, usize, *const f64, usize) -> fmi3Status,
-    pub get_int32: unsafe extern "C" fn(I, Vr, usize, *mut i32, usize) -> fmi3Status,
-    pub set_int32: unsafe extern "C" fn(I, Vr, usize, *const i32, usize) -> fmi3Status,
-    pub get_int64: unsafe extern "C" fn(I, Vr, usize, *mut i64, usize) -> fmi3Status,
-    pub set_int64: unsafe extern "C" fn(I, Vr, usize, *const i64, usize) -> fmi3Status,
-    pub get_boolean: unsafe extern "C" fn(I, Vr, usize, *mut fmi3Boolean, usize) -> fmi3Status,
-    pub set_boolean: unsafe extern "C" fn(I, Vr, usize, *const fmi3Boolean, usize) -> fmi3Status,
-    pub get_fmu_state: unsafe extern "C" fn(I, *mut fmi3FMUState) -> fmi3Status,
-    pub set_fmu_state: unsafe extern "C" fn(I, fmi3FMUState) -> fmi3Status,
-    pub free_fmu_state: unsafe extern "C" fn(I, *mut fmi3FMUState) -> fmi3Status,
-    pub serialized_fmu_state_size: unsafe extern "C" fn(I, fmi3FMUState, *mut usize) -> fmi3Status,
-    pub serialize_fmu_state: unsafe extern "C" fn(I, fmi3FMUState, *mut fmi3Byte, usize) -> fmi3Status,
-    pub deserialize_fmu_state: unsafe extern "C" fn(I, *const fmi3Byte, usize, *mut fmi3FMUState) -> fmi3Status,
-    pub enter_configuration_mode: unsafe extern "C" fn(I) -> fmi3Status,
-    pub enter_step_mode: unsafe extern "C" fn(I) -> fmi3Status,
-    pub do_step: unsafe extern "C" fn(
-        I,
-        f64,
-        f64,
-        fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut f64,
-    ) -> fmi3Status,
-    pub enter_continuous_time_mode: unsafe extern "C" fn(I) -> fmi3Status,
-    pub completed_integrator_step:
-        unsafe extern "C" fn(I, fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean) -> fmi3Status,
-    pub set_time: unsafe extern "C" fn(I, f64) -> fmi3Status,
-    pub set_continuous_states: unsafe extern "C" fn(I, *const f64, usize) -> fmi3Status,
-    pub get_continuous_state_derivatives: unsafe extern "C" fn(I, *mut f64, usize) -> fmi3Status,
-    pub get_event_indicators: unsafe extern "C" fn(I, *mut f64, usize) -> fmi3Status,
-    pub get_continuous_states: unsafe extern "C" fn(I, *mut f64, usize) -> fmi3Status,
-    pub get_nominals_of_continuous_states: unsafe extern "C" fn(I, *mut f64, usize) -> fmi3Status,
-    pub get_number_of_continuous_states: unsafe extern "C" fn(I, *mut usize) -> fmi3Status,
-    pub get_number_of_event_indicators: unsafe extern "C" fn(I, *mut usize) -> fmi3Status,
-    pub update_discrete_states: unsafe extern "C" fn(
-        I,
-        *mut fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut f64,
-    ) -> fmi3Status,
-}
-
-/// The [`Fmi3Api`] of the FMI 3.0 symbols `export_fmu!` defined in a module,
-/// e.g. `fmi_testing::fmi3_api!(fmu_plant::__fmi3_exports)`.
-#[macro_export]
-macro_rules! fmi3_api {
-    ($($m:ident)::+) => {
-        $crate::fmi3_driver::Fmi3Api {
-            instantiate_model_exchange: $($m)::+::fmi3InstantiateModelExchange,
-            instantiate_co_simulation: $($m)::+::fmi3InstantiateCoSimulation,
-            free_instance: $($m)::+::fmi3FreeInstance,
-            set_debug_logging: $($m)::+::fmi3SetDebugLogging,
-            enter_initialization_mode: $($m)::+::fmi3EnterInitializationMode,
-            exit_initialization_mode: $($m)::+::fmi3ExitInitializationMode,
-            enter_event_mode: $($m)::+::fmi3EnterEventMode,
-            terminate: $($m)::+::fmi3Terminate,
-            reset: $($m)::+::fmi3Reset,
-            get_float64: $($m)::+::fmi3GetFloat64,
-            set_float64: $($m)::+::fmi3SetFloat64,
-            get_int32: $($m)::+::fmi3GetInt32,
-            set_int32: $($m)::+::fmi3SetInt32,
-            get_int64: $($m)::+::fmi3GetInt64,
-            set_int64: $($m)::+::fmi3SetInt64,
-            get_boolean: $($m)::+::fmi3GetBoolean,
-            set_boolean: $($m)::+::fmi3SetBoolean,
-            get_fmu_state: $($m)::+::fmi3GetFMUState,
-            set_fmu_state: $($m)::+::fmi3SetFMUState,
-            free_fmu_state: $($m)::+::fmi3FreeFMUState,
-            serialized_fmu_state_size: $($m)::+::fmi3SerializedFMUStateSize,
-            serialize_fmu_state: $($m)::+::fmi3SerializeFMUState,
-            deserialize_fmu_state: $($m)::+::fmi3DeserializeFMUState,
-            enter_configuration_mode: $($m)::+::fmi3EnterConfigurationMode,
-            enter_step_mode: $($m)::+::fmi3EnterStepMode,
-            do_step: $($m)::+::fmi3DoStep,
-            enter_continuous_time_mode: $($m)::+::fmi3EnterContinuousTimeMode,
-            completed_integrator_step: $($m)::+::fmi3CompletedIntegratorStep,
-            set_time: $($m)::+::fmi3SetTime,
-            set_continuous_states: $($m)::+::fmi3SetContinuousStates,
-            get_continuous_state_derivatives: $($m)::+::fmi3GetContinuousStateDerivatives,
-            get_event_indicators: $($m)::+::fmi3GetEventIndicators,
-            get_continuous_states: $($m)::+::fmi3GetContinuousStates,
-            get_nominals_of_continuous_states: $($m)::+::fmi3GetNominalsOfContinuousStates,
-            get_number_of_continuous_states: $($m)::+::fmi3GetNumberOfContinuousStates,
-            get_number_of_event_indicators: $($m)::+::fmi3GetNumberOfEventIndicators,
-            update_discrete_states: $($m)::+::fmi3UpdateDiscreteStates,
-        }
-    };
-}
-
-// ===========================================================================
-// The FMI 3.0 modelDescription.xml the FMU ships
-// ===========================================================================
-
-/// One interface element's capability flags (xsd defaults: false).
-#[derive(Debug, Clone, Default)]
-pub struct Caps3 {
-    pub can_get_and_set_fmu_state: bool,
-    pub can_serialize_fmu_state: bool,
-    pub has_event_mode: bool,
-}
-
-/// What the driver knows about an FMU: its FMI 3.0 description, plus the
-/// test's good ranges and steps.
-#[derive(Debug, Clone)]
-pub struct Facts3 {
-    pub model: String,
-    pub token: CString,
-    /// Float64 (VarType::Real), Int32 (Integer), Enumeration (Integer with
-    /// items: accessed with fmi3Get/SetInt64), Boolean.
-    pub vars: Vec<VarInfo>,
-    pub unknown_vrs: Vec<u32>,
-    pub categories: Vec<String>,
-    pub co_simulation: Option<Caps3>,
-    pub model_exchange: Option<Caps3>,
-    /// The continuous states (value references), in the order of
-    /// `<ContinuousStateDerivative>` (the order of the state vector).
-    pub state_vrs: Vec<u32>,
-    /// The number of `<EventIndicator>` elements.
-    pub ni: usize,
-    /// Communication steps (s) that must succeed from a good state.
-    pub good_steps: Vec<f64>,
-    /// Steps longer than this must be refused.
-    pub max_step: Option<f64>,
-    /// Time increments of fmi3SetTime and the Euler steps of fmi3SetContinuousStates.
-    pub me_steps: Vec<f64>,
-}
-
-type Attrs = BTreeMap<String, String>;
-
-fn num(a: &Attrs, k: &str) -> Result<Option<f64>, String> {
-    a.get(k).map(|s| s.trim().parse::<f64>().map_err(|e| format!("{k}={s:?}: {e}"))).transpose()
-}
-
-fn flag(a: &Attrs, k: &str) -> bool {
-    a.get(k).is_some_and(|s| s == "true")
-}
-
-impl Facts3 {
-    /// Parse an FMI 3.0 modelDescription.xml. Good values default to the
-    /// start value +-1 % (+-1e-3 for 0) within [min, max], integers +-2,
-    /// every item of an enumeration, both Booleans.
-    pub fn parse(xml: &str) -> Result<Facts3, String> {
-        let mut token = None;
-        let mut model = String::new();
-        let (mut cs, mut me) = (None, None);
-        let mut categories = Vec::new();
-        let mut enums: BTreeMap<String, Vec<i32>> = BTreeMap::new();
-        let mut current_enum: Option<(String, Vec<i32>)> = None;
-        let mut vars = Vec::new();
-        let mut derivative_of = BTreeMap::new(); // derivative vr -> state vr
-        let mut state_vrs = Vec::new();
-        let mut ni = 0;
-        let mut path: Vec<String> = Vec::new();
-        for ev in EventReader::new(xml.as_bytes()) {
-            match ev.map_err(|e| format!("modelDescription.xml: {e}"))? {
-                XmlEvent::StartElement { name, attributes, .. } => {
-                    let local = name.local_name;
-                    let a: Attrs = attributes.into_iter().map(|a| (a.name.local_name, a.value)).collect();
-                    let parent = path.last().map(String::as_str).unwrap_or("");
-                    match (parent, local.as_str()) {
-                        ("", "fmiModelDescription") => {
-                            let v = a.get("fmiVersion").cloned().unwrap_or_default();
-                            if !v.starts_with("3.") {
-                                return Err(format!("fmiVersion {v:?}, not 3.x"));
-                            }
-                            token = a.get("instantiationToken").cloned();
-                            model = a.get("modelName").cloned().unwrap_or_default();
-                        }
-                        ("fmiModelDescription", "CoSimulation" | "ModelExchange") => {
-                            let caps = Caps3 {
-                                can_get_and_set_fmu_state: flag(&a, "canGetAndSetFMUState"),
-                                can_serialize_fmu_state: flag(&a, "canSerializeFMUState"),
-                                has_event_mode: flag(&a, "hasEventMode"),
-                            };
-                            model = a.get("modelIdentifier").cloned().unwrap_or(model);
-                            if local == "CoSimulation" {
-                                cs = Some(caps)
-                            } else {
-                                me = Some(caps)
-                            }
-                        }
-                        ("TypeDefinitions", "EnumerationType") => {
-                            current_enum = Some((a.get("name").cloned().unwrap_or_default(), Vec::new()))
-                        }
-                        ("EnumerationType", "Item") => {
-                            let v = num(&a, "value")?.ok_or("<Item> without value")?;
-                            if let Some((_, items)) = current_enum.as_mut() {
-                                items.push(v as i32);
-                            }
-                        }
-                        ("LogCategories", "Category") => {
-                            categories.push(a.get("name").cloned().ok_or("<Category> without name")?)
-                        }
-                        ("ModelVariables", ty) => vars.push(Self::variable(ty, &a, &enums)?),
-                        ("ModelStructure", "ContinuousStateDerivative") => {
-                            let vr = num(&a, "valueReference")?.ok_or("no valueReference")? as u32;
-                            state_vrs.push(vr);
-                        }
-                        ("ModelStructure", "EventIndicator") => ni += 1,
-                        _ => {}
-                    }
-                    // A Float64's `derivative`: the state it is the derivative of.
-                    if parent == "ModelVariables" {
-                        if let (Some(d), Some(vr)) = (num(&a, "derivative")?, num(&a, "valueReference")?) {
-                            derivative_of.insert(vr as u32, d as u32);
-                        }
-                    }
-                    path.push(local);
-                }
-                XmlEvent::EndElement { name } => {
-                    path.pop();
-                    if name.local_name == "EnumerationType" {
-                        if let Some((n, items)) = current_enum.take() {
-                            enums.insert(n, items);
-                        }
-                    }
-                }
-                _ => {}
-            }
-        }
-        let token = token.ok_or("no instantiationToken")?;
-        let state_vrs = state_vrs
-            .iter()
-            .map(|d| derivative_of.get(d).copied().ok_or(format!("ContinuousStateDerivative {d} has no derivative")))
-            .collect::<Result<Vec<u32>, String>>()?;
-        let max = vars.iter().map(|v: &VarInfo| v.vr).max().unwrap_or(0);
-        let mut unknown_vrs: Vec<u32> = (0..=max + 2).filter(|vr| !vars.iter().any(|v| v.vr == *vr)).collect();
-        unknown_vrs.extend([max + 1000, u32::MAX - 1, u32::MAX]);
-        Ok(Facts3 {
-            model,
-            token: CString::new(token).map_err(|_| "a token with NUL")?,
-            vars,
-            unknown_vrs,
-            categories,
-            co_simulation: cs,
-            model_exchange: me,
-            state_vrs,
-            ni,
-            good_steps: vec![1e-3, 0.01, 0.02, 0.05, 0.1, 0.25, 0.5, 1.0],
-            max_step: None,
-            me_steps: vec![1e-3, 2e-3, 5e-3, 0.01],
-        })
-    }
-
-    fn variable(ty: &str, a: &Attrs, enums: &BTreeMap<String, Vec<i32>>) -> Result<VarInfo, String> {
-        let name = a.get("name").cloned().ok_or("a variable without name")?;
-        let at = |e: String| format!("variable {name}: {e}");
-        let vr = num(a, "valueReference").map_err(at)?.ok_or(format!("{name}: no valueReference"))? as u32;
-        let items = if ty == "Enumeration" {
-            let t = a.get("declaredType").ok_or(format!("{name}: an Enumeration without declaredType"))?;
-            Some(enums.get(t).cloned().ok_or(format!("{name}: unknown type {t}"))?)
-        } else {
-            None
-        };
-        let vty = match ty {
-            "Float64" => VarType::Real,
-            "Int32" | "Enumeration" => VarType::Integer,
-            "Boolean" => VarType::Boolean,
-            _ => VarType::String,
-        };
-        let causality = match a.get("causality").map(String::as_str).unwrap_or("local") {
-            "parameter" => Causality::Parameter,
-            "calculatedParameter" => Causality::CalculatedParameter,
-            "input" => Causality::Input,
-            "output" => Causality::Output,
-            "local" => Causality::Local,
-            "independent" => Causality::Independent,
-            c => return Err(format!("{name}: causality {c:?} (the driver knows no structural parameters)")),
-        };
-        let default_variability = if ty == "Float64" { "continuous" } else { "discrete" };
-        let variability = match a.get("variability").map(String::as_str).unwrap_or(default_variability) {
-            "constant" => Variability::Constant,
-            "fixed" => Variability::Fixed,
-            "tunable" => Variability::Tunable,
-            "discrete" => Variability::Discrete,
-            "continuous" => Variability::Continuous,
-            v => return Err(format!("{name}: variability {v:?}")),
-        };
-        let initial = match a.get("initial").map(String::as_str) {
-            None => None,
-            Some("exact") => Some(Initial::Exact),
-            Some("approx") => Some(Initial::Approx),
-            Some("calculated") => Some(Initial::Calculated),
-            Some(i) => return Err(format!("{name}: initial {i:?}")),
-        };
-        let start = match (vty, a.get("start").map(String::as_str)) {
-            (VarType::Boolean, Some(s)) => {
-                if s == "true" || s == "1" {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-            (_, Some(s)) => s.trim().parse::<f64>().map_err(|e| format!("{name}: start {s:?}: {e}"))?,
-            (_, None) => f64::NAN,
-        };
-        let (min, max) = match &items {
-            Some(items) => (items.iter().min().map(|x| *x as f64), items.iter().max().map(|x| *x as f64)),
-            None => (num(a, "min").map_err(at)?, num(a, "max").map_err(at)?),
-        };
-        let good = match vty {
-            VarType::Boolean => (0.0, 1.0),
-            _ if !start.is_finite() => (f64::NAN, f64::NAN),
-            _ if items.is_some() => (min.unwrap_or(start), max.unwrap_or(start)),
-            VarType::Integer => {
-                ((start - 2.0).max(min.unwrap_or(f64::MIN)), (start + 2.0).min(max.unwrap_or(f64::MAX)))
-            }
-            _ => {
-                let d = if start == 0.0 { 1e-3 } else { start.abs() * 1e-2 };
-                ((start - d).max(min.unwrap_or(f64::NEG_INFINITY)), (start + d).min(max.unwrap_or(f64::INFINITY)))
-            }
-        };
-        Ok(VarInfo { name, vr, ty: vty, causality, variability, initial, min, max, items, start, good })
-    }
-
-    /// The FMI 3.0 description the FMU ships: written by the crate's describe
-    /// tool (`env!("CARGO_BIN_EXE_<crate>-describe")`) with `--fmi3` into a
-    /// temporary directory, and read from there.
-    pub fn shipped(describe_tool: &str) -> Facts3 {
-        static N: Mutex<u32> = Mutex::new(0);
-        let n = {
-            let mut n = N.lock().unwrap_or_else(|e| e.into_inner());
-            *n += 1;
-            *n
-        };
-        let dir = std::env::temp_dir().join(format!("fmi-testing-fmi3-{}-{n}", std::process::id()));
-        let out = std::process::Command::new(describe_tool)
-            .arg("--fmi3")
-            .arg(&dir)
-            .output()
-            .unwrap_or_else(|e| panic!("cannot run {describe_tool}: {e}"));
-        assert!(out.status.success(), "{describe_tool} --fmi3 failed: {}", String::from_utf8_lossy(&out.stderr));
-        let path = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let _ = std::fs::remove_dir_all(&dir);
-        Facts3::parse(&xml).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-    }
-
-    /// Override the good range of the variable `name`.
-    pub fn good(mut self, name: &str, lo: f64, hi: f64) -> Facts3 {
-        let model = self.model.clone();
-        let v = self.vars.iter_mut().find(|v| v.name == name).unwrap_or_else(|| panic!("{model}: no {name}"));
-        v.good = (lo, hi);
-        self
-    }
-
-    /// Steps longer than `h` must be refused.
-    pub fn max_step(mut self, h: f64) -> Facts3 {
-        self.max_step = Some(h);
-        self
-    }
-
-    pub fn var(&self, vr: u32) -> Option<&VarInfo> {
-        self.vars.iter().find(|v| v.vr == vr)
-    }
-
-    /// Whether `f` (a get or set of one type) has variables to access (true for other functions).
-    pub fn has_variables_for(&self, f: F3) -> bool {
-        match f {
-            F3::GetInt32 | F3::SetInt32 => self.vars.iter().any(|v| v.ty == VarType::Integer && v.items.is_none()),
-            F3::GetInt64 | F3::SetInt64 => self.vars.iter().any(|v| v.items.is_some()),
-            F3::GetBoolean | F3::SetBoolean => self.vars.iter().any(|v| v.ty == VarType::Boolean),
-            _ => true,
-        }
-    }
-
-    pub fn nx(&self) -> usize {
-        self.state_vrs.len()
-    }
-}
-
-// ===========================================================================
-// The reference: FMI 3.0 states and functions
-// ===========================================================================
-
-/// The states of an FMI 3.0 instance (sections 3.2 and 4.2), and the Error
-/// state this reference adds (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum S3 {
-    Instantiated,
-    ConfigurationMode,
-    InitializationMode,
-    EventMode,
-    StepMode,
-    StepDiscarded,
-    ContinuousTimeMode,
-    ReconfigurationMode,
-    Terminated,
-    Error,
-}
-
-pub const ALL_S3: [S3; 10] = [
-    S3::Instantiated,
-    S3::ConfigurationMode,
-    S3::InitializationMode,
-    S3::EventMode,
-    S3::StepMode,
-    S3::StepDiscarded,
-    S3::ContinuousTimeMode,
-    S3::ReconfigurationMode,
-    S3::Terminated,
-    S3::Error,
-];
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    ModelExchange,
-    CoSimulation,
-}
-
-/// The FMI 3.0 functions the driver calls; `fmi3` + the variant's name is the C name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum F3 {
-    SetDebugLogging,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    EnterEventMode,
-    Terminate,
-    Reset,
-    GetFloat64,
-    SetFloat64,
-    GetInt32,
-    SetInt32,
-    GetInt64,
-    SetInt64,
-    GetBoolean,
-    SetBoolean,
-    GetFMUState,
-    SetFMUState,
-    FreeFMUState,
-    SerializeFMUState,
-    DeserializeFMUState,
-    EnterConfigurationMode,
-    EnterStepMode,
-    DoStep,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetContinuousStateDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominalsOfContinuousStates,
-    GetNumberOfContinuousStates,
-    UpdateDiscreteStates,
-}
-
-pub const ALL_F3: [F3; 32] = {
-    use F3::*;
-    [
-        SetDebugLogging,
-        EnterInitializationMode,
-        ExitInitializationMode,
-        EnterEventMode,
-        Terminate,
-        Reset,
-        GetFloat64,
-        SetFloat64,
-        GetInt32,
-        SetInt32,
-        GetInt64,
-        SetInt64,
-        GetBoolean,
-        SetBoolean,
-        GetFMUState,
-        SetFMUState,
-        FreeFMUState,
-        SerializeFMUState,
-        DeserializeFMUState,
-        EnterConfigurationMode,
-        EnterStepMode,
-        DoStep,
-        EnterContinuousTimeMode,
-        CompletedIntegratorStep,
-        SetTime,
-        SetContinuousStates,
-        GetContinuousStateDerivatives,
-        GetEventIndicators,
-        GetContinuousStates,
-        GetNominalsOfContinuousStates,
-        GetNumberOfContinuousStates,
-        UpdateDiscreteStates,
-    ]
-};
-
-impl F3 {
-    /// The C name (SerializeFMUState stands for fmi3SerializedFMUStateSize
-    /// followed by fmi3SerializeFMUState; messages of either name it).
-    pub fn name(self) -> String {
-        format!("fmi3{self:?}")
-    }
-    fn index(self) -> usize {
-        ALL_F3.iter().position(|f| *f == self).unwrap()
-    }
-}
-
-/// May `f` be called in state `s` of an instance of `kind` (FMI 3.0
-/// sections 3.2 / 4.2; Co-Simulation without Event Mode, no structural
-/// parameters; the Error state as in the module documentation)?
-pub fn allowed(kind: Kind, s: S3, f: F3) -> bool {
-    use S3::*;
-    let me = kind == Kind::ModelExchange;
-    let cs = !me;
+/// Whether `f` (a get or set of one type) has variables of `p` to access
+/// (true for other functions).
+pub fn has_variables_for(p: &Profile, f: F3) -> bool {
     match f {
-        // Any state (FMU-state functions: in every state of both state machines).
-        F3::SetDebugLogging
-        | F3::Reset
-        | F3::GetFMUState
-        | F3::SetFMUState
-        | F3::FreeFMUState
-        | F3::SerializeFMUState
-        | F3::DeserializeFMUState => true,
-        F3::EnterInitializationMode => s == Instantiated,
-        F3::ExitInitializationMode => s == InitializationMode,
-        // ME: from Continuous-Time Mode; CS: only with eventModeUsed (never here).
-        F3::EnterEventMode => me && s == ContinuousTimeMode,
-        F3::Terminate => matches!(s, EventMode | ContinuousTimeMode | StepMode | StepDiscarded),
-        F3::GetFloat64 | F3::GetInt32 | F3::GetInt64 | F3::GetBoolean => {
-            matches!(
-                s,
-                InitializationMode | EventMode | ContinuousTimeMode | StepMode | StepDiscarded | Terminated | Error
-            )
-        }
-        // Which variables: `settable`.
-        F3::SetFloat64 | F3::SetInt32 | F3::SetInt64 | F3::SetBoolean => {
-            matches!(s, Instantiated | InitializationMode | EventMode | ContinuousTimeMode | StepMode)
-        }
-        F3::EnterConfigurationMode => false,
-        F3::EnterStepMode => false,
-        F3::DoStep => cs && s == StepMode,
-        F3::EnterContinuousTimeMode | F3::UpdateDiscreteStates => me && s == EventMode,
-        F3::CompletedIntegratorStep | F3::SetContinuousStates => me && s == ContinuousTimeMode,
-        F3::SetTime => me && matches!(s, EventMode | ContinuousTimeMode),
-        F3::GetContinuousStateDerivatives | F3::GetEventIndicators | F3::GetContinuousStates => {
-            me && matches!(s, InitializationMode | EventMode | ContinuousTimeMode | Terminated | Error)
-        }
-        F3::GetNominalsOfContinuousStates => {
-            me && matches!(s, Instantiated | InitializationMode | EventMode | ContinuousTimeMode | Terminated | Error)
-        }
-        // (with fmi3GetNumberOfEventIndicators; the layer answers in both interfaces, in every state)
-        F3::GetNumberOfContinuousStates => true,
+        F3::GetInt32 | F3::SetInt32 => p.vars.iter().any(|v| v.ty == VarType::Integer && v.items.is_none()),
+        F3::GetInt64 | F3::SetInt64 => p.vars.iter().any(|v| v.items.is_some()),
+        F3::GetBoolean | F3::SetBoolean => p.vars.iter().any(|v| v.ty == VarType::Boolean),
+        _ => true,
     }
 }
 
-/// The state an fmi3OK of `f` leads to (None: it stays; SetFMUState: the
-/// state the FMU state was taken in, handled by the driver).
-pub fn next_state(kind: Kind, f: F3) -> Option<S3> {
-    match f {
-        F3::EnterInitializationMode => Some(S3::InitializationMode),
-        F3::ExitInitializationMode => Some(match kind {
-            Kind::ModelExchange => S3::EventMode,
-            Kind::CoSimulation => S3::StepMode,
-        }),
-        F3::EnterEventMode => Some(S3::EventMode),
-        F3::EnterContinuousTimeMode => Some(S3::ContinuousTimeMode),
-        F3::Terminate => Some(S3::Terminated),
-        F3::Reset => Some(S3::Instantiated),
-        _ => None,
-    }
-}
-
-/// May fmi3Set{VariableType} write `v` in state `s` (FMI 3.0 section 2.4.7,
-/// the conditions on setting variables; `initial` defaulted as its table)?
-pub fn settable(v: &VarInfo, s: S3) -> bool {
-    if matches!(v.variability, Variability::Constant) || v.causality == Causality::Independent {
-        return false;
-    }
-    let input = v.causality == Causality::Input;
-    let initial = effective_initial(v);
-    match s {
-        S3::Instantiated => input || matches!(initial, Some(Initial::Exact | Initial::Approx)),
-        S3::InitializationMode => input || initial == Some(Initial::Exact),
-        S3::EventMode | S3::StepMode => {
-            input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
-        }
-        S3::ContinuousTimeMode => input && v.variability == Variability::Continuous,
-        _ => false,
-    }
-}
-
-// ===========================================================================
-// The logger
-// ===========================================================================
-
-#[derive(Default)]
-struct Log3 {
-    entries: Mutex<Vec<(fmi3Status, String, String)>>,
-    violations: Mutex<Vec<String>>,
-    categories: Vec<String>,
-}
-
-unsafe extern "C" fn log3(env: fmi3InstanceEnvironment, status: fmi3Status, category: fmi3String, msg: fmi3String) {
-    let _ = std::panic::catch_unwind(|| {
-        if env.is_null() {
-            return;
-        }
-        // SAFETY: the environment is the driver's boxed Log3, alive as long as the instance.
-        let log = unsafe { &*(env as *const Log3) };
-        let text =
-            |p: *const c_char| (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
-        let category = text(category).unwrap_or_default();
-        let message = text(msg).unwrap_or_default();
-        let mut v = log.violations.lock().unwrap_or_else(|e| e.into_inner());
-        if !log.categories.contains(&category) {
-            v.push(format!("undeclared category {category:?}: {message}"));
-        }
-        if !(0..=4).contains(&status) {
-            v.push(format!("status {status} is not an fmi3Status: {message}"));
-        }
-        if message.contains("fmi2") {
-            v.push(format!("an FMI 2.0 name in an FMI 3.0 message: {message}"));
-        }
-        log.entries.lock().unwrap_or_else(|e| e.into_inner()).push((status, category, message));
-    });
-}
-
-// ===========================================================================
-// The driver
-// ===========================================================================
-
-/// Calls per state before the call, and per function the fmi3OK and fmi3Error answers.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Coverage3 {
-    pub in_state: [u64; 10],
-    pub ok: [u64; 32],
-    pub error: [u64; 32],
-    pub sequences: u64,
-    pub step_discarded: u64,
-}
-
-impl Coverage3 {
-    pub fn merge(&mut self, o: &Coverage3) {
-        for i in 0..10 {
-            self.in_state[i] += o.in_state[i];
-        }
-        for i in 0..32 {
-            self.ok[i] += o.ok[i];
-            self.error[i] += o.error[i];
-        }
-        self.sequences += o.sequences;
-        self.step_discarded += o.step_discarded;
-    }
-    pub fn total(&self) -> u64 {
-        self.in_state.iter().sum()
-    }
-    pub fn share(&self, s: S3) -> f64 {
-        self.in_state[ALL_S3.iter().position(|t| *t == s).unwrap()] as f64 / self.total().max(1) as f64
-    }
-    pub fn report(&self, name: &str) -> String {
-        let mut out =
-            format!("{name}: {} sequences, {} calls; share of calls per state:", self.sequences, self.total());
-        for s in ALL_S3 {
-            out += &format!(" {s:?} {:.1} %,", 100.0 * self.share(s));
-        }
-        let ok: u64 = self.ok.iter().sum();
-        let err: u64 = self.error.iter().sum();
-        out += &format!(" answers: {ok} fmi3OK, {err} fmi3Error; Step Discarded {}", self.step_discarded);
-        let never: Vec<String> = ALL_F3.iter().filter(|f| self.ok[f.index()] == 0).map(|f| f.name()).collect();
-        out += &format!("; never fmi3OK: {never:?}");
-        let refused: Vec<String> = ALL_F3
-            .iter()
-            .filter(|f| self.error[f.index()] > 0)
-            .map(|f| format!("{} {}", f.name(), self.error[f.index()]))
-            .collect();
-        out += &format!("; fmi3Error answers: {}", refused.join(", "));
-        out
-    }
-    /// The run went where it should: the main states of `kind` reached
-    /// often, Error below 10 %, every function legal in `kind` answered
-    /// fmi3OK at least once and every one refused at least once.
-    pub fn assert_meaningful(&self, kind: Kind, f3: &Facts3) {
-        let main: &[S3] = match kind {
-            Kind::CoSimulation => &[S3::Instantiated, S3::InitializationMode, S3::StepMode, S3::Terminated],
-            Kind::ModelExchange => {
-                &[S3::Instantiated, S3::InitializationMode, S3::EventMode, S3::ContinuousTimeMode, S3::Terminated]
-            }
-        };
-        for s in main {
-            assert!(self.share(*s) > 0.02, "{s:?}: {:.2} % of the calls", 100.0 * self.share(*s));
-        }
-        assert!(self.share(S3::Error) < 0.10, "Error: {:.1} % of the calls", 100.0 * self.share(S3::Error));
-        for f in ALL_F3 {
-            let can_succeed = ALL_S3.iter().any(|s| allowed(kind, *s, f));
-            if can_succeed && f3.has_variables_for(f) {
-                assert!(self.ok[f.index()] > 0, "{} never answered fmi3OK", f.name());
-            }
-            // Legal everywhere and without a bad argument the driver passes: never refused.
-            let refusable =
-                !matches!(f, F3::Reset | F3::GetFMUState | F3::FreeFMUState | F3::GetNumberOfContinuousStates);
-            if refusable {
-                assert!(self.error[f.index()] > 0, "{} was never refused", f.name());
-            }
-        }
-    }
-}
-
-/// What the reference knows of an instance: its state and time, the values
-/// it must read back, its continuous states when known.
 #[derive(Debug, Clone, PartialEq)]
 struct Model {
     state: S3,
@@ -822,6 +102,16 @@ struct Model {
     values: Option<BTreeMap<u32, u64>>,
     /// The continuous states as last set or read (ME).
     x: Option<Vec<f64>>,
+    /// The event indicators after the last completed integrator step (ME: state events).
+    z: Option<Vec<f64>>,
+    /// The next time event the model announced (ME).
+    next_event: Option<f64>,
+}
+
+impl Model {
+    fn instantiated(p: &Profile) -> Model {
+        Model { state: S3::Instantiated, time: 0.0, stop: None, values: Some(starts(p)), x: None, z: None, next_event: None }
+    }
 }
 
 /// What a call must answer.
@@ -834,55 +124,44 @@ enum Exp {
 
 pub struct Driver3<'a> {
     api: &'a Fmi3Api,
-    f: &'a Facts3,
+    f: &'a Profile,
     kind: Kind,
-    log: Box<Log3>,
+    log: Box<Log>,
     c: I,
     m: Model,
     states: Vec<(fmi3FMUState, Model)>,
     blobs: Vec<(Vec<u8>, Model)>,
-    cov: Coverage3,
+    cov: Coverage,
     trace: Vec<String>,
 }
 
-fn starts(f: &Facts3) -> BTreeMap<u32, u64> {
+fn starts(f: &Profile) -> BTreeMap<u32, u64> {
     f.vars
         .iter()
         .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input) && v.start.is_finite())
-        .map(|v| (v.vr, value_bits(v, v.start)))
+        .map(|v| (v.vr, value_bits(v.ty, v.start)))
         .collect()
 }
 
-/// The bits the reference keeps of a value of `v`.
-fn value_bits(v: &VarInfo, x: f64) -> u64 {
-    match v.ty {
-        VarType::Real => x.to_bits(),
-        _ => (x as i64) as u64,
-    }
-}
-
-const BAD_REALS: [f64; 5] =
-    [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff0_0000_0000_0001)];
-
 impl<'a> Driver3<'a> {
-    pub fn new(api: &'a Fmi3Api, f: &'a Facts3, kind: Kind, logging_on: bool) -> Result<Driver3<'a>, String> {
-        let log = Box::new(Log3 { categories: f.categories.clone(), ..Log3::default() });
-        let env = &*log as *const Log3 as fmi3InstanceEnvironment;
+    pub fn new(api: &'a Fmi3Api, f: &'a Profile, kind: Kind, logging_on: bool) -> Result<Driver3<'a>, String> {
+        let log = Box::new(Log::fmi3_declaring(&f.categories));
+        let env = log.environment();
         let on = logging_on as fmi3Boolean;
         let c = unsafe {
             match kind {
                 Kind::ModelExchange => (api.instantiate_model_exchange)(
                     c"me".as_ptr(),
-                    f.token.as_ptr(),
+                    f.guid.as_ptr(),
                     ptr::null(),
                     0,
                     on,
                     env,
-                    Some(log3),
+                    Some(fmi3_log_message),
                 ),
                 Kind::CoSimulation => (api.instantiate_co_simulation)(
                     c"cs".as_ptr(),
-                    f.token.as_ptr(),
+                    f.guid.as_ptr(),
                     ptr::null(),
                     0,
                     on,
@@ -891,7 +170,7 @@ impl<'a> Driver3<'a> {
                     ptr::null(),
                     0,
                     env,
-                    Some(log3),
+                    Some(fmi3_log_message),
                     None,
                 ),
             }
@@ -899,7 +178,7 @@ impl<'a> Driver3<'a> {
         if c.is_null() {
             return Err(format!("fmi3Instantiate{kind:?} returned NULL"));
         }
-        let m = Model { state: S3::Instantiated, time: 0.0, stop: None, values: Some(starts(f)), x: None };
+        let m = Model::instantiated(f);
         Ok(Driver3 {
             api,
             f,
@@ -909,46 +188,45 @@ impl<'a> Driver3<'a> {
             m,
             states: Vec::new(),
             blobs: Vec::new(),
-            cov: Coverage3::default(),
+            cov: Coverage::one_case(),
             trace: Vec::new(),
         })
     }
 
     fn mark(&self) -> usize {
-        self.log.entries.lock().unwrap().len()
+        self.log.len()
     }
 
     fn fail(&self, what: &str) -> String {
         let n = self.trace.len();
         let recent = self.trace[n.saturating_sub(8)..].join("\n  ");
-        let log: Vec<String> = self.log.entries.lock().unwrap().iter().rev().take(3).map(|e| e.2.clone()).collect();
+        let log: Vec<String> = self.log.entries().iter().rev().take(3).map(|e| e.message.clone()).collect();
         format!("{what}\n  in state {:?}; the last calls:\n  {recent}\n  last messages: {log:?}", self.m.state)
     }
 
     /// Check a call's answer against `exp`; Ok(true) for fmi3OK.
     fn done(&mut self, f: F3, what: String, exp: &Exp, st: fmi3Status, mark: usize) -> Result<bool, String> {
-        self.cov.in_state[ALL_S3.iter().position(|s| *s == self.m.state).unwrap()] += 1;
+        self.cov.count(Some(self.m.state.index()), f.index(), st, None);
         self.trace.push(format!("{what} -> {st}"));
-        if let Some(v) = self.log.violations.lock().unwrap().first() {
+        if let Some(v) = self.log.violations().first() {
             return Err(self.fail(&format!("{what}: logger contract: {v}")));
         }
-        let entries: Vec<(i32, String, String)> = self.log.entries.lock().unwrap()[mark..].to_vec();
+        let entries: Vec<LogEntry> = self.log.since(mark);
         match exp {
             Exp::Ok => {
                 if st != OK {
                     return Err(self.fail(&format!("{what}: expected fmi3OK, got {st}")));
                 }
-                if let Some(e) = entries.iter().find(|e| e.0 >= ERROR) {
-                    return Err(self.fail(&format!("{what}: fmi3OK but logged an error: {}", e.2)));
+                if let Some(e) = entries.iter().find(|e| e.status >= ERROR) {
+                    return Err(self.fail(&format!("{what}: fmi3OK but logged an error: {}", e.message)));
                 }
-                self.cov.ok[f.index()] += 1;
                 Ok(true)
             }
             Exp::Error(names) => {
                 if st != ERROR {
                     return Err(self.fail(&format!("{what}: expected fmi3Error, got {st}")));
                 }
-                let Some(msg) = entries.iter().rev().find(|e| e.0 == ERROR).map(|e| e.2.clone()) else {
+                let Some(msg) = entries.iter().rev().find(|e| e.status == ERROR).map(|e| e.message.clone()) else {
                     return Err(self.fail(&format!("{what}: fmi3Error without an error message")));
                 };
                 let fname = f.name();
@@ -960,10 +238,11 @@ impl<'a> Driver3<'a> {
                 if !names.is_empty() && !names.iter().any(|n| mentions(&msg, n)) {
                     return Err(self.fail(&format!("{what}: the message names none of {names:?}: {msg:?}")));
                 }
-                self.cov.error[f.index()] += 1;
+                self.cov.messages_checked += 1;
                 self.m.state = S3::Error;
                 self.m.values = None;
                 self.m.x = None;
+                self.m.z = None;
                 Ok(false)
             }
         }
@@ -977,10 +256,14 @@ impl<'a> Driver3<'a> {
     pub fn op(&mut self, (sel, a, b, c): OpWords) -> Result<(), String> {
         let mut pk = Picker::new([a, b, c]);
         let r = sel % 100;
+        if self.kind == Kind::ModelExchange && self.m.state == S3::ContinuousTimeMode && r < 40 {
+            let h = pk.one_of(self.me_steps());
+            return self.integrate(h, &mut pk);
+        }
         let legal: Vec<F3> = ALL_F3
             .iter()
             .copied()
-            .filter(|f| allowed(self.kind, self.m.state, *f) && self.f.has_variables_for(*f))
+            .filter(|f| allowed(self.kind, self.m.state, *f) && has_variables_for(self.f, *f) && self.can_set(*f))
             .collect();
         let (f, good) = if self.m.state == S3::Error && r < 95 {
             // Recover: the ways on after fmi3Error.
@@ -997,6 +280,13 @@ impl<'a> Driver3<'a> {
             (pk.one_of(&ALL_F3), pk.pick(4) != 0)
         };
         self.call(f, good, &mut pk)
+    }
+
+    /// False for a set of a type of which no variable may be written now
+    /// (so that a good call is one that must succeed).
+    fn can_set(&self, f: F3) -> bool {
+        !matches!(f, F3::SetFloat64 | F3::SetInt32 | F3::SetInt64 | F3::SetBoolean)
+            || self.vars_of(f).iter().any(|v| settable(v, self.m.state))
     }
 
     /// A legal function, weighted towards the normal path of the state.
@@ -1022,8 +312,9 @@ impl<'a> Driver3<'a> {
             (_, S3::Terminated) => &[F3::Reset, F3::GetFloat64],
             _ => &[],
         };
+        let prefer: Vec<F3> = prefer.iter().copied().filter(|f| legal.contains(f)).collect();
         if !prefer.is_empty() && pk.pick(3) != 0 {
-            pk.one_of(prefer)
+            pk.one_of(&prefer)
         } else {
             pk.one_of(legal)
         }
@@ -1044,9 +335,9 @@ impl<'a> Driver3<'a> {
             F3::GetContinuousStateDerivatives
             | F3::GetEventIndicators
             | F3::GetContinuousStates
-            | F3::GetNominalsOfContinuousStates => self.get_vector(f, good, pk),
+            | F3::GetNominalsOfContinuousStates => self.get_vector(f, good, pk).map(|_| ()),
             F3::GetNumberOfContinuousStates => self.get_number(),
-            F3::CompletedIntegratorStep => self.completed_integrator_step(pk),
+            F3::CompletedIntegratorStep => self.completed_integrator_step(pk.pick(2) as u8).map(|_| ()),
             F3::UpdateDiscreteStates => self.update_discrete_states(),
             _ => self.plain(f),
         }
@@ -1075,10 +366,13 @@ impl<'a> Driver3<'a> {
             match f {
                 F3::Reset => {
                     self.m =
-                        Model { state: S3::Instantiated, time: 0.0, stop: None, values: Some(starts(self.f)), x: None }
+                        Model::instantiated(self.f)
                 }
                 // The initial states follow from the parameters.
-                F3::ExitInitializationMode => self.m.x = None,
+                F3::ExitInitializationMode => {
+                    self.m.x = None;
+                    self.m.z = None;
+                }
                 _ => {}
             }
         }
@@ -1086,7 +380,7 @@ impl<'a> Driver3<'a> {
     }
 
     fn vars_of(&self, f: F3) -> Vec<&'a VarInfo> {
-        let fs: &'a Facts3 = self.f;
+        let fs: &'a Profile = self.f;
         fs.vars
             .iter()
             .filter(|v| match f {
@@ -1111,40 +405,24 @@ impl<'a> Driver3<'a> {
         out
     }
 
+    /// A good value of `v` (the shared generator; a Boolean is any C bool byte).
     fn good_value(v: &VarInfo, pk: &mut Picker) -> f64 {
-        if let Some(items) = &v.items {
-            return pk.one_of(items) as f64;
-        }
-        let (lo, hi) = v.good;
-        if !(lo <= hi) {
-            // No good range (an output, no start value): the set is refused anyway.
-            return 0.0;
-        }
         match v.ty {
             VarType::Boolean => pk.one_of(&[0.0, 1.0, 2.0, 255.0]),
-            VarType::Integer => (lo.ceil() as i64 + pk.pick((hi.floor() - lo.ceil()) as usize + 1) as i64) as f64,
-            _ if pk.rare(1, 8) => v.start.clamp(lo, hi),
-            _ => (lo + pk.frac() * (hi - lo)).clamp(lo, hi),
+            VarType::Integer => good_integer(pk, v) as f64,
+            _ => good_real(pk, v),
         }
     }
 
     /// A value that fmi3Set must refuse for `v` (None: it has none).
     fn bad_value(v: &VarInfo, pk: &mut Picker) -> Option<f64> {
-        match (v.ty, &v.items) {
-            (VarType::Boolean, _) => None,
-            (_, Some(items)) => Some((items.iter().max().unwrap() + 1 + pk.pick(3) as i32) as f64),
-            (VarType::Integer, None) => {
-                let mut xs = Vec::new();
-                xs.extend(v.min.filter(|m| *m > i32::MIN as f64).map(|m| m - 1.0));
-                xs.extend(v.max.filter(|m| *m < i32::MAX as f64).map(|m| m + 1.0));
-                (!xs.is_empty()).then(|| pk.one_of(&xs))
+        match v.ty {
+            VarType::Boolean => None,
+            VarType::Integer => {
+                let xs = bad_integers(v);
+                (!xs.is_empty()).then(|| pk.one_of(&xs) as f64)
             }
-            _ => {
-                let mut xs = BAD_REALS.to_vec();
-                xs.extend(v.min.map(|m| m - 1.0 - m.abs() * 1e-3));
-                xs.extend(v.max.map(|m| m + 1.0 + m.abs() * 1e-3));
-                Some(pk.one_of(&xs))
-            }
+            _ => Some(pk.one_of(&bad_reals(Some(v)))),
         }
     }
 
@@ -1255,7 +533,7 @@ impl<'a> Driver3<'a> {
                     return Err(self.fail(&format!("{what}: {} reads {x}", v.name)));
                 }
                 if let Some(known) = self.m.values.as_ref().and_then(|m| m.get(&v.vr)) {
-                    if value_bits(v, x) != *known {
+                    if value_bits(v.ty, x) != *known {
                         return Err(
                             self.fail(&format!("{what}: {} reads {x}, the reference holds bits {known:#x}", v.name))
                         );
@@ -1342,7 +620,7 @@ impl<'a> Driver3<'a> {
             if let Some(m) = self.m.values.as_mut() {
                 for (v, x) in vars.iter().zip(&values) {
                     let x = if v.ty == VarType::Boolean && *x != 0.0 { 1.0 } else { *x };
-                    m.insert(v.vr, value_bits(v, x));
+                    m.insert(v.vr, value_bits(v.ty, x));
                 }
             }
             if s == S3::InitializationMode {
@@ -1381,7 +659,7 @@ impl<'a> Driver3<'a> {
         let mut exp = self.state_exp(F3::EnterInitializationMode);
         if !good {
             match pk.pick(3) {
-                0 => start_ = pk.one_of(&BAD_REALS),
+                0 => start_ = pk.one_of(&bad_reals(None)),
                 1 => {
                     stop_d = true;
                     stop_ = pk.one_of(&[start - 1.0, f64::NAN, f64::INFINITY]);
@@ -1437,27 +715,34 @@ impl<'a> Driver3<'a> {
         let what = format!("fmi3DoStep({tc}, {h})");
         if self.done(F3::DoStep, what.clone(), &exp, st, mark)? {
             let end = t + h;
-            if ev != 0 || early != 0 || (last - end).abs() > 1e-9 * end.abs().max(1.0) {
+            let tol = 1e-9 * end.abs().max(1.0);
+            // A model's request to stop ends the step early, within it.
+            let last_fits = match term {
+                0 => (last - end).abs() <= tol,
+                1 => last >= t - tol && last <= end + tol,
+                _ => false,
+            };
+            if ev != 0 || early != 0 || !last_fits {
                 return Err(self.fail(&format!(
-                    "{what}: eventHandlingNeeded {ev}, earlyReturn {early}, lastSuccessfulTime {last} (expected {end})"
+                    "{what}: eventHandlingNeeded {ev}, earlyReturn {early}, terminateSimulation {term}, lastSuccessfulTime {last} (step end {end})"
                 )));
             }
             self.m.time = last;
             if term == 1 {
                 self.m.state = S3::StepDiscarded;
-                self.cov.step_discarded += 1;
-            } else if term != 0 {
-                return Err(self.fail(&format!("{what}: terminateSimulation {term}")));
+                self.cov.terminations += 1;
+            } else {
+                self.cov.steps_ok += 1;
             }
         }
         Ok(())
     }
 
     fn set_time(&mut self, good: bool, pk: &mut Picker) -> Result<(), String> {
-        let mut t = self.m.time + if pk.pick(4) == 0 { 0.0 } else { pk.one_of(&self.f.me_steps) };
+        let mut t = self.m.time + if pk.pick(4) == 0 { 0.0 } else { pk.one_of(self.me_steps()) };
         let mut exp = self.state_exp(F3::SetTime);
         if !good {
-            t = pk.one_of(&BAD_REALS);
+            t = pk.one_of(&bad_reals(None));
             exp.get_or_insert(Exp::Error(Vec::new()));
         }
         let exp = exp.unwrap_or(Exp::Ok);
@@ -1474,7 +759,7 @@ impl<'a> Driver3<'a> {
         let Some(x0) = self.m.x.clone().filter(|_| allowed(self.kind, self.m.state, F3::SetContinuousStates)) else {
             // Not known (or not legal): read them first, or expect the refusal.
             if allowed(self.kind, self.m.state, F3::GetContinuousStates) {
-                return self.get_vector(F3::GetContinuousStates, true, pk);
+                return self.get_vector(F3::GetContinuousStates, true, pk).map(|_| ());
             }
             let exp = self.state_exp(F3::SetContinuousStates).unwrap_or(Exp::Ok);
             let x = vec![1.0; nx];
@@ -1491,7 +776,7 @@ impl<'a> Driver3<'a> {
         if !good {
             if pk.pick(2) == 0 && nx > 0 {
                 let i = pk.pick(nx);
-                x[i] = pk.one_of(&BAD_REALS);
+                x[i] = pk.one_of(&bad_reals(None));
             } else {
                 n = Self::wrong_nv(nx, pk);
             }
@@ -1508,8 +793,9 @@ impl<'a> Driver3<'a> {
         Ok(())
     }
 
-    fn get_vector(&mut self, f: F3, good: bool, pk: &mut Picker) -> Result<(), String> {
-        let want = if f == F3::GetEventIndicators { self.f.ni } else { self.f.nx() };
+    /// One of the vector getters (`good`: with the right length); the values on fmi3OK.
+    fn get_vector(&mut self, f: F3, good: bool, pk: &mut Picker) -> Result<Option<Vec<f64>>, String> {
+        let want = if f == F3::GetEventIndicators { self.f.ni() } else { self.f.nx() };
         let mut n = want;
         let mut exp = self.state_exp(f);
         if !good {
@@ -1547,8 +833,9 @@ impl<'a> Driver3<'a> {
                 }
                 self.m.x = Some(out.to_vec());
             }
+            return Ok(Some(out.to_vec()));
         }
-        Ok(())
+        Ok(None)
     }
 
     fn get_number(&mut self) -> Result<(), String> {
@@ -1559,40 +846,143 @@ impl<'a> Driver3<'a> {
         let st = unsafe { (self.api.get_number_of_continuous_states)(self.c, &mut nx) };
         if self.done(f, "fmi3GetNumberOfContinuousStates".into(), &exp, st, mark)? {
             let st = unsafe { (self.api.get_number_of_event_indicators)(self.c, &mut ni) };
-            if nx != self.f.nx() || ni != self.f.ni || st != OK {
+            if nx != self.f.nx() || ni != self.f.ni() || st != OK {
                 return Err(self.fail(&format!(
                     "fmi3GetNumberOf...: {nx} states, {ni} event indicators ({st}); the description: {}, {}",
                     self.f.nx(),
-                    self.f.ni
+                    self.f.ni()
                 )));
             }
         }
         Ok(())
     }
 
-    fn completed_integrator_step(&mut self, pk: &mut Picker) -> Result<(), String> {
+    /// fmi3CompletedIntegratorStep; on fmi3OK (enterEventMode, terminateSimulation).
+    fn completed_integrator_step(&mut self, no_prior: u8) -> Result<Option<(bool, bool)>, String> {
         let f = F3::CompletedIntegratorStep;
         let exp = self.state_exp(f).unwrap_or(Exp::Ok);
         let (mut ev, mut term) = (7u8, 7u8);
         let mark = self.mark();
-        let st = unsafe { (self.api.completed_integrator_step)(self.c, pk.pick(2) as u8, &mut ev, &mut term) };
-        if self.done(f, f.name(), &exp, st, mark)? && (ev != 0 || term != 0) {
+        let st = unsafe { (self.api.completed_integrator_step)(self.c, no_prior, &mut ev, &mut term) };
+        if !self.done(f, f.name(), &exp, st, mark)? {
+            return Ok(None);
+        }
+        if ev > 1 || term > 1 {
             return Err(self.fail(&format!("fmi3CompletedIntegratorStep: enterEventMode {ev}, terminate {term}")));
         }
-        Ok(())
+        Ok(Some((ev == 1, term == 1)))
     }
 
+    /// fmi3UpdateDiscreteStates until no discrete state needs an update (at
+    /// most 20 rounds): every flag a C bool of 0 or 1, a next event time not
+    /// before the time; changed continuous states (and parameters the model
+    /// owns) unknown after it; a request to stop answered with fmi3Terminate.
     fn update_discrete_states(&mut self) -> Result<(), String> {
         let f = F3::UpdateDiscreteStates;
-        let exp = self.state_exp(f).unwrap_or(Exp::Ok);
-        let mut b = [7u8; 5];
-        let mut next = f64::NAN;
+        for round in 0..20 {
+            let exp = self.state_exp(f).unwrap_or(Exp::Ok);
+            let mut b = [7u8; 5];
+            let mut next = f64::NAN;
+            let mark = self.mark();
+            let [b0, b1, b2, b3, b4] = &mut b;
+            let st = unsafe { (self.api.update_discrete_states)(self.c, b0, b1, b2, b3, b4, &mut next) };
+            let what = format!("fmi3UpdateDiscreteStates (round {round})");
+            if !self.done(f, what.clone(), &exp, st, mark)? {
+                return Ok(());
+            }
+            let [needs_update, terminate, _nominals_changed, values_changed, next_defined] = b;
+            if b.iter().any(|x| *x > 1) || (next_defined == 1 && !(next >= self.m.time)) {
+                return Err(self.fail(&format!("{what}: flags {b:?}, next event time {next} at time {}", self.m.time)));
+            }
+            if values_changed == 1 {
+                self.m.x = None;
+                // An event may change parameters the model owns (a ball at
+                // rest turns gravity off): only inputs keep their known values.
+                let inputs: Vec<u32> =
+                    self.f.vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.vr).collect();
+                if let Some(values) = self.m.values.as_mut() {
+                    values.retain(|vr, _| inputs.contains(vr));
+                }
+            }
+            self.m.next_event = (next_defined == 1).then_some(next);
+            if terminate == 1 {
+                self.cov.terminations += 1;
+                return self.plain(F3::Terminate);
+            }
+            if needs_update == 0 {
+                return Ok(());
+            }
+        }
+        Err(self.fail("fmi3UpdateDiscreteStates: 20 rounds without convergence"))
+    }
+
+    /// The Euler steps of ME sequences.
+    fn me_steps(&self) -> &'a [f64] {
+        let f: &'a Profile = self.f;
+        f.me.as_ref().map_or(&[0.01][..], |m| &m.steps)
+    }
+
+    /// One explicit Euler step of a master in Continuous-Time Mode, to the
+    /// next time event at most; a state event (an indicator changing sign),
+    /// a time event or the FMU's enterEventMode leads through Event Mode
+    /// back to Continuous-Time Mode, a request to stop to fmi3Terminate.
+    fn integrate(&mut self, h: f64, pk: &mut Picker) -> Result<(), String> {
+        let t = self.m.time;
+        let x = match self.m.x.clone() {
+            Some(x) => x,
+            None => match self.get_vector(F3::GetContinuousStates, true, pk)? {
+                Some(x) => x,
+                None => return Ok(()),
+            },
+        };
+        let Some(dx) = self.get_vector(F3::GetContinuousStateDerivatives, true, pk)? else { return Ok(()) };
+        let (mut t1, mut time_event) = (t + h, false);
+        if let Some(te) = self.m.next_event {
+            if te <= t1 {
+                (t1, time_event) = (te.max(t), true);
+            }
+        }
         let mark = self.mark();
-        let [b0, b1, b2, b3, b4] = &mut b;
-        let st = unsafe { (self.api.update_discrete_states)(self.c, b0, b1, b2, b3, b4, &mut next) };
-        // No discrete states, no time events, no termination request (with good values).
-        if self.done(f, f.name(), &exp, st, mark)? && (b[0] != 0 || b[1] != 0 || b[2] != 0 || b[4] != 0) {
-            return Err(self.fail(&format!("fmi3UpdateDiscreteStates: flags {b:?}")));
+        let st = unsafe { (self.api.set_time)(self.c, t1) };
+        if !self.done(F3::SetTime, format!("fmi3SetTime({t1}) (integrator)"), &Exp::Ok, st, mark)? {
+            return Ok(());
+        }
+        self.m.time = t1;
+        let x1: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + (t1 - t) * d).collect();
+        let mark = self.mark();
+        let st = unsafe { (self.api.set_continuous_states)(self.c, x1.as_ptr(), x1.len()) };
+        let what = format!("fmi3SetContinuousStates({x1:?}) (integrator)");
+        if !self.done(F3::SetContinuousStates, what, &Exp::Ok, st, mark)? {
+            return Ok(());
+        }
+        self.m.x = Some(x1);
+        let mut state_event = false;
+        if self.f.ni() > 0 {
+            let Some(z) = self.get_vector(F3::GetEventIndicators, true, pk)? else { return Ok(()) };
+            if let Some(z0) = &self.m.z {
+                state_event = z0.iter().zip(&z).any(|(a, b)| (*a > 0.0) != (*b > 0.0));
+            }
+            self.m.z = Some(z);
+        }
+        let Some((step_event, stop)) = self.completed_integrator_step(1)? else { return Ok(()) };
+        self.cov.steps_ok += 1;
+        if stop {
+            self.cov.terminations += 1;
+            return self.plain(F3::Terminate);
+        }
+        if state_event || time_event || step_event {
+            self.plain(F3::EnterEventMode)?;
+            if self.m.state != S3::EventMode {
+                return Ok(());
+            }
+            self.cov.events += 1;
+            self.cov.state_events += state_event as u64;
+            self.cov.time_events += time_event as u64;
+            self.update_discrete_states()?;
+            if self.m.state == S3::EventMode {
+                self.plain(F3::EnterContinuousTimeMode)?;
+            }
+            self.m.z = None;
         }
         Ok(())
     }
@@ -1697,7 +1087,7 @@ impl<'a> Driver3<'a> {
     }
 
     /// Free every FMU state and the instance.
-    pub fn finish(mut self) -> Result<Coverage3, String> {
+    pub fn finish(mut self) -> Result<Coverage, String> {
         for (mut s, _) in std::mem::take(&mut self.states) {
             let st = unsafe { (self.api.free_fmu_state)(self.c, &mut s) };
             if st != OK {
@@ -1706,8 +1096,7 @@ impl<'a> Driver3<'a> {
         }
         unsafe { (self.api.free_instance)(self.c) };
         self.c = ptr::null_mut();
-        self.cov.sequences = 1;
-        Ok(self.cov)
+        Ok(self.cov.clone())
     }
 }
 
@@ -1723,86 +1112,80 @@ impl Drop for Driver3<'_> {
 }
 
 /// One sequence: instantiate, the operations, free; then no allocation of
-/// this thread may be left (needs [`crate::harness::CountingAlloc`]).
+/// this thread may be left (needs `CountingAlloc`).
 pub fn run_sequence3(
     api: &Fmi3Api,
-    f: &Facts3,
+    f: &Profile,
     kind: Kind,
     logging: bool,
     ops: &[OpWords],
-) -> Result<Coverage3, String> {
-    let before = thread_live();
-    let cov = {
+) -> Result<Coverage, String> {
+    leak_checked("the sequence", || {
         let mut d = Driver3::new(api, f, kind, logging)?;
         for op in ops {
             d.op(*op)?;
         }
-        d.finish()?
-    };
-    let after = thread_live();
-    if after != before {
-        return Err(format!("{} blocks ({} bytes) left after the sequence", after.0 - before.0, after.1 - before.1));
-    }
-    Ok(cov)
+        d.finish()
+    })
 }
 
-/// `cases` random sequences of `len` operations on instances of `kind`.
-/// FMI_HARDENING_COUNT_FAILURES: run every case without shrinking and count
-/// the failing ones (to measure how quickly a planted bug is caught).
+/// `cases` random sequences of `len` operations on instances of `kind`
+/// (see [`crate::runner::random_sequences`] for the environment
+/// variables); the run must have seen the events `needs` asks for.
 pub fn random_call_sequences3(
     name: &str,
     api: &Fmi3Api,
-    f: &Facts3,
+    f: &Profile,
     kind: Kind,
     cases: u32,
     len: std::ops::RangeInclusive<usize>,
+    needs: Events,
 ) {
     assert!(counting_installed(), "{name}: install CountingAlloc as #[global_allocator]");
     let caps = match kind {
-        Kind::CoSimulation => f.co_simulation.as_ref(),
-        Kind::ModelExchange => f.model_exchange.as_ref(),
+        Kind::CoSimulation => f.caps.as_ref().map(|c| (c.can_get_and_set_fmu_state, c.can_serialize_fmu_state, c.has_event_mode)),
+        Kind::ModelExchange => f.me.as_ref().map(|m| (m.caps.can_get_and_set_fmu_state, m.caps.can_serialize_fmu_state, false)),
     };
     let caps = caps.unwrap_or_else(|| panic!("{name}: the description has no {kind:?} element"));
-    assert!(caps.can_get_and_set_fmu_state && caps.can_serialize_fmu_state && !caps.has_event_mode, "{name}: {caps:?}");
+    assert!(caps.0 && caps.1 && !caps.2, "{name}: needs FMU states and no Event Mode in co-simulation: {caps:?}");
     // Warm-up: lazily allocated statics of the FMU and std are not leaks.
-    let _ = run_sequence3(api, f, kind, true, &[(0, 0, 0, 0); 8]);
-    let strategy = proptest::collection::vec((any::<u16>(), any::<u64>(), any::<u64>(), any::<u64>()), len);
-    let total = Mutex::new(Coverage3::default());
-    let config =
-        proptest::test_runner::contextualize_config(Config { cases, failure_persistence: None, ..Config::default() });
-    let mut runner = TestRunner::new(config);
+    let _ = run_sequence3(api, f, kind, true, &warm_up_ops());
     let logging = |ops: &[OpWords]| ops.first().is_some_and(|o| o.1 % 2 == 0);
-    if std::env::var_os("FMI_HARDENING_COUNT_FAILURES").is_some() {
-        let (mut failed, mut first) = (0u32, None);
-        let cases = runner.config().cases;
-        for i in 0..cases {
-            let tree = proptest::strategy::Strategy::new_tree(&strategy, &mut runner).unwrap();
-            let ops = proptest::strategy::ValueTree::current(&tree);
-            if let Err(e) = run_sequence3(api, f, kind, logging(&ops), &ops) {
-                failed += 1;
-                first.get_or_insert((i, e));
-            }
+    random_sequences(
+        name,
+        cases,
+        len,
+        |ops| run_sequence3(api, f, kind, logging(ops), ops),
+        |cov| cov.report(name, &S3::names(), &F3::names()),
+        |cov| assert_meaningful(cov, kind, f, needs),
+    );
+}
+
+/// The run went where it should: the main states of `kind` reached often
+/// (2 % of the calls at least), Error below 10 %, every function legal in
+/// `kind` answered fmi3OK at least once and every one refused at least
+/// once, and the events `needs` asks for seen.
+pub fn assert_meaningful(cov: &Coverage, kind: Kind, p: &Profile, needs: Events) {
+    let main: &[S3] = match kind {
+        Kind::CoSimulation => &[S3::Instantiated, S3::InitializationMode, S3::StepMode, S3::Terminated],
+        Kind::ModelExchange => {
+            &[S3::Instantiated, S3::InitializationMode, S3::EventMode, S3::ContinuousTimeMode, S3::Terminated]
         }
-        if let Some((i, e)) = first {
-            panic!("{name}: {failed} of {cases} cases failed; the first (case {i}): {e}");
+    };
+    let main: Vec<(usize, String)> = main.iter().map(|s| (s.index(), format!("{s:?}"))).collect();
+    cov.assert_states(&main, 0.02, S3::Error.index());
+    for f in ALL_F3 {
+        let can_succeed = ALL_S3.iter().any(|s| allowed(kind, *s, f));
+        if can_succeed && has_variables_for(p, f) {
+            assert!(cov.ok_by_function[f.index()] > 0, "{} never answered fmi3OK", f.name());
         }
-        eprintln!("{name}: 0 of {cases} cases failed");
-        return;
+        // Legal everywhere and without a bad argument the driver passes: never refused.
+        let refusable = !matches!(f, F3::Reset | F3::GetFMUState | F3::FreeFMUState | F3::GetNumberOfContinuousStates);
+        if refusable {
+            assert!(cov.error_by_function[f.index()] > 0, "{} was never refused", f.name());
+        }
     }
-    let result = runner.run(&strategy, |ops| {
-        let cov = run_sequence3(api, f, kind, logging(&ops), &ops).map_err(TestCaseError::fail)?;
-        total.lock().unwrap().merge(&cov);
-        Ok(())
-    });
-    match result {
-        Ok(()) => {
-            let total = total.lock().unwrap();
-            eprintln!("{}", total.report(name));
-            total.assert_meaningful(kind, f);
-        }
-        Err(TestError::Fail(why, ops)) => panic!("{name}: {why}\nminimal failing input ({} ops): {ops:?}", ops.len()),
-        Err(e) => panic!("{name}: {e}"),
-    }
+    cov.assert_events(needs);
 }
 
 // ===========================================================================
@@ -1812,14 +1195,14 @@ pub fn random_call_sequences3(
 /// One FMI 3.0 co-simulation lifecycle: instantiate, initialize, 20 steps
 /// with an FMU state taken, serialized, deserialized and restored, terminate,
 /// reset, free. Every call must answer fmi3OK.
-pub fn lifecycle3(api: &Fmi3Api, f: &Facts3, i: usize) -> Result<(), String> {
+pub fn lifecycle3(api: &Fmi3Api, f: &Profile, i: usize) -> Result<(), String> {
     let d = Driver3::new(api, f, Kind::CoSimulation, i.is_multiple_of(2))?;
     let c = d.c;
     let ok = |st: fmi3Status, what: &str| {
         if st == OK {
             Ok(())
         } else {
-            Err(format!("{what}: status {st}: {:?}", d.log.entries.lock().unwrap().last()))
+            Err(format!("{what}: status {st}: {:?}", d.log.entries().last()))
         }
     };
     let inputs: Vec<&VarInfo> = f
@@ -1866,67 +1249,8 @@ pub fn lifecycle3(api: &Fmi3Api, f: &Facts3, i: usize) -> Result<(), String> {
     d.finish().map(|_| ())
 }
 
-/// `cycles` lifecycles (10,000 unless FMU_HARDENING_CYCLES says otherwise):
-/// after a warm-up of a tenth of them, this thread's live allocations must be
-/// back at their value after every batch of that size, and the resident set
-/// may grow by less than `max_rss_growth` bytes (skipped with FMU_HARDENING_SKIP_RSS).
-pub fn memory_test3(api: &Fmi3Api, f: &Facts3, max_rss_growth: usize) {
-    assert!(counting_installed(), "install CountingAlloc as the global allocator of this test binary");
-    let cycles = crate::harness::cycles_from_env(10_000).max(20);
-    let batch = cycles / 10;
-    let mut i = 0;
-    let run = |i: &mut usize| {
-        lifecycle3(api, f, *i).unwrap_or_else(|e| panic!("{}: cycle {i}: {e}", f.model));
-        *i += 1;
-    };
-    for _ in 0..batch {
-        run(&mut i);
-    }
-    let base = thread_live();
-    let rss0 = rss_bytes();
-    while i < cycles {
-        for _ in 0..batch.min(cycles - i) {
-            run(&mut i);
-        }
-        let now = thread_live();
-        assert_eq!(
-            now,
-            base,
-            "{}: after {i} cycles {} blocks more are live than after the warm-up",
-            f.model,
-            now.0 - base.0
-        );
-    }
-    let rss1 = rss_bytes();
-    let growth = rss1.saturating_sub(rss0);
-    eprintln!(
-        "{}: {cycles} FMI 3.0 cycles; RSS {rss0} -> {rss1} bytes (+{growth}); live blocks constant at {base:?}",
-        f.model
-    );
-    if std::env::var_os("FMU_HARDENING_SKIP_RSS").is_none() {
-        assert!(growth < max_rss_growth, "{}: RSS grew by {growth} bytes", f.model);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_table_matches_the_standard_on_key_cells() {
-        use S3::*;
-        let (me, cs) = (Kind::ModelExchange, Kind::CoSimulation);
-        assert!(allowed(cs, StepMode, F3::DoStep) && !allowed(cs, InitializationMode, F3::DoStep));
-        assert!(!allowed(me, StepMode, F3::DoStep));
-        assert!(allowed(me, ContinuousTimeMode, F3::EnterEventMode) && !allowed(me, EventMode, F3::EnterEventMode));
-        assert!(!allowed(cs, StepMode, F3::EnterEventMode) && !allowed(cs, StepMode, F3::EnterStepMode));
-        assert!(!allowed(cs, InitializationMode, F3::Terminate) && allowed(cs, StepDiscarded, F3::Terminate));
-        assert!(
-            allowed(me, Error, F3::Reset) && allowed(me, Error, F3::SetFMUState) && !allowed(me, Error, F3::SetFloat64)
-        );
-        assert!(ALL_S3.iter().all(|s| !allowed(me, *s, F3::EnterConfigurationMode)));
-        assert_eq!(next_state(cs, F3::ExitInitializationMode), Some(StepMode));
-        assert_eq!(next_state(me, F3::ExitInitializationMode), Some(EventMode));
-        assert_eq!(F3::DeserializeFMUState.name(), "fmi3DeserializeFMUState");
-    }
+/// The memory test of FMI 3.0 co-simulation [`lifecycle3`]s (see
+/// [`crate::memory::memory_test`]).
+pub fn memory_test3(api: &Fmi3Api, f: &Profile, max_rss_growth: usize) {
+    crate::memory::memory_test(&format!("{} (FMI 3.0)", f.model), max_rss_growth, |i| lifecycle3(api, f, i))
 }

@@ -30,9 +30,16 @@
 
 #![allow(clippy::vec_box)]
 
-use crate::driver::{Coverage, OpWords, Picker};
-use crate::harness::*;
-use crate::reference::{mentions, settable, Expect, Function, Next, RefState};
+use crate::coverage::Coverage;
+use crate::description::{Causality, VarType};
+use crate::fmi2::*;
+use crate::harness::Fmu;
+use crate::log::{callbacks, mentions, Log, LogEntry};
+use crate::memory::{counting_installed, leak_checked};
+use crate::profile::{bits, good_value, real_quality, value_bits, MeFacts, Profile, VarInfo};
+use crate::reference::{settable, Expect, Function, Next, Quality, RefState, MODEL_EXCHANGE};
+use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
+use crate::serial::SerialLayout;
 use std::ffi::CString;
 use std::ptr;
 
@@ -68,7 +75,7 @@ impl MeMeta {
                     let tracked = matches!(v.causality, Causality::Parameter | Causality::Input)
                         && v.ty != VarType::String
                         && v.start.is_finite();
-                    tracked.then(|| crate::driver::value_bits(v.ty, v.start))
+                    tracked.then(|| value_bits(v.ty, v.start))
                 })
                 .collect(),
         }
@@ -156,11 +163,6 @@ pub struct MeDriver<'a> {
     trace: Vec<String>,
     failure: Option<String>,
     pub cov: Coverage,
-    /// Event iterations done (fmi2EnterEventMode from Continuous-Time Mode).
-    pub events: u64,
-    /// Of them: state events (an indicator changed sign) and time events.
-    pub state_events: u64,
-    pub time_events: u64,
 }
 
 impl<'a> MeDriver<'a> {
@@ -191,10 +193,7 @@ impl<'a> MeDriver<'a> {
             snaps: Vec::new(),
             trace: vec!["fmi2Instantiate(fmi2ModelExchange)".into()],
             failure: None,
-            cov: Coverage { cases: 1, ..Coverage::default() },
-            events: 0,
-            state_events: 0,
-            time_events: 0,
+            cov: Coverage::one_case(),
         };
         if c.is_null() {
             d.fail(format!("fmi2Instantiate(fmi2ModelExchange) returned NULL: {:?}", d.log.entries()));
@@ -230,11 +229,11 @@ impl<'a> MeDriver<'a> {
     /// reference model by the Model Exchange table. True on fmi2OK as expected.
     fn done(&mut self, mark: usize, f: Function, what: &str, exp: &Expect, got: fmi2Status) -> bool {
         let state = self.r.state;
-        self.cov.calls += 1;
-        self.cov.calls_in[state.index()] += 1;
-        if (OK..=FATAL).contains(&got) {
-            self.cov.statuses[got as usize] += 1;
-        }
+        let why = match exp {
+            Expect::OkOrError { why, .. } => Some(*why),
+            _ => None,
+        };
+        self.cov.count(Some(state.index()), f.index(), got, why);
         self.trace.push(format!("{what} in {state:?} -> {got} (expected {exp:?})"));
         let mut fine = exp.allows(got);
         if !fine {
@@ -391,6 +390,7 @@ impl<'a> MeDriver<'a> {
         for _ in 0..20 {
             let Some(info) = self.new_discrete_states(false) else { return };
             if info.terminate_simulation == FMI2_TRUE {
+                self.cov.terminations += 1;
                 self.terminate();
                 return;
             }
@@ -478,7 +478,7 @@ impl<'a> MeDriver<'a> {
             Function::GetContinuousStates => {
                 if let Some(x) = &self.r.x {
                     self.cov.values_compared += n as u64;
-                    if crate::driver::bits(x) != crate::driver::bits(&buf) {
+                    if bits(x) != bits(&buf) {
                         let x = x.clone();
                         self.fail(format!("{what}: {buf:?}, but the states are {x:?} (set last or read before)"));
                     }
@@ -593,9 +593,9 @@ impl<'a> MeDriver<'a> {
             if !self.enter_event_mode() {
                 return false;
             }
-            self.events += 1;
-            self.state_events += state_event as u64;
-            self.time_events += time_event as u64;
+            self.cov.events += 1;
+            self.cov.state_events += state_event as u64;
+            self.cov.time_events += time_event as u64;
             self.event_iteration();
             self.r.z = None;
         }
@@ -746,7 +746,7 @@ impl<'a> MeDriver<'a> {
                     }
                     if let Some(b) = self.r.values[k] {
                         self.cov.values_compared += 1;
-                        if out[i] as u32 as u64 != b {
+                        if value_bits(ty, out[i] as f64) != b {
                             let name = self.p.vars[k].name.clone();
                             self.fail(format!("{}: '{name}' reads {}, {b} was set last", f.name(), out[i]));
                         }
@@ -782,7 +782,7 @@ impl<'a> MeDriver<'a> {
         }
         let both: Vec<f64> = x.iter().chain(&dx).copied().collect();
         self.cov.round_trips_compared += 1;
-        if crate::driver::bits(&both) != crate::driver::bits(&buf) {
+        if bits(&both) != bits(&buf) {
             self.fail(format!(
                 "fmi2GetReal of the states and derivatives {buf:?} differs from fmi2GetContinuousStates + fmi2GetDerivatives {both:?}"
             ));
@@ -837,7 +837,7 @@ impl<'a> MeDriver<'a> {
                     self.r.x = None;
                     if let Some(now) = self.get_array(Function::GetContinuousStates, self.me.nx(), false) {
                         self.cov.round_trips_compared += 1;
-                        if crate::driver::bits(&now) != crate::driver::bits(&x) {
+                        if bits(&now) != bits(&x) {
                             self.fail(format!("{what}: states {now:?}, taken with {x:?}"));
                         }
                     }
@@ -915,7 +915,7 @@ impl<'a> MeDriver<'a> {
                 if first.is_some() && self.set_state(j) {
                     let again = run(self);
                     self.cov.round_trips_compared += 1;
-                    if again.as_ref().map(|v| crate::driver::bits(v)) != first.as_ref().map(|v| crate::driver::bits(v))
+                    if again.as_ref().map(|v| bits(v)) != first.as_ref().map(|v| bits(v))
                     {
                         self.fail(format!("integrating from a restored state: {again:?}, from the original {first:?}"));
                     }
@@ -1110,7 +1110,7 @@ impl<'a> MeDriver<'a> {
                 let st = unsafe { (self.api.set_integer)(self.c, &vr, n, &x) };
                 let what = format!("fmi2SetInteger(vr {vr}, {x}, n {n})");
                 if self.done(mark, Function::SetInteger, &what, &Expect::error(), st) && n == 1 {
-                    self.r.values[k.unwrap()] = Some(x as u32 as u64);
+                    self.r.values[k.unwrap()] = Some(value_bits(VarType::Integer, x as f64));
                 }
             }
             Function::DoStep => {
@@ -1320,7 +1320,7 @@ impl<'a> MeDriver<'a> {
             }
             Kind::EventIteration => {
                 if self.state() == RefState::ContinuousTimeMode && self.enter_event_mode() {
-                    self.events += 1;
+                    self.cov.events += 1;
                 }
                 if self.state() == RefState::EventMode {
                     self.event_iteration();
@@ -1395,101 +1395,37 @@ impl<'a> MeDriver<'a> {
     }
 }
 
-/// Which events a run must have handled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Events {
-    None,
-    /// State events (an event indicator changing sign).
-    State,
-    /// Time events (the nextEventTime of fmi2NewDiscreteStates).
-    Time,
-}
+pub use crate::coverage::Events;
 
-/// What a run of Model Exchange sequences did.
-#[derive(Debug, Clone, Default)]
-pub struct MeCoverage {
-    pub cov: Coverage,
-    /// The model has states, or parameters or inputs of known value.
-    pub comparable: bool,
-    pub events: u64,
-    pub state_events: u64,
-    pub time_events: u64,
-}
-
-impl MeCoverage {
-    pub fn merge(&mut self, o: &MeCoverage) {
-        self.cov.merge(&o.cov);
-        self.comparable |= o.comparable;
-        self.events += o.events;
-        self.state_events += o.state_events;
-        self.time_events += o.time_events;
+/// Panics unless a run of at least 32 cases reached every Model Exchange
+/// state but Fatal, integrated, restored states, checked error messages,
+/// saw the events `needs` asks for (on average one per four sequences at
+/// least) and kept the calls in the Error state below 10 %.
+pub fn assert_meaningful(c: &Coverage, needs: Events) {
+    if c.cases < 32 {
+        return;
     }
-
-    pub fn report(&self, name: &str) -> String {
-        let c = &self.cov;
-        let total: u64 = c.calls_in.iter().sum::<u64>().max(1);
-        let states: Vec<String> = crate::reference::ALL_STATES
-            .iter()
-            .filter(|s| c.calls_in[s.index()] > 0)
-            .map(|s| format!("{s:?} {:.1} %", 100.0 * c.calls_in[s.index()] as f64 / total as f64))
-            .collect();
-        format!(
-            "{name}: {} cases, {} calls\n  calls per state: {}\n  statuses: OK {}, Error {}, other {}\n  error messages checked: {}, values compared: {}, integrator steps: {}, events: {} ({} state events, {} time events), states restored: {}, round trips: {}, co-simulation states refused: {}",
-            c.cases,
-            c.calls,
-            states.join(", "),
-            c.statuses[OK as usize],
-            c.statuses[ERROR as usize],
-            c.statuses[1] + c.statuses[2] + c.statuses[4],
-            c.messages_checked,
-            c.values_compared,
-            c.steps_ok,
-            self.events,
-            self.state_events,
-            self.time_events,
-            c.states_restored,
-            c.round_trips_compared,
-            c.corrupt_states_rejected,
-        )
+    use RefState::*;
+    let reached: Vec<(usize, String)> = [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error]
+        .into_iter()
+        .map(|s| (s.index(), format!("{s:?}")))
+        .collect();
+    c.assert_states(&reached, 0.0, Error.index());
+    for s in [StepComplete, StepFailed, StepCanceled] {
+        assert_eq!(c.calls_in[s.index()], 0, "a Model Exchange instance was in {s:?}");
     }
-
-    /// Panics unless a run of at least 32 cases reached every Model
-    /// Exchange state but Fatal, integrated, restored states, checked error
-    /// messages, saw the events `needs` asks for (on average one per four
-    /// sequences at least) and kept the calls in the Error state below 10 %.
-    pub fn assert_meaningful(&self, needs: Events) {
-        let c = &self.cov;
-        if c.cases < 32 {
-            return;
-        }
-        use RefState::*;
-        for s in [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error] {
-            assert!(c.calls_in[s.index()] > 0, "no call was made in state {s:?}: {c:?}");
-        }
-        for s in [StepComplete, StepFailed, StepCanceled] {
-            assert_eq!(c.calls_in[s.index()], 0, "a Model Exchange instance was in {s:?}");
-        }
-        assert!(c.steps_ok > 10 * c.cases, "too few integrator steps: {c:?}");
-        assert!(c.states_restored > 0 && c.round_trips_compared > 0, "{c:?}");
-        assert!(c.messages_checked > 0 && c.corrupt_states_rejected > 0, "{c:?}");
-        // (A model without states, parameters and inputs has no value to compare.)
-        assert!(c.values_compared > 0 || !self.comparable, "no value was compared: {c:?}");
-        let seen = match needs {
-            Events::None => u64::MAX,
-            Events::State => self.state_events,
-            Events::Time => self.time_events,
-        };
-        assert!(seen > c.cases / 4, "too few {needs:?} events: {seen} in {} cases", c.cases);
-        let share = c.calls_in[Error.index()] as f64 / c.calls_in.iter().sum::<u64>() as f64;
-        assert!(share < 0.10, "{:.1} % of the calls were made in the Error state", 100.0 * share);
-    }
+    assert!(c.steps_ok > 10 * c.cases, "too few integrator steps: {c:?}");
+    assert!(c.states_restored > 0 && c.round_trips_compared > 0, "{c:?}");
+    assert!(c.messages_checked > 0 && c.corrupt_states_rejected > 0, "{c:?}");
+    // (A model without states, parameters and inputs has no value to compare.)
+    assert!(c.values_compared > 0 || !c.comparable, "no value was compared: {c:?}");
+    c.assert_events(needs);
 }
 
 /// Run the operations decoded from `ops` on a fresh Model Exchange
 /// instance, free everything and check that nothing leaked.
-pub fn run_me_sequence(api: &Fmi2Api, p: &Profile, ops: &[OpWords]) -> Result<MeCoverage, String> {
-    let before = thread_live();
-    let (result, cov) = {
+pub fn run_me_sequence(api: &Fmi2Api, p: &Profile, ops: &[OpWords]) -> Result<Coverage, String> {
+    leak_checked("the Model Exchange sequence", || {
         let mut d = MeDriver::new(api, p);
         for (i, op) in ops.iter().enumerate() {
             if d.failure.is_some() {
@@ -1499,29 +1435,14 @@ pub fn run_me_sequence(api: &Fmi2Api, p: &Profile, ops: &[OpWords]) -> Result<Me
             d.trace.push(format!("-- op {i}: {kind:?}"));
             d.run_op(kind, *op);
         }
-        let cov = MeCoverage {
-            comparable: d.me.nx() > 0 || d.r.values.iter().any(Option::is_some),
-            cov: d.cov.clone(),
-            events: d.events,
-            state_events: d.state_events,
-            time_events: d.time_events,
-        };
-        (d.finish(), cov)
-    };
-    let after = thread_live();
-    result?;
-    if after != before {
-        return Err(format!(
-            "leak: {} blocks ({} bytes) allocated during the Model Exchange sequence are still live",
-            after.0 - before.0,
-            after.1 - before.1
-        ));
-    }
-    Ok(cov)
+        let mut cov = d.cov.clone();
+        cov.comparable = d.me.nx() > 0 || d.r.values.iter().any(Option::is_some);
+        d.finish().map(|()| cov)
+    })
 }
 
-/// Random Model Exchange call sequences (see [`random_call_sequences`] for
-/// the environment variables): `cases` sequences of `len` operations.
+/// Random Model Exchange call sequences (see [`crate::runner::random_sequences`]
+/// for the environment variables): `cases` sequences of `len` operations.
 pub fn random_me_call_sequences(
     name: &str,
     api: &Fmi2Api,
@@ -1530,52 +1451,18 @@ pub fn random_me_call_sequences(
     len: std::ops::RangeInclusive<usize>,
     needs: Events,
 ) {
-    use proptest::prelude::any;
-    use proptest::test_runner::{contextualize_config, Config, TestCaseError, TestError, TestRunner};
-    use std::sync::Mutex;
     assert!(counting_installed(), "{name}: install CountingAlloc as #[global_allocator]");
     let me = p.me.as_ref().unwrap_or_else(|| panic!("{name}: the description has no <ModelExchange>"));
     assert!(me.caps.can_get_and_set_fmu_state && me.caps.can_serialize_fmu_state, "{name}: needs FMU states");
-    // Warm up (lazily built tables, the logger's first use) before the leak checks.
-    let warm: Vec<OpWords> = (0..64u16)
-        .map(|i| (i * 37, 0x9e37_79b9_7f4a_7c15u64.wrapping_mul(i as u64 + 1), i as u64, !(i as u64)))
-        .collect();
-    let _ = run_me_sequence(api, p, &warm);
-    let strategy = proptest::collection::vec((any::<u16>(), any::<u64>(), any::<u64>(), any::<u64>()), len);
-    let config = contextualize_config(Config { cases, failure_persistence: None, ..Config::default() });
-    let mut runner = TestRunner::new(config);
-    let total = Mutex::new(MeCoverage::default());
-    if std::env::var_os("FMI_HARDENING_COUNT_FAILURES").is_some() {
-        let (mut failed, mut first) = (0u32, None);
-        for i in 0..runner.config().cases {
-            let ops = proptest::strategy::ValueTree::current(
-                &proptest::strategy::Strategy::new_tree(&strategy, &mut runner).unwrap(),
-            );
-            if let Err(e) = run_me_sequence(api, p, &ops) {
-                failed += 1;
-                first.get_or_insert((i, e));
-            }
-        }
-        let cases = runner.config().cases;
-        if let Some((i, e)) = first {
-            panic!("{name}: {failed} of {cases} cases failed; the first (case {i}): {e}");
-        }
-        eprintln!("{name}: 0 of {cases} cases failed");
-    }
-    let result = runner.run(&strategy, |ops| {
-        let cov = run_me_sequence(api, p, &ops).map_err(TestCaseError::fail)?;
-        total.lock().unwrap().merge(&cov);
-        Ok(())
-    });
-    match result {
-        Ok(()) => {
-            let total = total.lock().unwrap();
-            eprintln!("{}", total.report(name));
-            total.assert_meaningful(needs);
-        }
-        Err(TestError::Fail(why, ops)) => panic!("{name}: {why}\nminimal failing input ({} ops): {ops:?}", ops.len()),
-        Err(e) => panic!("{name}: {e}"),
-    }
+    let _ = run_me_sequence(api, p, &warm_up_ops());
+    random_sequences(
+        name,
+        cases,
+        len,
+        |ops| run_me_sequence(api, p, ops),
+        |cov| cov.report(name, &RefState::names(), &Function::names_in(MODEL_EXCHANGE)),
+        |cov| assert_meaningful(cov, needs),
+    );
 }
 
 /// One Model Exchange lifecycle through the C API, every status checked:

@@ -56,6 +56,11 @@ impl RefState {
         ALL_STATES.iter().position(|s| *s == self).unwrap()
     }
 
+    /// The names of [`ALL_STATES`], in order (for reports).
+    pub fn names() -> Vec<String> {
+        ALL_STATES.iter().map(|s| format!("{s:?}")).collect()
+    }
+
     /// The encoding of the state in a serialized FMU state (a format detail
     /// of this exporter: number i for the i-th state of [`ALL_STATES`]).
     pub fn from_serialized(b: u8) -> Option<RefState> {
@@ -331,6 +336,14 @@ impl Function {
     pub fn name(self) -> &'static str {
         self.row().name
     }
+    /// The index of this function (in the order of [`CO_SIMULATION`]).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    /// The functions of `table` as (index, name), for reports.
+    pub fn names_in(table: &[Row]) -> Vec<(usize, String)> {
+        table.iter().filter(|r| ALL_STATES.iter().any(|s| r.allowed.contains(*s))).map(|r| (r.function.index(), r.name.to_string())).collect()
+    }
     /// Legal in a co-simulation slave in state `s`.
     pub fn legal_in(self, s: RefState) -> bool {
         self.row().allowed.contains(s)
@@ -433,8 +446,8 @@ impl Policy {
     /// fmi2False, the slave never asks to stop); any other valid kind gives
     /// fmi2Discard ("the status cannot be retrieved", section 4.2.3).
     pub const DELIVERABLE_STATUS: &'static [(Function, i32)] = &[
-        (Function::GetRealStatus, crate::harness::FMI2_LAST_SUCCESSFUL_TIME),
-        (Function::GetBooleanStatus, crate::harness::FMI2_TERMINATED),
+        (Function::GetRealStatus, crate::fmi2::FMI2_LAST_SUCCESSFUL_TIME),
+        (Function::GetBooleanStatus, crate::fmi2::FMI2_TERMINATED),
     ];
 }
 
@@ -482,7 +495,7 @@ impl Expect {
         Expect::Error { names: names.into_iter().collect() }
     }
     pub fn allows(&self, status: i32) -> bool {
-        use crate::harness::{DISCARD, ERROR, OK};
+        use crate::fmi2::{DISCARD, ERROR, OK};
         match self {
             Expect::Ok => status == OK,
             Expect::Discard => status == DISCARD,
@@ -490,21 +503,6 @@ impl Expect {
             Expect::OkOrError { .. } => status == OK || status == ERROR,
         }
     }
-}
-
-/// Whether `token` occurs in `text` as a word (not inside a longer
-/// identifier: "v" is not found in "v_0", "fmi2GetReal" not in
-/// "fmi2GetRealStatus").
-pub fn mentions(text: &str, token: &str) -> bool {
-    if token.is_empty() {
-        return true;
-    }
-    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
-    text.match_indices(token).any(|(i, _)| {
-        let before = text[..i].chars().next_back();
-        let after = text[i + token.len()..].chars().next();
-        !before.is_some_and(ident) && !after.is_some_and(ident)
-    })
 }
 
 #[cfg(test)]
@@ -545,14 +543,5 @@ mod tests {
         assert!(F::Terminate.me_legal_in(Ctm) && !F::Terminate.me_legal_in(InitializationMode));
         assert!(ALL_STATES.iter().all(|s| !F::DoStep.me_legal_in(*s) && !F::GetRealStatus.me_legal_in(*s)));
         assert!(ALL_STATES.iter().all(|s| !F::me_legal_in(F::SetFMUstate, *s) || *s != Fatal));
-    }
-
-    #[test]
-    fn words_are_found_whole() {
-        assert!(mentions("fmi2SetReal: 'v' = NaN rejected", "v"));
-        assert!(!mentions("fmi2SetReal: 'v_0' = NaN", "v"));
-        assert!(!mentions("fmi2GetRealStatus: ...", "fmi2GetReal"));
-        assert!(mentions("unknown value reference 4294967295", "4294967295"));
-        assert!(!mentions("unknown value reference 42", "4"));
     }
 }
