@@ -166,8 +166,7 @@ impl Coverage {
         let pct = |x: u64| 100.0 * x as f64 / self.in_state().max(1) as f64;
         let shares: Vec<String> =
             states.iter().enumerate().map(|(i, s)| format!("{s} {:.1} %", pct(self.calls_in[i]))).collect();
-        let statuses: Vec<String> =
-            STATUS_NAMES.iter().zip(self.statuses).map(|(n, k)| format!("{n} {k}")).collect();
+        let statuses: Vec<String> = STATUS_NAMES.iter().zip(self.statuses).map(|(n, k)| format!("{n} {k}")).collect();
         let und: Vec<String> = UNDETERMINED
             .iter()
             .zip(self.undetermined)
@@ -215,7 +214,11 @@ impl Coverage {
                 100.0 * self.share_in(*i)
             );
         }
-        assert!(self.share_in(error) < 0.10, "{:.1} % of the calls were made in the Error state", 100.0 * self.share_in(error));
+        assert!(
+            self.share_in(error) < 0.10,
+            "{:.1} % of the calls were made in the Error state",
+            100.0 * self.share_in(error)
+        );
     }
 }
 

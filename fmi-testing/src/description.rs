@@ -402,8 +402,7 @@ impl Description {
             FmiVersion::V2 => (raw as usize).checked_sub(1).filter(|i| *i < vars.len()),
             FmiVersion::V3 => vars.iter().position(|v| v.value_reference == raw),
         };
-        let raw_derivatives: Vec<Option<u32>> =
-            self.variables.iter().map(|v| v.derivative.map(|d| d as u32)).collect();
+        let raw_derivatives: Vec<Option<u32>> = self.variables.iter().map(|v| v.derivative.map(|d| d as u32)).collect();
         for (k, raw) in raw_derivatives.into_iter().enumerate() {
             if let Some(raw) = raw {
                 let state = index_of(&self.variables, raw);

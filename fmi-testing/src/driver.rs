@@ -29,8 +29,8 @@ use crate::fmi2::*;
 use crate::log::{callbacks, mentions, Log, LogEntry};
 use crate::memory::{counting_installed, leak_checked};
 use crate::profile::{
-    bits, Values, bad_integers, bad_reals, boolean_quality, good_integer, good_real, integer_quality, real_quality, value_bits,
-    Profile, VarInfo, HUGE_STEP, WILD_REALS,
+    bad_integers, bad_reals, bits, boolean_quality, good_integer, good_real, integer_quality, real_quality, value_bits,
+    Profile, Values, VarInfo, HUGE_STEP, WILD_REALS,
 };
 use crate::reference::{settable, Expect, Function, Next, Policy, Quality, RefState, CO_SIMULATION};
 use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
@@ -390,7 +390,11 @@ pub fn assert_meaningful(cov: &Coverage, mix: Mix) {
         assert!(cov.corrupt_states_rejected > 0, "no corrupted FMU state was tried: {cov:?}");
         assert!(cov.statuses[ERROR as usize] > 0 && cov.messages_checked > 0, "{cov:?}");
     }
-    assert!(cov.share_undetermined() < 0.02, "{:.2} % of the calls were undetermined", 100.0 * cov.share_undetermined());
+    assert!(
+        cov.share_undetermined() < 0.02,
+        "{:.2} % of the calls were undetermined",
+        100.0 * cov.share_undetermined()
+    );
 }
 
 /// A call in flight: the log position and state before it.

@@ -21,7 +21,6 @@ pub const FMI2_PENDING_STATUS: fmi2StatusKind = 1;
 pub const FMI2_LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;
 pub const FMI2_TERMINATED: fmi2StatusKind = 3;
 
-
 /// Every FMI 2.0 function of one FMU: the export layer's one list of the C API.
 pub use fmi_export::api::Fmi2Api;
 pub const OK: fmi2Status = 0;

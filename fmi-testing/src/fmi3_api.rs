@@ -136,4 +136,3 @@ macro_rules! fmi3_api {
         }
     };
 }
-

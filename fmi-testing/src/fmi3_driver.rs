@@ -61,8 +61,8 @@
 // the FMU's C functions (never dereferenced here).
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments, clippy::type_complexity)]
 
-pub use crate::coverage::Events;
 use crate::coverage::Coverage;
+pub use crate::coverage::Events;
 use crate::description::{Causality, VarType};
 pub use crate::fmi3_api::Fmi3Api;
 pub use crate::fmi3_reference::{allowed, next_state, settable, Kind, ALL_F3, ALL_S3, F3, S3};
@@ -106,11 +106,22 @@ struct Model {
     z: Option<Vec<f64>>,
     /// The next time event the model announced (ME).
     next_event: Option<f64>,
+    /// The event iteration ran since Event Mode was entered (ME).
+    updated: bool,
 }
 
 impl Model {
     fn instantiated(p: &Profile) -> Model {
-        Model { state: S3::Instantiated, time: 0.0, stop: None, values: Some(starts(p)), x: None, z: None, next_event: None }
+        Model {
+            state: S3::Instantiated,
+            time: 0.0,
+            stop: None,
+            values: Some(starts(p)),
+            x: None,
+            z: None,
+            next_event: None,
+            updated: false,
+        }
     }
 }
 
@@ -135,12 +146,14 @@ pub struct Driver3<'a> {
     trace: Vec<String>,
 }
 
+/// Whether the reference keeps the value of `v`: parameters and inputs
+/// read back as set (or as their start value).
+fn known_value(v: &VarInfo) -> bool {
+    matches!(v.causality, Causality::Parameter | Causality::Input)
+}
+
 fn starts(f: &Profile) -> BTreeMap<u32, u64> {
-    f.vars
-        .iter()
-        .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input) && v.start.is_finite())
-        .map(|v| (v.vr, value_bits(v.ty, v.start)))
-        .collect()
+    f.vars.iter().filter(|v| known_value(v) && v.start.is_finite()).map(|v| (v.vr, value_bits(v.ty, v.start))).collect()
 }
 
 impl<'a> Driver3<'a> {
@@ -257,8 +270,15 @@ impl<'a> Driver3<'a> {
         let mut pk = Picker::new([a, b, c]);
         let r = sel % 100;
         if self.kind == Kind::ModelExchange && self.m.state == S3::ContinuousTimeMode && r < 40 {
+            // A few steps of the master's integrator.
             let h = pk.one_of(self.me_steps());
-            return self.integrate(h, &mut pk);
+            for _ in 0..1 + pk.pick(8) {
+                if self.m.state != S3::ContinuousTimeMode {
+                    break;
+                }
+                self.integrate(h, &mut pk)?;
+            }
+            return Ok(());
         }
         let legal: Vec<F3> = ALL_F3
             .iter()
@@ -339,6 +359,15 @@ impl<'a> Driver3<'a> {
             F3::GetNumberOfContinuousStates => self.get_number(),
             F3::CompletedIntegratorStep => self.completed_integrator_step(pk.pick(2) as u8).map(|_| ()),
             F3::UpdateDiscreteStates => self.update_discrete_states(),
+            F3::EnterContinuousTimeMode if self.m.state == S3::EventMode && !self.m.updated => {
+                // A master runs the event iteration before it leaves Event
+                // Mode (so that it knows the next time event).
+                self.update_discrete_states()?;
+                if self.m.state == S3::EventMode {
+                    self.plain(f)?;
+                }
+                Ok(())
+            }
             _ => self.plain(f),
         }
     }
@@ -362,12 +391,10 @@ impl<'a> Driver3<'a> {
         if self.done(f, f.name(), &exp, st, mark)? {
             if let Some(s) = next_state(self.kind, f) {
                 self.m.state = s;
+                self.m.updated = false;
             }
             match f {
-                F3::Reset => {
-                    self.m =
-                        Model::instantiated(self.f)
-                }
+                F3::Reset => self.m = Model::instantiated(self.f),
                 // The initial states follow from the parameters.
                 F3::ExitInitializationMode => {
                     self.m.x = None;
@@ -380,8 +407,12 @@ impl<'a> Driver3<'a> {
     }
 
     fn vars_of(&self, f: F3) -> Vec<&'a VarInfo> {
-        let fs: &'a Profile = self.f;
-        fs.vars
+        Self::pool_of(self.f, f)
+    }
+
+    /// The variables of `p` that the get or set `f` accesses.
+    fn pool_of(p: &'a Profile, f: F3) -> Vec<&'a VarInfo> {
+        p.vars
             .iter()
             .filter(|v| match f {
                 F3::GetFloat64 | F3::SetFloat64 => v.ty == VarType::Real,
@@ -533,6 +564,7 @@ impl<'a> Driver3<'a> {
                     return Err(self.fail(&format!("{what}: {} reads {x}", v.name)));
                 }
                 if let Some(known) = self.m.values.as_ref().and_then(|m| m.get(&v.vr)) {
+                    self.cov.values_compared += 1;
                     if value_bits(v.ty, x) != *known {
                         return Err(
                             self.fail(&format!("{what}: {} reads {x}, the reference holds bits {known:#x}", v.name))
@@ -618,7 +650,9 @@ impl<'a> Driver3<'a> {
         let what = format!("{}({vrs:?}, {values:?}, nValues {nv})", f.name());
         if self.done(f, what, &exp, st, mark)? {
             if let Some(m) = self.m.values.as_mut() {
-                for (v, x) in vars.iter().zip(&values) {
+                // (A state's start value is not kept: the dynamics change it.)
+                let kept = vars.iter().zip(&values).filter(|(v, _)| known_value(v));
+                for (v, x) in kept {
                     let x = if v.ty == VarType::Boolean && *x != 0.0 { 1.0 } else { *x };
                     m.insert(v.vr, value_bits(v.ty, x));
                 }
@@ -650,7 +684,7 @@ impl<'a> Driver3<'a> {
     }
 
     fn enter_initialization(&mut self, good: bool, pk: &mut Picker) -> Result<(), String> {
-        let start = pk.one_of(&[0.0, 0.0, 1.5, -2.0]);
+        let start = pk.one_of(self.f.start_times());
         let stop_defined = pk.pick(2) == 0;
         let stop = start + pk.one_of(&[1.0, 10.0, 100.0]);
         let tol_defined = pk.pick(3) == 0;
@@ -728,6 +762,11 @@ impl<'a> Driver3<'a> {
                 )));
             }
             self.m.time = last;
+            if self.f.ni() > 0 {
+                // State events inside the step may change parameters the
+                // model owns (a ball at rest turns gravity off).
+                self.forget_owned_values();
+            }
             if term == 1 {
                 self.m.state = S3::StepDiscarded;
                 self.cov.terminations += 1;
@@ -740,6 +779,10 @@ impl<'a> Driver3<'a> {
 
     fn set_time(&mut self, good: bool, pk: &mut Picker) -> Result<(), String> {
         let mut t = self.m.time + if pk.pick(4) == 0 { 0.0 } else { pk.one_of(self.me_steps()) };
+        // A master does not pass an announced time event.
+        if let Some(te) = self.m.next_event {
+            t = t.min(te.max(self.m.time));
+        }
         let mut exp = self.state_exp(F3::SetTime);
         if !good {
             t = pk.one_of(&bad_reals(None));
@@ -779,6 +822,10 @@ impl<'a> Driver3<'a> {
                 x[i] = pk.one_of(&bad_reals(None));
             } else {
                 n = Self::wrong_nv(nx, pk);
+                if n == nx {
+                    // (nx = 0: a longer array)
+                    n += 1;
+                }
             }
             exp = Some(Exp::Error(Vec::new()));
         }
@@ -896,13 +943,7 @@ impl<'a> Driver3<'a> {
             }
             if values_changed == 1 {
                 self.m.x = None;
-                // An event may change parameters the model owns (a ball at
-                // rest turns gravity off): only inputs keep their known values.
-                let inputs: Vec<u32> =
-                    self.f.vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.vr).collect();
-                if let Some(values) = self.m.values.as_mut() {
-                    values.retain(|vr, _| inputs.contains(vr));
-                }
+                self.forget_owned_values();
             }
             self.m.next_event = (next_defined == 1).then_some(next);
             if terminate == 1 {
@@ -910,10 +951,20 @@ impl<'a> Driver3<'a> {
                 return self.plain(F3::Terminate);
             }
             if needs_update == 0 {
+                self.m.updated = true;
                 return Ok(());
             }
         }
         Err(self.fail("fmi3UpdateDiscreteStates: 20 rounds without convergence"))
+    }
+
+    /// An event may change parameters the model owns (a ball at rest turns
+    /// gravity off): only inputs keep their known values.
+    fn forget_owned_values(&mut self) {
+        let f: &Profile = self.f;
+        if let Some(values) = self.m.values.as_mut() {
+            values.retain(|vr, _| f.var(*vr).is_some_and(|v| v.causality == Causality::Input));
+        }
     }
 
     /// The Euler steps of ME sequences.
@@ -1014,6 +1065,7 @@ impl<'a> Driver3<'a> {
                 let st = unsafe { (a.set_fmu_state)(c, s) };
                 if self.done(f, format!("fmi3SetFMUState({pick:?})"), &exp, st, mark)? {
                     self.m = self.states[pick.unwrap()].1.clone();
+                    self.cov.states_restored += 1;
                 }
             }
             F3::FreeFMUState => {
@@ -1080,6 +1132,8 @@ impl<'a> Driver3<'a> {
                     self.states.push((s, snapshot));
                 } else if !s.is_null() {
                     return Err(self.fail("fmi3DeserializeFMUState: fmi3Error and an FMU state"));
+                } else if !good {
+                    self.cov.corrupt_states_rejected += 1;
                 }
             }
         }
@@ -1143,8 +1197,12 @@ pub fn random_call_sequences3(
 ) {
     assert!(counting_installed(), "{name}: install CountingAlloc as #[global_allocator]");
     let caps = match kind {
-        Kind::CoSimulation => f.caps.as_ref().map(|c| (c.can_get_and_set_fmu_state, c.can_serialize_fmu_state, c.has_event_mode)),
-        Kind::ModelExchange => f.me.as_ref().map(|m| (m.caps.can_get_and_set_fmu_state, m.caps.can_serialize_fmu_state, false)),
+        Kind::CoSimulation => {
+            f.caps.as_ref().map(|c| (c.can_get_and_set_fmu_state, c.can_serialize_fmu_state, c.has_event_mode))
+        }
+        Kind::ModelExchange => {
+            f.me.as_ref().map(|m| (m.caps.can_get_and_set_fmu_state, m.caps.can_serialize_fmu_state, false))
+        }
     };
     let caps = caps.unwrap_or_else(|| panic!("{name}: the description has no {kind:?} element"));
     assert!(caps.0 && caps.1 && !caps.2, "{name}: needs FMU states and no Event Mode in co-simulation: {caps:?}");
@@ -1176,7 +1234,10 @@ pub fn assert_meaningful(cov: &Coverage, kind: Kind, p: &Profile, needs: Events)
     cov.assert_states(&main, 0.02, S3::Error.index());
     for f in ALL_F3 {
         let can_succeed = ALL_S3.iter().any(|s| allowed(kind, *s, f));
-        if can_succeed && has_variables_for(p, f) {
+        let is_set = matches!(f, F3::SetFloat64 | F3::SetInt32 | F3::SetInt64 | F3::SetBoolean);
+        let settable_somewhere =
+            Driver3::pool_of(p, f).iter().any(|v| ALL_S3.iter().any(|s| allowed(kind, *s, f) && settable(v, *s)));
+        if can_succeed && has_variables_for(p, f) && (!is_set || settable_somewhere) {
             assert!(cov.ok_by_function[f.index()] > 0, "{} never answered fmi3OK", f.name());
         }
         // Legal everywhere and without a bad argument the driver passes: never refused.

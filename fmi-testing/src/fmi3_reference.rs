@@ -10,7 +10,6 @@ use crate::description::{Causality, Initial, Variability};
 use crate::profile::VarInfo;
 use crate::reference::effective_initial;
 
-
 /// The states of an FMI 3.0 instance (sections 3.2 and 4.2), and the Error
 /// state this reference adds (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -175,9 +174,13 @@ pub fn allowed(kind: Kind, s: S3, f: F3) -> bool {
                 InitializationMode | EventMode | ContinuousTimeMode | StepMode | StepDiscarded | Terminated | Error
             )
         }
-        // Which variables: `settable`.
-        F3::SetFloat64 | F3::SetInt32 | F3::SetInt64 | F3::SetBoolean => {
-            matches!(s, Instantiated | InitializationMode | EventMode | ContinuousTimeMode | StepMode)
+        // Which variables: `settable`. In Continuous-Time Mode only
+        // continuous inputs may be set (section 2.4.7), and only a Float64
+        // can be continuous: a set of another type is out of sequence there
+        // (as fmi2SetInteger/fmi2SetBoolean in the FMI 2.0 table).
+        F3::SetFloat64 => matches!(s, Instantiated | InitializationMode | EventMode | ContinuousTimeMode | StepMode),
+        F3::SetInt32 | F3::SetInt64 | F3::SetBoolean => {
+            matches!(s, Instantiated | InitializationMode | EventMode | StepMode)
         }
         F3::EnterConfigurationMode => false,
         F3::EnterStepMode => false,
@@ -249,9 +252,9 @@ mod tests {
             allowed(me, Error, F3::Reset) && allowed(me, Error, F3::SetFMUState) && !allowed(me, Error, F3::SetFloat64)
         );
         assert!(ALL_S3.iter().all(|s| !allowed(me, *s, F3::EnterConfigurationMode)));
+        assert!(allowed(me, ContinuousTimeMode, F3::SetFloat64) && !allowed(me, ContinuousTimeMode, F3::SetInt32));
         assert_eq!(next_state(cs, F3::ExitInitializationMode), Some(StepMode));
         assert_eq!(next_state(me, F3::ExitInitializationMode), Some(EventMode));
         assert_eq!(F3::DeserializeFMUState.name(), "fmi3DeserializeFMUState");
     }
 }
-

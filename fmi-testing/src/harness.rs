@@ -20,21 +20,20 @@ pub use crate::driver::{random_call_sequences, run_sequence, warm_up, Driver, Mi
 pub use crate::fmi2::*;
 pub use crate::log::{callbacks, mentions, test_logger, Log, LogEntry};
 pub use crate::memory::{counting_installed, cycles_from_env, rss_bytes, thread_live, CountingAlloc};
+use crate::profile::WILD_REALS;
 pub use crate::profile::{
-    bits, boolean_quality, good_value, integer_quality, real_quality, value_bits, MeFacts, Profile, VarInfo,
-    Values, HUGE_STEP,
+    bits, boolean_quality, good_value, integer_quality, real_quality, value_bits, MeFacts, Profile, Values, VarInfo,
+    HUGE_STEP,
 };
 pub use crate::reference::{
     effective_initial, settable, Expect, Function, Policy, Quality, RefState, VarFacts, ALL_STATES, CO_SIMULATION,
 };
-pub use crate::serial::{fnv1a64, SavedVariable, SerialLayout, SerialMeta, SERIAL_MAGIC};
-use crate::profile::WILD_REALS;
 use crate::runner::proptest_config;
+pub use crate::serial::{fnv1a64, SavedVariable, SerialLayout, SerialMeta, SERIAL_MAGIC};
 use proptest::prelude::any;
 use proptest::test_runner::{TestCaseError, TestRunner};
 use std::ffi::CStr;
 use std::ptr;
-
 
 /// One instance with its logger; freed on drop.
 pub struct Fmu {

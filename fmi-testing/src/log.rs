@@ -11,7 +11,6 @@ use fmi_export::fmi3::types::{fmi3InstanceEnvironment, fmi3Status, fmi3String};
 use std::ffi::{c_char, CStr};
 use std::sync::Mutex;
 
-
 /// One message the logger received.
 #[derive(Debug, Clone)]
 pub struct LogEntry {

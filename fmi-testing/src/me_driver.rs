@@ -915,8 +915,7 @@ impl<'a> MeDriver<'a> {
                 if first.is_some() && self.set_state(j) {
                     let again = run(self);
                     self.cov.round_trips_compared += 1;
-                    if again.as_ref().map(|v| bits(v)) != first.as_ref().map(|v| bits(v))
-                    {
+                    if again.as_ref().map(|v| bits(v)) != first.as_ref().map(|v| bits(v)) {
                         self.fail(format!("integrating from a restored state: {again:?}, from the original {first:?}"));
                     }
                 }
@@ -1406,10 +1405,11 @@ pub fn assert_meaningful(c: &Coverage, needs: Events) {
         return;
     }
     use RefState::*;
-    let reached: Vec<(usize, String)> = [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error]
-        .into_iter()
-        .map(|s| (s.index(), format!("{s:?}")))
-        .collect();
+    let reached: Vec<(usize, String)> =
+        [Instantiated, InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error]
+            .into_iter()
+            .map(|s| (s.index(), format!("{s:?}")))
+            .collect();
     c.assert_states(&reached, 0.0, Error.index());
     for s in [StepComplete, StepFailed, StepCanceled] {
         assert_eq!(c.calls_in[s.index()], 0, "a Model Exchange instance was in {s:?}");

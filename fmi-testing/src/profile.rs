@@ -13,7 +13,6 @@ use fmi_export::FmuModel;
 use std::ffi::CString;
 use std::sync::Mutex;
 
-
 /// One variable of the modelDescription.xml, with the range of "good"
 /// values: values for which every later call must succeed. (Values in the
 /// declared range but outside the good one are *wild*: the set must
@@ -288,6 +287,18 @@ impl Profile {
         self.vars.iter().filter(|v| v.ty == ty).map(|v| v.vr).collect()
     }
 
+    /// The start times of the drivers' experiments (those of
+    /// [`Profile::me_start_times`], or 0, 0, 1.5 and -2 s).
+    pub fn start_times(&self) -> &[f64] {
+        self.me.as_ref().map_or(&[0.0, 0.0, 1.5, -2.0], |m| &m.start_times)
+    }
+
+    /// Step sizes (s) for which a communication step from a good state must succeed.
+    pub fn good_steps(mut self, steps: &[f64]) -> Profile {
+        self.good_steps = steps.to_vec();
+        self
+    }
+
     /// The number of continuous states (0 without `<ModelExchange>`).
     pub fn nx(&self) -> usize {
         self.me.as_ref().map_or(0, MeFacts::nx)
@@ -400,7 +411,9 @@ pub fn bad_integers(v: &VarInfo) -> Vec<i32> {
     xs.extend(v.min.map(|m| m as i64 - 1));
     xs.extend(v.max.map(|m| m as i64 + 1));
     if let Some(items) = &v.items {
-        xs.extend((v.min.unwrap_or(0.0) as i64..=v.max.unwrap_or(0.0) as i64).filter(|x| !items.contains(&(*x as i32))));
+        xs.extend(
+            (v.min.unwrap_or(0.0) as i64..=v.max.unwrap_or(0.0) as i64).filter(|x| !items.contains(&(*x as i32))),
+        );
     }
     xs.into_iter().filter(|x| i32::try_from(*x).is_ok()).map(|x| x as i32).collect()
 }
@@ -416,4 +429,3 @@ pub enum Values {
 pub fn bits(xs: &[f64]) -> Vec<u64> {
     xs.iter().map(|x| x.to_bits()).collect()
 }
-

@@ -342,7 +342,11 @@ impl Function {
     }
     /// The functions of `table` as (index, name), for reports.
     pub fn names_in(table: &[Row]) -> Vec<(usize, String)> {
-        table.iter().filter(|r| ALL_STATES.iter().any(|s| r.allowed.contains(*s))).map(|r| (r.function.index(), r.name.to_string())).collect()
+        table
+            .iter()
+            .filter(|r| ALL_STATES.iter().any(|s| r.allowed.contains(*s)))
+            .map(|r| (r.function.index(), r.name.to_string()))
+            .collect()
     }
     /// Legal in a co-simulation slave in state `s`.
     pub fn legal_in(self, s: RefState) -> bool {

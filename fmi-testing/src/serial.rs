@@ -6,7 +6,6 @@
 use crate::fmi2::{fmi2Type, FMI2_CO_SIMULATION, FMI2_MODEL_EXCHANGE};
 use crate::reference::RefState;
 
-
 /// The first bytes of a serialized state of this exporter (its format, as
 /// the edits below need it; a changed format fails [`SerialLayout::parse`]
 /// loudly rather than being misread).

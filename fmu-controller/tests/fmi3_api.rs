@@ -6,23 +6,15 @@
 use fmi_export::fmi3::types::*;
 use fmi_export::types::fmi2Component;
 use fmi_export::FmuModel;
-use fmi_testing::harness::{callbacks, Log};
+use fmi_testing::log::{callbacks, fmi3_log_message, Log};
 use fmu_controller::__fmi2_exports as fmi2;
 use fmu_controller::__fmi3_exports::*;
 use fmu_controller::NnDepthController;
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 use std::ptr;
-use std::sync::Mutex;
 
 const OK: fmi3Status = 0;
 const ERROR: fmi3Status = 3;
-
-type Log3 = Mutex<Vec<String>>;
-
-unsafe extern "C" fn record(env: fmi3InstanceEnvironment, _s: fmi3Status, _c: fmi3String, m: fmi3String) {
-    let log = unsafe { &*(env as *const Log3) };
-    log.lock().unwrap().push(unsafe { CStr::from_ptr(m) }.to_string_lossy().into_owned());
-}
 
 fn vr(name: &str) -> u32 {
     NnDepthController::info().by_name(name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
@@ -32,7 +24,7 @@ fn token() -> CString {
     CString::new(NnDepthController::info().guid.clone()).unwrap()
 }
 
-fn cs3(log: &Log3) -> fmi3Instance {
+fn cs3(log: &Log) -> fmi3Instance {
     let c = unsafe {
         fmi3InstantiateCoSimulation(
             c"c3".as_ptr(),
@@ -44,19 +36,19 @@ fn cs3(log: &Log3) -> fmi3Instance {
             0,
             ptr::null(),
             0,
-            log as *const Log3 as *mut _,
-            Some(record),
+            log.environment(),
+            Some(fmi3_log_message),
             None,
         )
     };
-    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+    assert!(!c.is_null(), "{:?}", log.entries());
     c
 }
 
 /// Run both APIs over 20 s at 10 ms with the same synthetic sensor signals;
 /// `structure` is set before initialization (FMI 2.0: Integer, FMI 3.0: Int64).
 fn compare(structure: i32) {
-    let log3 = Log3::default();
+    let log3 = Log::fmi3();
     let c3 = cs3(&log3);
     let log2 = Box::<Log>::default();
     let functions = Box::new(callbacks(&log2));
@@ -72,7 +64,7 @@ fn compare(structure: i32) {
         .collect();
     let s = [vr("structure")];
     unsafe {
-        assert_eq!(fmi3SetInt64(c3, s.as_ptr(), 1, [i64::from(structure)].as_ptr(), 1), OK, "{:?}", log3.lock());
+        assert_eq!(fmi3SetInt64(c3, s.as_ptr(), 1, [i64::from(structure)].as_ptr(), 1), OK, "{:?}", log3.entries());
         assert_eq!(fmi2::fmi2SetInteger(c2, s.as_ptr(), 1, [structure].as_ptr()), OK);
         assert_eq!(fmi3EnterInitializationMode(c3, 0, 0.0, 0.0, 1, 20.0), OK);
         assert_eq!(fmi2::fmi2SetupExperiment(c2, 0, 0.0, 0.0, 1, 20.0), OK);
@@ -80,7 +72,7 @@ fn compare(structure: i32) {
         let mut k3 = [0i64];
         assert_eq!(fmi3GetInt64(c3, s.as_ptr(), 1, k3.as_mut_ptr(), 1), OK);
         assert_eq!(k3[0], i64::from(structure));
-        assert_eq!(fmi3ExitInitializationMode(c3), OK, "{:?}", log3.lock());
+        assert_eq!(fmi3ExitInitializationMode(c3), OK, "{:?}", log3.entries());
         assert_eq!(fmi2::fmi2ExitInitializationMode(c2), OK);
         let (mut o3, mut o2) = (vec![0.0; outputs.len()], vec![0.0; outputs.len()]);
         let mut moved = 0.0f64;
@@ -119,7 +111,7 @@ fn co_simulation_equals_fmi2_bit_for_bit_depth_law() {
 
 #[test]
 fn no_model_exchange_and_fmi3_types_are_checked() {
-    let log = Log3::default();
+    let log = Log::fmi3();
     let me = unsafe {
         fmi3InstantiateModelExchange(
             c"me".as_ptr(),
@@ -127,18 +119,18 @@ fn no_model_exchange_and_fmi3_types_are_checked() {
             ptr::null(),
             0,
             0,
-            &log as *const Log3 as *mut _,
-            Some(record),
+            log.environment(),
+            Some(fmi3_log_message),
         )
     };
     assert!(me.is_null());
-    assert!(log.lock().unwrap()[0].contains("co-simulation FMU only"));
+    assert!(log.entries()[0].message.contains("co-simulation FMU only"));
     let c = cs3(&log);
     unsafe {
         let mut k = [0i32];
         assert_eq!(fmi3SetInt32(c, [vr("hidden")].as_ptr(), 1, [12].as_ptr(), 1), OK);
         assert_eq!(fmi3SetInt32(c, [vr("structure")].as_ptr(), 1, [1].as_ptr(), 1), ERROR);
-        let msg = log.lock().unwrap().last().cloned().unwrap();
+        let msg = log.last();
         assert!(msg.contains("'structure'") && msg.contains("fmi3SetInt64"), "{msg}");
         fmi3Reset(c);
         assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), OK);

@@ -4,8 +4,8 @@
 //! Float64, Int32 (hidden), Int64 (the Enumeration structure) and Boolean
 //! (known_terms) access included. PROPTEST_CASES changes the number of cases.
 
-use fmi_testing::fmi3_driver::{random_call_sequences3, Facts3, Fmi3Api, Kind};
-use fmi_testing::harness::CountingAlloc;
+use fmi_testing::fmi3_driver::{random_call_sequences3, Events, Fmi3Api, Kind};
+use fmi_testing::harness::{CountingAlloc, Profile};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -16,6 +16,6 @@ fn api() -> Fmi3Api {
 
 #[test]
 fn fmi3_co_simulation_random_call_sequences_get_the_statuses_fmi3_allows() {
-    let facts = Facts3::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"));
-    random_call_sequences3("controller FMI 3.0 CS", &api(), &facts, Kind::CoSimulation, 1024, 1..=120);
+    let facts = Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-controller-describe"));
+    random_call_sequences3("controller FMI 3.0 CS", &api(), &facts, Kind::CoSimulation, 1024, 1..=120, Events::None);
 }

@@ -6,24 +6,16 @@
 use fmi_export::fmi3::types::*;
 use fmi_export::types::fmi2Component;
 use fmi_export::FmuModel;
-use fmi_testing::harness::{callbacks, Log};
+use fmi_testing::log::{callbacks, fmi3_log_message, Log};
 use fmu_plant::__fmi2_exports as fmi2;
 use fmu_plant::__fmi3_exports::*;
 use fmu_plant::AuvDepthPlant;
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 use std::ptr;
-use std::sync::Mutex;
 
 const OK: fmi3Status = 0;
 const ERROR: fmi3Status = 3;
 const NX: usize = 7;
-
-type Log3 = Mutex<Vec<String>>;
-
-unsafe extern "C" fn record(env: fmi3InstanceEnvironment, _s: fmi3Status, _c: fmi3String, m: fmi3String) {
-    let log = unsafe { &*(env as *const Log3) };
-    log.lock().unwrap().push(unsafe { CStr::from_ptr(m) }.to_string_lossy().into_owned());
-}
 
 fn vr(name: &str) -> u32 {
     AuvDepthPlant::info().by_name(name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
@@ -34,13 +26,13 @@ fn token() -> CString {
 }
 
 struct Me3 {
-    log: Box<Log3>,
+    log: Box<Log>,
     c: fmi3Instance,
 }
 
 impl Me3 {
     fn new() -> Self {
-        let log: Box<Log3> = Box::default();
+        let log: Box<Log> = Box::new(Log::fmi3());
         let c = unsafe {
             fmi3InstantiateModelExchange(
                 c"me3".as_ptr(),
@@ -48,11 +40,11 @@ impl Me3 {
                 ptr::null(),
                 FMI3_FALSE,
                 FMI3_FALSE,
-                &*log as *const Log3 as *mut _,
-                Some(record),
+                log.environment(),
+                Some(fmi3_log_message),
             )
         };
-        assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+        assert!(!c.is_null(), "{:?}", log.entries());
         Me3 { log, c }
     }
     /// An instance in Continuous-Time Mode at t = 0.
@@ -66,11 +58,11 @@ impl Me3 {
         m
     }
     fn last(&self) -> String {
-        self.log.lock().unwrap().last().cloned().unwrap_or_default()
+        self.log.last()
     }
     #[track_caller]
     fn ok(&self, s: fmi3Status) {
-        assert_eq!(s, OK, "{:?}", self.log.lock().unwrap());
+        assert_eq!(s, OK, "{:?}", self.log.entries());
     }
 }
 
@@ -217,7 +209,7 @@ fn model_exchange_refusals_name_the_call_and_the_argument() {
 
 #[test]
 fn co_simulation_rejects_nan_naming_the_input_and_keeps_the_old_value() {
-    let log: Box<Log3> = Box::default();
+    let log: Box<Log> = Box::new(Log::fmi3());
     let c = unsafe {
         fmi3InstantiateCoSimulation(
             c"cs3".as_ptr(),
@@ -229,8 +221,8 @@ fn co_simulation_rejects_nan_naming_the_input_and_keeps_the_old_value() {
             0,
             ptr::null(),
             0,
-            &*log as *const Log3 as *mut _,
-            Some(record),
+            log.environment(),
+            Some(fmi3_log_message),
             None,
         )
     };
@@ -241,7 +233,7 @@ fn co_simulation_rejects_nan_naming_the_input_and_keeps_the_old_value() {
         assert_eq!(fmi3ExitInitializationMode(c), OK);
         assert_eq!(fmi3SetFloat64(c, d.as_ptr(), 1, [0.01].as_ptr(), 1), OK);
         assert_eq!(fmi3SetFloat64(c, d.as_ptr(), 1, [f64::NAN].as_ptr(), 1), ERROR);
-        let msg = log.lock().unwrap().last().cloned().unwrap();
+        let msg = log.last();
         assert!(msg.contains("fmi3SetFloat64") && msg.contains("'delta_e'") && msg.contains("kept 0.01"), "{msg}");
         // The instance (now in the error state) still shows the kept value.
         let mut d2 = [0.0];

@@ -8,11 +8,11 @@
 
 use fmi_export::fmi3::types::*;
 use fmi_export::FmuModel;
+use fmi_testing::log::{fmi3_log_message, Log};
 use fmu_plant::__fmi3_exports::*;
 use fmu_plant::AuvDepthPlant;
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 use std::ptr;
-use std::sync::Mutex;
 
 const OK: fmi3Status = 0;
 const ERROR: fmi3Status = 3;
@@ -122,15 +122,8 @@ fn stricter(_i: Interface, s: St, f: F) -> Option<&'static str> {
     }
 }
 
-type Log3 = Mutex<Vec<String>>;
-
-unsafe extern "C" fn record(env: fmi3InstanceEnvironment, _s: fmi3Status, _c: fmi3String, m: fmi3String) {
-    let log = unsafe { &*(env as *const Log3) };
-    log.lock().unwrap().push(unsafe { CStr::from_ptr(m) }.to_string_lossy().into_owned());
-}
-
 struct Inst {
-    log: Box<Log3>,
+    log: Box<Log>,
     c: fmi3Instance,
     x: [f64; NX],
 }
@@ -144,13 +137,19 @@ impl Drop for Inst {
 /// A fresh instance brought to `s` by legal calls (None: `s` does not occur in `i`).
 fn reach(i: Interface, s: St) -> Option<Inst> {
     let token = CString::new(AuvDepthPlant::info().guid.clone()).unwrap();
-    let log: Box<Log3> = Box::default();
-    let env = &*log as *const Log3 as *mut _;
+    let log: Box<Log> = Box::new(Log::fmi3());
+    let env = log.environment();
     let c = unsafe {
         match i {
-            Interface::Me => {
-                fmi3InstantiateModelExchange(c"t".as_ptr(), token.as_ptr(), ptr::null(), 0, 0, env, Some(record))
-            }
+            Interface::Me => fmi3InstantiateModelExchange(
+                c"t".as_ptr(),
+                token.as_ptr(),
+                ptr::null(),
+                0,
+                0,
+                env,
+                Some(fmi3_log_message),
+            ),
             Interface::Cs => fmi3InstantiateCoSimulation(
                 c"t".as_ptr(),
                 token.as_ptr(),
@@ -162,7 +161,7 @@ fn reach(i: Interface, s: St) -> Option<Inst> {
                 ptr::null(),
                 0,
                 env,
-                Some(record),
+                Some(fmi3_log_message),
                 None,
             ),
         }
@@ -247,10 +246,10 @@ fn every_function_in_every_state_as_the_standard_says() {
         ] {
             for f in ALL_F {
                 let Some(mut inst) = reach(i, s) else { continue };
-                inst.log.lock().unwrap().clear();
+                inst.log.clear();
                 let allowed = standard(i, s, f) && stricter(i, s, f).is_none();
                 let status = call(&mut inst, f);
-                let last = inst.log.lock().unwrap().last().cloned().unwrap_or_default();
+                let last = inst.log.last();
                 checked += 1;
                 if allowed && status != OK {
                     problems.push(format!("{i:?} {s:?} {f:?}: allowed, got {status}: {last}"));

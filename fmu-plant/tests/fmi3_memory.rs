@@ -7,8 +7,8 @@
 //! FMU_HARDENING_CYCLES changes the number of cycles (sanitize.sh lowers it
 //! under valgrind); FMU_HARDENING_SKIP_RSS skips the RSS bound.
 
-use fmi_testing::fmi3_driver::{memory_test3, Facts3};
-use fmi_testing::harness::CountingAlloc;
+use fmi_testing::fmi3_driver::memory_test3;
+use fmi_testing::harness::{CountingAlloc, Profile};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -16,6 +16,6 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn fmi3_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi3_api!(fmu_plant::__fmi3_exports);
-    let facts = Facts3::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe")).good("delta_e", -0.5, 0.5);
+    let facts = Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-plant-describe")).good("delta_e", -0.5, 0.5);
     memory_test3(&api, &facts, 1 << 20);
 }

@@ -11,8 +11,8 @@
 //! share of calls per state. PROPTEST_CASES changes the number of cases;
 //! FMI_HARDENING_COUNT_FAILURES counts failing cases instead of shrinking.
 
-use fmi_testing::fmi3_driver::{random_call_sequences3, Facts3, Fmi3Api, Kind};
-use fmi_testing::harness::CountingAlloc;
+use fmi_testing::fmi3_driver::{random_call_sequences3, Events, Fmi3Api, Kind};
+use fmi_testing::harness::{CountingAlloc, Profile};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -26,8 +26,8 @@ fn api() -> Fmi3Api {
 /// servo time constant must be 0 (no servo) or at least 0.01 s, so the good
 /// range is 0.05 to 0.2 s; a rate limit needs the servo, so it stays 0;
 /// steps longer than 10,000 s are refused.
-fn facts() -> Facts3 {
-    Facts3::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+fn facts() -> Profile {
+    Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-plant-describe"))
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)
@@ -36,12 +36,12 @@ fn facts() -> Facts3 {
 
 #[test]
 fn fmi3_co_simulation_random_call_sequences_get_the_statuses_fmi3_allows() {
-    random_call_sequences3("plant FMI 3.0 CS", &api(), &facts(), Kind::CoSimulation, 1024, 1..=120);
+    random_call_sequences3("plant FMI 3.0 CS", &api(), &facts(), Kind::CoSimulation, 1024, 1..=120, Events::None);
 }
 
 #[test]
 fn fmi3_model_exchange_random_call_sequences_get_the_statuses_fmi3_allows() {
-    random_call_sequences3("plant FMI 3.0 ME", &api(), &facts(), Kind::ModelExchange, 1024, 1..=120);
+    random_call_sequences3("plant FMI 3.0 ME", &api(), &facts(), Kind::ModelExchange, 1024, 1..=120, Events::None);
 }
 
 /// The driver reads the FMI 3.0 description as it is: seven continuous
@@ -51,13 +51,15 @@ fn fmi3_model_exchange_random_call_sequences_get_the_statuses_fmi3_allows() {
 fn the_driver_reads_the_shipped_fmi3_description() {
     let f = facts();
     let name = |vr: u32| f.var(vr).map(|v| v.name.as_str()).unwrap_or("?");
-    let states: Vec<&str> = f.state_vrs.iter().map(|vr| name(*vr)).collect();
+    let me = f.me.as_ref().unwrap();
+    let states: Vec<&str> = me.state_vrs.iter().map(|vr| name(*vr)).collect();
     assert_eq!(states, ["v", "alpha", "omega_z1", "theta", "y_e", "x_e", "servo_position"]);
-    assert_eq!(f.ni, 0);
+    assert_eq!(me.state_names, states);
+    assert_eq!(f.ni(), 0);
     assert_eq!(f.categories.len(), 6);
-    let (cs, me) = (f.co_simulation.as_ref().unwrap(), f.model_exchange.as_ref().unwrap());
+    let cs = f.caps.as_ref().unwrap();
     assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state && !cs.has_event_mode);
-    assert!(me.can_get_and_set_fmu_state && me.can_serialize_fmu_state);
+    assert!(me.caps.can_get_and_set_fmu_state && me.caps.can_serialize_fmu_state);
     let v_0 = f.vars.iter().find(|v| v.name == "v_0").unwrap();
     assert_eq!((v_0.start, v_0.min), (30.0, Some(5e-324)));
     assert!(f.unknown_vrs.iter().all(|vr| f.var(*vr).is_none()) && f.unknown_vrs.contains(&u32::MAX));

@@ -1,0 +1,56 @@
+//! Hardening, FMI 3.0 with time events and the model's request to stop:
+//! random call sequences through the FMI 3.0 C API of the ported Stair,
+//! Model Exchange and Co-Simulation, each call checked against the
+//! independent FMI 3.0 reference of `fmi_testing` (`fmi3_reference`) and
+//! the FMI 3.0 modelDescription.xml the FMU ships. A model without
+//! continuous states (nx = 0: a longer array is refused). In Model Exchange
+//! the driver's master integrates to the next event time that
+//! fmi3UpdateDiscreteStates announces and runs the event iteration there;
+//! at counter 10 the model asks to stop and the master calls fmi3Terminate.
+//! In Co-Simulation the time events happen inside fmi3DoStep, and the
+//! request to stop ends the step with terminateSimulation and
+//! lastSuccessfulTime = 9 s (then only fmi3Terminate, getters and FMU-state
+//! calls are legal). The runs must see time events (ME) and requests to
+//! stop (CS). Cases: 512 sequences per interface unless PROPTEST_CASES says
+//! otherwise.
+
+use fmi_testing::fmi3_driver::{random_call_sequences3, Events, Fmi3Api, Kind};
+use fmi_testing::harness::{CountingAlloc, Profile};
+
+#[global_allocator]
+static ALLOC: CountingAlloc = CountingAlloc;
+
+fn api() -> Fmi3Api {
+    fmi_testing::fmi3_api!(stair::__fmi3_exports)
+}
+
+/// Euler steps up to 0.5 s, so that sequences reach the events a second
+/// apart (ME), and communication steps of 0.5 to 5 s, so that they reach
+/// t = 9 s (CS). The first time event is at t = 1 whatever the start time
+/// (as in the Reference FMU's model.c), so experiments start before it.
+fn profile() -> Profile {
+    Profile::shipped_fmi3(env!("CARGO_BIN_EXE_stair-describe"))
+        .me_steps(&[0.05, 0.1, 0.2, 0.5])
+        .me_start_times(&[0.0, 0.0, 0.5, -2.0])
+        .good_steps(&[0.5, 1.0, 2.0, 5.0])
+}
+
+#[test]
+fn fmi3_model_exchange_random_call_sequences_with_time_events() {
+    let p = profile();
+    assert_eq!((p.nx(), p.ni()), (0, 0));
+    random_call_sequences3("Stair FMI 3.0 ME", &api(), &p, Kind::ModelExchange, 512, 1..=150, Events::Time);
+}
+
+#[test]
+fn fmi3_co_simulation_random_call_sequences_with_the_request_to_stop() {
+    random_call_sequences3(
+        "Stair FMI 3.0 CS",
+        &api(),
+        &profile(),
+        Kind::CoSimulation,
+        512,
+        1..=150,
+        Events::Termination,
+    );
+}
