@@ -25,8 +25,9 @@
 
 use crate::coverage::Coverage;
 use crate::description::{Causality, VarType};
+use crate::expect::judge;
 use crate::fmi2::*;
-use crate::log::{callbacks, mentions, Log, LogEntry};
+use crate::log::{callbacks, mentions, Log};
 use crate::memory::{counting_installed, leak_checked};
 use crate::profile::{
     bad_integers, bad_reals, bits, boolean_quality, good_integer, good_real, integer_quality, real_quality, value_bits,
@@ -489,41 +490,21 @@ impl<'a> Driver<'a> {
         };
         self.cov.count(state.map(RefState::index), f.index(), got, why);
         self.trace.push(format!("{what} in {state:?} -> {got} (expected {exp:?})"));
-        let mut fine = true;
-        if !(OK..=FATAL).contains(&got) {
-            self.fail(format!("{what} in {state:?} returned {got}, which is not an fmi2Status"));
-            fine = false;
-        } else if !exp.allows(got) {
-            self.fail(format!("{what} in {state:?} returned {got}; the reference expects {exp:?}"));
-            fine = false;
-        } else if let Some(slot) = &self.slot {
-            let new = slot.log.since(pending.mark);
-            let names: &[String] = match exp {
-                Expect::Error { names } | Expect::OkOrError { names, .. } => names,
-                _ => &[],
-            };
-            let problem = match got {
-                ERROR => {
-                    let named = |e: &LogEntry| {
-                        e.status == ERROR
-                            && mentions(&e.message, f.name())
-                            && (names.is_empty() || names.iter().any(|n| mentions(&e.message, n)))
-                    };
-                    (!new.iter().any(named))
-                        .then(|| format!("no error message naming {} and one of {names:?}: {:?}", f.name(), new))
-                }
-                OK => new.iter().find(|e| e.status >= WARNING).map(|e| format!("fmi2OK, but it logged {e:?}")),
-                _ => None,
-            };
-            match problem {
-                Some(p) => {
-                    self.fail(format!("{what} in {state:?}: {p}"));
-                    fine = false;
-                }
-                None if got == ERROR => self.cov.messages_checked += 1,
-                None => {}
+        // (Without an instance there is no logger to tell: the status only.)
+        let problem = match &self.slot {
+            Some(slot) => judge(exp, got, &slot.log.since(pending.mark), f.name(), None, crate::expect::WARNING),
+            None => (!exp.allows(got)).then(|| format!("returned {got}; the reference expects {exp:?}")),
+        };
+        let fine = match problem {
+            Some(p) => {
+                self.fail(format!("{what} in {state:?}: {p}"));
+                false
             }
-        }
+            None => {
+                self.cov.messages_checked += (got == ERROR && self.slot.is_some()) as u64;
+                true
+            }
+        };
         if let Some(slot) = self.slot.as_mut() {
             let r = &mut slot.r;
             match got {
@@ -701,9 +682,15 @@ impl<'a> Driver<'a> {
         if exp == Expect::Ok && self.tainted() {
             exp = Expect::OkOrError { names: self.wild_names(), why: "initialization after wild values" };
         }
+        let tainted = self.tainted();
         let pending = self.pending();
         let st = unsafe { (self.api.exit_initialization_mode)(self.c()) };
-        self.done(pending, Function::ExitInitializationMode, "fmi2ExitInitializationMode", &exp, st);
+        if self.done(pending, Function::ExitInitializationMode, "fmi2ExitInitializationMode", &exp, st) && tainted {
+            // Initialized from wild values: the model's internal state (an
+            // adaptation diverged, ...) stays of unknown meaning until a
+            // reset, even after good values replace them.
+            self.r().opaque = true;
+        }
     }
 
     fn terminate(&mut self) {
@@ -780,10 +767,12 @@ impl<'a> Driver<'a> {
             &exp,
             st,
         );
+        let tainted = self.tainted();
         if ok {
             let r = self.r();
             r.time = t + h;
-            r.opaque |= huge;
+            // (A step from wild values leaves a state of unknown meaning.)
+            r.opaque |= huge || tainted;
             self.cov.steps_ok += 1;
         }
         ok

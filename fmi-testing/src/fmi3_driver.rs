@@ -64,9 +64,10 @@
 use crate::coverage::Coverage;
 pub use crate::coverage::Events;
 use crate::description::{Causality, VarType};
+use crate::expect::{judge, Expect};
 pub use crate::fmi3_api::Fmi3Api;
 pub use crate::fmi3_reference::{allowed, next_state, settable, Kind, ALL_F3, ALL_S3, F3, S3};
-use crate::log::{fmi3_log_message, mentions, Log, LogEntry};
+use crate::log::{fmi3_log_message, Log};
 use crate::memory::{counting_installed, leak_checked};
 use crate::profile::{bad_integers, bad_reals, good_integer, good_real, value_bits, Profile, VarInfo};
 use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
@@ -123,14 +124,6 @@ impl Model {
             updated: false,
         }
     }
-}
-
-/// What a call must answer.
-#[derive(Debug, Clone)]
-enum Exp {
-    Ok,
-    /// fmi3Error, the message naming the function and, if any are given, one of the names.
-    Error(Vec<String>),
 }
 
 pub struct Driver3<'a> {
@@ -218,51 +211,29 @@ impl<'a> Driver3<'a> {
     }
 
     /// Check a call's answer against `exp`; Ok(true) for fmi3OK.
-    fn done(&mut self, f: F3, what: String, exp: &Exp, st: fmi3Status, mark: usize) -> Result<bool, String> {
+    fn done(&mut self, f: F3, what: String, exp: &Expect, st: fmi3Status, mark: usize) -> Result<bool, String> {
         self.cov.count(Some(self.m.state.index()), f.index(), st, None);
         self.trace.push(format!("{what} -> {st}"));
         if let Some(v) = self.log.violations().first() {
             return Err(self.fail(&format!("{what}: logger contract: {v}")));
         }
-        let entries: Vec<LogEntry> = self.log.since(mark);
-        match exp {
-            Exp::Ok => {
-                if st != OK {
-                    return Err(self.fail(&format!("{what}: expected fmi3OK, got {st}")));
-                }
-                if let Some(e) = entries.iter().find(|e| e.status >= ERROR) {
-                    return Err(self.fail(&format!("{what}: fmi3OK but logged an error: {}", e.message)));
-                }
-                Ok(true)
-            }
-            Exp::Error(names) => {
-                if st != ERROR {
-                    return Err(self.fail(&format!("{what}: expected fmi3Error, got {st}")));
-                }
-                let Some(msg) = entries.iter().rev().find(|e| e.status == ERROR).map(|e| e.message.clone()) else {
-                    return Err(self.fail(&format!("{what}: fmi3Error without an error message")));
-                };
-                let fname = f.name();
-                let named_fn = mentions(&msg, &fname)
-                    || (f == F3::SerializeFMUState && mentions(&msg, "fmi3SerializedFMUStateSize"));
-                if !named_fn {
-                    return Err(self.fail(&format!("{what}: the message does not name {fname}: {msg:?}")));
-                }
-                if !names.is_empty() && !names.iter().any(|n| mentions(&msg, n)) {
-                    return Err(self.fail(&format!("{what}: the message names none of {names:?}: {msg:?}")));
-                }
-                self.cov.messages_checked += 1;
-                self.m.state = S3::Error;
-                self.m.values = None;
-                self.m.x = None;
-                self.m.z = None;
-                Ok(false)
-            }
+        let alias = (f == F3::SerializeFMUState).then_some("fmi3SerializedFMUStateSize");
+        if let Some(p) = judge(exp, st, &self.log.since(mark), &f.name(), alias, crate::expect::ERROR) {
+            return Err(self.fail(&format!("{what}: {p}")));
         }
+        if st != ERROR {
+            return Ok(true);
+        }
+        self.cov.messages_checked += 1;
+        self.m.state = S3::Error;
+        self.m.values = None;
+        self.m.x = None;
+        self.m.z = None;
+        Ok(false)
     }
 
-    fn state_exp(&self, f: F3) -> Option<Exp> {
-        (!allowed(self.kind, self.m.state, f)).then(|| Exp::Error(Vec::new()))
+    fn state_exp(&self, f: F3) -> Option<Expect> {
+        (!allowed(self.kind, self.m.state, f)).then(|| Expect::error())
     }
 
     /// One operation from proptest's words.
@@ -272,7 +243,7 @@ impl<'a> Driver3<'a> {
         if self.kind == Kind::ModelExchange && self.m.state == S3::ContinuousTimeMode && r < 40 {
             // A few steps of the master's integrator.
             let h = pk.one_of(self.me_steps());
-            for _ in 0..1 + pk.pick(8) {
+            for _ in 0..1 + pk.pick(4) {
                 if self.m.state != S3::ContinuousTimeMode {
                     break;
                 }
@@ -385,7 +356,7 @@ impl<'a> Driver3<'a> {
             F3::EnterContinuousTimeMode => a.enter_continuous_time_mode,
             _ => unreachable!("{f:?}"),
         };
-        let exp = self.state_exp(f).unwrap_or(Exp::Ok);
+        let exp = self.state_exp(f).unwrap_or(Expect::Ok);
         let mark = self.mark();
         let st = unsafe { g(self.c) };
         if self.done(f, f.name(), &exp, st, mark)? {
@@ -528,11 +499,11 @@ impl<'a> Driver3<'a> {
                     let u = pk.one_of(&self.f.unknown_vrs);
                     let i = pk.pick(vrs.len());
                     vrs[i] = u;
-                    exp.get_or_insert(Exp::Error(vec![u.to_string()]));
+                    exp.get_or_insert(Expect::error_naming(vec![u.to_string()]));
                 }
                 1 => {
                     nv = Self::wrong_nv(vrs.len(), pk);
-                    exp.get_or_insert(Exp::Error(Vec::new()));
+                    exp.get_or_insert(Expect::error());
                 }
                 _ => {
                     // A variable of another type.
@@ -540,17 +511,17 @@ impl<'a> Driver3<'a> {
                         self.f.vars.iter().filter(|v| !pool.iter().any(|p| p.vr == v.vr)).collect();
                     if other.is_empty() {
                         nv += 1;
-                        exp.get_or_insert(Exp::Error(Vec::new()));
+                        exp.get_or_insert(Expect::error());
                     } else {
                         let o = pk.one_of(&other);
                         let i = pk.pick(vrs.len());
                         vrs[i] = o.vr;
-                        exp.get_or_insert(Exp::Error(vec![o.name.clone()]));
+                        exp.get_or_insert(Expect::error_naming(vec![o.name.clone()]));
                     }
                 }
             }
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let mark = self.mark();
         let (st, out) = self.values_call(f, &vrs, nv, &[]);
         let what = format!("{}({vrs:?}, nValues {nv})", f.name());
@@ -579,7 +550,7 @@ impl<'a> Driver3<'a> {
     /// A getter of a type the FMU has no variable of: any value reference is unknown.
     fn get_unknown(&mut self, f: F3, pk: &mut Picker) -> Result<(), String> {
         let u = pk.one_of(&self.f.unknown_vrs);
-        let exp = self.state_exp(f).unwrap_or(Exp::Error(vec![u.to_string()]));
+        let exp = self.state_exp(f).unwrap_or(Expect::error_naming(vec![u.to_string()]));
         let mark = self.mark();
         let (st, _) = self.values_call(f, &[u], 1, &[0.0]);
         self.done(f, format!("{}([{u}])", f.name()), &exp, st, mark).map(|_| ())
@@ -600,7 +571,7 @@ impl<'a> Driver3<'a> {
         let mut nv = vrs.len();
         if settable_pool.is_empty() && exp.is_none() {
             // Nothing of this type may be written now: a refusal naming the variable.
-            exp = Some(Exp::Error(vars.iter().map(|v| v.name.clone()).collect()));
+            exp = Some(Expect::error_naming(vars.iter().map(|v| v.name.clone())));
         }
         if !good && !settable_pool.is_empty() {
             match pk.pick(4) {
@@ -608,22 +579,22 @@ impl<'a> Driver3<'a> {
                     let u = pk.one_of(&self.f.unknown_vrs);
                     let i = pk.pick(vrs.len());
                     vrs[i] = u;
-                    exp.get_or_insert(Exp::Error(vec![u.to_string()]));
+                    exp.get_or_insert(Expect::error_naming(vec![u.to_string()]));
                 }
                 1 => {
                     nv = Self::wrong_nv(vrs.len(), pk);
-                    exp.get_or_insert(Exp::Error(Vec::new()));
+                    exp.get_or_insert(Expect::error());
                 }
                 2 => {
                     let i = pk.pick(vars.len());
                     match Self::bad_value(vars[i], pk) {
                         Some(x) => {
                             values[i] = x;
-                            exp.get_or_insert(Exp::Error(vec![vars[i].name.clone()]));
+                            exp.get_or_insert(Expect::error_naming(vec![vars[i].name.clone()]));
                         }
                         None => {
                             nv += 1;
-                            exp.get_or_insert(Exp::Error(Vec::new()));
+                            exp.get_or_insert(Expect::error());
                         }
                     }
                 }
@@ -632,19 +603,19 @@ impl<'a> Driver3<'a> {
                     let fixed: Vec<&VarInfo> = pool.iter().copied().filter(|v| !settable(v, s)).collect();
                     if fixed.is_empty() {
                         nv += 1;
-                        exp.get_or_insert(Exp::Error(Vec::new()));
+                        exp.get_or_insert(Expect::error());
                     } else {
                         let o = pk.one_of(&fixed);
                         let i = pk.pick(vrs.len());
                         if !vrs.contains(&o.vr) {
                             vrs[i] = o.vr;
                         }
-                        exp.get_or_insert(Exp::Error(vec![o.name.clone()]));
+                        exp.get_or_insert(Expect::error_naming(vec![o.name.clone()]));
                     }
                 }
             }
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let mark = self.mark();
         let (st, _) = self.values_call(f, &vrs, nv, &values);
         let what = format!("{}({vrs:?}, {values:?}, nValues {nv})", f.name());
@@ -674,10 +645,10 @@ impl<'a> Driver3<'a> {
         let mut exp = self.state_exp(F3::SetDebugLogging);
         if !good {
             names.push(CString::new("logNothingSuchDeclared").unwrap());
-            exp.get_or_insert(Exp::Error(vec!["logNothingSuchDeclared".into()]));
+            exp.get_or_insert(Expect::error_naming(vec!["logNothingSuchDeclared".into()]));
         }
         let ptrs: Vec<fmi3String> = names.iter().map(|s| s.as_ptr()).collect();
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let mark = self.mark();
         let st = unsafe { (self.api.set_debug_logging)(self.c, on, ptrs.len(), ptrs.as_ptr()) };
         self.done(F3::SetDebugLogging, format!("fmi3SetDebugLogging({on}, {names:?})"), &exp, st, mark).map(|_| ())
@@ -703,9 +674,9 @@ impl<'a> Driver3<'a> {
                     tol_ = pk.one_of(&[0.0, -1e-6, f64::NAN]);
                 }
             }
-            exp.get_or_insert(Exp::Error(Vec::new()));
+            exp.get_or_insert(Expect::error());
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let mark = self.mark();
         let st =
             unsafe { (self.api.enter_initialization_mode)(self.c, tol_d as u8, tol_, start_, stop_d as u8, stop_) };
@@ -728,7 +699,7 @@ impl<'a> Driver3<'a> {
             h = pk.one_of(&steps);
         } else if exp.is_none() {
             // At the stop time: any step passes it.
-            exp = Some(Exp::Error(Vec::new()));
+            exp = Some(Expect::error());
         }
         if !good {
             match pk.pick(3) {
@@ -739,9 +710,9 @@ impl<'a> Driver3<'a> {
                     h = over.iter().flatten().copied().next().unwrap_or(f64::NAN);
                 }
             }
-            exp.get_or_insert(Exp::Error(Vec::new()));
+            exp.get_or_insert(Expect::error());
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let (mut ev, mut term, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
         let nsp = pk.pick(2) as u8;
         let mark = self.mark();
@@ -786,9 +757,9 @@ impl<'a> Driver3<'a> {
         let mut exp = self.state_exp(F3::SetTime);
         if !good {
             t = pk.one_of(&bad_reals(None));
-            exp.get_or_insert(Exp::Error(Vec::new()));
+            exp.get_or_insert(Expect::error());
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let mark = self.mark();
         let st = unsafe { (self.api.set_time)(self.c, t) };
         if self.done(F3::SetTime, format!("fmi3SetTime({t})"), &exp, st, mark)? {
@@ -804,7 +775,7 @@ impl<'a> Driver3<'a> {
             if allowed(self.kind, self.m.state, F3::GetContinuousStates) {
                 return self.get_vector(F3::GetContinuousStates, true, pk).map(|_| ());
             }
-            let exp = self.state_exp(F3::SetContinuousStates).unwrap_or(Exp::Ok);
+            let exp = self.state_exp(F3::SetContinuousStates).unwrap_or(Expect::Ok);
             let x = vec![1.0; nx];
             let mark = self.mark();
             let st = unsafe { (self.api.set_continuous_states)(self.c, x.as_ptr(), nx) };
@@ -827,9 +798,9 @@ impl<'a> Driver3<'a> {
                     n += 1;
                 }
             }
-            exp = Some(Exp::Error(Vec::new()));
+            exp = Some(Expect::error());
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         x.resize(nx + 1, 0.0);
         let mark = self.mark();
         let st = unsafe { (self.api.set_continuous_states)(self.c, x.as_ptr(), n) };
@@ -850,9 +821,9 @@ impl<'a> Driver3<'a> {
             if n == want {
                 n += 1;
             }
-            exp.get_or_insert(Exp::Error(Vec::new()));
+            exp.get_or_insert(Expect::error());
         }
-        let exp = exp.unwrap_or(Exp::Ok);
+        let exp = exp.unwrap_or(Expect::Ok);
         let mut out = vec![f64::NAN; n.max(want) + 1];
         let (a, c) = (self.api, self.c);
         let g = match f {
@@ -887,7 +858,7 @@ impl<'a> Driver3<'a> {
 
     fn get_number(&mut self) -> Result<(), String> {
         let f = F3::GetNumberOfContinuousStates;
-        let exp = self.state_exp(f).unwrap_or(Exp::Ok);
+        let exp = self.state_exp(f).unwrap_or(Expect::Ok);
         let (mut nx, mut ni) = (usize::MAX, usize::MAX);
         let mark = self.mark();
         let st = unsafe { (self.api.get_number_of_continuous_states)(self.c, &mut nx) };
@@ -907,7 +878,7 @@ impl<'a> Driver3<'a> {
     /// fmi3CompletedIntegratorStep; on fmi3OK (enterEventMode, terminateSimulation).
     fn completed_integrator_step(&mut self, no_prior: u8) -> Result<Option<(bool, bool)>, String> {
         let f = F3::CompletedIntegratorStep;
-        let exp = self.state_exp(f).unwrap_or(Exp::Ok);
+        let exp = self.state_exp(f).unwrap_or(Expect::Ok);
         let (mut ev, mut term) = (7u8, 7u8);
         let mark = self.mark();
         let st = unsafe { (self.api.completed_integrator_step)(self.c, no_prior, &mut ev, &mut term) };
@@ -927,7 +898,7 @@ impl<'a> Driver3<'a> {
     fn update_discrete_states(&mut self) -> Result<(), String> {
         let f = F3::UpdateDiscreteStates;
         for round in 0..20 {
-            let exp = self.state_exp(f).unwrap_or(Exp::Ok);
+            let exp = self.state_exp(f).unwrap_or(Expect::Ok);
             let mut b = [7u8; 5];
             let mut next = f64::NAN;
             let mark = self.mark();
@@ -995,7 +966,7 @@ impl<'a> Driver3<'a> {
         }
         let mark = self.mark();
         let st = unsafe { (self.api.set_time)(self.c, t1) };
-        if !self.done(F3::SetTime, format!("fmi3SetTime({t1}) (integrator)"), &Exp::Ok, st, mark)? {
+        if !self.done(F3::SetTime, format!("fmi3SetTime({t1}) (integrator)"), &Expect::Ok, st, mark)? {
             return Ok(());
         }
         self.m.time = t1;
@@ -1003,7 +974,7 @@ impl<'a> Driver3<'a> {
         let mark = self.mark();
         let st = unsafe { (self.api.set_continuous_states)(self.c, x1.as_ptr(), x1.len()) };
         let what = format!("fmi3SetContinuousStates({x1:?}) (integrator)");
-        if !self.done(F3::SetContinuousStates, what, &Exp::Ok, st, mark)? {
+        if !self.done(F3::SetContinuousStates, what, &Expect::Ok, st, mark)? {
             return Ok(());
         }
         self.m.x = Some(x1);
@@ -1048,7 +1019,7 @@ impl<'a> Driver3<'a> {
                 }
                 let mut s: fmi3FMUState = ptr::null_mut();
                 let st = unsafe { (a.get_fmu_state)(c, &mut s) };
-                if self.done(f, f.name(), &Exp::Ok, st, mark)? {
+                if self.done(f, f.name(), &Expect::Ok, st, mark)? {
                     if s.is_null() {
                         return Err(self.fail("fmi3GetFMUState: fmi3OK and NULL"));
                     }
@@ -1061,7 +1032,7 @@ impl<'a> Driver3<'a> {
                 }
                 let pick = (!self.states.is_empty() && good).then(|| pk.pick(self.states.len()));
                 let s = pick.map_or(ptr::null_mut(), |i| self.states[i].0);
-                let exp = if pick.is_some() { Exp::Ok } else { Exp::Error(Vec::new()) };
+                let exp = if pick.is_some() { Expect::Ok } else { Expect::error() };
                 let st = unsafe { (a.set_fmu_state)(c, s) };
                 if self.done(f, format!("fmi3SetFMUState({pick:?})"), &exp, st, mark)? {
                     self.m = self.states[pick.unwrap()].1.clone();
@@ -1076,7 +1047,7 @@ impl<'a> Driver3<'a> {
                 if let Some(i) = pick {
                     self.states.remove(i);
                 }
-                if self.done(f, format!("fmi3FreeFMUState({pick:?})"), &Exp::Ok, st, mark)? && !s.is_null() {
+                if self.done(f, format!("fmi3FreeFMUState({pick:?})"), &Expect::Ok, st, mark)? && !s.is_null() {
                     return Err(self.fail("fmi3FreeFMUState: the pointer was not set to NULL"));
                 }
             }
@@ -1088,12 +1059,12 @@ impl<'a> Driver3<'a> {
                 let (s, snapshot) = (self.states[i].0, self.states[i].1.clone());
                 let mut size = 0usize;
                 let st = unsafe { (a.serialized_fmu_state_size)(c, s, &mut size) };
-                if !self.done(f, "fmi3SerializedFMUStateSize".into(), &Exp::Ok, st, mark)? {
+                if !self.done(f, "fmi3SerializedFMUStateSize".into(), &Expect::Ok, st, mark)? {
                     return Ok(());
                 }
                 let short = !good && size > 0;
                 let mut bytes = vec![0u8; size];
-                let exp = if short { Exp::Error(Vec::new()) } else { Exp::Ok };
+                let exp = if short { Expect::error() } else { Expect::Ok };
                 let mark = self.mark();
                 let st = unsafe { (a.serialize_fmu_state)(c, s, bytes.as_mut_ptr(), size - short as usize) };
                 if self.done(f, format!("fmi3SerializeFMUState({i}, {size})"), &exp, st, mark)? {
@@ -1113,7 +1084,7 @@ impl<'a> Driver3<'a> {
                 let i = pk.pick(self.blobs.len());
                 let mut bytes = self.blobs[i].0.clone();
                 let snapshot = self.blobs[i].1.clone();
-                let mut exp = Exp::Ok;
+                let mut exp = Expect::Ok;
                 if !good && !bytes.is_empty() {
                     if pk.pick(2) == 0 {
                         bytes.truncate(pk.pick(bytes.len()));
@@ -1121,7 +1092,7 @@ impl<'a> Driver3<'a> {
                         let at = pk.pick(bytes.len());
                         bytes[at] ^= 1 << pk.pick(8);
                     }
-                    exp = Exp::Error(Vec::new());
+                    exp = Expect::error();
                 }
                 let mut s: fmi3FMUState = ptr::null_mut();
                 let st = unsafe { (a.deserialize_fmu_state)(c, bytes.as_ptr(), bytes.len(), &mut s) };

@@ -18,6 +18,7 @@ pub mod coverage;
 pub mod dependencies;
 pub mod description;
 pub mod driver;
+pub mod expect;
 pub mod fmi2;
 pub mod fmi3_api;
 pub mod fmi3_driver;

@@ -32,9 +32,10 @@
 
 use crate::coverage::Coverage;
 use crate::description::{Causality, VarType};
+use crate::expect::judge;
 use crate::fmi2::*;
 use crate::harness::Fmu;
-use crate::log::{callbacks, mentions, Log, LogEntry};
+use crate::log::{callbacks, Log};
 use crate::memory::{counting_installed, leak_checked};
 use crate::profile::{bits, good_value, real_quality, value_bits, MeFacts, Profile, VarInfo};
 use crate::reference::{settable, Expect, Function, Next, Quality, RefState, MODEL_EXCHANGE};
@@ -235,37 +236,16 @@ impl<'a> MeDriver<'a> {
         };
         self.cov.count(Some(state.index()), f.index(), got, why);
         self.trace.push(format!("{what} in {state:?} -> {got} (expected {exp:?})"));
-        let mut fine = exp.allows(got);
-        if !fine {
-            self.fail(format!("{what} in {state:?} returned {got}; the reference expects {exp:?}"));
-        } else {
-            let new = self.log.since(mark);
-            let names: &[String] = match exp {
-                Expect::Error { names } | Expect::OkOrError { names, .. } => names,
-                _ => &[],
-            };
-            let problem = match got {
-                ERROR => {
-                    let named = |e: &LogEntry| {
-                        e.status == ERROR
-                            && mentions(&e.message, f.name())
-                            && (names.is_empty() || names.iter().any(|n| mentions(&e.message, n)))
-                    };
-                    (!new.iter().any(named))
-                        .then(|| format!("no error message naming {} and one of {names:?}: {new:?}", f.name()))
-                }
-                OK => new.iter().find(|e| e.status >= WARNING).map(|e| format!("fmi2OK, but it logged {e:?}")),
-                _ => None,
-            };
-            match problem {
-                Some(p) => {
-                    self.fail(format!("{what} in {state:?}: {p}"));
-                    fine = false;
-                }
-                None if got == ERROR => self.cov.messages_checked += 1,
-                None => {}
+        let fine = match judge(exp, got, &self.log.since(mark), f.name(), None, crate::expect::WARNING) {
+            Some(p) => {
+                self.fail(format!("{what} in {state:?}: {p}"));
+                false
             }
-        }
+            None => {
+                self.cov.messages_checked += (got == ERROR) as u64;
+                true
+            }
+        };
         match got {
             OK | WARNING => {
                 if let Next::To(s) = f.me_row().next {

@@ -7,7 +7,8 @@
 use crate::description::{
     Causality, CoSimulationCaps, Description, FmiVersion, Initial, ModelExchangeCaps, VarType, Variability,
 };
-use crate::reference::{Quality, VarFacts};
+use crate::expect::Quality;
+use crate::reference::VarFacts;
 use crate::runner::Picker;
 use fmi_export::FmuModel;
 use std::ffi::CString;

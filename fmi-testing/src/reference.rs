@@ -15,6 +15,7 @@
 //! exactly one expected status.
 
 use crate::description::{Causality, Initial, Variability};
+pub use crate::expect::{Expect, Quality};
 
 /// The states of an FMI 2.0 instance: a co-simulation slave's (section
 /// 4.2.4) and a Model Exchange instance's (section 3.2.3: EventMode and
@@ -453,60 +454,6 @@ impl Policy {
         (Function::GetRealStatus, crate::fmi2::FMI2_LAST_SUCCESSFUL_TIME),
         (Function::GetBooleanStatus, crate::fmi2::FMI2_TERMINATED),
     ];
-}
-
-/// How a value relates to a variable's declared range and its profile's good range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Quality {
-    /// Every later call must still succeed.
-    Good,
-    /// Admissible (the set must succeed), but the model may fail later in
-    /// fmi2ExitInitializationMode or fmi2DoStep (its own rules across
-    /// variables and its numerics, which a description cannot state).
-    Wild,
-    /// Not admissible (non-finite, outside [min, max], not an item of the
-    /// enumeration): the set must return fmi2Error.
-    Bad,
-}
-
-/// What a call must return.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Expect {
-    Ok,
-    /// fmi2Discard (a status kind that is not available).
-    Discard,
-    /// fmi2Error, with a logged error message that names the function and,
-    /// if `names` is not empty, at least one of them as a word (the
-    /// offending variable, or an unknown value reference).
-    Error {
-        names: Vec<String>,
-    },
-    /// Either fmi2OK or fmi2Error: only where the model's own numerics or
-    /// cross-variable rules decide (values a profile calls wild, accepted
-    /// model bytes of unknown meaning). On fmi2Error the message must name
-    /// the function and, if `names` is not empty, one of them.
-    OkOrError {
-        names: Vec<String>,
-        why: &'static str,
-    },
-}
-
-impl Expect {
-    pub fn error() -> Expect {
-        Expect::Error { names: Vec::new() }
-    }
-    pub fn error_naming(names: impl IntoIterator<Item = String>) -> Expect {
-        Expect::Error { names: names.into_iter().collect() }
-    }
-    pub fn allows(&self, status: i32) -> bool {
-        use crate::fmi2::{DISCARD, ERROR, OK};
-        match self {
-            Expect::Ok => status == OK,
-            Expect::Discard => status == DISCARD,
-            Expect::Error { .. } => status == ERROR,
-            Expect::OkOrError { .. } => status == OK || status == ERROR,
-        }
-    }
 }
 
 #[cfg(test)]
