@@ -68,8 +68,8 @@ use crate::expect::{judge, Expect};
 pub use crate::fmi3_api::Fmi3Api;
 pub use crate::fmi3_reference::{allowed, next_state, settable, Kind, ALL_F3, ALL_S3, F3, S3};
 use crate::log::{fmi3_log_message, Log};
-use crate::memory::{counting_installed, leak_checked};
-use crate::profile::{bad_integers, bad_reals, good_integer, good_real, value_bits, Profile, VarInfo};
+use crate::memory::{counting_installed, leak_checked, run_cycle, Cycle};
+use crate::profile::{bad_integers, bad_reals, good_integer, good_real, good_value, value_bits, Profile, VarInfo};
 use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
 use fmi_export::fmi3::types::*;
 use std::collections::BTreeMap;
@@ -1224,61 +1224,119 @@ pub fn assert_meaningful(cov: &Coverage, kind: Kind, p: &Profile, needs: Events)
 // Memory
 // ===========================================================================
 
-/// One FMI 3.0 co-simulation lifecycle: instantiate, initialize, 20 steps
-/// with an FMU state taken, serialized, deserialized and restored, terminate,
-/// reset, free. Every call must answer fmi3OK.
-pub fn lifecycle3(api: &Fmi3Api, f: &Profile, i: usize) -> Result<(), String> {
-    let d = Driver3::new(api, f, Kind::CoSimulation, i.is_multiple_of(2))?;
-    let c = d.c;
-    let ok = |st: fmi3Status, what: &str| {
+/// The FMI 3.0 co-simulation [`Cycle`] of one instance: good inputs of run
+/// `i`, steps of 10 ms; every call must answer fmi3OK, or fmi3Error naming
+/// the call (and the variable) where the variant makes a bad one.
+struct Cs3Cycle<'a> {
+    d: Driver3<'a>,
+    i: usize,
+    inputs: Vec<&'a VarInfo>,
+    t: f64,
+}
+
+impl Cs3Cycle<'_> {
+    fn ok(&self, st: fmi3Status, what: &str) -> Result<(), String> {
         if st == OK {
             Ok(())
         } else {
-            Err(format!("{what}: status {st}: {:?}", d.log.entries().last()))
+            Err(format!("{what}: status {st}: {:?}", self.d.log.entries().last()))
         }
-    };
-    let inputs: Vec<&VarInfo> = f
+    }
+    /// `st` must be fmi3Error with a message since `mark` naming `function` and one of `names`.
+    fn refused(&self, st: fmi3Status, mark: usize, function: &str, names: &[&str]) -> Result<(), String> {
+        let exp = Expect::error_naming(names.iter().map(|n| n.to_string()));
+        match judge(&exp, st, &self.d.log.since(mark), function, None, ERROR) {
+            Some(p) => Err(format!("{function}: {p}")),
+            None => Ok(()),
+        }
+    }
+    fn set_inputs(&self, k: usize) -> Result<(), String> {
+        let vrs: Vec<u32> = self.inputs.iter().map(|v| v.vr).collect();
+        let u: Vec<f64> = self.inputs.iter().map(|v| good_value(v, self.i, k)).collect();
+        self.ok(
+            unsafe { (self.d.api.set_float64)(self.d.c, vrs.as_ptr(), vrs.len(), u.as_ptr(), u.len()) },
+            "fmi3SetFloat64",
+        )
+    }
+}
+
+impl Cycle for Cs3Cycle<'_> {
+    fn illegal_call(&mut self) -> Result<(), String> {
+        let (a, c) = (self.d.api, self.d.c);
+        let cats: Vec<CString> = self.d.f.categories.iter().map(|s| CString::new(s.as_str()).unwrap()).collect();
+        let ptrs: Vec<fmi3String> = cats.iter().map(|s| s.as_ptr()).collect();
+        self.ok(unsafe { (a.set_debug_logging)(c, 1, ptrs.len(), ptrs.as_ptr()) }, "fmi3SetDebugLogging")?;
+        let mark = self.d.mark();
+        let (mut ev, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+        let st = unsafe { (a.do_step)(c, 0.0, 0.01, 1, &mut ev, &mut term, &mut early, &mut last) };
+        self.refused(st, mark, "fmi3DoStep", &[]).map_err(|e| format!("before initialization: {e}"))?;
+        self.ok(unsafe { (a.reset)(c) }, "fmi3Reset")
+    }
+    fn initialize(&mut self) -> Result<(), String> {
+        let (a, c) = (self.d.api, self.d.c);
+        self.set_inputs(0)?;
+        self.ok(unsafe { (a.enter_initialization_mode)(c, 0, 0.0, 0.0, 0, 0.0) }, "fmi3EnterInitializationMode")?;
+        self.ok(unsafe { (a.exit_initialization_mode)(c) }, "fmi3ExitInitializationMode")?;
+        self.t = 0.0;
+        Ok(())
+    }
+    fn step(&mut self, k: usize) -> Result<(), String> {
+        let (a, c) = (self.d.api, self.d.c);
+        self.set_inputs(k)?;
+        let (mut ev, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+        self.ok(unsafe { (a.do_step)(c, self.t, 0.01, 1, &mut ev, &mut term, &mut early, &mut last) }, "fmi3DoStep")?;
+        self.t += 0.01;
+        let outputs: Vec<u32> = self.d.f.outputs();
+        let mut y = vec![0.0; outputs.len()];
+        self.ok(
+            unsafe { (a.get_float64)(c, outputs.as_ptr(), outputs.len(), y.as_mut_ptr(), y.len()) },
+            "fmi3GetFloat64",
+        )
+    }
+    fn state_round_trip(&mut self) -> Result<(), String> {
+        let (a, c) = (self.d.api, self.d.c);
+        let mut s: fmi3FMUState = ptr::null_mut();
+        unsafe {
+            self.ok((a.get_fmu_state)(c, &mut s), "fmi3GetFMUState")?;
+            let mut size = 0;
+            self.ok((a.serialized_fmu_state_size)(c, s, &mut size), "fmi3SerializedFMUStateSize")?;
+            let mut bytes = vec![0u8; size];
+            self.ok((a.serialize_fmu_state)(c, s, bytes.as_mut_ptr(), size), "fmi3SerializeFMUState")?;
+            let mut s2: fmi3FMUState = ptr::null_mut();
+            self.ok((a.deserialize_fmu_state)(c, bytes.as_ptr(), size, &mut s2), "fmi3DeserializeFMUState")?;
+            self.ok((a.set_fmu_state)(c, s2), "fmi3SetFMUState")?;
+            self.ok((a.free_fmu_state)(c, &mut s2), "fmi3FreeFMUState")?;
+            self.ok((a.free_fmu_state)(c, &mut s), "fmi3FreeFMUState")
+        }
+    }
+    fn reject_and_reset(&mut self) -> Result<(), String> {
+        let (a, c) = (self.d.api, self.d.c);
+        if let Some(v) = self.inputs.first() {
+            let mark = self.d.mark();
+            let st = unsafe { (a.set_float64)(c, &v.vr, 1, &f64::NAN, 1) };
+            self.refused(st, mark, "fmi3SetFloat64", &[&v.name]).map_err(|e| format!("{} = NaN: {e}", v.name))?;
+        }
+        self.ok(unsafe { (a.reset)(c) }, "fmi3Reset")
+    }
+    fn terminate(&mut self) -> Result<(), String> {
+        let (a, c) = (self.d.api, self.d.c);
+        self.ok(unsafe { (a.terminate)(c) }, "fmi3Terminate")?;
+        self.ok(unsafe { (a.reset)(c) }, "fmi3Reset")
+    }
+}
+
+/// One FMI 3.0 co-simulation lifecycle: instantiate, initialize, 20 steps,
+/// terminate, reset, free; variant `i % 4` of [`run_cycle`].
+pub fn lifecycle3(api: &Fmi3Api, f: &Profile, i: usize) -> Result<(), String> {
+    let d = Driver3::new(api, f, Kind::CoSimulation, i % 4 == 3)?;
+    let inputs = f
         .vars
         .iter()
         .filter(|v| v.causality == Causality::Input && v.ty == VarType::Real && v.good.0 <= v.good.1)
         .collect();
-    let vrs: Vec<u32> = inputs.iter().map(|v| v.vr).collect();
-    let outputs: Vec<u32> =
-        f.vars.iter().filter(|v| v.causality == Causality::Output && v.ty == VarType::Real).map(|v| v.vr).collect();
-    let input_values = |k: usize| -> Vec<f64> {
-        let w = ((i * 31 + k * 7) % 101) as f64 / 100.0;
-        inputs.iter().map(|v| v.good.0 + w * (v.good.1 - v.good.0)).collect()
-    };
-    let mut y = vec![0.0; outputs.len()];
-    let (mut ev, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
-    let mut s: fmi3FMUState = ptr::null_mut();
-    unsafe {
-        ok((api.set_float64)(c, vrs.as_ptr(), vrs.len(), input_values(0).as_ptr(), vrs.len()), "fmi3SetFloat64")?;
-        ok((api.enter_initialization_mode)(c, 0, 0.0, 0.0, 0, 0.0), "fmi3EnterInitializationMode")?;
-        ok((api.exit_initialization_mode)(c), "fmi3ExitInitializationMode")?;
-        for k in 0..20 {
-            let u = input_values(k);
-            ok((api.set_float64)(c, vrs.as_ptr(), vrs.len(), u.as_ptr(), vrs.len()), "fmi3SetFloat64")?;
-            let t = k as f64 * 0.01;
-            ok((api.do_step)(c, t, 0.01, 1, &mut ev, &mut term, &mut early, &mut last), "fmi3DoStep")?;
-            ok((api.get_float64)(c, outputs.as_ptr(), outputs.len(), y.as_mut_ptr(), y.len()), "fmi3GetFloat64")?;
-            if k == 5 {
-                ok((api.get_fmu_state)(c, &mut s), "fmi3GetFMUState")?;
-                let mut size = 0;
-                ok((api.serialized_fmu_state_size)(c, s, &mut size), "fmi3SerializedFMUStateSize")?;
-                let mut bytes = vec![0u8; size];
-                ok((api.serialize_fmu_state)(c, s, bytes.as_mut_ptr(), size), "fmi3SerializeFMUState")?;
-                let mut s2: fmi3FMUState = ptr::null_mut();
-                ok((api.deserialize_fmu_state)(c, bytes.as_ptr(), size, &mut s2), "fmi3DeserializeFMUState")?;
-                ok((api.free_fmu_state)(c, &mut s2), "fmi3FreeFMUState")?;
-            }
-        }
-        ok((api.set_fmu_state)(c, s), "fmi3SetFMUState")?;
-        ok((api.free_fmu_state)(c, &mut s), "fmi3FreeFMUState")?;
-        ok((api.terminate)(c), "fmi3Terminate")?;
-        ok((api.reset)(c), "fmi3Reset")?;
-    }
-    d.finish().map(|_| ())
+    let mut c = Cs3Cycle { d, i, inputs, t: 0.0 };
+    run_cycle(&mut c, i, 20)?;
+    c.d.finish().map(|_| ())
 }
 
 /// The memory test of FMI 3.0 co-simulation [`lifecycle3`]s (see

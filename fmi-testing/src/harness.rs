@@ -20,6 +20,7 @@ pub use crate::driver::{random_call_sequences, run_sequence, warm_up, Driver, Mi
 pub use crate::fmi2::*;
 pub use crate::log::{callbacks, mentions, test_logger, Log, LogEntry};
 pub use crate::memory::{counting_installed, cycles_from_env, rss_bytes, thread_live, CountingAlloc};
+use crate::memory::{run_cycle, Cycle};
 use crate::profile::WILD_REALS;
 pub use crate::profile::{
     bits, boolean_quality, good_value, integer_quality, real_quality, value_bits, MeFacts, Profile, Values, VarInfo,
@@ -271,67 +272,84 @@ impl Sim {
     }
 }
 
-/// One instantiate/initialize/step/free cycle through the C API; `i`
-/// selects a variant, so that a run of cycles covers the FMU-state
-/// functions, an error with fmi2Reset and debug logging as well:
-/// 0 plain, 1 with get/serialize/deserialize/set/free of FMU states,
-/// 2 a rejected value, fmi2Reset and a second initialization, 3 debug
-/// logging on and an illegal call. Every status is checked.
-pub fn lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> {
-    let variant = i % 4;
-    let fmu = Fmu::of(api, p, variant == 3)?;
-    let inputs: Vec<&VarInfo> =
-        p.vars.iter().filter(|v| v.causality == Causality::Input && v.ty == VarType::Real).collect();
-    let vrs: Vec<u32> = inputs.iter().map(|v| v.vr).collect();
-    let init = |fmu: &Fmu| -> Result<(), String> {
-        fmu.ok(fmu.setup(0.0, Some(10.0)), "fmi2SetupExperiment")?;
-        let vals: Vec<f64> = inputs.iter().map(|v| good_value(v, i, 0)).collect();
-        fmu.ok(fmu.set_reals(&vrs, &vals), "fmi2SetReal")?;
-        fmu.ok(fmu.enter(), "fmi2EnterInitializationMode")?;
-        fmu.ok(fmu.exit(), "fmi2ExitInitializationMode")
-    };
-    if variant == 3 {
+/// The co-simulation [`Cycle`] of one instance: good inputs of run `i`,
+/// steps of 10 ms.
+struct CsCycle<'a> {
+    fmu: Fmu,
+    p: &'a Profile,
+    i: usize,
+    inputs: Vec<&'a VarInfo>,
+    t: f64,
+}
+
+impl CsCycle<'_> {
+    fn set_inputs(&self, k: usize) -> Result<(), String> {
+        let vrs: Vec<u32> = self.inputs.iter().map(|v| v.vr).collect();
+        let vals: Vec<f64> = self.inputs.iter().map(|v| good_value(v, self.i, k)).collect();
+        self.fmu.ok(self.fmu.set_reals(&vrs, &vals), "fmi2SetReal")
+    }
+}
+
+impl Cycle for CsCycle<'_> {
+    fn illegal_call(&mut self) -> Result<(), String> {
+        let fmu = &self.fmu;
         fmu.ok(fmu.set_debug_logging(true, &[c"logAll"]), "fmi2SetDebugLogging")?;
         let mark = fmu.log.len();
         let st = fmu.step(0.0, 0.01);
         fmu.expect_rejected(st, mark, "fmi2DoStep", &[])
             .map_err(|e| format!("fmi2DoStep before initialization: {e}"))?;
-        fmu.ok(fmu.reset(), "fmi2Reset")?;
+        fmu.ok(fmu.reset(), "fmi2Reset")
     }
-    init(&fmu)?;
-    let outputs = p.outputs();
-    let mut out = vec![0.0; outputs.len()];
-    let mut t = 0.0;
-    for k in 0..10 {
-        let vals: Vec<f64> = inputs.iter().map(|v| good_value(v, i, k)).collect();
-        fmu.ok(fmu.set_reals(&vrs, &vals), "fmi2SetReal")?;
-        fmu.ok(fmu.step(t, 0.01), "fmi2DoStep")?;
-        t += 0.01;
-        fmu.ok(fmu.get_reals(&outputs, &mut out), "fmi2GetReal")?;
-        if k == 4 && variant == 1 {
-            let mut s = ptr::null_mut();
-            fmu.ok(fmu.get_state(&mut s), "fmi2GetFMUstate")?;
-            let bytes = fmu.serialize(s)?;
-            let mut d = ptr::null_mut();
-            fmu.ok(fmu.deserialize(&bytes, &mut d), "fmi2DeSerializeFMUstate")?;
-            fmu.ok(fmu.set_state(d), "fmi2SetFMUstate")?;
-            fmu.ok(fmu.get_state(&mut d), "fmi2GetFMUstate (overwrite)")?;
-            fmu.ok(fmu.free_state(&mut s), "fmi2FreeFMUstate")?;
-            fmu.ok(fmu.free_state(&mut d), "fmi2FreeFMUstate")?;
-        }
-        if k == 4 && variant == 2 {
-            let bad = [f64::NAN];
+    fn initialize(&mut self) -> Result<(), String> {
+        let fmu = &self.fmu;
+        fmu.ok(fmu.setup(0.0, Some(10.0)), "fmi2SetupExperiment")?;
+        self.set_inputs(0)?;
+        fmu.ok(fmu.enter(), "fmi2EnterInitializationMode")?;
+        fmu.ok(fmu.exit(), "fmi2ExitInitializationMode")?;
+        self.t = 0.0;
+        Ok(())
+    }
+    fn step(&mut self, k: usize) -> Result<(), String> {
+        self.set_inputs(k)?;
+        self.fmu.ok(self.fmu.step(self.t, 0.01), "fmi2DoStep")?;
+        self.t += 0.01;
+        let outputs = self.p.outputs();
+        let mut out = vec![0.0; outputs.len()];
+        self.fmu.ok(self.fmu.get_reals(&outputs, &mut out), "fmi2GetReal")
+    }
+    fn state_round_trip(&mut self) -> Result<(), String> {
+        let fmu = &self.fmu;
+        let mut s = ptr::null_mut();
+        fmu.ok(fmu.get_state(&mut s), "fmi2GetFMUstate")?;
+        let bytes = fmu.serialize(s)?;
+        let mut d = ptr::null_mut();
+        fmu.ok(fmu.deserialize(&bytes, &mut d), "fmi2DeSerializeFMUstate")?;
+        fmu.ok(fmu.set_state(d), "fmi2SetFMUstate")?;
+        fmu.ok(fmu.get_state(&mut d), "fmi2GetFMUstate (overwrite)")?;
+        fmu.ok(fmu.free_state(&mut s), "fmi2FreeFMUstate")?;
+        fmu.ok(fmu.free_state(&mut d), "fmi2FreeFMUstate")
+    }
+    fn reject_and_reset(&mut self) -> Result<(), String> {
+        let fmu = &self.fmu;
+        if let Some(v) = self.inputs.first() {
             let mark = fmu.log.len();
-            let st = fmu.set_reals(&vrs[..1], &bad);
-            fmu.expect_rejected(st, mark, "fmi2SetReal", &[&inputs[0].name])
-                .map_err(|e| format!("fmi2SetReal({} = NaN): {e}", inputs[0].name))?;
-            fmu.ok(fmu.reset(), "fmi2Reset")?;
-            init(&fmu)?;
-            t = 0.0;
+            let st = fmu.set_reals(&[v.vr], &[f64::NAN]);
+            fmu.expect_rejected(st, mark, "fmi2SetReal", &[&v.name])
+                .map_err(|e| format!("fmi2SetReal({} = NaN): {e}", v.name))?;
         }
+        fmu.ok(fmu.reset(), "fmi2Reset")
     }
-    fmu.ok(fmu.terminate(), "fmi2Terminate")?;
-    Ok(())
+    fn terminate(&mut self) -> Result<(), String> {
+        self.fmu.ok(self.fmu.terminate(), "fmi2Terminate")
+    }
+}
+
+/// One instantiate/initialize/10 steps/free cycle through the co-simulation
+/// C API, variant `i % 4` of [`run_cycle`].
+pub fn lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> {
+    let fmu = Fmu::of(api, p, i % 4 == 3)?;
+    let inputs = p.vars.iter().filter(|v| v.causality == Causality::Input && v.ty == VarType::Real).collect();
+    run_cycle(&mut CsCycle { fmu, p, i, inputs, t: 0.0 }, i, 10)
 }
 
 /// The memory test of one FMU's co-simulation interface: `cycles`

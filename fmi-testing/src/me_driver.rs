@@ -36,7 +36,7 @@ use crate::expect::judge;
 use crate::fmi2::*;
 use crate::harness::Fmu;
 use crate::log::{callbacks, Log};
-use crate::memory::{counting_installed, leak_checked};
+use crate::memory::{counting_installed, leak_checked, run_cycle, Cycle};
 use crate::profile::{bits, good_value, real_quality, value_bits, MeFacts, Profile, VarInfo};
 use crate::reference::{settable, Expect, Function, Next, Quality, RefState, MODEL_EXCHANGE};
 use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
@@ -167,7 +167,8 @@ pub struct MeDriver<'a> {
 }
 
 impl<'a> MeDriver<'a> {
-    pub fn new(api: &'a Fmi2Api, p: &'a Profile) -> MeDriver<'a> {
+    /// A new instance (fmi2ModelExchange), with debug logging `logging_on`.
+    pub fn new(api: &'a Fmi2Api, p: &'a Profile, logging_on: bool) -> MeDriver<'a> {
         let me = p.me.as_ref().expect("a description with <ModelExchange>");
         let log = Box::new(Log::declaring(&p.categories));
         let functions = Box::new(callbacks(&log));
@@ -179,7 +180,7 @@ impl<'a> MeDriver<'a> {
                 ptr::null(),
                 &*functions,
                 FMI2_FALSE,
-                FMI2_FALSE,
+                logging_on as fmi2Boolean,
             )
         };
         let mut d = MeDriver {
@@ -1406,7 +1407,7 @@ pub fn assert_meaningful(c: &Coverage, needs: Events) {
 /// instance, free everything and check that nothing leaked.
 pub fn run_me_sequence(api: &Fmi2Api, p: &Profile, ops: &[OpWords]) -> Result<Coverage, String> {
     leak_checked("the Model Exchange sequence", || {
-        let mut d = MeDriver::new(api, p);
+        let mut d = MeDriver::new(api, p, false);
         for (i, op) in ops.iter().enumerate() {
             if d.failure.is_some() {
                 break;
@@ -1445,80 +1446,110 @@ pub fn random_me_call_sequences(
     );
 }
 
+/// The Model Exchange [`Cycle`] of one instance: a small master (the
+/// driver's checked calls); its failures are recorded in the driver (the
+/// methods return Err only to stop early).
+struct MeCycle<'a> {
+    d: MeDriver<'a>,
+    pk: Picker,
+    /// Every Real settable before initialization that has a good range, with a good value.
+    starts: Vec<(u32, f64)>,
+    h: f64,
+}
+
+impl MeCycle<'_> {
+    fn so_far(&self) -> Result<(), String> {
+        match &self.d.failure {
+            Some(f) => Err(f.clone()),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Cycle for MeCycle<'_> {
+    /// fmi2SetContinuousStates before initialization (its row has no "x" there).
+    fn illegal_call(&mut self) -> Result<(), String> {
+        let d = &mut self.d;
+        let cats: Vec<CString> = d.p.categories.iter().map(|c| CString::new(c.as_str()).unwrap()).collect();
+        let ptrs: Vec<fmi2String> = cats.iter().map(|c| c.as_ptr()).collect();
+        let mark = d.log.len();
+        let st = unsafe { (d.api.set_debug_logging)(d.c, FMI2_TRUE, ptrs.len(), ptrs.as_ptr()) };
+        d.done(mark, Function::SetDebugLogging, "fmi2SetDebugLogging", &Expect::Ok, st);
+        let nx = d.me.nx();
+        d.set_states(Some(&vec![1.0; nx]), nx);
+        d.reset();
+        self.so_far()
+    }
+    fn initialize(&mut self) -> Result<(), String> {
+        let d = &mut self.d;
+        d.setup(0.0);
+        let (vrs, values): (Vec<u32>, Vec<f64>) = self.starts.iter().copied().unzip();
+        d.set_reals(&vrs, &values);
+        d.enter_init();
+        d.exit_init();
+        d.event_iteration();
+        self.so_far()
+    }
+    /// An Euler step of the profile's middle step size (with the events it meets).
+    fn step(&mut self, k: usize) -> Result<(), String> {
+        if k % 5 == 0 {
+            self.d.set_good(&mut self.pk);
+        }
+        self.d.integrate(self.h);
+        self.so_far()
+    }
+    fn state_round_trip(&mut self) -> Result<(), String> {
+        let d = &mut self.d;
+        if let Some(s) = d.get_state() {
+            if let Some(t) = d.serial(s) {
+                d.set_state(t);
+            }
+        }
+        while !d.snaps.is_empty() {
+            d.free_state(0);
+        }
+        self.so_far()
+    }
+    /// A NaN state (a NaN time for a model without states).
+    fn reject_and_reset(&mut self) -> Result<(), String> {
+        let d = &mut self.d;
+        let nx = d.me.nx();
+        if nx > 0 {
+            let mut x = d.known_states().unwrap_or_else(|| vec![1.0; nx]);
+            x[0] = f64::NAN;
+            d.set_states(Some(&x), nx);
+        } else {
+            d.set_time(f64::NAN);
+        }
+        d.reset();
+        self.so_far()
+    }
+    fn terminate(&mut self) -> Result<(), String> {
+        // (Unless the model asked to stop and the master terminated already.)
+        if self.d.state() != RefState::Terminated {
+            self.d.terminate();
+        }
+        self.so_far()
+    }
+}
+
 /// One Model Exchange lifecycle through the C API, every status checked:
 /// instantiate (fmi2ModelExchange), setup, initialize, event iteration,
 /// 20 Euler steps of the profile's middle step size in Continuous-Time Mode
-/// (with the events they meet), terminate, free.
-/// `i` selects a variant: 0 plain, 1 with FMU states (get, serialize,
-/// deserialize, set, free), 2 a rejected fmi2SetContinuousStates (NaN),
-/// fmi2Reset and a second initialization, 3 debug logging on and an
-/// illegal call (fmi2SetContinuousStates in Event Mode).
+/// (with the events they meet), terminate, free; variant `i % 4` of
+/// [`run_cycle`].
 pub fn me_lifecycle(api: &Fmi2Api, p: &Profile, i: usize) -> Result<(), String> {
-    let variant = i % 4;
-    let mut d = MeDriver::new(api, p);
-    let mut pk = Picker::new([i as u64, (i as u64).wrapping_mul(0x9e37_79b9), 7]);
-    let nx = d.me.nx();
-    let h = d.me.steps[d.me.steps.len() / 2];
-    if variant == 3 {
-        let cats: Vec<CString> = p.categories.iter().map(|c| CString::new(c.as_str()).unwrap()).collect();
-        let ptrs: Vec<fmi2String> = cats.iter().map(|c| c.as_ptr()).collect();
-        let mark = d.log.len();
-        let st = unsafe { (api.set_debug_logging)(d.c, FMI2_TRUE, ptrs.len(), ptrs.as_ptr()) };
-        d.done(mark, Function::SetDebugLogging, "fmi2SetDebugLogging", &Expect::Ok, st);
-    }
-    // Every Real settable before initialization that has a good range, to a good value.
+    let d = MeDriver::new(api, p, i % 4 == 3);
     let starts: Vec<(u32, f64)> = p
         .vars
         .iter()
         .filter(|v| v.ty == VarType::Real && settable(*v, RefState::Instantiated) && v.good.0 <= v.good.1)
         .map(|v| (v.vr, good_value(v, i, 0)))
         .collect();
-    let init = |d: &mut MeDriver, _: &mut Picker| {
-        d.setup(0.0);
-        let (vrs, values): (Vec<u32>, Vec<f64>) = starts.iter().copied().unzip();
-        d.set_reals(&vrs, &values);
-        d.enter_init();
-        d.exit_init();
-        if variant == 3 {
-            let x = d.known_states().unwrap_or_default();
-            d.set_states(Some(&x), nx);
-            d.reset();
-            d.setup(0.0);
-            d.enter_init();
-            d.exit_init();
-        }
-        d.event_iteration();
-    };
-    init(&mut d, &mut pk);
-    for k in 0..20 {
-        if !d.ok_so_far() {
-            break;
-        }
-        if k % 5 == 0 {
-            d.set_good(&mut pk);
-        }
-        d.integrate(h);
-        if k == 10 && variant == 1 {
-            if let Some(s) = d.get_state() {
-                if let Some(t) = d.serial(s) {
-                    d.set_state(t);
-                }
-            }
-            while !d.snaps.is_empty() {
-                d.free_state(0);
-            }
-        }
-        if k == 10 && variant == 2 && nx > 0 {
-            let mut x = d.known_states().unwrap_or_default();
-            x[0] = f64::NAN;
-            d.set_states(Some(&x), nx);
-            d.reset();
-            init(&mut d, &mut pk);
-        }
-    }
-    // (Unless the model asked to stop and the master terminated already.)
-    if d.state() != RefState::Terminated {
-        d.terminate();
-    }
-    d.finish()
+    let h = d.me.steps[d.me.steps.len() / 2];
+    let pk = Picker::new([i as u64, (i as u64).wrapping_mul(0x9e37_79b9), 7]);
+    let mut c = MeCycle { d, pk, starts, h };
+    // (A failure is recorded in the driver, whose finish reports it with the trace.)
+    let _ = run_cycle(&mut c, i, 20);
+    c.d.finish()
 }

@@ -1,6 +1,7 @@
 //! Exact leak checks and the resident set: a counting global allocator (per
 //! thread), the leak check of one random sequence, and the memory test of
-//! many lifecycles, for every interface's driver.
+//! many lifecycles ([`Cycle`], [`run_cycle`]: the same variants for every
+//! interface), for every interface's driver.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -139,4 +140,48 @@ pub fn memory_test(model: &str, max_rss_growth: usize, lifecycle: impl Fn(usize)
             cycles - batch
         );
     }
+}
+
+/// The parts of one lifecycle of an instance through one interface's C
+/// API, every status checked (the instance is made before and freed after).
+pub trait Cycle {
+    /// Debug logging on, a call out of sequence (refused, naming the call), a reset.
+    fn illegal_call(&mut self) -> Result<(), String>;
+    /// Setup and initialization with good start values, ready to step.
+    fn initialize(&mut self) -> Result<(), String>;
+    /// Step `k` (a communication step, or an integrator step) with good inputs.
+    fn step(&mut self, k: usize) -> Result<(), String>;
+    /// An FMU state taken, serialized, deserialized, restored and freed.
+    fn state_round_trip(&mut self) -> Result<(), String>;
+    /// A bad value refused (naming it), then a reset.
+    fn reject_and_reset(&mut self) -> Result<(), String>;
+    fn terminate(&mut self) -> Result<(), String>;
+}
+
+/// Lifecycle `i` of `steps` steps; `i % 4` selects a variant, so that a run
+/// of cycles covers the FMU-state functions, an error with a reset and
+/// debug logging as well: 0 plain, 1 with an FMU state round trip half-way,
+/// 2 a rejected value, a reset and a second initialization half-way, 3
+/// debug logging on and an illegal call first (the instance made for
+/// variant 3 has logging on).
+pub fn run_cycle(c: &mut impl Cycle, i: usize, steps: usize) -> Result<(), String> {
+    let variant = i % 4;
+    if variant == 3 {
+        c.illegal_call()?;
+    }
+    c.initialize()?;
+    for k in 0..steps {
+        c.step(k)?;
+        if k == steps / 2 {
+            match variant {
+                1 => c.state_round_trip()?,
+                2 => {
+                    c.reject_and_reset()?;
+                    c.initialize()?;
+                }
+                _ => {}
+            }
+        }
+    }
+    c.terminate()
 }
