@@ -120,11 +120,7 @@ mod tests {
         assert_eq!(judge(&Expect::error_naming(["v".to_string()]), ERROR, &nan, "fmi3SetFloat64", None, WARNING), None);
         assert!(judge(&Expect::error_naming(["w".to_string()]), ERROR, &nan, "fmi3SetFloat64", None, WARNING).is_some());
         assert!(judge(&Expect::error(), ERROR, &nan, "fmi3SetFloat", None, WARNING).is_some());
-        assert_eq!(
-            judge(&Expect::error(), ERROR, &nan, "fmi3GetFloat64", Some("fmi3SetFloat64"), WARNING),
-            None,
-            WARNING
-        );
+        assert_eq!(judge(&Expect::error(), ERROR, &nan, "fmi3GetFloat64", Some("fmi3SetFloat64"), WARNING), None);
         assert!(judge(&Expect::Ok, ERROR, &nan, "fmi3SetFloat64", None, WARNING).unwrap().contains("expects Ok"));
         assert!(judge(&Expect::Ok, OK, &[entry(WARNING, "w")], "f", None, WARNING).unwrap().contains("logged"));
         assert_eq!(judge(&Expect::Ok, OK, &[entry(OK, "fine")], "f", None, WARNING), None);

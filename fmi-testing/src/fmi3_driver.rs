@@ -233,7 +233,7 @@ impl<'a> Driver3<'a> {
     }
 
     fn state_exp(&self, f: F3) -> Option<Expect> {
-        (!allowed(self.kind, self.m.state, f)).then(|| Expect::error())
+        (!allowed(self.kind, self.m.state, f)).then(Expect::error)
     }
 
     /// One operation from proptest's words.

@@ -118,6 +118,10 @@ pub fn mentions(text: &str, token: &str) -> bool {
 /// The `fmi3LogMessageCallback` of a master whose instance environment is a
 /// [`Log`] (see [`Log::environment`]): the FMI 3.0 callback is not variadic.
 /// It never panics.
+///
+/// # Safety
+/// `env` is NULL or a [`Log`] that outlives the call; `category` and
+/// `message` are NULL or NUL-terminated strings (the callback's contract).
 pub unsafe extern "C" fn fmi3_log_message(
     env: fmi3InstanceEnvironment,
     status: fmi3Status,

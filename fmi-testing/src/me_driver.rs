@@ -1492,7 +1492,7 @@ impl Cycle for MeCycle<'_> {
     }
     /// An Euler step of the profile's middle step size (with the events it meets).
     fn step(&mut self, k: usize) -> Result<(), String> {
-        if k % 5 == 0 {
+        if k.is_multiple_of(5) {
             self.d.set_good(&mut self.pk);
         }
         self.d.integrate(self.h);
