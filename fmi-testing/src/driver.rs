@@ -74,16 +74,7 @@ impl RefMeta {
             setup_done: false,
             wild: Vec::new(),
             opaque: false,
-            values: p
-                .vars
-                .iter()
-                .map(|v| {
-                    let tracked = matches!(v.causality, Causality::Parameter | Causality::Input)
-                        && v.ty != VarType::String
-                        && v.start.is_finite();
-                    tracked.then(|| value_bits(v.ty, v.start))
-                })
-                .collect(),
+            values: p.start_bits(),
         }
     }
 

@@ -139,14 +139,13 @@ pub struct Driver3<'a> {
     trace: Vec<String>,
 }
 
-/// Whether the reference keeps the value of `v`: parameters and inputs
-/// read back as set (or as their start value).
+/// Whether the reference keeps the value of `v` (see [`Profile::start_bits`]).
 fn known_value(v: &VarInfo) -> bool {
-    matches!(v.causality, Causality::Parameter | Causality::Input)
+    v.keeps_its_value()
 }
 
 fn starts(f: &Profile) -> BTreeMap<u32, u64> {
-    f.vars.iter().filter(|v| known_value(v) && v.start.is_finite()).map(|v| (v.vr, value_bits(v.ty, v.start))).collect()
+    f.vars.iter().zip(f.start_bits()).filter_map(|(v, b)| b.map(|b| (v.vr, b))).collect()
 }
 
 impl<'a> Driver3<'a> {

@@ -69,16 +69,7 @@ impl MeMeta {
             x: None,
             z: None,
             next_event: None,
-            values: p
-                .vars
-                .iter()
-                .map(|v| {
-                    let tracked = matches!(v.causality, Causality::Parameter | Causality::Input)
-                        && v.ty != VarType::String
-                        && v.start.is_finite();
-                    tracked.then(|| value_bits(v.ty, v.start))
-                })
-                .collect(),
+            values: p.start_bits(),
         }
     }
 }

@@ -35,6 +35,15 @@ pub struct VarInfo {
     pub good: (f64, f64),
 }
 
+impl VarInfo {
+    /// Whether a driver knows the value of this variable: parameters and
+    /// inputs read back as set (or as their start value); a state, an
+    /// output or a local changes with the model.
+    pub fn keeps_its_value(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input) && self.ty != VarType::String
+    }
+}
+
 impl VarFacts for VarInfo {
     fn causality(&self) -> Causality {
         self.causality
@@ -298,6 +307,16 @@ impl Profile {
     pub fn good_steps(mut self, steps: &[f64]) -> Profile {
         self.good_steps = steps.to_vec();
         self
+    }
+
+    /// The bits each variable reads back as before anything is set, by
+    /// index into `vars` ([`value_bits`] of the start value of those that
+    /// keep their value; None for the others and where no start is given).
+    pub fn start_bits(&self) -> Vec<Option<u64>> {
+        self.vars
+            .iter()
+            .map(|v| (v.keeps_its_value() && v.start.is_finite()).then(|| value_bits(v.ty, v.start)))
+            .collect()
     }
 
     /// The number of continuous states (0 without `<ModelExchange>`).
