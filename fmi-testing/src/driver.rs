@@ -24,7 +24,7 @@
 #![allow(clippy::too_many_arguments, clippy::vec_box, clippy::nonminimal_bool)]
 
 use crate::coverage::Coverage;
-use crate::description::{Causality, VarType};
+use crate::description::VarType;
 use crate::expect::judge;
 use crate::fmi2::*;
 use crate::log::{callbacks, mentions, Log};
