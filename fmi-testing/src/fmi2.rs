@@ -1,12 +1,12 @@
 //! The FMI 2.0 C interface as the tests see it: the C types of
-//! `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h` (`fmi_export::types`: the
+//! `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h` (`fmi_export::fmi2::types`: the
 //! function table must name exactly the types of the exported functions;
 //! they carry no behaviour, and the independent importers check the ABI),
 //! the export layer's one list of the C API ([`Fmi2Api`]), and the values of
 //! the standard's constants, written here from FMI 2.0.4.
 
 // The C types only; no constants.
-pub use fmi_export::types::{
+pub use fmi_export::fmi2::types::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2ComponentEnvironment,
     fmi2EventInfo, fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type,
     fmi2ValueReference,
@@ -22,7 +22,7 @@ pub const FMI2_LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;
 pub const FMI2_TERMINATED: fmi2StatusKind = 3;
 
 /// Every FMI 2.0 function of one FMU: the export layer's one list of the C API.
-pub use fmi_export::api::Fmi2Api;
+pub use fmi_export::fmi2::api::Fmi2Api;
 pub const OK: fmi2Status = 0;
 pub const WARNING: fmi2Status = 1;
 pub const DISCARD: fmi2Status = 2;

@@ -65,12 +65,14 @@ use crate::coverage::Coverage;
 pub use crate::coverage::Events;
 use crate::description::{Causality, VarType};
 use crate::expect::{judge, Expect};
-pub use crate::fmi3_api::Fmi3Api;
 pub use crate::fmi3_reference::{allowed, next_state, settable, Kind, ALL_F3, ALL_S3, F3, S3};
 use crate::log::{fmi3_log_message, Log};
 use crate::memory::{counting_installed, leak_checked, run_cycle, Cycle};
 use crate::profile::{bad_integers, bad_reals, good_integer, good_real, good_value, value_bits, Profile, VarInfo};
 use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
+/// The FMI 3.0 functions (the export layer's one list of fmi3FunctionTypes.h),
+/// built from a model crate's `export_fmu!` symbols with `fmi_export::fmi3_api!`.
+pub use fmi_export::fmi3::api::Fmi3Api;
 use fmi_export::fmi3::types::*;
 use std::collections::BTreeMap;
 use std::ffi::CString;

@@ -20,7 +20,6 @@ pub mod description;
 pub mod driver;
 pub mod expect;
 pub mod fmi2;
-pub mod fmi3_api;
 pub mod fmi3_driver;
 pub mod fmi3_reference;
 pub mod harness;

@@ -144,7 +144,7 @@ impl SerialLayout {
     /// The entries of the settable variables' part, in order (`None` if it
     /// does not parse).
     pub fn saved_variables(&self, b: &[u8]) -> Option<Vec<SavedVariable>> {
-        use fmi_export::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
+        use fmi_export::core::snapshot::{TAG_BOOLEAN, TAG_INTEGER, TAG_REAL};
         let part = b.get(self.variables.clone())?;
         let n = u32::from_le_bytes(part.get(..4)?.try_into().ok()?);
         let mut i = 4;

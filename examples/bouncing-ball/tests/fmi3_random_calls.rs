@@ -19,7 +19,7 @@ use fmi_testing::harness::{CountingAlloc, Profile};
 static ALLOC: CountingAlloc = CountingAlloc;
 
 fn api() -> Fmi3Api {
-    fmi_testing::fmi3_api!(bouncing_ball::__fmi3_exports)
+    fmi_export::fmi3_api!(bouncing_ball::__fmi3_exports)
 }
 
 /// Start heights from 1 cm to 0.2 m (set before initialization) and Euler

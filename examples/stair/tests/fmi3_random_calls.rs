@@ -21,7 +21,7 @@ use fmi_testing::harness::{CountingAlloc, Profile};
 static ALLOC: CountingAlloc = CountingAlloc;
 
 fn api() -> Fmi3Api {
-    fmi_testing::fmi3_api!(stair::__fmi3_exports)
+    fmi_export::fmi3_api!(stair::__fmi3_exports)
 }
 
 /// Euler steps up to 0.5 s, so that sequences reach the events a second

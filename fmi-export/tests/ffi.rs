@@ -4,11 +4,14 @@
 //! `export_fmu!(Decay)`, with a test logger that records every message. The
 //! tests are grouped by theme; the [`Harness`] keeps them short.
 
-use crate::test_model::__fmi2_exports::*;
-use crate::test_model::Decay;
-use crate::types::*;
-use crate::FmuModel;
-use std::ffi::{c_char, CStr, CString};
+mod common;
+
+use common::test_model::__fmi2_exports::*;
+use common::test_model::Decay;
+use common::{test_logger, Entry, Log};
+use fmi_export::fmi2::types::*;
+use fmi_export::FmuModel;
+use std::ffi::{CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
 
@@ -47,49 +50,6 @@ const FATAL: fmi2Status = 4;
 // The test logger.
 // ---------------------------------------------------------------------------
 
-/// One message the logger received.
-#[derive(Debug, Clone)]
-pub struct Entry {
-    pub status: fmi2Status,
-    pub category: String,
-    pub message: String,
-}
-
-/// Messages the logger received, per instance (the environment pointer points here).
-pub struct Log(pub Mutex<Vec<Entry>>);
-
-/// The test logger. Defining a C-variadic function needs unstable Rust, so
-/// this takes the one vararg the export layer passes (the message for "%s")
-/// as a fixed argument; on the x86-64 and AArch64 Linux ABIs a pointer vararg
-/// is passed exactly like that.
-unsafe extern "C" fn logger_fixed(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: fmi2Status,
-    cat: fmi2String,
-    fmt: fmi2String,
-    msg: *const c_char,
-) {
-    let log = unsafe { &*(env as *const Log) };
-    let fmt = unsafe { CStr::from_ptr(fmt) }.to_string_lossy();
-    assert_eq!(fmt, "%s", "messages must go through %s");
-    let category = unsafe { CStr::from_ptr(cat) }.to_string_lossy().into_owned();
-    let message = unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned();
-    log.0.lock().unwrap().push(Entry { status, category, message });
-}
-
-pub fn test_logger() -> fmi2CallbackLogger {
-    type Fixed =
-        unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
-    // SAFETY: see logger_fixed.
-    Some(unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
-        >(logger_fixed)
-    })
-}
-
 fn callbacks(log: &Log) -> fmi2CallbackFunctions {
     fmi2CallbackFunctions {
         logger: test_logger(),
@@ -108,7 +68,7 @@ fn guid() -> CString {
 // The harness: one instance, its logger and safe wrappers of the C calls.
 // ---------------------------------------------------------------------------
 
-pub struct Harness {
+struct Harness {
     pub log: Box<Log>,
     /// Kept alive as long as the instance (the master owns the callbacks).
     #[allow(dead_code)]
@@ -119,19 +79,19 @@ pub struct Harness {
 impl Harness {
     /// A valid instance with debug logging off.
     #[track_caller]
-    pub fn new() -> Self {
+    fn new() -> Self {
         Self::with_logging(false)
     }
 
     #[track_caller]
-    pub fn with_logging(logging_on: bool) -> Self {
+    fn with_logging(logging_on: bool) -> Self {
         let h = Self::instantiate(Some(c"inst"), FMI2_CO_SIMULATION, Some(&guid()), logging_on);
         assert!(!h.c.is_null(), "fmi2Instantiate failed: {:?}", h.messages());
         h
     }
 
     /// fmi2Instantiate with the given arguments (`None` passes NULL); `c` may be NULL.
-    pub fn instantiate(name: Option<&CStr>, kind: fmi2Type, guid: Option<&CStr>, logging_on: bool) -> Self {
+    fn instantiate(name: Option<&CStr>, kind: fmi2Type, guid: Option<&CStr>, logging_on: bool) -> Self {
         let log = Box::new(Log(Mutex::new(Vec::new())));
         let functions = Box::new(callbacks(&log));
         let c = unsafe {
@@ -150,7 +110,7 @@ impl Harness {
 
     /// A valid instance in Step Complete at t = 0.
     #[track_caller]
-    pub fn ready() -> Self {
+    fn ready() -> Self {
         let h = Self::new();
         h.init();
         h
@@ -158,26 +118,26 @@ impl Harness {
 
     // --- the log -----------------------------------------------------------
 
-    pub fn entries(&self) -> Vec<Entry> {
+    fn entries(&self) -> Vec<Entry> {
         self.log.0.lock().unwrap().clone()
     }
-    pub fn messages(&self) -> Vec<String> {
+    fn messages(&self) -> Vec<String> {
         self.entries().into_iter().map(|e| e.message).collect()
     }
-    pub fn last(&self) -> String {
+    fn last(&self) -> String {
         self.messages().last().cloned().unwrap_or_default()
     }
-    pub fn clear(&self) {
+    fn clear(&self) {
         self.log.0.lock().unwrap().clear();
     }
-    pub fn logged(&self, needle: &str) -> bool {
+    fn logged(&self, needle: &str) -> bool {
         self.messages().iter().any(|m| m.contains(needle))
     }
 
     // --- status checks ----------------------------------------------------
 
     #[track_caller]
-    pub fn expect_ok(&self, status: fmi2Status) {
+    fn expect_ok(&self, status: fmi2Status) {
         assert_eq!(status, OK, "expected fmi2OK; log: {:?}", self.messages());
     }
 
@@ -185,12 +145,12 @@ impl Harness {
     /// message containing `needle`. Clears the log, so the next check only
     /// sees new messages.
     #[track_caller]
-    pub fn expect_error(&self, status: fmi2Status, needle: &str) {
+    fn expect_error(&self, status: fmi2Status, needle: &str) {
         self.expect_status(status, ERROR, needle);
     }
 
     #[track_caller]
-    pub fn expect_status(&self, status: fmi2Status, wanted: fmi2Status, needle: &str) {
+    fn expect_status(&self, status: fmi2Status, wanted: fmi2Status, needle: &str) {
         let entries = self.entries();
         assert_eq!(status, wanted, "wrong status (expected a message with {needle:?}); log: {entries:?}");
         let last = entries.last().unwrap_or_else(|| panic!("nothing logged; expected a message containing {needle:?}"));
@@ -201,91 +161,91 @@ impl Harness {
 
     // --- the call sequence ------------------------------------------------
 
-    pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
+    fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
         unsafe {
             fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as fmi2Boolean, stop.unwrap_or(0.0))
         }
     }
-    pub fn enter(&self) -> fmi2Status {
+    fn enter(&self) -> fmi2Status {
         unsafe { fmi2EnterInitializationMode(self.c) }
     }
-    pub fn exit(&self) -> fmi2Status {
+    fn exit(&self) -> fmi2Status {
         unsafe { fmi2ExitInitializationMode(self.c) }
     }
-    pub fn terminate(&self) -> fmi2Status {
+    fn terminate(&self) -> fmi2Status {
         unsafe { fmi2Terminate(self.c) }
     }
-    pub fn reset(&self) -> fmi2Status {
+    fn reset(&self) -> fmi2Status {
         unsafe { fmi2Reset(self.c) }
     }
-    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
         unsafe { fmi2DoStep(self.c, t, h, FMI2_TRUE) }
     }
     #[track_caller]
-    pub fn init(&self) {
+    fn init(&self) {
         self.expect_ok(self.setup(0.0, None));
         self.expect_ok(self.enter());
         self.expect_ok(self.exit());
     }
     /// fmi2FreeInstance now (Drop then frees nothing).
-    pub fn free(&mut self) {
+    fn free(&mut self) {
         unsafe { fmi2FreeInstance(self.c) };
         self.c = ptr::null_mut();
     }
 
     // --- values -----------------------------------------------------------
 
-    pub fn set_reals(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+    fn set_reals(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         unsafe { fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
-    pub fn set_real(&self, vr: u32, value: f64) -> fmi2Status {
+    fn set_real(&self, vr: u32, value: f64) -> fmi2Status {
         self.set_reals(&[vr], &[value])
     }
-    pub fn set_ints(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+    fn set_ints(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         unsafe { fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
-    pub fn set_int(&self, vr: u32, value: i32) -> fmi2Status {
+    fn set_int(&self, vr: u32, value: i32) -> fmi2Status {
         self.set_ints(&[vr], &[value])
     }
-    pub fn set_bools(&self, vrs: &[u32], values: &[bool]) -> fmi2Status {
+    fn set_bools(&self, vrs: &[u32], values: &[bool]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
         unsafe { fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) }
     }
-    pub fn set_bool(&self, vr: u32, value: bool) -> fmi2Status {
+    fn set_bool(&self, vr: u32, value: bool) -> fmi2Status {
         self.set_bools(&[vr], &[value])
     }
-    pub fn get_reals(&self, vrs: &[u32]) -> (fmi2Status, Vec<f64>) {
+    fn get_reals(&self, vrs: &[u32]) -> (fmi2Status, Vec<f64>) {
         let mut out = vec![f64::NAN; vrs.len()];
         let s = unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
-    pub fn get_ints(&self, vrs: &[u32]) -> (fmi2Status, Vec<i32>) {
+    fn get_ints(&self, vrs: &[u32]) -> (fmi2Status, Vec<i32>) {
         let mut out = vec![i32::MIN; vrs.len()];
         let s = unsafe { fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
-    pub fn get_bools(&self, vrs: &[u32]) -> (fmi2Status, Vec<fmi2Boolean>) {
+    fn get_bools(&self, vrs: &[u32]) -> (fmi2Status, Vec<fmi2Boolean>) {
         let mut out = vec![-1; vrs.len()];
         let s = unsafe { fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
     #[track_caller]
-    pub fn get(&self, vr: u32) -> f64 {
+    fn get(&self, vr: u32) -> f64 {
         let (s, v) = self.get_reals(&[vr]);
         assert_eq!(s, OK, "fmi2GetReal({vr}): {}", self.last());
         v[0]
     }
     #[track_caller]
-    pub fn get_int(&self, vr: u32) -> i32 {
+    fn get_int(&self, vr: u32) -> i32 {
         let (s, v) = self.get_ints(&[vr]);
         assert_eq!(s, OK, "fmi2GetInteger({vr}): {}", self.last());
         v[0]
     }
     #[track_caller]
-    pub fn get_bool(&self, vr: u32) -> bool {
+    fn get_bool(&self, vr: u32) -> bool {
         let (s, v) = self.get_bools(&[vr]);
         assert_eq!(s, OK, "fmi2GetBoolean({vr}): {}", self.last());
         assert!(v[0] == FMI2_TRUE || v[0] == FMI2_FALSE, "not an fmi2Boolean: {}", v[0]);
@@ -293,12 +253,12 @@ impl Harness {
     }
     /// The outputs (x, y) as bit patterns, for bit-for-bit comparisons.
     #[track_caller]
-    pub fn output_bits(&self) -> [u64; 2] {
+    fn output_bits(&self) -> [u64; 2] {
         [self.get(VR_X).to_bits(), self.get(VR_Y).to_bits()]
     }
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
     #[track_caller]
-    pub fn time(&self) -> f64 {
+    fn time(&self) -> f64 {
         let mut t = f64::NAN;
         self.expect_ok(unsafe { fmi2GetRealStatus(self.c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) });
         t
@@ -306,7 +266,7 @@ impl Harness {
 
     // --- logging ----------------------------------------------------------
 
-    pub fn debug_logging(&self, on: bool, categories: &[&CStr]) -> fmi2Status {
+    fn debug_logging(&self, on: bool, categories: &[&CStr]) -> fmi2Status {
         let p: Vec<fmi2String> = categories.iter().map(|c| c.as_ptr()).collect();
         let p = if p.is_empty() { ptr::null() } else { p.as_ptr() };
         unsafe { fmi2SetDebugLogging(self.c, on as fmi2Boolean, categories.len(), p) }
@@ -314,24 +274,24 @@ impl Harness {
 
     // --- FMU state --------------------------------------------------------
 
-    pub fn get_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
+    fn get_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2GetFMUstate(self.c, s) }
     }
     #[track_caller]
-    pub fn snapshot(&self) -> fmi2FMUstate {
+    fn snapshot(&self) -> fmi2FMUstate {
         let mut s = ptr::null_mut();
         self.expect_ok(self.get_state(&mut s));
         assert!(!s.is_null());
         s
     }
-    pub fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
+    fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2SetFMUstate(self.c, s) }
     }
-    pub fn free_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
+    fn free_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2FreeFMUstate(self.c, s) }
     }
     #[track_caller]
-    pub fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
+    fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
         let mut size = 0usize;
         self.expect_ok(unsafe { fmi2SerializedFMUstateSize(self.c, s, &mut size) });
         assert!(size > 0);
@@ -339,7 +299,7 @@ impl Harness {
         self.expect_ok(unsafe { fmi2SerializeFMUstate(self.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) });
         buf
     }
-    pub fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
+    fn deserialize(&self, bytes: &[u8], s: &mut fmi2FMUstate) -> fmi2Status {
         unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), s) }
     }
 }
@@ -888,8 +848,8 @@ mod do_step {
     fn staleness(h: &Harness) -> (bool, bool) {
         // SAFETY: h.c is a live Decay instance; the fields are read, not borrowed.
         unsafe {
-            let inst = h.c as *const crate::instance::Instance<Decay>;
-            ((*inst).outputs_stale, (*inst).states_changed)
+            let inst = h.c as *const fmi_export::core::instance::Instance<Decay>;
+            (*inst).staleness()
         }
     }
 
@@ -1291,7 +1251,7 @@ mod enumeration {
 
     #[test]
     fn the_table_rejects_inconsistent_enumerations() {
-        use crate::variables::{EnumerationItem, EnumerationType};
+        use fmi_export::core::variables::{EnumerationItem, EnumerationType};
         static CLASH: EnumerationType = EnumerationType {
             name: "Mode",
             description: "items with the same value",
@@ -1306,21 +1266,21 @@ mod enumeration {
             let mut t = Decay::variable_table();
             let i = t.iter().position(|v| v.name == "mode").unwrap();
             t[i].enumeration = Some(ty);
-            crate::describe::validate_table::<Decay>(&t).unwrap_err()
+            fmi_export::core::table::validate_table::<Decay>(&t).unwrap_err()
         };
         assert!(with(&CLASH).contains("clash"), "{}", with(&CLASH));
         assert!(with(&EMPTY).contains("no items"), "{}", with(&EMPTY));
         let mut t = Decay::variable_table();
         let mut others = Decay::variable_table();
         let mode = others.remove(others.iter().position(|v| v.name == "mode").unwrap());
-        t.push(crate::Variable { name: "mode2", value_reference: 99, enumeration: Some(&OTHER), ..mode });
-        let err = crate::describe::validate_table::<Decay>(&t).unwrap_err();
+        t.push(fmi_export::Variable { name: "mode2", value_reference: 99, enumeration: Some(&OTHER), ..mode });
+        let err = fmi_export::core::table::validate_table::<Decay>(&t).unwrap_err();
         assert!(err.contains("two different"), "{err}");
         // A start value that is not an item.
         let mut t = Decay::variable_table();
         let i = t.iter().position(|v| v.name == "mode").unwrap();
-        t[i].access = crate::variables::Access::Integer { get: |_| 2, set: Some(|m, v| m.mode = v) };
-        let err = crate::describe::validate_table::<Decay>(&t).unwrap_err();
+        t[i].access = fmi_export::core::variables::Access::Integer { get: |_| 2, set: Some(|m, v| m.mode = v) };
+        let err = fmi_export::core::table::validate_table::<Decay>(&t).unwrap_err();
         assert!(err.contains("start value 2"), "{err}");
     }
 }
@@ -1456,9 +1416,9 @@ mod round_trip {
 // ===========================================================================
 mod fmu_state {
     use super::*;
-    use crate::bytes::{fnv1a64, StateWriter};
-    use crate::snapshot::{SERIAL_FORMAT, SERIAL_MAGIC};
-    use crate::state_machine::MachineState;
+    use fmi_export::core::bytes::{fnv1a64, StateWriter};
+    use fmi_export::core::snapshot::{SERIAL_FORMAT, SERIAL_MAGIC};
+    use fmi_export::core::state_machine::MachineState;
 
     /// Step `h` from `t` by `dt` `n` times; the outputs after each step.
     fn steps(h: &Harness, mut t: f64, dt: f64, n: usize) -> Vec<[u64; 2]> {
@@ -2441,17 +2401,21 @@ mod model_description_xml {
     #[test]
     fn the_guid_changes_when_the_table_changes() {
         let table = Decay::variable_table();
-        let (g1, xml1) = crate::describe::guid_and_xml::<Decay>(&table);
+        let (g1, xml1) = fmi_export::fmi2::describe::guid_and_xml::<Decay>(&table);
         assert_eq!(g1, Decay::info().guid, "the GUID is deterministic");
         assert_eq!(xml1, Decay::info().xml);
         let mut changed = Decay::variable_table();
         changed[0].description = "decay rate (reworded)";
-        let (g2, xml2) = crate::describe::guid_and_xml::<Decay>(&changed);
+        let (g2, xml2) = fmi_export::fmi2::describe::guid_and_xml::<Decay>(&changed);
         assert_ne!(g1, g2, "a changed description must change the GUID");
         assert!(xml2.contains(&g2));
         let mut changed = Decay::variable_table();
         changed[6].max = Some(99.0);
-        assert_ne!(crate::describe::guid_and_xml::<Decay>(&changed).0, g1, "a changed range must change the GUID");
+        assert_ne!(
+            fmi_export::fmi2::describe::guid_and_xml::<Decay>(&changed).0,
+            g1,
+            "a changed range must change the GUID"
+        );
         // A binary built from the changed table would reject this description.
         let h = Harness::instantiate(Some(c"inst"), FMI2_CO_SIMULATION, Some(&CString::new(g2).unwrap()), false);
         assert!(h.c.is_null());
