@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Run the export layer's Rust tests, the hardening tests of the two FMU
 # crates, the Model Exchange hardening tests (plant, BouncingBall, Stair) and
-# the FMI 3.0 hardening tests (plant, controller), under
+# the FMI 3.0 hardening tests (plant, controller, BouncingBall, Stair), under
 # valgrind memcheck. Fails (non-zero) on any invalid access or
 # use of uninitialised memory, on any "definitely lost" or "indirectly lost"
 # block, and on any test that fails under valgrind. "possibly lost" and
@@ -63,6 +63,10 @@ me_crates=(fmu-plant bouncing-ball stair)
 # plant CS and ME, controller CS; the plant's FMI 3.0 memory test).
 fmi3_plant_tests=(--test fmi3_random_calls --test fmi3_memory)
 fmi3_controller_tests=(--test fmi3_random_calls)
+# FMI 3.0 hardening with events: the ported BouncingBall (state events) and
+# Stair (time events, the model's request to stop), ME and CS.
+fmi3_event_tests=(--test fmi3_random_calls)
+fmi3_event_crates=(bouncing-ball stair)
 # The export layer: its unit tests and its C API tests through the test model's
 # fmi2*/fmi3* symbols (tests/ffi.rs, tests/fmi3.rs).
 layer_tests=(--lib --test ffi --test fmi3)
@@ -77,12 +81,17 @@ cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller
 for crate in "${me_crates[@]}"; do
     cargo test "${profile_flag[@]}" --no-run --message-format=json -p "$crate" "${me_tests[@]}" >>"$json"
 done
+for crate in "${fmi3_event_crates[@]}"; do
+    cargo test "${profile_flag[@]}" --no-run --message-format=json -p "$crate" "${fmi3_event_tests[@]}" >>"$json"
+done
 mapfile -t binaries < <(list_executables <"$json" | sort -u)  # "crate/target path"
 # the export layer's library and C API tests, each hardening test of each of the two FMU
 # crates, and each Model Exchange hardening test of each of its crates
-# and the FMI 3.0 hardening tests (the arrays hold "--test NAME" pairs)
+# and the FMI 3.0 hardening tests, with events for the ported models (the
+# arrays hold "--test NAME" pairs)
 expected=$((1 + 2 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2 \
-    + ${#fmi3_plant_tests[@]} / 2 + ${#fmi3_controller_tests[@]} / 2))
+    + ${#fmi3_plant_tests[@]} / 2 + ${#fmi3_controller_tests[@]} / 2 \
+    + ${#fmi3_event_crates[@]} * ${#fmi3_event_tests[@]} / 2))
 if [ "${#binaries[@]}" -ne "$expected" ]; then
     printf 'sanitize: expected %s test binaries, found %s:\n' "$expected" "${#binaries[@]}" >&2
     printf '  %s\n' "${binaries[@]}" >&2
