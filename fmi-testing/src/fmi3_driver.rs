@@ -1186,7 +1186,15 @@ pub fn random_call_sequences3(
         cases,
         len,
         |ops| run_sequence3(api, f, kind, logging(ops), ops),
-        |cov| cov.report(name, &S3::names(), &F3::names()),
+        |cov| {
+            // (The functions of the interface: those some state allows.)
+            let functions: Vec<(usize, String)> = ALL_F3
+                .iter()
+                .filter(|f| ALL_S3.iter().any(|s| allowed(kind, *s, **f)))
+                .map(|f| (f.index(), f.name()))
+                .collect();
+            cov.report(name, &S3::names(), &functions)
+        },
         |cov| assert_meaningful(cov, kind, f, needs),
     );
 }

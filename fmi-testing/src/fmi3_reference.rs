@@ -141,10 +141,6 @@ impl F3 {
     pub fn index(self) -> usize {
         ALL_F3.iter().position(|f| *f == self).unwrap()
     }
-    /// Every function as (index, name), for reports.
-    pub fn names() -> Vec<(usize, String)> {
-        ALL_F3.iter().map(|f| (f.index(), f.name())).collect()
-    }
 }
 
 /// May `f` be called in state `s` of an instance of `kind` (FMI 3.0
