@@ -34,7 +34,7 @@ use crate::profile::{
     Profile, Values, VarInfo, HUGE_STEP, WILD_REALS,
 };
 use crate::reference::{settable, Expect, Function, Next, Policy, Quality, RefState, CO_SIMULATION};
-use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
+use crate::runner::{random_sequences, warm_up_ops, weighted, OpWords, Picker};
 use crate::serial::{SerialLayout, SerialMeta};
 use std::ffi::{CStr, CString};
 use std::ptr;
@@ -236,15 +236,10 @@ fn kind_of(selector: u16, mix: Mix, state: RefState) -> Kind {
         (Mix::All, _) => &ALL_KINDS,
         (Mix::MostlyValid, _) => &VALID_KINDS,
     };
-    let total: u32 = table.iter().map(|k| k.1).sum();
-    let mut x = selector as u32 % total;
-    for &(k, w) in table {
-        if x < w {
-            return if mix == Mix::MostlyValid && matches!(k, Kind::InError) { Kind::Recover } else { k };
-        }
-        x -= w;
+    match weighted(selector, table) {
+        Kind::InError if mix == Mix::MostlyValid => Kind::Recover,
+        k => k,
     }
-    unreachable!()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

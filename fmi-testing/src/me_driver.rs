@@ -39,7 +39,7 @@ use crate::log::{callbacks, Log};
 use crate::memory::{counting_installed, leak_checked, run_cycle, Cycle};
 use crate::profile::{bits, good_value, real_quality, value_bits, MeFacts, Profile, VarInfo};
 use crate::reference::{settable, Expect, Function, Next, Quality, RefState, MODEL_EXCHANGE};
-use crate::runner::{random_sequences, warm_up_ops, OpWords, Picker};
+use crate::runner::{random_sequences, warm_up_ops, weighted, OpWords, Picker};
 use crate::serial::SerialLayout;
 use std::ffi::CString;
 use std::ptr;
@@ -130,15 +130,7 @@ const ERROR_KINDS: [(Kind, u32); 2] = [(Kind::Recover, 85), (Kind::InError, 15)]
 
 fn kind_of(selector: u16, state: RefState) -> Kind {
     let table: &[(Kind, u32)] = if state == RefState::Error { &ERROR_KINDS } else { &KINDS };
-    let total: u32 = table.iter().map(|k| k.1).sum();
-    let mut x = selector as u32 % total;
-    for &(k, w) in table {
-        if x < w {
-            return k;
-        }
-        x -= w;
-    }
-    unreachable!()
+    weighted(selector, table)
 }
 
 /// The Model Exchange driver of one FMU.

@@ -46,6 +46,20 @@ impl Picker {
     }
 }
 
+/// The entry of `table` that `selector` picks, each with its weight (the
+/// kinds of operation a driver mixes).
+pub fn weighted<K: Copy>(selector: u16, table: &[(K, u32)]) -> K {
+    let total: u32 = table.iter().map(|k| k.1).sum();
+    let mut x = selector as u32 % total;
+    for &(k, w) in table {
+        if x < w {
+            return k;
+        }
+        x -= w;
+    }
+    unreachable!("x < total")
+}
+
 /// proptest's configuration with `default_cases`; PROPTEST_* from the
 /// environment win. No failure files are written into the source tree.
 pub fn proptest_config(default_cases: u32) -> Config {
