@@ -311,6 +311,32 @@ impl Instance<'_> {
         }
     }
 
+    /// A Gauss-Seidel master's order on the FMU it updates first: set `values`
+    /// of the inputs `vrs` (one fmi2SetReal), fmi2GetReal of the output `out`
+    /// at those inputs (for the other FMU), then fmi2DoStep.
+    #[inline]
+    pub fn set_get_step(&mut self, vrs: &[u32], values: &[f64], t: f64, h: f64, out: u32) -> fmi2Status {
+        let api = &self.lib.api;
+        // SAFETY: live instance; the arrays have the lengths passed.
+        unsafe {
+            let mut worst = (api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr());
+            worst = worst.max((api.get_real)(self.c, &out, 1, self.outputs.as_mut_ptr()));
+            worst.max((api.do_step)(self.c, t, h, 1))
+        }
+    }
+
+    /// fmi2DoStep, then fmi2GetReal of the one output `out`: the step and the
+    /// read without any set (what the Gauss-Seidel order costs beyond).
+    #[inline]
+    pub fn step_get(&mut self, t: f64, h: f64, out: u32) -> fmi2Status {
+        let api = &self.lib.api;
+        // SAFETY: live instance; the array has the length passed.
+        unsafe {
+            let worst = (api.do_step)(self.c, t, h, 1);
+            worst.max((api.get_real)(self.c, &out, 1, self.outputs.as_mut_ptr()))
+        }
+    }
+
     /// One fmi2GetDerivatives of a Model Exchange instance into `dx`.
     #[inline]
     pub fn derivatives(&mut self, dx: &mut [f64]) -> fmi2Status {

@@ -889,7 +889,7 @@ mod do_step {
         // SAFETY: h.c is a live Decay instance; the fields are read, not borrowed.
         unsafe {
             let inst = h.c as *const crate::instance::Instance<Decay>;
-            ((*inst).outputs_stale, (*inst).states_changed)
+            ((*inst).stale_outputs != 0, (*inst).states_changed)
         }
     }
 

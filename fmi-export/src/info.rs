@@ -3,6 +3,7 @@
 
 use crate::describe;
 use crate::model::FmuModel;
+use crate::staleness::{Dependents, StaleBits};
 use crate::variables::{Access, SetPhase, Variable};
 
 /// The getter of a Real variable.
@@ -16,6 +17,8 @@ pub struct RealSetter<M> {
     pub phases: u8,
     pub min: f64,
     pub max: f64,
+    /// What a set of it makes stale while stepping ([`Dependents::sets`]).
+    pub marks: StaleBits,
 }
 
 impl<M> Clone for RealSetter<M> {
@@ -48,6 +51,9 @@ pub struct ModelInfo<M: FmuModel> {
     /// `integer_getters[vr]`: the getter of the Integer (or Enumeration)
     /// variable `vr` (the fast path of fmi2GetInteger).
     integer_getters: Vec<Option<fn(&M) -> i32>>,
+    /// Per value reference, which stale outputs a read waits for and which a
+    /// set marks (from the table's declared dependencies).
+    dependents: Dependents,
     pub guid: String,
     pub xml: String,
 }
@@ -67,6 +73,7 @@ impl<M: FmuModel> ModelInfo<M> {
         let mut real_getters = vec![None; max_vr + 1];
         let mut real_setters = vec![None; max_vr + 1];
         let mut integer_getters = vec![None; max_vr + 1];
+        let dependents = Dependents::of(&variables, max_vr);
         for v in &variables {
             if let Access::Integer { get, .. } = v.access {
                 integer_getters[v.value_reference as usize] = Some(get);
@@ -76,12 +83,13 @@ impl<M: FmuModel> ModelInfo<M> {
                 if let (Some(set), None) = (set, v.enumeration) {
                     let phases = SetPhase::ALL.iter().filter(|&&p| v.settable(p)).fold(0, |bits, p| bits | p.bit());
                     let (min, max) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
-                    real_setters[v.value_reference as usize] = Some(RealSetter { set, phases, min, max });
+                    let marks = dependents.sets[v.value_reference as usize];
+                    real_setters[v.value_reference as usize] = Some(RealSetter { set, phases, min, max, marks });
                 }
             }
         }
         let (guid, xml) = describe::guid_and_xml::<M>(&variables);
-        ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, guid, xml }
+        ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, dependents, guid, xml }
     }
 
     pub fn variables(&self) -> &[Variable<M>] {
@@ -109,6 +117,18 @@ impl<M: FmuModel> ModelInfo<M> {
     #[inline]
     pub fn real_setter(&self, vr: u32) -> Option<RealSetter<M>> {
         self.real_setters.get(vr as usize).copied().flatten()
+    }
+
+    /// The stale bits a read of `vr` waits for (all for an unknown reference).
+    #[inline]
+    pub fn read_needs(&self, vr: u32) -> StaleBits {
+        self.dependents.reads.get(vr as usize).copied().unwrap_or(crate::staleness::ALL)
+    }
+
+    /// The stale bits a set of `vr` marks while stepping.
+    #[inline]
+    pub fn set_marks(&self, vr: u32) -> StaleBits {
+        self.dependents.sets.get(vr as usize).copied().unwrap_or(crate::staleness::ALL)
     }
 
     pub fn by_name(&self, name: &str) -> Option<&Variable<M>> {

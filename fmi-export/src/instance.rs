@@ -5,7 +5,8 @@
 use crate::info::ModelInfo;
 use crate::integrator::{self, SolverState, StepEnd, Workspace};
 use crate::logging::Logger;
-use crate::model::FmuModel;
+use crate::model::{FmuModel, StepOutputs};
+use crate::staleness::{self, StaleBits};
 use crate::state_machine::{Function, MachineState};
 use crate::types::Status;
 use crate::variables::{Access, SetPhase, Variable};
@@ -37,13 +38,17 @@ pub struct Instance<M: FmuModel> {
     pub(crate) time: f64,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
-    /// Set by fmi2SetXXX: the outputs are recomputed (`update_outputs`) once,
-    /// when something next needs them — a get, a step, a saved state — rather
-    /// than after every set (a master that sets six inputs one call each pays
-    /// one evaluation, not six), as the Reference FMUs' dirty flag does.
-    pub(crate) outputs_stale: bool,
+    /// Which outputs may be stale ([`staleness`]): a set marks those that
+    /// depend on what it set, a step or new states all. The outputs are
+    /// recomputed (`update_outputs`, all at once) when something next needs a
+    /// stale one — a get of it, a step, a saved state — rather than after
+    /// every set (a master that sets six inputs one call each pays one
+    /// evaluation, not six), as the Reference FMUs' dirty flag does; a get of
+    /// an output that depends on none of the inputs set reads it as it is.
+    pub(crate) stale_outputs: StaleBits,
     /// Something besides fmi2SetXXX changed the model since its outputs were
-    /// last computed (Model Exchange: states, time, discrete states): the
+    /// last computed (Model Exchange: states, time, discrete states; a step
+    /// that left the outputs to the layer): the
     /// refresh then calls `update_outputs`, otherwise (and for a model with
     /// its own do_step) `update_outputs_after_set`.
     pub(crate) states_changed: bool,
@@ -74,7 +79,7 @@ impl<M: FmuModel> Instance<M> {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
-            outputs_stale: false,
+            stale_outputs: 0,
             states_changed: false,
             interface,
             solver: SolverState::new::<M>(),
@@ -90,17 +95,24 @@ impl<M: FmuModel> Instance<M> {
     /// they were last computed.
     #[inline]
     pub fn refresh_outputs(&mut self) {
-        if self.outputs_stale {
+        self.refresh_outputs_for(staleness::ALL);
+    }
+
+    /// As [`Instance::refresh_outputs`] when one of the values of `needs`
+    /// ([`crate::ModelInfo::read_needs`]) may be stale.
+    #[inline]
+    pub fn refresh_outputs_for(&mut self, needs: StaleBits) {
+        if self.stale_outputs & needs != 0 {
             // (The layer's integrators change states without update_outputs,
             // so their models always get the full update; a model's own
-            // do_step leaves its outputs current.)
+            // do_step leaves its outputs current, or says it did not.)
             let integrated = !matches!(M::CO_SIMULATION, crate::model::CoSimulation::ModelStep);
             if self.states_changed || integrated {
                 self.model.update_outputs();
             } else {
                 self.model.update_outputs_after_set();
             }
-            self.outputs_stale = false;
+            self.stale_outputs = 0;
             self.states_changed = false;
         }
     }
@@ -204,7 +216,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = MachineState::InitializationMode;
         self.model.update_initial_unknowns();
         self.model.update_outputs();
-        (self.outputs_stale, self.states_changed) = (false, false);
+        (self.stale_outputs, self.states_changed) = (0, false);
         self.log_event("fmi2EnterInitializationMode");
         Ok(())
     }
@@ -217,7 +229,7 @@ impl<M: FmuModel> Instance<M> {
             Ok(()) => {
                 self.model = candidate;
                 self.model.update_outputs();
-                (self.outputs_stale, self.states_changed) = (false, false);
+                (self.stale_outputs, self.states_changed) = (0, false);
                 integrator::start(&mut self.model, &mut self.solver, self.start_time);
                 self.state = match self.interface {
                     Interface::CoSimulation => MachineState::StepComplete,
@@ -240,7 +252,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn reset(&mut self) -> CallResult {
         self.begin(Function::Reset, "fmi2Reset")?;
         self.model = M::default();
-        (self.outputs_stale, self.states_changed) = (false, false);
+        (self.stale_outputs, self.states_changed) = (0, false);
         self.solver = SolverState::new::<M>();
         self.state = MachineState::Instantiated;
         self.time = 0.0;
@@ -278,14 +290,24 @@ impl<M: FmuModel> Instance<M> {
         }
         // The model steps from outputs that match its inputs.
         self.refresh_outputs();
-        let end =
-            integrator::communication_step(&mut self.model, &mut self.solver, &mut self.work, self.start_time, t, h);
+        let end = integrator::communication_step_deferring_outputs(
+            &mut self.model,
+            &mut self.solver,
+            &mut self.work,
+            self.start_time,
+            t,
+            h,
+        );
         match end {
-            Ok(StepEnd::Completed) => {
+            Ok((StepEnd::Completed, outputs)) => {
                 self.time = t + h;
+                if outputs == StepOutputs::Stale {
+                    (self.stale_outputs, self.states_changed) = (staleness::ALL, true);
+                }
                 Ok(())
             }
-            other => Err(self.step_not_completed(t, other)),
+            Ok((StepEnd::Terminated, _)) => Err(self.step_not_completed(t, Ok(StepEnd::Terminated))),
+            Err(e) => Err(self.step_not_completed(t, Err(e))),
         }
     }
 
@@ -382,11 +404,13 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
         if Function::GetValues.allows(self.state) {
-            self.refresh_outputs();
             let info = self.info;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.real_getter(vr) {
-                    Some(get) => *slot = get(&self.model),
+                    Some(get) => {
+                        self.refresh_outputs_for(info.read_needs(vr));
+                        *slot = get(&self.model)
+                    }
                     None => return self.get_real_general(vrs, out),
                 }
             }
@@ -407,11 +431,13 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
         if Function::GetValues.allows(self.state) {
-            self.refresh_outputs();
             let info = self.info;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.integer_getter(vr) {
-                    Some(get) => *slot = get(&self.model),
+                    Some(get) => {
+                        self.refresh_outputs_for(info.read_needs(vr));
+                        *slot = get(&self.model)
+                    }
                     None => return self.get_integer_general(vrs, out),
                 }
             }
@@ -483,6 +509,7 @@ impl<M: FmuModel> Instance<M> {
     ) -> CallResult {
         self.begin(if wanted == "Real" { Function::SetValues } else { Function::SetDiscreteValues }, f)?;
         let mut writes = Vec::with_capacity(vrs.len());
+        let mut marks = 0;
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = self.lookup(f, vr)?;
             let Some(set) = setter(&var.access) else {
@@ -496,11 +523,12 @@ impl<M: FmuModel> Instance<M> {
                 return self.error(format!("{f}: '{}' = {why}", var.name));
             }
             writes.push((set, value));
+            marks |= self.info.set_marks(vr);
         }
         for (set, value) in writes {
             set(&mut self.model, value);
         }
-        self.after_set();
+        self.after_set(marks);
         Ok(())
     }
 
@@ -516,12 +544,14 @@ impl<M: FmuModel> Instance<M> {
             let acceptable =
                 |(&vr, &x): (&u32, &f64)| info.real_setter(vr).is_some_and(|setter| setter.accepts(phase, x));
             if vrs.iter().zip(values).all(acceptable) {
+                let mut marks = 0;
                 for (&vr, &x) in vrs.iter().zip(values) {
                     if let Some(setter) = info.real_setter(vr) {
                         (setter.set)(&mut self.model, x);
+                        marks |= setter.marks;
                     }
                 }
-                self.after_set();
+                self.after_set(marks);
                 return Ok(());
             }
         }
@@ -586,11 +616,20 @@ impl<M: FmuModel> Instance<M> {
         )
     }
 
-    fn after_set(&mut self) {
-        if self.state == MachineState::InitializationMode {
-            self.model.update_initial_unknowns();
-        }
-        self.outputs_stale = true;
+    /// The values `marks` depend on what was set while stepping; before
+    /// initialization ends every value follows its initial dependencies
+    /// (parameters included), so all are marked.
+    #[inline]
+    fn after_set(&mut self, marks: StaleBits) {
+        let marks = match self.state {
+            MachineState::InitializationMode => {
+                self.model.update_initial_unknowns();
+                staleness::ALL
+            }
+            MachineState::Instantiated => staleness::ALL,
+            _ => marks,
+        };
+        self.stale_outputs |= marks;
     }
 
     /// A capability this FMU does not declare: fmi2Error with a message.

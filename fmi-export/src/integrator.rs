@@ -2,7 +2,7 @@
 //! over the model's Model Exchange hooks (as the Reference FMUs'
 //! `cosimulation.c` does), so a model writes its equations once.
 
-use crate::model::{CoSimulation, FmuModel, ModelError};
+use crate::model::{CoSimulation, FmuModel, ModelError, StepOutputs};
 
 /// The most solver steps one communication step may take, so that an absurd
 /// step is refused at once instead of blocking the master for minutes.
@@ -104,8 +104,8 @@ fn non_finite() -> ModelError {
 }
 
 /// Advance `model` from the communication point `t` by `h` with the
-/// method of `M::CO_SIMULATION`. On error the continuous states and the
-/// solver state are those at `t`.
+/// method of `M::CO_SIMULATION`, leaving its outputs current. On error the
+/// continuous states and the solver state are those at `t`.
 #[inline]
 pub fn communication_step<M: FmuModel>(
     model: &mut M,
@@ -115,15 +115,36 @@ pub fn communication_step<M: FmuModel>(
     t: f64,
     h: f64,
 ) -> Result<StepEnd, ModelError> {
+    let (end, outputs) = communication_step_deferring_outputs(model, solver, work, start_time, t, h)?;
+    if outputs == StepOutputs::Stale {
+        model.update_outputs();
+    }
+    Ok(end)
+}
+
+/// As [`communication_step`], where a model's own step may leave its outputs
+/// stale ([`FmuModel::do_step_deferring_outputs`]); the layer's integrators
+/// leave them as `communication_step` does.
+#[inline]
+pub fn communication_step_deferring_outputs<M: FmuModel>(
+    model: &mut M,
+    solver: &mut SolverState,
+    work: &mut Workspace,
+    start_time: f64,
+    t: f64,
+    h: f64,
+) -> Result<(StepEnd, StepOutputs), ModelError> {
+    let own_step = |model: &mut M| model.do_step_deferring_outputs(t, h).map(|outputs| (StepEnd::Completed, outputs));
+    let integrated = |end: StepEnd| (end, StepOutputs::Current);
     match M::CO_SIMULATION {
         // Euler saves the states for the rollback itself, once it takes a solver step.
-        CoSimulation::Euler { step } => euler_step(model, solver, work, start_time, t + h, step),
-        CoSimulation::ModelStep if M::CONTINUOUS_STATES == 0 => model.do_step(t, h).map(|()| StepEnd::Completed),
+        CoSimulation::Euler { step } => euler_step(model, solver, work, start_time, t + h, step).map(integrated),
+        CoSimulation::ModelStep if M::CONTINUOUS_STATES == 0 => own_step(model),
         method => {
             let saved = save(model, solver, work);
             let result = match method {
-                CoSimulation::Rk4 { max_step } => rk4_step(model, solver, work, t, h, max_step),
-                _ => model.do_step(t, h).map(|()| StepEnd::Completed),
+                CoSimulation::Rk4 { max_step } => rk4_step(model, solver, work, t, h, max_step).map(integrated),
+                _ => own_step(model),
             };
             if result.is_err() {
                 roll_back(model, solver, work, saved);

@@ -18,6 +18,7 @@ pub mod logging;
 pub mod model;
 mod model_exchange;
 pub mod snapshot;
+pub mod staleness;
 pub mod state_machine;
 pub mod types;
 pub mod units;
@@ -26,7 +27,9 @@ pub mod variables;
 pub use bytes::{DecodeError, StateReader, StateWriter};
 pub use info::ModelInfo;
 pub use instance::Interface;
-pub use model::{CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue};
+pub use model::{
+    CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue, StepOutputs,
+};
 pub use variables::{Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable};
 
 #[cfg(test)]

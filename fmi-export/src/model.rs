@@ -76,6 +76,15 @@ pub enum CoSimulation {
     Rk4 { max_step: f64 },
 }
 
+/// What a step left of the outputs ([`FmuModel::do_step_deferring_outputs`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepOutputs {
+    /// Computed for the new state.
+    Current,
+    /// Not computed: `update_outputs` must run before anything reads them.
+    Stale,
+}
+
 /// What an event update (fmi2NewDiscreteStates) found.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EventUpdate {
@@ -149,6 +158,19 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// called with [`CoSimulation::ModelStep`].
     fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
         Err(ModelError(format!("{} has no co-simulation step of its own", Self::MODEL_IDENTIFIER)))
+    }
+
+    /// As `do_step`, but the model may leave its outputs for the layer to
+    /// compute (it answers [`StepOutputs::Stale`]): the layer then calls
+    /// `update_outputs` when a get of an output, the next step or a saved
+    /// state needs them. A Gauss-Seidel master sets new inputs before it
+    /// reads an output, so outputs computed at the step's end would be
+    /// computed again; and the next step starts from the outputs' evaluation
+    /// at its inputs (the layer refreshes them first), which the model may
+    /// reuse. On error, as `do_step`: the state as it was, outputs current.
+    /// The instance calls this one; the default is `do_step`.
+    fn do_step_deferring_outputs(&mut self, t: f64, h: f64) -> Result<StepOutputs, ModelError> {
+        self.do_step(t, h).map(|()| StepOutputs::Current)
     }
 
     /// How co-simulation advances this model.

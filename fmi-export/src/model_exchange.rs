@@ -26,7 +26,7 @@ impl<M: FmuModel> Instance<M> {
         }
         self.time = t;
         self.model.set_time(t);
-        (self.outputs_stale, self.states_changed) = (true, true);
+        (self.stale_outputs, self.states_changed) = (crate::staleness::ALL, true);
         Ok(())
     }
 
@@ -39,7 +39,7 @@ impl<M: FmuModel> Instance<M> {
             return Err(self.fail(Status::Error, &msg));
         }
         self.model.set_continuous_states(x);
-        (self.outputs_stale, self.states_changed) = (true, true);
+        (self.stale_outputs, self.states_changed) = (crate::staleness::ALL, true);
         Ok(())
     }
 
@@ -95,7 +95,7 @@ impl<M: FmuModel> Instance<M> {
         self.refresh_outputs();
         match self.model.event_update(self.time) {
             Ok(update) => {
-                (self.outputs_stale, self.states_changed) = (true, true);
+                (self.stale_outputs, self.states_changed) = (crate::staleness::ALL, true);
                 Ok((update, self.model.next_event_time()))
             }
             Err(e) => {

@@ -235,7 +235,7 @@ impl<M: FmuModel> Snapshot<M> {
         instance.stop_time = self.stop_time;
         instance.solver.clone_from(&self.solver);
         // Saved after a refresh, or rebuilt by load_state: current.
-        (instance.outputs_stale, instance.states_changed) = (false, false);
+        (instance.stale_outputs, instance.states_changed) = (0, false);
     }
 
     /// Envelope: magic, format, GUID, payload, FNV-1a checksum of all before.

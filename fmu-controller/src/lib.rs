@@ -12,7 +12,7 @@ pub mod reference;
 use cascade::{CascadeGains, CascadeSignals};
 use fmi_export::{
     export_fmu, model_info, DecodeError, EnumerationItem, EnumerationType, Experiment, FmuModel, ModelError,
-    ParameterSet, ParameterValue, StateReader, StateWriter, Table, Variable,
+    ParameterSet, ParameterValue, StateReader, StateWriter, StepOutputs, Table, Variable,
 };
 use law::{Adaptive, Evaluation, Gains, Rates, ReferenceSignal, Sensors};
 use network::{Network, N_INPUTS};
@@ -899,7 +899,87 @@ impl FmuModel for NnDepthController {
     /// the master takes, and the projection keeps k_hat in range exactly.
     /// The cascade also advances its outer integral by Euler and its command
     /// filter in closed form with theta_c of the substep's start held.
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
+        self.advance(t, h)?;
+        self.update_outputs();
+        Ok(())
+    }
+
+    /// As `do_step`, without evaluating the law for the outputs at the step's
+    /// end: a Gauss-Seidel master sets new inputs before it reads delta_e, and
+    /// the export layer evaluates it then (`update_outputs`), once; the next
+    /// step starts from that evaluation.
+    fn do_step_deferring_outputs(&mut self, t: f64, h: f64) -> Result<StepOutputs, ModelError> {
+        self.advance(t, h)?;
+        Ok(StepOutputs::Stale)
+    }
+
+    /// The internal states: the reference prefilter, the network's weights
+    /// (with its size), k_hat, b_hat, and the cascade's outer integral and
+    /// command filter. The export layer saves the parameters, the structure
+    /// and the inputs from the table; the outputs are recomputed on load.
+    fn save_state(&self, out: &mut StateWriter) {
+        out.f64s(&[self.reference.y, self.reference.dy]);
+        let net = &self.adaptive.network;
+        out.u32(net.hidden() as u32);
+        out.f64s(net.w_ih_t.as_slice());
+        out.f64s(net.w_ho.as_slice());
+        out.f64(self.adaptive.k_hat);
+        out.f64s(&self.adaptive.b_hat);
+        out.f64s(&[self.z, self.filter.y, self.filter.dy]);
+    }
+
+    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
+        let r = input.f64s_exact(2)?;
+        self.reference = Reference { y: r[0], dy: r[1] };
+        // (The network's size is its own: `hidden` sizes it only at
+        // fmi2ExitInitializationMode.)
+        let p = input.u32()? as usize;
+        if p == 0 || p > MAX_HIDDEN as usize {
+            return Err(DecodeError(format!("hidden layer of {p} neurons")));
+        }
+        let w_ih = input.f64s_exact(p * N_INPUTS)?;
+        let w_ho = input.f64s_exact(p)?;
+        self.adaptive.network = Network::from_parts(p, &w_ih, &w_ho);
+        self.adaptive.k_hat = input.f64()?;
+        self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
+        let c = input.f64s_exact(3)?;
+        (self.z, self.filter) = (c[0], Reference { y: c[1], dy: c[2] });
+        // do_step never leaves non-finite estimates, reference or cascade states behind.
+        if !(self.adaptive.is_finite() && self.reference.y.is_finite() && self.reference.dy.is_finite()) {
+            return Err(DecodeError("non-finite adaptive state or reference".into()));
+        }
+        if !(self.z.is_finite() && self.filter.y.is_finite() && self.filter.dy.is_finite()) {
+            return Err(DecodeError("non-finite outer integral or command filter".into()));
+        }
+        // (structure, restored by the export layer before this, is one of
+        // its items, as update_outputs below requires.)
+        self.check_reachable()?;
+        self.update_outputs();
+        Ok(())
+    }
+
+    /// After initialization the projection (18) keeps k_hat within the
+    /// active structure's range: a restored k_hat outside it is no state
+    /// do_step could have left.
+    fn check_restored(&self, after_initialization: bool) -> Result<(), DecodeError> {
+        let (lo, hi) =
+            if self.cascade_active() { self.cascade.k_bounds() } else { (self.gains.k_min, self.gains.k_max) };
+        if after_initialization && !(lo..=hi).contains(&self.adaptive.k_hat) {
+            return Err(DecodeError(format!(
+                "k_hat = {} outside its projection range [{lo}, {hi}] in a state saved after initialization",
+                self.adaptive.k_hat
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl NnDepthController {
+    /// One communication step of the adaptation (see `do_step`), from
+    /// `self.eval` at the step's start; the outputs are left for
+    /// `update_outputs` (on error they are current, for the state restored).
+    fn advance(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
         // Without forward speed the plane has no authority and g_hat = 0:
         // the law then commands 0 and the estimates are held (a master that
         // starts its connections at 0, as fmpy's SSP runner does, sees this
@@ -976,67 +1056,6 @@ impl FmuModel for NnDepthController {
             (self.reference, self.z, self.filter) = (reference_at_start, z_at_start, filter_at_start);
             self.update_outputs();
             return Err(ModelError("the adaptation diverged (non-finite weights, reference or cascade states)".into()));
-        }
-        self.update_outputs();
-        Ok(())
-    }
-
-    /// The internal states: the reference prefilter, the network's weights
-    /// (with its size), k_hat, b_hat, and the cascade's outer integral and
-    /// command filter. The export layer saves the parameters, the structure
-    /// and the inputs from the table; the outputs are recomputed on load.
-    fn save_state(&self, out: &mut StateWriter) {
-        out.f64s(&[self.reference.y, self.reference.dy]);
-        let net = &self.adaptive.network;
-        out.u32(net.hidden() as u32);
-        out.f64s(net.w_ih_t.as_slice());
-        out.f64s(net.w_ho.as_slice());
-        out.f64(self.adaptive.k_hat);
-        out.f64s(&self.adaptive.b_hat);
-        out.f64s(&[self.z, self.filter.y, self.filter.dy]);
-    }
-
-    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        let r = input.f64s_exact(2)?;
-        self.reference = Reference { y: r[0], dy: r[1] };
-        // (The network's size is its own: `hidden` sizes it only at
-        // fmi2ExitInitializationMode.)
-        let p = input.u32()? as usize;
-        if p == 0 || p > MAX_HIDDEN as usize {
-            return Err(DecodeError(format!("hidden layer of {p} neurons")));
-        }
-        let w_ih = input.f64s_exact(p * N_INPUTS)?;
-        let w_ho = input.f64s_exact(p)?;
-        self.adaptive.network = Network::from_parts(p, &w_ih, &w_ho);
-        self.adaptive.k_hat = input.f64()?;
-        self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
-        let c = input.f64s_exact(3)?;
-        (self.z, self.filter) = (c[0], Reference { y: c[1], dy: c[2] });
-        // do_step never leaves non-finite estimates, reference or cascade states behind.
-        if !(self.adaptive.is_finite() && self.reference.y.is_finite() && self.reference.dy.is_finite()) {
-            return Err(DecodeError("non-finite adaptive state or reference".into()));
-        }
-        if !(self.z.is_finite() && self.filter.y.is_finite() && self.filter.dy.is_finite()) {
-            return Err(DecodeError("non-finite outer integral or command filter".into()));
-        }
-        // (structure, restored by the export layer before this, is one of
-        // its items, as update_outputs below requires.)
-        self.check_reachable()?;
-        self.update_outputs();
-        Ok(())
-    }
-
-    /// After initialization the projection (18) keeps k_hat within the
-    /// active structure's range: a restored k_hat outside it is no state
-    /// do_step could have left.
-    fn check_restored(&self, after_initialization: bool) -> Result<(), DecodeError> {
-        let (lo, hi) =
-            if self.cascade_active() { self.cascade.k_bounds() } else { (self.gains.k_min, self.gains.k_max) };
-        if after_initialization && !(lo..=hi).contains(&self.adaptive.k_hat) {
-            return Err(DecodeError(format!(
-                "k_hat = {} outside its projection range [{lo}, {hi}] in a state saved after initialization",
-                self.adaptive.k_hat
-            )));
         }
         Ok(())
     }

@@ -14,6 +14,9 @@
 //!   `--pattern loop [--get NAME] [--one-by-one]`: a master's closed-loop call pattern:
 //!   fmi2SetReal of every Real input (one call, or one per input), fmi2DoStep,
 //!   fmi2GetReal of the output NAME (default: the first output);
+//!   `--pattern gauss-seidel [--get NAME]`: a Gauss-Seidel master's order: fmi2SetReal of
+//!   every Real input (one call), fmi2GetReal of NAME, fmi2DoStep;
+//!   `--pattern step-get [--get NAME]`: fmi2DoStep, fmi2GetReal of NAME (no set);
 //!   `--pattern derivatives`: a Model Exchange instance, one fmi2GetDerivatives per iteration
 //!
 //! The library loaded is named on stderr ("fmi-harness: library PATH").
@@ -49,8 +52,10 @@ fn main() {
     let get: String = arg("--get", String::new());
     let out_vr = if !get.is_empty() {
         lib.value_reference(&get).unwrap_or_else(|e| fail(e))
-    } else if pattern == "loop" {
-        *lib.outputs.first().unwrap_or_else(|| fail("--pattern loop: no Real output (name one with --get)"))
+    } else if ["loop", "gauss-seidel", "step-get"].contains(&pattern.as_str()) {
+        *lib.outputs
+            .first()
+            .unwrap_or_else(|| fail(format!("--pattern {pattern}: no Real output (name one with --get)")))
     } else {
         0
     };
@@ -69,6 +74,13 @@ fn main() {
                 }
                 inst.set_step_get(&input_vrs, &values, one_by_one, t, h, out_vr)
             }
+            "gauss-seidel" => {
+                for v in values.iter_mut() {
+                    *v += 1e-9;
+                }
+                inst.set_get_step(&input_vrs, &values, t, h, out_vr)
+            }
+            "step-get" => inst.step_get(t, h, out_vr),
             "derivatives" => inst.derivatives(&mut dx),
             _ => inst.step_and_read(t, h),
         }
