@@ -9,15 +9,16 @@ use crate::variables::{Access, SetPhase, Variable};
 /// The getter of a Real variable.
 type RealGetter<M> = fn(&M) -> f64;
 
-/// A Real variable with a setter, as the fast path of fmi2SetReal needs it:
-/// the phases in which it may be set ([`SetPhase::bit`]) and its range
-/// (infinite where the table gives none).
+/// A Real variable as the fast path of fmi2SetReal sees it in one phase:
+/// its setter, what a set of it makes stale while stepping
+/// ([`Dependents::sets`]) and the values it accepts, [min, max]: its range,
+/// +-f64::MAX where the table gives none (so the test rejects infinities and
+/// NaN), and empty (min = +inf, max = -inf) where the variable may not be
+/// set in the phase, has no setter, or is no Real.
 pub struct RealSetter<M> {
     pub set: fn(&mut M, f64),
-    pub phases: u8,
     pub min: f64,
     pub max: f64,
-    /// What a set of it makes stale while stepping ([`Dependents::sets`]).
     pub marks: StaleBits,
 }
 
@@ -30,13 +31,21 @@ impl<M> Clone for RealSetter<M> {
 impl<M> Copy for RealSetter<M> {}
 
 impl<M> RealSetter<M> {
-    /// Whether `x` may be written in `phase`: what the general path of
-    /// fmi2SetReal accepts (finite, settable now, within the range).
+    /// Accepts nothing.
+    const REJECT: RealSetter<M> =
+        RealSetter { set: keep::<M>, min: f64::INFINITY, max: f64::NEG_INFINITY, marks: crate::staleness::ALL };
+
+    /// Whether `x` may be written: what the general path of fmi2SetReal
+    /// accepts (settable now, finite, within the range).
     #[inline]
-    pub fn accepts(&self, phase: SetPhase, x: f64) -> bool {
-        self.phases & phase.bit() != 0 && x.is_finite() && x >= self.min && x <= self.max
+    pub fn accepts(&self, x: f64) -> bool {
+        x >= self.min && x <= self.max
     }
 }
+
+/// The setter of [`RealSetter::REJECT`], and a placeholder in the fast path
+/// of fmi2SetReal (never called for a value).
+pub(crate) fn keep<M>(_: &mut M, _: f64) {}
 
 pub struct ModelInfo<M: FmuModel> {
     variables: Vec<Variable<M>>,
@@ -45,9 +54,10 @@ pub struct ModelInfo<M: FmuModel> {
     /// `real_getters[vr]`: the getter of the Real variable `vr` (the fast
     /// path of fmi2GetReal); `None` for other types and unused references.
     real_getters: Vec<Option<RealGetter<M>>>,
-    /// `real_setters[vr]`: the settable Real variable `vr` (the fast path
-    /// of fmi2SetReal); `None` for other types, read-only and unused references.
-    real_setters: Vec<Option<RealSetter<M>>>,
+    /// `real_setters[phase][vr]`: the Real variable `vr` as fmi2SetReal's
+    /// fast path sees it in `phase`; one entry more, which rejects, for the
+    /// references past the last.
+    real_setters: [Vec<RealSetter<M>>; 4],
     /// `integer_getters[vr]`: the getter of the Integer (or Enumeration)
     /// variable `vr` (the fast path of fmi2GetInteger).
     integer_getters: Vec<Option<fn(&M) -> i32>>,
@@ -71,7 +81,10 @@ impl<M: FmuModel> ModelInfo<M> {
             by_vr[v.value_reference as usize] = i as u32 + 1;
         }
         let mut real_getters = vec![None; max_vr + 1];
-        let mut real_setters = vec![None; max_vr + 1];
+        let mut real_setters: [Vec<RealSetter<M>>; 4] = Default::default();
+        for table in &mut real_setters {
+            *table = vec![RealSetter::REJECT; max_vr + 2];
+        }
         let mut integer_getters = vec![None; max_vr + 1];
         let dependents = Dependents::of(&variables, max_vr);
         for v in &variables {
@@ -81,10 +94,13 @@ impl<M: FmuModel> ModelInfo<M> {
             if let Access::Real { get, set } = v.access {
                 real_getters[v.value_reference as usize] = Some(get);
                 if let (Some(set), None) = (set, v.enumeration) {
-                    let phases = SetPhase::ALL.iter().filter(|&&p| v.settable(p)).fold(0, |bits, p| bits | p.bit());
-                    let (min, max) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
+                    // Finite bounds: x within them is finite.
+                    let min = v.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX);
+                    let max = v.max.unwrap_or(f64::INFINITY).min(f64::MAX);
                     let marks = dependents.sets[v.value_reference as usize];
-                    real_setters[v.value_reference as usize] = Some(RealSetter { set, phases, min, max, marks });
+                    for phase in SetPhase::ALL.into_iter().filter(|&p| v.settable(p)) {
+                        real_setters[phase as usize][v.value_reference as usize] = RealSetter { set, min, max, marks };
+                    }
                 }
             }
         }
@@ -114,9 +130,13 @@ impl<M: FmuModel> ModelInfo<M> {
         self.integer_getters.get(vr as usize).copied().flatten()
     }
 
+    /// The Real `vr` as fmi2SetReal's fast path sees it in `phase` (one
+    /// that rejects every value if it may not be set then).
     #[inline]
-    pub fn real_setter(&self, vr: u32) -> Option<RealSetter<M>> {
-        self.real_setters.get(vr as usize).copied().flatten()
+    pub fn real_setter(&self, phase: SetPhase, vr: u32) -> &RealSetter<M> {
+        let table = &self.real_setters[phase as usize];
+        // (Branch-free: past the last reference, the entry that rejects.)
+        &table[(vr as usize).min(table.len() - 1)]
     }
 
     /// The stale bits a read of `vr` waits for (all for an unknown reference).
@@ -168,7 +188,7 @@ mod tests {
                         && v.settable(phase)
                         && x.is_finite()
                         && v.check_value(x).is_ok();
-                    let fast = info.real_setter(v.value_reference).is_some_and(|s| s.accepts(phase, x));
+                    let fast = info.real_setter(phase, v.value_reference).accepts(x);
                     assert_eq!(fast, general, "{} = {x} in {phase:?}", v.name);
                     fast_accepted += fast as usize;
                 }
@@ -176,7 +196,12 @@ mod tests {
         }
         // a rejects -1 (min 0); u and gain are settable while stepping.
         assert!(fast_accepted > 20, "{fast_accepted}");
-        assert!(info.real_setter(3).is_none(), "the output x has no setter");
-        assert!(info.real_setter(99).is_none());
+        for phase in SetPhase::ALL {
+            for x in values {
+                assert!(!info.real_setter(phase, 3).accepts(x), "the output x has no setter");
+                assert!(!info.real_setter(phase, 99).accepts(x), "no variable has the reference 99");
+                assert!(!info.real_setter(phase, u32::MAX).accepts(x));
+            }
+        }
     }
 }

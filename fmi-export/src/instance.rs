@@ -63,6 +63,10 @@ pub fn model_tag<M: FmuModel>() -> u64 {
     crate::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
 }
 
+/// Up to this many values (a master's inputs of one FMU, usually), the
+/// fast path of fmi2SetReal keeps the setters it checked for the writes.
+const FAST_SETTERS: usize = 8;
+
 /// Relative tolerance for matching the master's communication point.
 const TIME_TOLERANCE: f64 = 1e-9;
 
@@ -540,22 +544,57 @@ impl<M: FmuModel> Instance<M> {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         if Function::SetValues.allows(self.state) {
             let phase = self.phase();
-            let info = self.info;
-            let acceptable =
-                |(&vr, &x): (&u32, &f64)| info.real_setter(vr).is_some_and(|setter| setter.accepts(phase, x));
-            if vrs.iter().zip(values).all(acceptable) {
-                let mut marks = 0;
-                for (&vr, &x) in vrs.iter().zip(values) {
-                    if let Some(setter) = info.real_setter(vr) {
-                        (setter.set)(&mut self.model, x);
-                        marks |= setter.marks;
-                    }
-                }
+            let written = if vrs.len() <= FAST_SETTERS {
+                self.write_few_reals(phase, vrs, values)
+            } else {
+                self.write_reals(phase, vrs, values)
+            };
+            if let Some(marks) = written {
                 self.after_set(marks);
                 return Ok(());
             }
         }
         self.set_real_general(vrs, values)
+    }
+
+    /// The fast path's check and writes for at most [`FAST_SETTERS`] values:
+    /// the check keeps the setters, so the writes look nothing up again.
+    /// `None` (nothing written) when a value is not acceptable; otherwise
+    /// what the writes make stale.
+    #[inline]
+    fn write_few_reals(&mut self, phase: SetPhase, vrs: &[u32], values: &[f64]) -> Option<StaleBits> {
+        let info = self.info;
+        let mut setters = [crate::info::keep::<M> as fn(&mut M, f64); FAST_SETTERS];
+        let mut marks = 0;
+        for ((slot, &vr), &x) in setters.iter_mut().zip(vrs).zip(values) {
+            let setter = info.real_setter(phase, vr);
+            if !setter.accepts(x) {
+                return None;
+            }
+            *slot = setter.set;
+            marks |= setter.marks;
+        }
+        for (set, &x) in setters.iter().zip(values) {
+            set(&mut self.model, x);
+        }
+        Some(marks)
+    }
+
+    /// As [`Instance::write_few_reals`], for more values: the writes look
+    /// the setters up again.
+    #[inline(never)]
+    fn write_reals(&mut self, phase: SetPhase, vrs: &[u32], values: &[f64]) -> Option<StaleBits> {
+        let info = self.info;
+        if !vrs.iter().zip(values).all(|(&vr, &x)| info.real_setter(phase, vr).accepts(x)) {
+            return None;
+        }
+        let mut marks = 0;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let setter = info.real_setter(phase, vr);
+            (setter.set)(&mut self.model, x);
+            marks |= setter.marks;
+        }
+        Some(marks)
     }
 
     #[inline(never)]
