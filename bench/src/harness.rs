@@ -325,6 +325,12 @@ impl Instance<'_> {
         }
     }
 
+    /// One fmi2SetReal of `values` of the inputs `vrs`.
+    pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+        // SAFETY: live instance; the arrays have the lengths passed.
+        unsafe { (self.lib.api.set_real)(self.c, vrs.as_ptr(), vrs.len().min(values.len()), values.as_ptr()) }
+    }
+
     /// fmi2DoStep, then fmi2GetReal of the one output `out`: the step and the
     /// read without any set (what the Gauss-Seidel order costs beyond).
     #[inline]

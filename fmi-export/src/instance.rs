@@ -6,6 +6,7 @@ use crate::info::ModelInfo;
 use crate::integrator::{self, SolverState, StepEnd, Workspace};
 use crate::logging::Logger;
 use crate::model::{FmuModel, StepOutputs};
+use crate::recent_set::{self, RecentSet};
 use crate::staleness::{self, StaleBits};
 use crate::state_machine::{Function, MachineState};
 use crate::types::Status;
@@ -56,16 +57,14 @@ pub struct Instance<M: FmuModel> {
     /// The co-simulation integrator's clock and event indicators (continuous models).
     pub(crate) solver: SolverState,
     pub(crate) work: Workspace,
+    /// The last fmi2SetReal's references, for its fast path.
+    recent_set: RecentSet<M>,
 }
 
 /// A per-model tag: a hash of the modelIdentifier.
 pub fn model_tag<M: FmuModel>() -> u64 {
     crate::bytes::fnv1a64(M::MODEL_IDENTIFIER.as_bytes())
 }
-
-/// Up to this many values (a master's inputs of one FMU, usually), the
-/// fast path of fmi2SetReal keeps the setters it checked for the writes.
-const FAST_SETTERS: usize = 8;
 
 /// Relative tolerance for matching the master's communication point.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -88,6 +87,7 @@ impl<M: FmuModel> Instance<M> {
             interface,
             solver: SolverState::new::<M>(),
             work: Workspace::new::<M>(),
+            recent_set: RecentSet::new(),
         }
     }
 
@@ -118,6 +118,20 @@ impl<M: FmuModel> Instance<M> {
             }
             self.stale_outputs = 0;
             self.states_changed = false;
+        }
+    }
+
+    /// Refresh the outputs if a value of `vrs` may be stale: at once when
+    /// all may be (after a step), else as their [`crate::ModelInfo::read_needs`] say.
+    #[inline]
+    fn refresh_outputs_read_by(&mut self, vrs: &[u32]) {
+        match self.stale_outputs {
+            0 => {}
+            staleness::ALL => self.refresh_outputs(),
+            _ => {
+                let info = self.info;
+                self.refresh_outputs_for(vrs.iter().fold(0, |needs, &vr| needs | info.read_needs(vr)));
+            }
         }
     }
 
@@ -348,13 +362,18 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    #[inline]
     fn phase(&self) -> SetPhase {
-        match self.state {
-            MachineState::Instantiated => SetPhase::BeforeInitialization,
-            MachineState::InitializationMode => SetPhase::Initialization,
-            MachineState::ContinuousTimeMode => SetPhase::ContinuousTime,
-            _ => SetPhase::Stepping,
-        }
+        // A look-up by the state's bit rather than a chain of compares (on
+        // the fast path of every fmi2SetReal).
+        const BY_STATE_BIT: [SetPhase; 16] = {
+            let mut phases = [SetPhase::Stepping; 16];
+            phases[(MachineState::Instantiated as u16).trailing_zeros() as usize] = SetPhase::BeforeInitialization;
+            phases[(MachineState::InitializationMode as u16).trailing_zeros() as usize] = SetPhase::Initialization;
+            phases[(MachineState::ContinuousTimeMode as u16).trailing_zeros() as usize] = SetPhase::ContinuousTime;
+            phases
+        };
+        BY_STATE_BIT[(self.state as u16).trailing_zeros() as usize % 16]
     }
 
     /// Find a variable, or an error naming the value reference.
@@ -408,13 +427,11 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
         if Function::GetValues.allows(self.state) {
+            self.refresh_outputs_read_by(vrs);
             let info = self.info;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.real_getter(vr) {
-                    Some(get) => {
-                        self.refresh_outputs_for(info.read_needs(vr));
-                        *slot = get(&self.model)
-                    }
+                    Some(get) => *slot = get(&self.model),
                     None => return self.get_real_general(vrs, out),
                 }
             }
@@ -435,13 +452,11 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
         if Function::GetValues.allows(self.state) {
+            self.refresh_outputs_read_by(vrs);
             let info = self.info;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.integer_getter(vr) {
-                    Some(get) => {
-                        self.refresh_outputs_for(info.read_needs(vr));
-                        *slot = get(&self.model)
-                    }
+                    Some(get) => *slot = get(&self.model),
                     None => return self.get_integer_general(vrs, out),
                 }
             }
@@ -512,6 +527,7 @@ impl<M: FmuModel> Instance<M> {
         check: impl Fn(&M, &Variable<M>, T) -> Result<(), String>,
     ) -> CallResult {
         self.begin(if wanted == "Real" { Function::SetValues } else { Function::SetDiscreteValues }, f)?;
+        let phase = self.phase();
         let mut writes = Vec::with_capacity(vrs.len());
         let mut marks = 0;
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -532,56 +548,49 @@ impl<M: FmuModel> Instance<M> {
         for (set, value) in writes {
             set(&mut self.model, value);
         }
-        self.after_set(marks);
+        self.after_set(phase, marks);
         Ok(())
     }
 
     /// fmi2SetReal. Fast path: every reference a settable Real and every
     /// value acceptable (what masters send each step): check them all, then
-    /// write them all, without allocating. Otherwise the general path, which
-    /// also says what is wrong.
+    /// write them all, without allocating; the setters of the references of
+    /// the call before are at hand ([`RecentSet`]). Otherwise (or if a value
+    /// is not acceptable) the general path, which also says what is wrong.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         if Function::SetValues.allows(self.state) {
             let phase = self.phase();
-            let written = if vrs.len() <= FAST_SETTERS {
-                self.write_few_reals(phase, vrs, values)
-            } else {
-                self.write_reals(phase, vrs, values)
-            };
-            if let Some(marks) = written {
-                self.after_set(marks);
+            if let ([vr], [x]) = (vrs, values) {
+                // One value (a master that sets each input in a call of its
+                // own): the table is at hand at once.
+                let entry = self.info.real_setter(phase, *vr);
+                if entry.accepts(*x) {
+                    (entry.set)(&mut self.model, *x);
+                    self.after_set(phase, entry.marks);
+                    return Ok(());
+                }
+            } else if vrs.len() <= recent_set::CAPACITY {
+                let recent = self.recent_set.remember(self.info, phase, vrs);
+                if recent.accepts(values) {
+                    for (set, &x) in recent.setters().iter().zip(values) {
+                        set(&mut self.model, x);
+                    }
+                    let marks = recent.marks();
+                    self.after_set(phase, marks);
+                    return Ok(());
+                }
+            } else if let Some(marks) = self.write_reals(phase, vrs, values) {
+                self.after_set(phase, marks);
                 return Ok(());
             }
         }
         self.set_real_general(vrs, values)
     }
 
-    /// The fast path's check and writes for at most [`FAST_SETTERS`] values:
-    /// the check keeps the setters, so the writes look nothing up again.
-    /// `None` (nothing written) when a value is not acceptable; otherwise
-    /// what the writes make stale.
-    #[inline]
-    fn write_few_reals(&mut self, phase: SetPhase, vrs: &[u32], values: &[f64]) -> Option<StaleBits> {
-        let info = self.info;
-        let mut setters = [crate::info::keep::<M> as fn(&mut M, f64); FAST_SETTERS];
-        let mut marks = 0;
-        for ((slot, &vr), &x) in setters.iter_mut().zip(vrs).zip(values) {
-            let setter = info.real_setter(phase, vr);
-            if !setter.accepts(x) {
-                return None;
-            }
-            *slot = setter.set;
-            marks |= setter.marks;
-        }
-        for (set, &x) in setters.iter().zip(values) {
-            set(&mut self.model, x);
-        }
-        Some(marks)
-    }
-
-    /// As [`Instance::write_few_reals`], for more values: the writes look
-    /// the setters up again.
+    /// The fast path of fmi2SetReal for more values than [`RecentSet`]
+    /// holds: check every value, then write them all (`None`, and nothing
+    /// written, if one is not acceptable); what the writes make stale.
     #[inline(never)]
     fn write_reals(&mut self, phase: SetPhase, vrs: &[u32], values: &[f64]) -> Option<StaleBits> {
         let info = self.info;
@@ -655,18 +664,19 @@ impl<M: FmuModel> Instance<M> {
         )
     }
 
-    /// The values `marks` depend on what was set while stepping; before
-    /// initialization ends every value follows its initial dependencies
-    /// (parameters included), so all are marked.
+    /// After a set in `phase` (the instance's): the values `marks` depend
+    /// on what was set while stepping; before initialization ends every
+    /// value follows its initial dependencies (parameters included), so all
+    /// are marked.
     #[inline]
-    fn after_set(&mut self, marks: StaleBits) {
-        let marks = match self.state {
-            MachineState::InitializationMode => {
+    fn after_set(&mut self, phase: SetPhase, marks: StaleBits) {
+        let marks = match phase {
+            SetPhase::Initialization => {
                 self.model.update_initial_unknowns();
                 staleness::ALL
             }
-            MachineState::Instantiated => staleness::ALL,
-            _ => marks,
+            SetPhase::BeforeInitialization => staleness::ALL,
+            SetPhase::Stepping | SetPhase::ContinuousTime => marks,
         };
         self.stale_outputs |= marks;
     }

@@ -17,6 +17,7 @@ pub mod integrator;
 pub mod logging;
 pub mod model;
 mod model_exchange;
+mod recent_set;
 pub mod snapshot;
 pub mod staleness;
 pub mod state_machine;

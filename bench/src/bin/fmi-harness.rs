@@ -16,7 +16,10 @@
 //!   fmi2GetReal of the output NAME (default: the first output);
 //!   `--pattern gauss-seidel [--get NAME]`: a Gauss-Seidel master's order: fmi2SetReal of
 //!   every Real input (one call), fmi2GetReal of NAME, fmi2DoStep;
-//!   `--pattern step-get [--get NAME]`: fmi2DoStep, fmi2GetReal of NAME (no set);
+//!   `--pattern step-get [--get NAME]`: fmi2DoStep, fmi2GetReal of NAME, the inputs held
+//!   (set once, before the first step, to their start values + `--hold-offset`, default 1e-6,
+//!   so that a plant leaves its rest state as the inputs that move in the other patterns make
+//!   it do: at rest libm's sincos takes a shortcut for its zero arguments);
 //!   `--pattern derivatives`: a Model Exchange instance, one fmi2GetDerivatives per iteration
 //!
 //! The library loaded is named on stderr ("fmi-harness: library PATH").
@@ -62,6 +65,8 @@ fn main() {
     let input_vrs: Vec<u32> = lib.inputs.iter().map(|i| i.0).collect();
     let n_states = lib.description.model_structure.derivatives.as_ref().map_or(0, |d| d.unknowns.len());
     let mut values: Vec<f64> = lib.inputs.iter().map(|i| i.1).collect();
+    let hold_offset: f64 = arg("--hold-offset", 1e-6);
+    let held: Vec<f64> = values.iter().map(|v| v + hold_offset).collect();
     let mut dx = vec![0.0; n_states];
     // One iteration of the chosen pattern at step i.
     let mut iterate = |inst: &mut bench::harness::Instance<'_>, i: usize| -> i32 {
@@ -80,7 +85,10 @@ fn main() {
                 }
                 inst.set_get_step(&input_vrs, &values, t, h, out_vr)
             }
-            "step-get" => inst.step_get(t, h, out_vr),
+            "step-get" => {
+                let held_status = if i == 0 { inst.set_reals(&input_vrs, &held) } else { 0 };
+                held_status.max(inst.step_get(t, h, out_vr))
+            }
             "derivatives" => inst.derivatives(&mut dx),
             _ => inst.step_and_read(t, h),
         }
