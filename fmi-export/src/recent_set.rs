@@ -114,14 +114,26 @@ mod tests {
     fn what_is_remembered_is_the_tables_for_the_references_and_phase_asked() {
         let info = Decay::info();
         let mut recent = RecentSet::new();
-        let calls: [(SetPhase, &[u32]); 7] = [
+        // (Before initialization a, x0, u and gain (0, 1, 2, 5) are settable,
+        // each with its own setter; while stepping only u and gain.)
+        let before = SetPhase::BeforeInitialization;
+        let calls: [(SetPhase, &[u32]); 16] = [
             (SetPhase::Stepping, &[2, 5]),
             (SetPhase::Stepping, &[2, 5]),
             (SetPhase::Stepping, &[5, 2]),
             (SetPhase::Stepping, &[5]),
-            (SetPhase::BeforeInitialization, &[5]),
+            (before, &[5]),
             (SetPhase::Stepping, &[0, 99, 2]),
             (SetPhase::Stepping, &[]),
+            (before, &[0, 1, 2, 5, 0, 1]),
+            (before, &[0, 1, 2, 5, 0, 2]),
+            (before, &[0, 1, 2, 5, 1, 2]),
+            (before, &[0, 1, 5, 5, 1, 2]),
+            (before, &[1, 1, 5, 5, 1, 2]),
+            (before, &[0, 1, 5, 5, 1, 2, 0, 1]),
+            (before, &[0, 1, 5, 5, 1, 2, 0, 2]),
+            (before, &[0, 1, 5, 5, 2, 2, 0, 2]),
+            (before, &[1, 1, 5, 5, 2, 2, 0, 2]),
         ];
         let values = [-1.0, 0.0, 0.5, 1e300, f64::INFINITY, f64::NAN];
         for (phase, vrs) in calls {
