@@ -21,7 +21,8 @@
 #
 # Also: a master's closed-loop call pattern (set the inputs, in one
 # fmi2SetReal or one call per input, fmi2DoStep, get the one output the other
-# FMU needs), the plant's Model Exchange fmi2GetDerivatives, and the ported
+# FMU needs), a Gauss-Seidel master's order (set, get, fmi2DoStep) against
+# fmi2DoStep + get alone, the plant's Model Exchange fmi2GetDerivatives, and the ported
 # Reference models (target/fmu/{Dahlquist,VanDerPol,BouncingBall,Stair}.fmu)
 # side by side with the C Reference FMUs of $REFERENCE_FMUS (default
 # ../shared/reference-fmus/fmi2 beside the repository; skipped if missing).
@@ -151,6 +152,25 @@ for row in "AuvDepthPlant|1 (delta_e)|y_e|2000" "NnDepthController|6|delta_e|250
     one=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern loop --get "$out")
     each=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern loop --get "$out" --one-by-one)
     echo "| $m | $inputs | $out | $(thousands "$one") | $(thousands "$each") | <= $(thousands $limit): $(goal "$one" $limit) |"
+done
+echo
+echo "## Gauss-Seidel order at h = 10 ms (instructions per communication step)"
+echo
+echo "A Gauss-Seidel master's step on the FMU it updates first: fmi2SetReal of every Real input (one call),"
+echo "fmi2GetReal of the output the other FMU needs, at those inputs, then fmi2DoStep (\`--pattern gauss-seidel\`);"
+echo "against fmi2DoStep + fmi2GetReal of that output alone, the inputs held (\`--pattern step-get\`: set once,"
+echo "off their start values, as the moving inputs of the other patterns put the plant off its rest state,"
+echo "where libm's sincos takes a shortcut for zero arguments worth about 600 instructions a step). Before:"
+echo "the same harness on the host build of main at c038c86 (with the inputs at rest: 1,797 and 3,224)."
+echo
+echo "| FMU | get | set + get + doStep | doStep + get | difference | goal | before: set + get + doStep | before: doStep + get |"
+echo "|---|---|---|---|---|---|---|---|"
+for row in "AuvDepthPlant|y_e|120|2,542|2,409" "NnDepthController|delta_e|250|4,947|3,230"; do
+    IFS='|' read -r m out limit before_gs before_sg <<<"$row"
+    gs=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern gauss-seidel --get "$out")
+    sg=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern step-get --get "$out")
+    echo "| $m | $out | $(thousands "$gs") | $(thousands "$sg") | +$((gs - sg)) |" \
+        "<= +$limit: $(goal $((gs - sg)) "$limit") | $before_gs | $before_sg |"
 done
 echo
 echo "## Model Exchange: the plant's fmi2GetDerivatives (instructions per call)"
