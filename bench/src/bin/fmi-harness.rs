@@ -33,6 +33,30 @@ fn fail(e: impl std::fmt::Display) -> ! {
     std::process::exit(2);
 }
 
+/// The call pattern of one iteration (`--pattern`), decided before the loop
+/// so that the loop pays no string comparisons.
+#[derive(Clone, Copy, PartialEq)]
+enum Pattern {
+    ReadAll,
+    Loop,
+    GaussSeidel,
+    StepGet,
+    Derivatives,
+}
+
+impl Pattern {
+    fn parse(name: &str) -> Pattern {
+        match name {
+            "read-all" => Pattern::ReadAll,
+            "loop" => Pattern::Loop,
+            "gauss-seidel" => Pattern::GaussSeidel,
+            "step-get" => Pattern::StepGet,
+            "derivatives" => Pattern::Derivatives,
+            other => fail(format!("--pattern {other}: not read-all, loop, gauss-seidel, step-get or derivatives")),
+        }
+    }
+}
+
 fn main() {
     let dir: PathBuf = arg("--fmu-dir", String::new()).into();
     let library: Option<PathBuf> = Some(arg("--library", String::new())).filter(|s| !s.is_empty()).map(PathBuf::from);
@@ -42,10 +66,11 @@ fn main() {
     let settings = parameter_settings().unwrap_or_else(|e| fail(e));
     let lib = Library::load(&dir, library.as_deref()).unwrap_or_else(|e| fail(e));
     eprintln!("fmi-harness: library {}", lib.library_path.display());
-    let pattern: String = arg("--pattern", "read-all".to_string());
+    let pattern_name: String = arg("--pattern", "read-all".to_string());
+    let pattern = Pattern::parse(&pattern_name);
     let one_by_one = std::env::args().any(|a| a == "--one-by-one");
     let instance = |name: &str| {
-        let kind = if pattern == "derivatives" {
+        let kind = if pattern == Pattern::Derivatives {
             fmi_export::types::FMI2_MODEL_EXCHANGE
         } else {
             fmi_export::types::FMI2_CO_SIMULATION
@@ -55,10 +80,10 @@ fn main() {
     let get: String = arg("--get", String::new());
     let out_vr = if !get.is_empty() {
         lib.value_reference(&get).unwrap_or_else(|e| fail(e))
-    } else if ["loop", "gauss-seidel", "step-get"].contains(&pattern.as_str()) {
+    } else if [Pattern::Loop, Pattern::GaussSeidel, Pattern::StepGet].contains(&pattern) {
         *lib.outputs
             .first()
-            .unwrap_or_else(|| fail(format!("--pattern {pattern}: no Real output (name one with --get)")))
+            .unwrap_or_else(|| fail(format!("--pattern {pattern_name}: no Real output (name one with --get)")))
     } else {
         0
     };
@@ -71,26 +96,26 @@ fn main() {
     // One iteration of the chosen pattern at step i.
     let mut iterate = |inst: &mut bench::harness::Instance<'_>, i: usize| -> i32 {
         let t = i as f64 * h;
-        match pattern.as_str() {
-            "loop" => {
+        match pattern {
+            Pattern::Loop => {
                 // Inputs that move a little every step, as a plant's outputs do.
                 for v in values.iter_mut() {
                     *v += 1e-9;
                 }
                 inst.set_step_get(&input_vrs, &values, one_by_one, t, h, out_vr)
             }
-            "gauss-seidel" => {
+            Pattern::GaussSeidel => {
                 for v in values.iter_mut() {
                     *v += 1e-9;
                 }
                 inst.set_get_step(&input_vrs, &values, t, h, out_vr)
             }
-            "step-get" => {
+            Pattern::StepGet => {
                 let held_status = if i == 0 { inst.set_reals(&input_vrs, &held) } else { 0 };
                 held_status.max(inst.step_get(t, h, out_vr))
             }
-            "derivatives" => inst.derivatives(&mut dx),
-            _ => inst.step_and_read(t, h),
+            Pattern::Derivatives => inst.derivatives(&mut dx),
+            Pattern::ReadAll => inst.step_and_read(t, h),
         }
     };
     let check = |status: i32, t: f64| {
