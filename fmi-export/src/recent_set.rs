@@ -87,7 +87,7 @@ impl<M: FmuModel> RecentSet<M> {
     #[inline]
     pub fn accepts(&self, values: &[f64]) -> bool {
         let within = |((&x, &min), &max): ((&f64, &f64), &f64)| (x >= min) & (x <= max);
-        values[..self.len].iter().zip(&self.mins).zip(&self.maxs).fold(true, |ok, v| ok & within(v))
+        values.iter().zip(&self.mins[..self.len]).zip(&self.maxs).fold(true, |ok, v| ok & within(v))
     }
 
     /// The setters, in the order of the references.
