@@ -33,8 +33,8 @@ pub const FMI3_TRUE: fmi3Boolean = 1;
 pub const FMI3_FALSE: fmi3Boolean = 0;
 
 /// fmi3Status as the C API passes it (an enum, i.e. an int). Its values are
-/// those of fmi2Status without fmi2Pending, so [`crate::types::Status`] is
-/// reused; [`crate::types::Status::Pending`] never reaches an FMI 3.0 caller.
+/// those of fmi2Status without fmi2Pending, so the core's [`crate::core::status::Status`] is
+/// used; [`crate::core::status::Status::Pending`] never reaches an FMI 3.0 caller.
 pub type fmi3Status = c_int;
 
 /// fmi3DependencyKind (an int in the ABI).
@@ -60,8 +60,10 @@ pub type fmi3IntermediateUpdateCallback = Option<
 >;
 /// fmi3ClockUpdateCallback (Scheduled Execution, not offered).
 pub type fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment)>;
-/// fmi3LockPreemptionCallback / fmi3UnlockPreemptionCallback (Scheduled Execution, not offered).
-pub type fmi3PreemptionCallback = Option<unsafe extern "C" fn()>;
+/// fmi3LockPreemptionCallback (Scheduled Execution, not offered).
+pub type fmi3LockPreemptionCallback = Option<unsafe extern "C" fn()>;
+/// fmi3UnlockPreemptionCallback (Scheduled Execution, not offered).
+pub type fmi3UnlockPreemptionCallback = Option<unsafe extern "C" fn()>;
 
 /// Whether a C bool byte is true.
 #[inline]
@@ -77,6 +79,3 @@ pub fn to_c_bool(b: bool) -> fmi3Boolean {
         FMI3_FALSE
     }
 }
-
-/// Unused pointer arguments of the unsupported functions, for readability.
-pub type Opaque = *const c_void;

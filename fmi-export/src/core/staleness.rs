@@ -12,7 +12,7 @@
 //! of anything else (a parameter, a start value), and everything besides a
 //! set (a step, new states, time, an event), marks all bits.
 
-use crate::variables::{Causality, Variable};
+use crate::core::variables::{Causality, Variable};
 
 /// One bit per tracked variable, 1 where its value may be stale.
 pub type StaleBits = u64;
@@ -102,7 +102,7 @@ mod tests {
     /// set marks: never a stale read, only a recomputation more.
     #[test]
     fn beyond_63_tracked_variables_the_rest_share_the_bit_every_set_marks() {
-        let mut t = crate::Table::<Decay>::default();
+        let mut t = crate::core::variables::Table::<Decay>::default();
         t.input("u", 0, "1", "input", |_| 0.0, |_, _| {});
         for vr in 1..=70 {
             t.output("y", vr, "1", "output", &[], |_| 0.0);

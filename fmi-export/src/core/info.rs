@@ -1,10 +1,11 @@
 //! What is derived once per model from its variable table: the value-reference
-//! index, the modelDescription.xml and the GUID.
+//! index and fast-path tables, and the token and description a front-end
+//! writes from it (passed in: the core writes no XML).
 
-use crate::describe;
-use crate::model::FmuModel;
-use crate::staleness::{Dependents, StaleBits};
-use crate::variables::{Access, SetPhase, Variable};
+use crate::core::model::FmuModel;
+use crate::core::staleness::{Dependents, StaleBits};
+use crate::core::table;
+use crate::core::variables::{Access, SetPhase, Variable};
 
 /// The getter of a Real variable.
 type RealGetter<M> = fn(&M) -> f64;
@@ -33,7 +34,7 @@ impl<M> Copy for RealSetter<M> {}
 impl<M> RealSetter<M> {
     /// Accepts nothing.
     const REJECT: RealSetter<M> =
-        RealSetter { set: keep::<M>, min: f64::INFINITY, max: f64::NEG_INFINITY, marks: crate::staleness::ALL };
+        RealSetter { set: keep::<M>, min: f64::INFINITY, max: f64::NEG_INFINITY, marks: crate::core::staleness::ALL };
 
     /// Whether `x` may be written: what the general path of fmi2SetReal
     /// accepts (settable now, finite, within the range).
@@ -64,15 +65,22 @@ pub struct ModelInfo<M: FmuModel> {
     /// Per value reference, which stale outputs a read waits for and which a
     /// set marks (from the table's declared dependencies).
     dependents: Dependents,
+    /// The GUID (FMI 2.0) / instantiationToken (FMI 3.0): one per build,
+    /// checked by both APIs at instantiation.
     pub guid: String,
+    /// The FMI 2.0 modelDescription.xml that `guid` was made from.
     pub xml: String,
 }
 
+/// Writes the description of a table, returning (GUID, XML).
+pub type Describe<M> = fn(&[Variable<M>]) -> (String, String);
+
 impl<M: FmuModel> ModelInfo<M> {
-    /// Build from the table. An inconsistent table is a programming error of
-    /// the model, caught by `validate_table` in the model's own tests.
-    pub fn build(variables: Vec<Variable<M>>) -> Self {
-        if let Err(e) = describe::validate_table(&variables) {
+    /// Build from the table; `describe` writes the GUID and description. An
+    /// inconsistent table is a programming error of the model, caught by
+    /// `validate_table` in the model's own tests.
+    pub fn build(variables: Vec<Variable<M>>, describe: Describe<M>) -> Self {
+        if let Err(e) = table::validate_table(&variables) {
             panic!("{}: invalid variable table: {e}", M::MODEL_IDENTIFIER);
         }
         let max_vr = variables.iter().map(|v| v.value_reference).max().unwrap_or(0) as usize;
@@ -104,7 +112,7 @@ impl<M: FmuModel> ModelInfo<M> {
                 }
             }
         }
-        let (guid, xml) = describe::guid_and_xml::<M>(&variables);
+        let (guid, xml) = describe(&variables);
         ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, dependents, guid, xml }
     }
 
@@ -142,13 +150,13 @@ impl<M: FmuModel> ModelInfo<M> {
     /// The stale bits a read of `vr` waits for (all for an unknown reference).
     #[inline]
     pub fn read_needs(&self, vr: u32) -> StaleBits {
-        self.dependents.reads.get(vr as usize).copied().unwrap_or(crate::staleness::ALL)
+        self.dependents.reads.get(vr as usize).copied().unwrap_or(crate::core::staleness::ALL)
     }
 
     /// The stale bits a set of `vr` marks while stepping.
     #[inline]
     pub fn set_marks(&self, vr: u32) -> StaleBits {
-        self.dependents.sets.get(vr as usize).copied().unwrap_or(crate::staleness::ALL)
+        self.dependents.sets.get(vr as usize).copied().unwrap_or(crate::core::staleness::ALL)
     }
 
     pub fn by_name(&self, name: &str) -> Option<&Variable<M>> {
@@ -156,22 +164,10 @@ impl<M: FmuModel> ModelInfo<M> {
     }
 }
 
-/// Implements `FmuModel::info` for a concrete model type, caching its
-/// [`ModelInfo`] in a per-type static (immutable once built).
-#[macro_export]
-macro_rules! model_info {
-    ($ty:ty) => {
-        fn info() -> &'static $crate::ModelInfo<$ty> {
-            static INFO: ::std::sync::OnceLock<$crate::ModelInfo<$ty>> = ::std::sync::OnceLock::new();
-            INFO.get_or_init(|| $crate::ModelInfo::build(<$ty as $crate::FmuModel>::variable_table()))
-        }
-    };
-}
-
 #[cfg(test)]
 mod tests {
+    use crate::core::variables::{Access, SetPhase};
     use crate::test_model::Decay;
-    use crate::variables::{Access, SetPhase};
     use crate::FmuModel;
 
     /// The fast path of fmi2SetReal accepts exactly what the general path

@@ -4,10 +4,11 @@
 //! up again. The entries depend on the model type's table and the phase
 //! only, never on the instance's values: nothing else invalidates them.
 
-use crate::info::RealSetter;
-use crate::staleness::StaleBits;
-use crate::variables::SetPhase;
-use crate::{FmuModel, ModelInfo};
+use crate::core::info::ModelInfo;
+use crate::core::info::RealSetter;
+use crate::core::model::FmuModel;
+use crate::core::staleness::StaleBits;
+use crate::core::variables::SetPhase;
 
 impl<M: FmuModel> Default for RecentSet<M> {
     fn default() -> Self {
@@ -41,7 +42,7 @@ impl<M: FmuModel> RecentSet<M> {
             vrs: [0; CAPACITY],
             mins: [f64::INFINITY; CAPACITY],
             maxs: [f64::NEG_INFINITY; CAPACITY],
-            setters: [crate::info::keep::<M>; CAPACITY],
+            setters: [crate::core::info::keep::<M>; CAPACITY],
             marks: 0,
         }
     }
