@@ -161,11 +161,11 @@ echo "fmi2GetReal of the output the other FMU needs, at those inputs, then fmi2D
 echo "against fmi2DoStep + fmi2GetReal of that output alone, the inputs held (\`--pattern step-get\`: set once,"
 echo "off their start values, as the moving inputs of the other patterns put the plant off its rest state,"
 echo "where libm's sincos takes a shortcut for zero arguments worth about 600 instructions a step). Before:"
-echo "the same harness on the host build of main at c038c86 (with the inputs at rest: 1,787 and 3,214)."
+echo "the same harness on the host build of main at 8a10bb4 (with the inputs at rest: 1,790 and 3,217)."
 echo
 echo "| FMU | get | set + get + doStep | doStep + get | difference | goal | before: set + get + doStep | before: doStep + get |"
 echo "|---|---|---|---|---|---|---|---|"
-for row in "AuvDepthPlant|y_e|120|2,531|2,399" "NnDepthController|delta_e|250|4,936|3,220"; do
+for row in "AuvDepthPlant|y_e|120|2,534|2,402" "NnDepthController|delta_e|250|4,939|3,223"; do
     IFS='|' read -r m out limit before_gs before_sg <<<"$row"
     gs=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern gauss-seidel --get "$out")
     sg=$(instructions $harness --fmu-dir "out/bench-fmu/$m" --h 0.01 --pattern step-get --get "$out")
