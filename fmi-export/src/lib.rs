@@ -33,7 +33,7 @@ pub use crate::core::bytes::{DecodeError, StateReader, StateWriter};
 pub use crate::core::info::ModelInfo;
 pub use crate::core::instance::Interface;
 pub use crate::core::model::{
-    CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue,
+    CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue, StepOutputs,
 };
 pub use crate::core::status::Status;
 pub use crate::core::variables::{

@@ -14,6 +14,12 @@
 //!   `--pattern loop [--get NAME] [--one-by-one]`: a master's closed-loop call pattern:
 //!   fmi2SetReal of every Real input (one call, or one per input), fmi2DoStep,
 //!   fmi2GetReal of the output NAME (default: the first output);
+//!   `--pattern gauss-seidel [--get NAME]`: a Gauss-Seidel master's order: fmi2SetReal of
+//!   every Real input (one call), fmi2GetReal of NAME, fmi2DoStep;
+//!   `--pattern step-get [--get NAME]`: fmi2DoStep, fmi2GetReal of NAME, the inputs held
+//!   (set once, before the first step, to their start values + `--hold-offset`, default 1e-6,
+//!   so that a plant leaves its rest state as the inputs that move in the other patterns make
+//!   it do: at rest libm's sincos takes a shortcut for its zero arguments);
 //!   `--pattern derivatives`: a Model Exchange instance, one fmi2GetDerivatives per iteration
 //!
 //! The library loaded is named on stderr ("fmi-harness: library PATH").
@@ -27,6 +33,30 @@ fn fail(e: impl std::fmt::Display) -> ! {
     std::process::exit(2);
 }
 
+/// The call pattern of one iteration (`--pattern`), decided before the loop
+/// so that the loop pays no string comparisons.
+#[derive(Clone, Copy, PartialEq)]
+enum Pattern {
+    ReadAll,
+    Loop,
+    GaussSeidel,
+    StepGet,
+    Derivatives,
+}
+
+impl Pattern {
+    fn parse(name: &str) -> Pattern {
+        match name {
+            "read-all" => Pattern::ReadAll,
+            "loop" => Pattern::Loop,
+            "gauss-seidel" => Pattern::GaussSeidel,
+            "step-get" => Pattern::StepGet,
+            "derivatives" => Pattern::Derivatives,
+            other => fail(format!("--pattern {other}: not read-all, loop, gauss-seidel, step-get or derivatives")),
+        }
+    }
+}
+
 fn main() {
     let dir: PathBuf = arg("--fmu-dir", String::new()).into();
     let library: Option<PathBuf> = Some(arg("--library", String::new())).filter(|s| !s.is_empty()).map(PathBuf::from);
@@ -36,10 +66,11 @@ fn main() {
     let settings = parameter_settings().unwrap_or_else(|e| fail(e));
     let lib = Library::load(&dir, library.as_deref()).unwrap_or_else(|e| fail(e));
     eprintln!("fmi-harness: library {}", lib.library_path.display());
-    let pattern: String = arg("--pattern", "read-all".to_string());
+    let pattern_name: String = arg("--pattern", "read-all".to_string());
+    let pattern = Pattern::parse(&pattern_name);
     let one_by_one = std::env::args().any(|a| a == "--one-by-one");
     let instance = |name: &str| {
-        let kind = if pattern == "derivatives" {
+        let kind = if pattern == Pattern::Derivatives {
             fmi_export::fmi2::types::FMI2_MODEL_EXCHANGE
         } else {
             fmi_export::fmi2::types::FMI2_CO_SIMULATION
@@ -49,28 +80,42 @@ fn main() {
     let get: String = arg("--get", String::new());
     let out_vr = if !get.is_empty() {
         lib.value_reference(&get).unwrap_or_else(|e| fail(e))
-    } else if pattern == "loop" {
-        *lib.outputs.first().unwrap_or_else(|| fail("--pattern loop: no Real output (name one with --get)"))
+    } else if [Pattern::Loop, Pattern::GaussSeidel, Pattern::StepGet].contains(&pattern) {
+        *lib.outputs
+            .first()
+            .unwrap_or_else(|| fail(format!("--pattern {pattern_name}: no Real output (name one with --get)")))
     } else {
         0
     };
     let input_vrs: Vec<u32> = lib.inputs.iter().map(|i| i.0).collect();
     let n_states = lib.description.model_structure.derivatives.as_ref().map_or(0, |d| d.unknowns.len());
     let mut values: Vec<f64> = lib.inputs.iter().map(|i| i.1).collect();
+    let hold_offset: f64 = arg("--hold-offset", 1e-6);
+    let held: Vec<f64> = values.iter().map(|v| v + hold_offset).collect();
     let mut dx = vec![0.0; n_states];
     // One iteration of the chosen pattern at step i.
     let mut iterate = |inst: &mut bench::harness::Instance<'_>, i: usize| -> i32 {
         let t = i as f64 * h;
-        match pattern.as_str() {
-            "loop" => {
+        match pattern {
+            Pattern::Loop => {
                 // Inputs that move a little every step, as a plant's outputs do.
                 for v in values.iter_mut() {
                     *v += 1e-9;
                 }
                 inst.set_step_get(&input_vrs, &values, one_by_one, t, h, out_vr)
             }
-            "derivatives" => inst.derivatives(&mut dx),
-            _ => inst.step_and_read(t, h),
+            Pattern::GaussSeidel => {
+                for v in values.iter_mut() {
+                    *v += 1e-9;
+                }
+                inst.set_get_step(&input_vrs, &values, t, h, out_vr)
+            }
+            Pattern::StepGet => {
+                let held_status = if i == 0 { inst.set_reals(&input_vrs, &held) } else { 0 };
+                held_status.max(inst.step_get(t, h, out_vr))
+            }
+            Pattern::Derivatives => inst.derivatives(&mut dx),
+            Pattern::ReadAll => inst.step_and_read(t, h),
         }
     };
     let check = |status: i32, t: f64| {
