@@ -9,7 +9,8 @@ use std::process::Command;
 
 /// The FMU crates of the workspace, packed in this order (the last four are the
 /// Reference FMUs ported to the layer, in `examples/`).
-pub const FMU_CRATES: &[&str] = &["fmu-plant", "fmu-controller", "dahlquist", "vanderpol", "bouncing-ball", "stair"];
+pub const FMU_CRATES: &[&str] =
+    &["fmu-plant", "fmu-controller", "fmu-sensors", "dahlquist", "vanderpol", "bouncing-ball", "stair"];
 
 /// The FMI 2.0 platform folder and shared-library name for the build host
 /// (standard section 2.4: binaries/linux64/<id>.so, win64/<id>.dll,
