@@ -220,10 +220,15 @@ impl FmuModel for AuvSensors {
         Self::sets()
     }
 
-    /// In Initialization Mode the outputs show sample 0 of the current inputs.
     fn update_initial_unknowns(&mut self) {
+        self.update_outputs();
+    }
+
+    /// Before initialization (and in Initialization Mode) the outputs show
+    /// sample 0 of the current inputs; after it they change only in do_step.
+    fn update_outputs(&mut self) {
         let seed = self.seed;
-        for (i, c) in self.channels.iter_mut().enumerate() {
+        for (i, c) in self.channels.iter_mut().enumerate().filter(|(_, c)| c.next == 0) {
             c.output = c.first_measurement(seed, i);
         }
     }
@@ -296,34 +301,18 @@ impl FmuModel for AuvSensors {
             if !(c.head < c.line.len() || (c.head == 0 && c.line.is_empty())) {
                 return Err(DecodeError(format!("'{name}': delay line head {} outside its {n} samples", c.head)));
             }
-            if let Some(x) = c.line.iter().chain([&c.output]).find(|x| !x.is_finite()) {
+            // (Before initialization the output is recomputed below from the
+            // inputs, and may show an overflow that initialization refuses.)
+            let output = if c.next > 0 { Some(&c.output) } else { None };
+            if let Some(x) = c.line.iter().chain(output).find(|x| !x.is_finite()) {
                 return Err(DecodeError(format!("'{name}': non-finite measurement {x} in the state")));
             }
-            // (Before initialization the outputs show sample 0 of the restored inputs.)
-            if c.next == 0 {
-                c.output = c.first_measurement(seed, i);
-            }
+            // (The delay line's length is its own: delay sizes it at
+            // fmi2ExitInitializationMode only, and `take` does not need it
+            // to match.)
             c.rng = noise::generator(seed, i, c.next);
         }
-        Ok(())
-    }
-
-    /// After initialization every channel has taken sample 0 and its delay
-    /// line is as long as its (fixed) delay.
-    fn check_restored(&self, after_initialization: bool) -> Result<(), DecodeError> {
-        if after_initialization {
-            for (c, name) in self.channels.iter().zip(CHANNELS) {
-                if c.next == 0 || c.line.len() != c.p.delay as usize {
-                    return Err(DecodeError(format!(
-                        "'{name}': a state saved after initialization with sample index {} and {} delayed samples \
-                         (delay_{name} = {})",
-                        c.next,
-                        c.line.len(),
-                        c.p.delay
-                    )));
-                }
-            }
-        }
+        self.update_outputs();
         Ok(())
     }
 }

@@ -102,7 +102,6 @@ fn a_saved_state_continues_bit_for_bit() {
     });
     b.do_step(0.0, 0.3).unwrap();
     b.load_state(&mut StateReader::new(&bytes)).unwrap();
-    b.check_restored(true).unwrap();
     for k in 7..40 {
         b.do_step(k as f64 * 0.01, 0.01).unwrap();
     }
