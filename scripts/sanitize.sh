@@ -60,7 +60,7 @@ hardening_tests=(--test fmi_random_calls --test fmi_parallel --test fmi_memory -
 me_tests=(--test fmi_me_random_calls --test fmi_me_memory)
 me_crates=(fmu-plant bouncing-ball stair)
 # FMI 3.0 hardening (random call sequences against the FMI 3.0 reference:
-# plant CS and ME, controller CS; the plant's FMI 3.0 memory test).
+# plant CS and ME, controller and sensors CS; the plant's FMI 3.0 memory test).
 fmi3_plant_tests=(--test fmi3_random_calls --test fmi3_memory)
 fmi3_controller_tests=(--test fmi3_random_calls)
 # The export layer: its unit tests and its C API tests through the test model's
@@ -72,17 +72,19 @@ echo "sanitize: building test binaries ($profile)"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmi-export "${layer_tests[@]}" >"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${hardening_tests[@]}" >>"$json"
+cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-sensors "${hardening_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-plant "${fmi3_plant_tests[@]}" >>"$json"
 cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-controller "${fmi3_controller_tests[@]}" >>"$json"
+cargo test "${profile_flag[@]}" --no-run --message-format=json -p fmu-sensors "${fmi3_controller_tests[@]}" >>"$json"
 for crate in "${me_crates[@]}"; do
     cargo test "${profile_flag[@]}" --no-run --message-format=json -p "$crate" "${me_tests[@]}" >>"$json"
 done
 mapfile -t binaries < <(list_executables <"$json" | sort -u)  # "crate/target path"
-# the export layer's library and C API tests, each hardening test of each of the two FMU
-# crates, and each Model Exchange hardening test of each of its crates
+# the export layer's library and C API tests, each hardening test of each of the three FMU
+# crates (plant, controller, sensors), and each Model Exchange hardening test of each of its crates
 # and the FMI 3.0 hardening tests (the arrays hold "--test NAME" pairs)
-expected=$((1 + 2 + 2 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2 \
-    + ${#fmi3_plant_tests[@]} / 2 + ${#fmi3_controller_tests[@]} / 2))
+expected=$((1 + 2 + 3 * ${#hardening_tests[@]} / 2 + ${#me_crates[@]} * ${#me_tests[@]} / 2 \
+    + ${#fmi3_plant_tests[@]} / 2 + 2 * ${#fmi3_controller_tests[@]} / 2))
 if [ "${#binaries[@]}" -ne "$expected" ]; then
     printf 'sanitize: expected %s test binaries, found %s:\n' "$expected" "${#binaries[@]}" >&2
     printf '  %s\n' "${binaries[@]}" >&2

@@ -11,7 +11,7 @@ import pytest
 
 from conftest import FMU_DIR
 
-FMUS = ["AuvDepthPlant", "NnDepthController"]
+FMUS = ["AuvDepthPlant", "NnDepthController", "AuvSensors"]
 MAX_GLIBC = (2, 17)
 
 

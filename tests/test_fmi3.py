@@ -22,7 +22,7 @@ from auv_fmu import master
 REPO_ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = REPO_ROOT / "target" / "fmu"
 FMI3_DIR = FMU_DIR / "fmi3"
-MODELS = ("AuvDepthPlant", "NnDepthController", "Dahlquist", "VanDerPol", "BouncingBall", "Stair")
+MODELS = ("AuvDepthPlant", "NnDepthController", "AuvSensors", "Dahlquist", "VanDerPol", "BouncingBall", "Stair")
 
 
 def _path(directory, model):

@@ -59,7 +59,8 @@ impl Default for AuvSensors {
 
 /// One channel's rows of the table: its input, its output and its six
 /// parameters (value references: input 1 + i, output 11 + i, parameters
-/// 30 + 10 i ...).
+/// 30 + 10 i to 35 + 10 i; the seed is 80, after them all, so that the
+/// initial dependencies are in the same order by index and by value reference).
 macro_rules! channel_rows {
     ($t:ident, $i:literal, $name:literal, $unit:literal, $what:literal) => {
         $t.input(
@@ -202,7 +203,7 @@ impl FmuModel for AuvSensors {
         channel_rows!(t, 4, "v", "m/s", "speed v");
         t.integer_parameter(
             "seed",
-            20,
+            80,
             "Seed of the noise (every value, negative ones too, selects its own noise)",
             |m| m.seed,
             |m, v| m.seed = v,

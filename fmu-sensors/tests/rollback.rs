@@ -13,7 +13,7 @@ fn api() -> ts::Fmi2Api {
 
 const INPUTS: [u32; 5] = [1, 2, 3, 4, 5];
 const OUTPUTS: [u32; 5] = [11, 12, 13, 14, 15];
-const SEED: u32 = 20;
+const SEED: u32 = 80;
 const H: f64 = 0.01;
 
 /// Every kind of channel behaviour at once: noise everywhere, a bias, a
