@@ -69,6 +69,13 @@ pub fn quantize(m: f64, step: f64) -> f64 {
     }
 }
 
+/// The samples a step takes: `count` of them from index `from`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Due {
+    pub from: f64,
+    pub count: f64,
+}
+
 /// A channel's parameters, input and state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Channel {
@@ -124,12 +131,26 @@ impl Channel {
         self.next = 1;
     }
 
-    /// How many samples a step from the start time `start` to `t_end` takes
-    /// (those at start + k period <= t_end, with the tolerance, not yet
-    /// taken), as f64 so that an absurd step cannot overflow the count.
-    pub fn samples_due(&self, start: f64, t_end: f64) -> f64 {
-        let last = ((t_end - start) / self.p.period + SAMPLE_TOLERANCE).floor();
-        (last + 1.0 - self.next as f64).max(0.0)
+    /// The samples a step from t to t_end takes (start: the start time;
+    /// instants start + k period <= t_end, with the tolerance): from the
+    /// next one not taken, or, when the instance's time has moved more than
+    /// a sample past it (a restored state with another time), from the first
+    /// instant after t: samples before t were in no step of this instance.
+    /// As f64, so that an absurd step cannot overflow the count.
+    pub fn due(&self, start: f64, t: f64, t_end: f64) -> Due {
+        let index = |time: f64| ((time - start) / self.p.period + SAMPLE_TOLERANCE).floor();
+        let (next, first_after_t) = (self.next as f64, index(t) + 1.0);
+        let from = if first_after_t > next + 1.0 { first_after_t } else { next };
+        Due { from, count: (index(t_end) + 1.0 - from).max(0.0) }
+    }
+
+    /// Continue at sample `from` (at or after `next`), skipping the draws
+    /// of the samples before it.
+    pub fn skip_to(&mut self, from: u64, seed: i32, index: usize) {
+        if from > self.next {
+            self.next = from;
+            self.rng = noise::generator(seed, index, from);
+        }
     }
 
     /// Take `n` samples of the (held) input.
@@ -148,7 +169,7 @@ impl Channel {
             if !(uniform < self.p.dropout) {
                 self.output = delivered;
             }
-            self.next += 1;
+            self.next = self.next.saturating_add(1);
         }
     }
 }
@@ -209,15 +230,36 @@ mod tests {
     }
 
     #[test]
-    fn samples_due_count_the_instants_up_to_the_step_end() {
+    fn a_step_takes_the_instants_up_to_its_end() {
         let c = channel(Parameters { period: 0.1, ..Parameters::default() });
-        assert_eq!(c.samples_due(0.0, 0.05), 0.0);
-        assert_eq!(c.samples_due(0.0, 0.1), 1.0);
+        let count = |t: f64, t_end: f64| c.due(0.0, t, t_end).count;
+        assert_eq!(count(0.0, 0.05), 0.0);
+        assert_eq!(count(0.0, 0.1), 1.0);
         // 0.1 + 0.2 = 0.30000000000000004, and the sample at 0.3 is due at 0.3 - tiny.
-        assert_eq!(c.samples_due(0.0, 0.3 - 1e-12), 3.0);
-        assert_eq!(c.samples_due(0.0, 0.35), 3.0);
-        assert_eq!(c.samples_due(1.0, 1.0 + 0.25), 2.0);
-        assert_eq!(c.samples_due(0.0, 1e300), 1e301);
+        assert_eq!(count(0.0, 0.3 - 1e-12), 3.0);
+        assert_eq!(count(0.0, 0.35), 3.0);
+        assert_eq!(c.due(1.0, 1.0, 1.25).count, 2.0);
+        assert_eq!(count(0.0, 1e300), 1e301);
+        // A step from a time within one sample of the next is taken from the next sample; one
+        // from further on (a restored state's time) from the first instant after its start.
+        assert_eq!(c.due(0.0, 0.15, 0.25), Due { from: 1.0, count: 2.0 });
+        assert_eq!(c.due(0.0, 1.0, 1.05), Due { from: 11.0, count: 0.0 });
+        assert_eq!(c.due(0.0, 1.0, 1.25), Due { from: 11.0, count: 2.0 });
+        assert_eq!(c.due(0.0, 1e300, 1e300 + 0.1).count, 0.0);
+    }
+
+    #[test]
+    fn skipping_ahead_draws_what_the_skipped_samples_would_have_left() {
+        let p = Parameters { sigma: 1.0, ..Parameters::default() };
+        let (mut all, mut skipped) = (channel(p), channel(p));
+        all.take(7);
+        skipped.skip_to(6, 5, 0);
+        skipped.take(2);
+        // Both at sample 8 now, with sample 7's measurement out; and on from there alike.
+        assert_eq!((skipped.next, skipped.output), (all.next, all.output));
+        all.take(3);
+        skipped.take(3);
+        assert_eq!(skipped, all);
     }
 
     #[test]

@@ -248,19 +248,22 @@ impl FmuModel for AuvSensors {
     /// before anything changes, so a refused step leaves the state as it was.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         let t_end = t + h;
-        let mut due = [0u64; 5];
+        let mut due = [(0u64, 0u64); 5];
         for (i, c) in self.channels.iter().enumerate() {
-            let n = c.samples_due(self.start_time, t_end);
-            if n > MAX_SAMPLES_PER_STEP {
+            let d = c.due(self.start_time, t, t_end);
+            if d.count > MAX_SAMPLES_PER_STEP {
                 return Err(ModelError(format!(
-                    "step {h} s is too long: {n:e} samples of '{}' (period_{} = {} s), more than {MAX_SAMPLES_PER_STEP:e}",
-                    CHANNELS[i], CHANNELS[i], c.p.period
+                    "step {h} s is too long: {:e} samples of '{}' (period_{} = {} s), more than {MAX_SAMPLES_PER_STEP:e}",
+                    d.count, CHANNELS[i], CHANNELS[i], c.p.period
                 )));
             }
-            due[i] = n as u64;
+            // (Indices past 2^64, after a restored time of 10^17 s, saturate.)
+            due[i] = (d.from as u64, d.count as u64);
         }
         self.check_finite()?;
-        for (c, n) in self.channels.iter_mut().zip(due) {
+        let seed = self.seed;
+        for (i, (c, (from, n))) in self.channels.iter_mut().zip(due).enumerate() {
+            c.skip_to(from, seed, i);
             c.take(n);
         }
         Ok(())
