@@ -33,15 +33,15 @@ H = 0.01
 TRUTH = {"y_e": 20.0, "dy_e": 0.3, "theta": -0.02, "omega_z1": 0.004, "v": 29.0}
 
 
-def sensors(start_values=None):
+def sensors(start_values=None, start_time=0.0):
     if not os.path.isfile(SENSORS_FMU):
         pytest.fail(f"{SENSORS_FMU} is missing: build it with `cargo run --release -p packaging`", pytrace=False)
     s = Slave(SENSORS_FMU, role="sensors")
-    s.enter_initialization(start_values={**TRUTH, **(start_values or {})})
+    s.enter_initialization(start_time=start_time, start_values={**TRUTH, **(start_values or {})})
     return s
 
 
-def run(s, steps, inputs=None, h=H):
+def run(s, steps, inputs=None, h=H, start_time=0.0):
     """Initialize (inputs(0) before that when given) and take `steps` steps of h, inputs(k) set
     before step k; returns (outputs at initialization, outputs after each step (steps, 5))."""
     if inputs:
@@ -52,7 +52,7 @@ def run(s, steps, inputs=None, h=H):
     for k in range(steps):
         if inputs:
             s.set(**inputs(k))
-        s.step(k * h, h)
+        s.step(start_time + k * h, h)
         rows.append(s.get(*MEASURED))
     return np.array(first), np.array(rows)
 
@@ -204,18 +204,18 @@ def test_a_delay_of_d_samples_shifts_the_output_by_d_samples():
         assert rows[k, 4] == (20.0 if k == 0 else 20.0 + k - 1), k
 
 
-def test_outputs_hold_between_samples_of_a_longer_period():
-    """Period 0.05 s under 10 ms steps: the output changes only on steps ending at a multiple of
-    50 ms, and then shows the input of that step's start."""
-    s = sensors({"period_theta": 0.05})
-    _, rows = run(s, 100, inputs=lambda k: {"theta": 0.001 * k})
+@pytest.mark.parametrize("start_time", [0.0, 100.0])
+def test_outputs_hold_between_samples_of_a_longer_period(start_time):
+    """Period 0.05 s under 10 ms steps: the output changes only on steps ending at start + a
+    multiple of 50 ms, and then shows the input of that step's start."""
+    s = sensors({"period_theta": 0.05}, start_time=start_time)
+    _, rows = run(s, 100, inputs=lambda k: {"theta": 0.001 * k}, start_time=start_time)
     s.free()
     for k in range(100):
-        t_end = (k + 1) * H
         last_sample_end = (k + 1) // 5 * 5  # the step count at the last sample instant
         # (sample 0 took theta = 0, set before initialization ended)
         expected = 0.0 if last_sample_end == 0 else 0.001 * (last_sample_end - 1)
-        assert rows[k, 2] == pytest.approx(expected, abs=1e-15), f"t = {t_end}"
+        assert rows[k, 2] == pytest.approx(expected, abs=1e-15), f"step {k}"
 
 
 def test_dropout_rate_and_hold():
