@@ -149,19 +149,21 @@ macro_rules! channel_rows {
     };
 }
 
+fn overflow(name: &str, c: &Channel) -> ModelError {
+    ModelError(format!(
+        "the measurement of '{name}' = {} with bias_{name} = {}, sigma_{name} = {} and resolution_{name} = {} could \
+         overflow",
+        c.input, c.p.bias, c.p.sigma, c.p.resolution
+    ))
+}
+
 impl AuvSensors {
     /// A measurement that could overflow: refused, naming the channel's variables.
     fn check_finite(&self) -> Result<(), ModelError> {
-        for (c, name) in self.channels.iter().zip(CHANNELS) {
-            if c.p.may_overflow(c.input) {
-                return Err(ModelError(format!(
-                    "the measurement of '{name}' = {} with bias_{name} = {}, sigma_{name} = {} and resolution_{name} = {} \
-                     could overflow",
-                    c.input, c.p.bias, c.p.sigma, c.p.resolution
-                )));
-            }
+        match self.channels.iter().zip(CHANNELS).find(|(c, _)| c.p.may_overflow(c.input)) {
+            Some((c, name)) => Err(overflow(name, c)),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn sets() -> Vec<ParameterSet> {
@@ -245,7 +247,8 @@ impl FmuModel for AuvSensors {
     }
 
     /// Take every sample due in (t, t + h] from the held inputs. Checked
-    /// before anything changes, so a refused step leaves the state as it was.
+    /// before anything changes (too many samples, a measurement that could
+    /// overflow), so a refused step leaves the state as it was.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         let t_end = t + h;
         let mut due = [(0u64, 0u64); 5];
@@ -257,10 +260,12 @@ impl FmuModel for AuvSensors {
                     d.count, CHANNELS[i], CHANNELS[i], c.p.period
                 )));
             }
+            if d.count > 0.0 && c.p.may_overflow(c.input) {
+                return Err(overflow(CHANNELS[i], c));
+            }
             // (Indices past 2^64, after a restored time of 10^17 s, saturate.)
             due[i] = (d.from as u64, d.count as u64);
         }
-        self.check_finite()?;
         let seed = self.seed;
         for (i, (c, (from, n))) in self.channels.iter_mut().zip(due).enumerate() {
             c.skip_to(from, seed, i);

@@ -74,8 +74,12 @@ fn a_refused_step_changes_nothing() {
     m.channels[1].input = 1e308;
     m.channels[1].p.sigma = 1e308;
     let before = m.clone();
-    let e = m.do_step(0.0, 1e-12).unwrap_err();
+    // (dy_e's sample at 10 ms comes before theta's ten million in the check.)
+    let e = m.do_step(0.0, 0.01).unwrap_err();
     assert!(e.0.contains("sigma_dy_e") && e.0.contains("overflow"), "{e}");
+    assert_eq!(m, before);
+    // A step that takes no sample of the channel is not refused for it.
+    m.do_step(0.0, 1e-12).unwrap();
     assert_eq!(m, before);
 }
 
