@@ -15,6 +15,7 @@
 //! exactly one expected status.
 
 use crate::description::{Causality, Initial, Variability};
+pub use crate::expect::{Expect, Quality};
 
 /// The states of an FMI 2.0 instance: a co-simulation slave's (section
 /// 4.2.4) and a Model Exchange instance's (section 3.2.3: EventMode and
@@ -54,6 +55,11 @@ pub const ALL_STATES: [RefState; 10] = [
 impl RefState {
     pub fn index(self) -> usize {
         ALL_STATES.iter().position(|s| *s == self).unwrap()
+    }
+
+    /// The names of [`ALL_STATES`], in order (for reports).
+    pub fn names() -> Vec<String> {
+        ALL_STATES.iter().map(|s| format!("{s:?}")).collect()
     }
 
     /// The encoding of the state in a serialized FMU state (a format detail
@@ -331,6 +337,18 @@ impl Function {
     pub fn name(self) -> &'static str {
         self.row().name
     }
+    /// The index of this function (in the order of [`CO_SIMULATION`]).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    /// The functions of `table` as (index, name), for reports.
+    pub fn names_in(table: &[Row]) -> Vec<(usize, String)> {
+        table
+            .iter()
+            .filter(|r| ALL_STATES.iter().any(|s| r.allowed.contains(*s)))
+            .map(|r| (r.function.index(), r.name.to_string()))
+            .collect()
+    }
     /// Legal in a co-simulation slave in state `s`.
     pub fn legal_in(self, s: RefState) -> bool {
         self.row().allowed.contains(s)
@@ -433,78 +451,9 @@ impl Policy {
     /// fmi2False, the slave never asks to stop); any other valid kind gives
     /// fmi2Discard ("the status cannot be retrieved", section 4.2.3).
     pub const DELIVERABLE_STATUS: &'static [(Function, i32)] = &[
-        (Function::GetRealStatus, crate::harness::FMI2_LAST_SUCCESSFUL_TIME),
-        (Function::GetBooleanStatus, crate::harness::FMI2_TERMINATED),
+        (Function::GetRealStatus, crate::fmi2::FMI2_LAST_SUCCESSFUL_TIME),
+        (Function::GetBooleanStatus, crate::fmi2::FMI2_TERMINATED),
     ];
-}
-
-/// How a value relates to a variable's declared range and its profile's good range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Quality {
-    /// Every later call must still succeed.
-    Good,
-    /// Admissible (the set must succeed), but the model may fail later in
-    /// fmi2ExitInitializationMode or fmi2DoStep (its own rules across
-    /// variables and its numerics, which a description cannot state).
-    Wild,
-    /// Not admissible (non-finite, outside [min, max], not an item of the
-    /// enumeration): the set must return fmi2Error.
-    Bad,
-}
-
-/// What a call must return.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Expect {
-    Ok,
-    /// fmi2Discard (a status kind that is not available).
-    Discard,
-    /// fmi2Error, with a logged error message that names the function and,
-    /// if `names` is not empty, at least one of them as a word (the
-    /// offending variable, or an unknown value reference).
-    Error {
-        names: Vec<String>,
-    },
-    /// Either fmi2OK or fmi2Error: only where the model's own numerics or
-    /// cross-variable rules decide (values a profile calls wild, accepted
-    /// model bytes of unknown meaning). On fmi2Error the message must name
-    /// the function and, if `names` is not empty, one of them.
-    OkOrError {
-        names: Vec<String>,
-        why: &'static str,
-    },
-}
-
-impl Expect {
-    pub fn error() -> Expect {
-        Expect::Error { names: Vec::new() }
-    }
-    pub fn error_naming(names: impl IntoIterator<Item = String>) -> Expect {
-        Expect::Error { names: names.into_iter().collect() }
-    }
-    pub fn allows(&self, status: i32) -> bool {
-        use crate::harness::{DISCARD, ERROR, OK};
-        match self {
-            Expect::Ok => status == OK,
-            Expect::Discard => status == DISCARD,
-            Expect::Error { .. } => status == ERROR,
-            Expect::OkOrError { .. } => status == OK || status == ERROR,
-        }
-    }
-}
-
-/// Whether `token` occurs in `text` as a word (not inside a longer
-/// identifier: "v" is not found in "v_0", "fmi2GetReal" not in
-/// "fmi2GetRealStatus").
-pub fn mentions(text: &str, token: &str) -> bool {
-    if token.is_empty() {
-        return true;
-    }
-    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
-    text.match_indices(token).any(|(i, _)| {
-        let before = text[..i].chars().next_back();
-        let after = text[i + token.len()..].chars().next();
-        !before.is_some_and(ident) && !after.is_some_and(ident)
-    })
 }
 
 #[cfg(test)]
@@ -545,14 +494,5 @@ mod tests {
         assert!(F::Terminate.me_legal_in(Ctm) && !F::Terminate.me_legal_in(InitializationMode));
         assert!(ALL_STATES.iter().all(|s| !F::DoStep.me_legal_in(*s) && !F::GetRealStatus.me_legal_in(*s)));
         assert!(ALL_STATES.iter().all(|s| !F::me_legal_in(F::SetFMUstate, *s) || *s != Fatal));
-    }
-
-    #[test]
-    fn words_are_found_whole() {
-        assert!(mentions("fmi2SetReal: 'v' = NaN rejected", "v"));
-        assert!(!mentions("fmi2SetReal: 'v_0' = NaN", "v"));
-        assert!(!mentions("fmi2GetRealStatus: ...", "fmi2GetReal"));
-        assert!(mentions("unknown value reference 4294967295", "4294967295"));
-        assert!(!mentions("unknown value reference 42", "4"));
     }
 }

@@ -3,8 +3,8 @@
 //! reference of `fmi_testing::fmi3_driver` (Float64 and Int32 access).
 //! PROPTEST_CASES changes the number of cases.
 
-use fmi_testing::fmi3_driver::{random_call_sequences3, Facts3, Fmi3Api, Kind};
-use fmi_testing::harness::CountingAlloc;
+use fmi_testing::fmi3_driver::{random_call_sequences3, Events, Fmi3Api, Kind};
+use fmi_testing::harness::{CountingAlloc, Profile};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -15,6 +15,6 @@ fn api() -> Fmi3Api {
 
 #[test]
 fn fmi3_co_simulation_random_call_sequences_get_the_statuses_fmi3_allows() {
-    let facts = Facts3::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe"));
-    random_call_sequences3("sensors FMI 3.0 CS", &api(), &facts, Kind::CoSimulation, 1024, 1..=120);
+    let facts = Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-sensors-describe"));
+    random_call_sequences3("sensors FMI 3.0 CS", &api(), &facts, Kind::CoSimulation, 1024, 1..=120, Events::None);
 }
