@@ -5,8 +5,10 @@
 use crate::core::info::ModelInfo;
 use crate::core::integrator::{self, SolverState, StepEnd, Workspace};
 use crate::core::logging::Logger;
-use crate::core::model::FmuModel;
+use crate::core::model::{FmuModel, StepOutputs};
 use crate::core::names::Names;
+use crate::core::recent_set::{self, RecentSet};
+use crate::core::staleness::{self, StaleBits};
 use crate::core::state_machine::{Function, MachineState};
 use crate::core::status::Status;
 use crate::core::variables::{Access, Causality, SetPhase, Variable};
@@ -40,13 +42,17 @@ pub struct Instance<M: FmuModel> {
     pub(crate) time: f64,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
-    /// Set by fmi2SetXXX: the outputs are recomputed (`update_outputs`) once,
-    /// when something next needs them — a get, a step, a saved state — rather
-    /// than after every set (a master that sets six inputs one call each pays
-    /// one evaluation, not six), as the Reference FMUs' dirty flag does.
-    pub(crate) outputs_stale: bool,
+    /// Which outputs may be stale ([`staleness`]): a set marks those that
+    /// depend on what it set, a step or new states all. The outputs are
+    /// recomputed (`update_outputs`, all at once) when something next needs a
+    /// stale one — a get of it, a step, a saved state — rather than after
+    /// every set (a master that sets six inputs one call each pays one
+    /// evaluation, not six), as the Reference FMUs' dirty flag does; a get of
+    /// an output that depends on none of the inputs set reads it as it is.
+    pub(crate) stale_outputs: StaleBits,
     /// Something besides fmi2SetXXX changed the model since its outputs were
-    /// last computed (Model Exchange: states, time, discrete states): the
+    /// last computed (Model Exchange: states, time, discrete states; a step
+    /// that left the outputs to the layer): the
     /// refresh then calls `update_outputs`, otherwise (and for a model with
     /// its own do_step) `update_outputs_after_set`.
     pub(crate) states_changed: bool,
@@ -54,6 +60,8 @@ pub struct Instance<M: FmuModel> {
     /// The co-simulation integrator's clock and event indicators (continuous models).
     pub(crate) solver: SolverState,
     pub(crate) work: Workspace,
+    /// The last fmi2SetReal's references, for its fast path.
+    recent_set: RecentSet<M>,
 }
 
 /// A per-model tag: a hash of the modelIdentifier.
@@ -79,11 +87,12 @@ impl<M: FmuModel> Instance<M> {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
-            outputs_stale: false,
+            stale_outputs: 0,
             states_changed: false,
             interface,
             solver: SolverState::new::<M>(),
             work: Workspace::new::<M>(),
+            recent_set: RecentSet::new(),
         }
     }
 
@@ -95,18 +104,39 @@ impl<M: FmuModel> Instance<M> {
     /// they were last computed.
     #[inline]
     pub fn refresh_outputs(&mut self) {
-        if self.outputs_stale {
+        self.refresh_outputs_for(staleness::ALL);
+    }
+
+    /// As [`Instance::refresh_outputs`] when one of the values of `needs`
+    /// ([`crate::ModelInfo::read_needs`]) may be stale.
+    #[inline]
+    pub fn refresh_outputs_for(&mut self, needs: StaleBits) {
+        if self.stale_outputs & needs != 0 {
             // (The layer's integrators change states without update_outputs,
             // so their models always get the full update; a model's own
-            // do_step leaves its outputs current.)
+            // do_step leaves its outputs current, or says it did not.)
             let integrated = !matches!(M::CO_SIMULATION, crate::core::model::CoSimulation::ModelStep);
             if self.states_changed || integrated {
                 self.model.update_outputs();
             } else {
                 self.model.update_outputs_after_set();
             }
-            self.outputs_stale = false;
+            self.stale_outputs = 0;
             self.states_changed = false;
+        }
+    }
+
+    /// Refresh the outputs if a value of `vrs` may be stale: at once when
+    /// all may be (after a step), else as their [`crate::ModelInfo::read_needs`] say.
+    #[inline]
+    fn refresh_outputs_read_by(&mut self, vrs: &[u32]) {
+        match self.stale_outputs {
+            0 => {}
+            staleness::ALL => self.refresh_outputs(),
+            _ => {
+                let info = self.info;
+                self.refresh_outputs_for(vrs.iter().fold(0, |needs, &vr| needs | info.read_needs(vr)));
+            }
         }
     }
 
@@ -126,7 +156,7 @@ impl<M: FmuModel> Instance<M> {
     /// the next refresh will do, for the layer's tests.
     #[doc(hidden)]
     pub fn staleness(&self) -> (bool, bool) {
-        (self.outputs_stale, self.states_changed)
+        (self.stale_outputs != 0, self.states_changed)
     }
 
     /// The front-end's names of the calls and states.
@@ -221,7 +251,7 @@ impl<M: FmuModel> Instance<M> {
         self.state = MachineState::InitializationMode;
         self.model.update_initial_unknowns();
         self.model.update_outputs();
-        (self.outputs_stale, self.states_changed) = (false, false);
+        (self.stale_outputs, self.states_changed) = (0, false);
         self.log_event(self.names.enter_initialization_mode);
         Ok(())
     }
@@ -234,7 +264,7 @@ impl<M: FmuModel> Instance<M> {
             Ok(()) => {
                 self.model = candidate;
                 self.model.update_outputs();
-                (self.outputs_stale, self.states_changed) = (false, false);
+                (self.stale_outputs, self.states_changed) = (0, false);
                 integrator::start(&mut self.model, &mut self.solver, self.start_time);
                 self.state = match self.interface {
                     Interface::CoSimulation => MachineState::StepComplete,
@@ -257,7 +287,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn reset(&mut self) -> CallResult {
         self.begin(Function::Reset, self.names.reset)?;
         self.model = M::default();
-        (self.outputs_stale, self.states_changed) = (false, false);
+        (self.stale_outputs, self.states_changed) = (0, false);
         self.solver = SolverState::new::<M>();
         self.state = MachineState::Instantiated;
         self.time = 0.0;
@@ -295,14 +325,24 @@ impl<M: FmuModel> Instance<M> {
         }
         // The model steps from outputs that match its inputs.
         self.refresh_outputs();
-        let end =
-            integrator::communication_step(&mut self.model, &mut self.solver, &mut self.work, self.start_time, t, h);
+        let end = integrator::communication_step_deferring_outputs(
+            &mut self.model,
+            &mut self.solver,
+            &mut self.work,
+            self.start_time,
+            t,
+            h,
+        );
         match end {
-            Ok(StepEnd::Completed) => {
+            Ok((StepEnd::Completed, outputs)) => {
                 self.time = t + h;
+                if outputs == StepOutputs::Stale {
+                    (self.stale_outputs, self.states_changed) = (staleness::ALL, true);
+                }
                 Ok(())
             }
-            other => Err(self.step_not_completed(t, other)),
+            Ok((StepEnd::Terminated, _)) => Err(self.step_not_completed(t, Ok(StepEnd::Terminated))),
+            Err(e) => Err(self.step_not_completed(t, Err(e))),
         }
     }
 
@@ -339,13 +379,18 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    #[inline]
     fn phase(&self) -> SetPhase {
-        match self.state {
-            MachineState::Instantiated => SetPhase::BeforeInitialization,
-            MachineState::InitializationMode => SetPhase::Initialization,
-            MachineState::ContinuousTimeMode => SetPhase::ContinuousTime,
-            _ => SetPhase::Stepping,
-        }
+        // A look-up by the state's bit rather than a chain of compares (on
+        // the fast path of every fmi2SetReal).
+        const BY_STATE_BIT: [SetPhase; 16] = {
+            let mut phases = [SetPhase::Stepping; 16];
+            phases[(MachineState::Instantiated as u16).trailing_zeros() as usize] = SetPhase::BeforeInitialization;
+            phases[(MachineState::InitializationMode as u16).trailing_zeros() as usize] = SetPhase::Initialization;
+            phases[(MachineState::ContinuousTimeMode as u16).trailing_zeros() as usize] = SetPhase::ContinuousTime;
+            phases
+        };
+        BY_STATE_BIT[(self.state as u16).trailing_zeros() as usize % 16]
     }
 
     /// Find a variable, or an error naming the value reference.
@@ -399,7 +444,7 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
         if Function::GetValues.allows(self.state) {
-            self.refresh_outputs();
+            self.refresh_outputs_read_by(vrs);
             let info = self.info;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.real_getter(vr) {
@@ -424,7 +469,7 @@ impl<M: FmuModel> Instance<M> {
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
         if Function::GetValues.allows(self.state) {
-            self.refresh_outputs();
+            self.refresh_outputs_read_by(vrs);
             let info = self.info;
             for (slot, &vr) in out.iter_mut().zip(vrs) {
                 match info.integer_getter(vr) {
@@ -499,7 +544,9 @@ impl<M: FmuModel> Instance<M> {
         check: impl Fn(&M, &Variable<M>, T) -> Result<(), String>,
     ) -> CallResult {
         self.begin(if wanted == "Real" { Function::SetValues } else { Function::SetDiscreteValues }, f)?;
+        let phase = self.phase();
         let mut writes = Vec::with_capacity(vrs.len());
+        let mut marks = 0;
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = self.lookup(f, vr)?;
             let Some(set) = setter(&var.access) else {
@@ -513,36 +560,67 @@ impl<M: FmuModel> Instance<M> {
                 return self.error(format!("{f}: '{}' = {why}", var.name));
             }
             writes.push((set, value));
+            marks |= self.info.set_marks(vr);
         }
         for (set, value) in writes {
             set(&mut self.model, value);
         }
-        self.after_set();
+        self.after_set(phase, marks);
         Ok(())
     }
 
     /// fmi2SetReal. Fast path: every reference a settable Real and every
     /// value acceptable (what masters send each step): check them all, then
-    /// write them all, without allocating. Otherwise the general path, which
-    /// also says what is wrong.
+    /// write them all, without allocating; the setters of the references of
+    /// the call before are at hand ([`RecentSet`]). Otherwise (or if a value
+    /// is not acceptable) the general path, which also says what is wrong.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         if Function::SetValues.allows(self.state) {
             let phase = self.phase();
-            let info = self.info;
-            let acceptable =
-                |(&vr, &x): (&u32, &f64)| info.real_setter(vr).is_some_and(|setter| setter.accepts(phase, x));
-            if vrs.iter().zip(values).all(acceptable) {
-                for (&vr, &x) in vrs.iter().zip(values) {
-                    if let Some(setter) = info.real_setter(vr) {
-                        (setter.set)(&mut self.model, x);
-                    }
+            if let ([vr], [x]) = (vrs, values) {
+                // One value (a master that sets each input in a call of its
+                // own): the table is at hand at once.
+                let entry = self.info.real_setter(phase, *vr);
+                if entry.accepts(*x) {
+                    (entry.set)(&mut self.model, *x);
+                    self.after_set(phase, entry.marks);
+                    return Ok(());
                 }
-                self.after_set();
+            } else if vrs.len() <= recent_set::CAPACITY {
+                let recent = self.recent_set.remember(self.info, phase, vrs);
+                if recent.accepts(values) {
+                    for (set, &x) in recent.setters().iter().zip(values) {
+                        set(&mut self.model, x);
+                    }
+                    let marks = recent.marks();
+                    self.after_set(phase, marks);
+                    return Ok(());
+                }
+            } else if let Some(marks) = self.write_reals(phase, vrs, values) {
+                self.after_set(phase, marks);
                 return Ok(());
             }
         }
         self.set_real_general(vrs, values)
+    }
+
+    /// The fast path of fmi2SetReal for more values than [`RecentSet`]
+    /// holds: check every value, then write them all (`None`, and nothing
+    /// written, if one is not acceptable); what the writes make stale.
+    #[inline(never)]
+    fn write_reals(&mut self, phase: SetPhase, vrs: &[u32], values: &[f64]) -> Option<StaleBits> {
+        let info = self.info;
+        if !vrs.iter().zip(values).all(|(&vr, &x)| info.real_setter(phase, vr).accepts(x)) {
+            return None;
+        }
+        let mut marks = 0;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let setter = info.real_setter(phase, vr);
+            (setter.set)(&mut self.model, x);
+            marks |= setter.marks;
+        }
+        Some(marks)
     }
 
     #[inline(never)]
@@ -603,11 +681,21 @@ impl<M: FmuModel> Instance<M> {
         )
     }
 
-    fn after_set(&mut self) {
-        if self.state == MachineState::InitializationMode {
-            self.model.update_initial_unknowns();
-        }
-        self.outputs_stale = true;
+    /// After a set in `phase` (the instance's): the values `marks` depend
+    /// on what was set while stepping; before initialization ends every
+    /// value follows its initial dependencies (parameters included), so all
+    /// are marked.
+    #[inline]
+    fn after_set(&mut self, phase: SetPhase, marks: StaleBits) {
+        let marks = match phase {
+            SetPhase::Initialization => {
+                self.model.update_initial_unknowns();
+                staleness::ALL
+            }
+            SetPhase::BeforeInitialization => staleness::ALL,
+            SetPhase::Stepping | SetPhase::ContinuousTime => marks,
+        };
+        self.stale_outputs |= marks;
     }
 
     /// A capability this FMU does not declare: fmi2Error with a message.
