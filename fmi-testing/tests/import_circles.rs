@@ -72,7 +72,7 @@ fn code_only(source: &str) -> String {
 /// The module paths a Rust source names, resolved against `module` (for
 /// `super::`) to absolute paths `a::b::c` (items included: the caller cuts
 /// them to the longest known module).
-fn rust_paths(module: &str, is_mod_file: bool, source: &str) -> Vec<Vec<String>> {
+fn rust_paths(module: &str, source: &str) -> Vec<Vec<String>> {
     let code = code_only(source);
     let mut out = Vec::new();
     let bytes = code.as_bytes();
@@ -84,8 +84,7 @@ fn rust_paths(module: &str, is_mod_file: bool, source: &str) -> Vec<Vec<String>>
             (Vec::new(), i + "crate::".len())
         } else if starts("super::") {
             let mut base: Vec<String> = module.split("::").filter(|s| !s.is_empty()).map(String::from).collect();
-            // `super` of a mod.rs module is its parent; of a file module, too.
-            let _ = is_mod_file;
+            // `super` of a module (a mod.rs or a file) is its parent.
             base.pop();
             let mut j = i + "super::".len();
             while code[j..].starts_with("super::") {
@@ -137,10 +136,9 @@ fn rust_graph(src: &Path) -> Graph {
     let mut graph = Graph::new();
     for f in &list {
         let module = rust_module(src, f);
-        let is_mod_file = f.file_name().is_some_and(|n| n == "mod.rs");
         let source = std::fs::read_to_string(f).unwrap();
         let arrows = graph.entry(module.clone()).or_default();
-        for path in rust_paths(&module, is_mod_file, &source) {
+        for path in rust_paths(&module, &source) {
             // The longest prefix that is a module of this crate.
             let target =
                 (0..=path.len()).rev().map(|n| path[..n].join("::")).find(|m| modules.contains(m)).unwrap_or_default();
@@ -334,7 +332,6 @@ fn the_reader_sees_circles_and_paths() {
     assert_eq!(circles(&g), vec![vec!["a".to_string(), "b".into(), "c".into()]]);
     let paths = rust_paths(
         "x::y",
-        false,
         "use crate::a::{b, c::d};\nuse super::z::W; // crate::not_this\nlet s = \"crate::nor_this\";",
     );
     assert_eq!(

@@ -44,6 +44,22 @@ impl MachineState {
         self as u16
     }
 
+    /// The core's name of the state (FMI 2.0's, sections 4.2.4 and 3.2.3).
+    pub fn name(self) -> &'static str {
+        match self {
+            MachineState::Instantiated => "Instantiated",
+            MachineState::InitializationMode => "InitializationMode",
+            MachineState::StepComplete => "StepComplete",
+            MachineState::StepFailed => "StepFailed",
+            MachineState::StepCanceled => "StepCanceled",
+            MachineState::Terminated => "Terminated",
+            MachineState::Error => "Error",
+            MachineState::Fatal => "Fatal",
+            MachineState::EventMode => "EventMode",
+            MachineState::ContinuousTimeMode => "ContinuousTimeMode",
+        }
+    }
+
     /// The state's number in serialized FMU states (its bit position).
     pub fn code(self) -> u8 {
         self.bit().trailing_zeros() as u8

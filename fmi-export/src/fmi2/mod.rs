@@ -40,21 +40,6 @@ pub static NAMES: Names = Names {
     enter_continuous_time_mode: "fmi2EnterContinuousTimeMode",
     completed_integrator_step: "fmi2CompletedIntegratorStep",
     fmu_state: "FMUstate",
-    state: state_name,
+    // FMI 2.0 names the states as the core does.
+    state: MachineState::name,
 };
-
-/// The states as FMI 2.0 section 4.2.4 and 3.2.3 name them.
-fn state_name(state: MachineState) -> &'static str {
-    match state {
-        MachineState::Instantiated => "Instantiated",
-        MachineState::InitializationMode => "InitializationMode",
-        MachineState::StepComplete => "StepComplete",
-        MachineState::StepFailed => "StepFailed",
-        MachineState::StepCanceled => "StepCanceled",
-        MachineState::Terminated => "Terminated",
-        MachineState::Error => "Error",
-        MachineState::Fatal => "Fatal",
-        MachineState::EventMode => "EventMode",
-        MachineState::ContinuousTimeMode => "ContinuousTimeMode",
-    }
-}

@@ -37,15 +37,8 @@ pub static NAMES: Names = Names {
 /// Step Mode is the core's StepComplete, Step Discarded its StepFailed).
 fn state_name(state: MachineState) -> &'static str {
     match state {
-        MachineState::Instantiated => "Instantiated",
-        MachineState::InitializationMode => "InitializationMode",
         MachineState::StepComplete => "StepMode",
         MachineState::StepFailed => "StepDiscarded",
-        MachineState::StepCanceled => "StepCanceled",
-        MachineState::Terminated => "Terminated",
-        MachineState::Error => "Error",
-        MachineState::Fatal => "Fatal",
-        MachineState::EventMode => "EventMode",
-        MachineState::ContinuousTimeMode => "ContinuousTimeMode",
+        other => other.name(),
     }
 }
