@@ -751,9 +751,14 @@ impl<'a> Driver3<'a> {
 
     fn set_time(&mut self, good: bool, pk: &mut Picker) -> Result<(), String> {
         let mut t = self.m.time + if pk.pick(4) == 0 { 0.0 } else { pk.one_of(self.me_steps()) };
-        // A master does not pass an announced time event.
-        if let Some(te) = self.m.next_event {
-            t = t.min(te.max(self.m.time));
+        // A master does not pass an announced time event, and does not move
+        // time forward before the event iteration has told it the next one
+        // (Event Mode after initialization: the FMU's answer to a passed
+        // event is not defined then).
+        match self.m.next_event {
+            Some(te) => t = t.min(te.max(self.m.time)),
+            None if self.m.state == S3::EventMode && !self.m.updated => t = t.min(self.m.time),
+            None => {}
         }
         let mut exp = self.state_exp(F3::SetTime);
         if !good {

@@ -14,7 +14,7 @@
 //! stop (CS). Cases: 512 sequences per interface unless PROPTEST_CASES says
 //! otherwise.
 
-use fmi_testing::fmi3_driver::{random_call_sequences3, Events, Fmi3Api, Kind};
+use fmi_testing::fmi3_driver::{random_call_sequences3, run_sequence3, Events, Fmi3Api, Kind};
 use fmi_testing::harness::{CountingAlloc, Profile};
 
 #[global_allocator]
@@ -53,4 +53,29 @@ fn fmi3_co_simulation_random_call_sequences_with_the_request_to_stop() {
         1..=150,
         Events::Termination,
     );
+}
+
+/// Found by CI (a random draw): after fmi3ExitInitializationMode the master
+/// set the time from 0.55 to 1.05 in Event Mode before the event iteration
+/// had announced the first time event (t = 1), then read a next event time
+/// before its time. A master that has not yet learned the next time event
+/// does not move time forward; this sequence must pass.
+#[test]
+fn fmi3_model_exchange_set_time_before_the_first_event_iteration() {
+    let ops = [
+        (200, 18504759534948658, 0, 0),
+        (0, 961952116908736519, 4407691675261843967, 0),
+        (0, 0, 1504134818058484513, 0),
+        (0, 69934550644813348, 3574567022276909436, 0),
+        (0, 114986650409956021, 0, 12407052583559420190),
+        (500, 0, 7121632349407707617, 0),
+        (0, 4399265792244811776, 4133327317734216467, 495309134965389649),
+        (100, 6578882469236683389, 14553088510194830639, 4468124393664938153),
+        (0, 0, 16524168988884807, 0),
+        (0, 1025828034135850333, 14370622424334747098, 471841702926626425),
+    ];
+    let logging = ops[0].1 % 2 == 0;
+    if let Err(e) = run_sequence3(&api(), &profile(), Kind::ModelExchange, logging, &ops) {
+        panic!("{e}");
+    }
 }
