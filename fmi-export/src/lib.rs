@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Generic FMI export layer: a Rust model becomes an FMI 2.0 and FMI 3.0
 //! FMU, co-simulation and (for continuous models) Model Exchange.
 //!

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Serde data model of the FMI 2.0 `fmiModelDescription` (fmi2ModelDescription.xsd
 //! and the schemas it includes), written and parsed as XML with serde-xml-rs;
 //! the FMI 3.0 one is [`fmi3`], which reuses the parts both versions share.
