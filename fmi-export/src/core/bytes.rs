@@ -11,47 +11,67 @@ impl std::fmt::Display for DecodeError {
     }
 }
 
+/// Builds a serialized state: each call appends one little-endian field.
+/// A model's [`FmuModel::save_state`](crate::FmuModel::save_state) writes its
+/// internal state with it; [`StateReader`] must read the same fields in the
+/// same order.
 #[derive(Default)]
 pub struct StateWriter {
+    /// The bytes written so far.
     pub bytes: Vec<u8>,
 }
 
 impl StateWriter {
+    /// Appends one byte.
     pub fn u8(&mut self, v: u8) {
         self.bytes.push(v);
     }
+    /// Appends a `u32` (4 bytes).
     pub fn u32(&mut self, v: u32) {
         self.bytes.extend_from_slice(&v.to_le_bytes());
     }
+    /// Appends a `u64` (8 bytes).
     pub fn u64(&mut self, v: u64) {
         self.bytes.extend_from_slice(&v.to_le_bytes());
     }
+    /// Appends an `i32` (4 bytes).
     pub fn i32(&mut self, v: i32) {
         self.bytes.extend_from_slice(&v.to_le_bytes());
     }
+    /// Appends an `f64` by its bit pattern (8 bytes), so NaN payloads and
+    /// signed zeros come back identical.
     pub fn f64(&mut self, v: f64) {
         self.bytes.extend_from_slice(&v.to_bits().to_le_bytes());
     }
+    /// Appends a boolean as one byte, 0 or 1.
     pub fn bool(&mut self, v: bool) {
         self.u8(v as u8);
     }
+    /// Appends a slice of `f64` prefixed with its length (`u64`); read it back
+    /// with [`StateReader::f64s_exact`].
     pub fn f64s(&mut self, values: &[f64]) {
         self.u64(values.len() as u64);
         for &v in values {
             self.f64(v);
         }
     }
+    /// Appends a byte string prefixed with its length (`u64`); read it back with
+    /// [`StateReader::raw`].
     pub fn raw(&mut self, bytes: &[u8]) {
         self.u64(bytes.len() as u64);
         self.bytes.extend_from_slice(bytes);
     }
 }
 
+/// Reads a state written by [`StateWriter`], field by field: every read is
+/// bounds-checked and fails with a [`DecodeError`] on truncated input instead
+/// of panicking (a state comes from the master and may be corrupt).
 pub struct StateReader<'a> {
     rest: &'a [u8],
 }
 
 impl<'a> StateReader<'a> {
+    /// A reader over `bytes`, starting at the first byte.
     pub fn new(bytes: &'a [u8]) -> Self {
         StateReader { rest: bytes }
     }
@@ -65,21 +85,28 @@ impl<'a> StateReader<'a> {
         Ok(head)
     }
 
+    /// Reads one byte.
     pub fn u8(&mut self) -> Result<u8, DecodeError> {
         Ok(self.take(1)?[0])
     }
+    /// Reads a `u32`.
     pub fn u32(&mut self) -> Result<u32, DecodeError> {
         Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
     }
+    /// Reads a `u64`.
     pub fn u64(&mut self) -> Result<u64, DecodeError> {
         Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap()))
     }
+    /// Reads an `i32`.
     pub fn i32(&mut self) -> Result<i32, DecodeError> {
         Ok(i32::from_le_bytes(self.take(4)?.try_into().unwrap()))
     }
+    /// Reads an `f64` from its bit pattern (any value, NaN and infinities
+    /// included: the caller checks the range).
     pub fn f64(&mut self) -> Result<f64, DecodeError> {
         Ok(f64::from_bits(self.u64()?))
     }
+    /// Reads a boolean; a byte other than 0 or 1 is an error.
     pub fn bool(&mut self) -> Result<bool, DecodeError> {
         match self.u8()? {
             0 => Ok(false),
@@ -95,14 +122,18 @@ impl<'a> StateReader<'a> {
         }
         (0..expected).map(|_| self.f64()).collect()
     }
+    /// Reads a length-prefixed byte string, borrowed from the input.
     pub fn raw(&mut self) -> Result<&'a [u8], DecodeError> {
         let n = self.u64()?;
         let n = usize::try_from(n).map_err(|_| DecodeError("length overflow".into()))?;
         self.take(n)
     }
+    /// The number of bytes not read yet.
     pub fn remaining(&self) -> usize {
         self.rest.len()
     }
+    /// Succeeds only if every byte has been read: trailing bytes mean the state
+    /// was written by another model or version.
     pub fn finish(&self) -> Result<(), DecodeError> {
         if self.rest.is_empty() {
             Ok(())

@@ -17,9 +17,13 @@ type RealGetter<M> = fn(&M) -> f64;
 /// NaN), and empty (min = +inf, max = -inf) where the variable may not be
 /// set in the phase, has no setter, or is no Real.
 pub struct RealSetter<M> {
+    /// Writes the value (the table's setter).
     pub set: fn(&mut M, f64),
+    /// The smallest value accepted (`+inf` where no value is).
     pub min: f64,
+    /// The largest value accepted (`-inf` where no value is).
     pub max: f64,
+    /// The outputs a set of it makes stale while stepping.
     pub marks: StaleBits,
 }
 
@@ -48,6 +52,11 @@ impl<M> RealSetter<M> {
 /// of fmi2SetReal (never called for a value).
 pub(crate) fn keep<M>(_: &mut M, _: f64) {}
 
+/// What the layer derives once from a model's variable table and keeps for
+/// the life of the process ([`FmuModel::info`], built by [`model_info!`](crate::model_info)):
+/// the table itself, the index from value reference to variable, the fast
+/// paths of the Real and Integer getters and setters, which outputs a set
+/// makes stale, and the GUID with the FMI 2.0 description it hashes.
 pub struct ModelInfo<M: FmuModel> {
     variables: Vec<Variable<M>>,
     /// `by_vr[vr]` = index into `variables` + 1, 0 where no variable has `vr`.
@@ -116,10 +125,12 @@ impl<M: FmuModel> ModelInfo<M> {
         ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, dependents, guid, xml }
     }
 
+    /// The variable table, in the model's order.
     pub fn variables(&self) -> &[Variable<M>] {
         &self.variables
     }
 
+    /// The variable with value reference `vr`, if any (constant time).
     #[inline]
     pub fn variable(&self, vr: u32) -> Option<&Variable<M>> {
         match self.by_vr.get(vr as usize) {
@@ -128,11 +139,15 @@ impl<M: FmuModel> ModelInfo<M> {
         }
     }
 
+    /// The getter of the Real variable `vr`; `None` if `vr` is unused or of
+    /// another type.
     #[inline]
     pub fn real_getter(&self, vr: u32) -> Option<fn(&M) -> f64> {
         self.real_getters.get(vr as usize).copied().flatten()
     }
 
+    /// The getter of the Integer or Enumeration variable `vr`; `None` if `vr` is
+    /// unused or of another type.
     #[inline]
     pub fn integer_getter(&self, vr: u32) -> Option<fn(&M) -> i32> {
         self.integer_getters.get(vr as usize).copied().flatten()
@@ -159,6 +174,8 @@ impl<M: FmuModel> ModelInfo<M> {
         self.dependents.sets.get(vr as usize).copied().unwrap_or(crate::core::staleness::ALL)
     }
 
+    /// The variable named `name` (linear search: for set-up code, not the C
+    /// API's hot paths).
     pub fn by_name(&self, name: &str) -> Option<&Variable<M>> {
         self.variables.iter().find(|v| v.name == name)
     }

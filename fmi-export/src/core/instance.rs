@@ -23,10 +23,20 @@ pub const INSTANCE_MAGIC: u64 = 0x4655_4d49_4e53_5432; // "FUMINST2"
 /// fmi3Instantiate* made it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interface {
+    /// Model Exchange: the master integrates the continuous states.
     ModelExchange,
+    /// Co-simulation: the FMU advances itself in `do_step`.
     CoSimulation,
 }
 
+/// One FMU instance: the model's values, the instance's name, logger and
+/// interface, its place in the call sequence ([`MachineState`]), its time and
+/// experiment, and the layer's integrator state. Every C call of either front
+/// end lands in one of its methods, which checks the call sequence and the
+/// arguments, logs what it refuses through the instance's logger and returns
+/// the escalated status (an `Error` or `Fatal` also moves the instance to the
+/// error or fatal state). `#[repr(C)]` with a magic number and a per-model tag
+/// first, so a front-end can recognise its own instances behind a C pointer.
 #[repr(C)]
 pub struct Instance<M: FmuModel> {
     magic: u64,
@@ -96,6 +106,7 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// The interface the instance was created for.
     pub fn interface(&self) -> Interface {
         self.interface
     }
@@ -140,14 +151,19 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// Where the instance is in the call sequence.
     pub fn state(&self) -> MachineState {
         self.state
     }
 
+    /// The model's current values (read-only: sets go through the setters, which
+    /// check them).
     pub fn model(&self) -> &M {
         &self.model
     }
 
+    /// The instance's time in seconds: the start time until the first step or
+    /// fmi2SetTime, then the last communication point or time set.
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -176,6 +192,8 @@ impl<M: FmuModel> Instance<M> {
         status
     }
 
+    /// Logs `message` with status OK in the category `logEvents` (sent only
+    /// when the master enabled debug logging for it).
     pub fn log_event(&self, message: &str) {
         self.logger.log(&self.name, Status::Ok, message);
     }
@@ -212,6 +230,8 @@ impl<M: FmuModel> Instance<M> {
         Err(self.fail(Status::Error, &message))
     }
 
+    /// fmi2SetDebugLogging / fmi3SetDebugLogging: turn debug logging on or off,
+    /// for `categories` (all when empty); an unknown category is an error.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
         self.begin(Function::SetDebugLogging, self.names.set_debug_logging)?;
         match self.logger.set_debug_logging(on, categories) {
@@ -220,6 +240,10 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// fmi2SetupExperiment (FMI 3.0: the arguments of fmi3EnterInitializationMode):
+    /// the tolerance, if the master gives one, must be positive, the start time
+    /// (s) finite, the stop time (s), if any, finite and not before the start;
+    /// `do_step` then refuses steps past the stop time.
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> CallResult {
         let f = self.names.setup_experiment;
         self.begin(Function::SetupExperiment, f)?;
@@ -246,6 +270,8 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// Enter Initialization Mode: the model computes its initial unknowns and
+    /// outputs from the values set so far.
     pub fn enter_initialization_mode(&mut self) -> CallResult {
         self.begin(Function::EnterInitializationMode, self.names.enter_initialization_mode)?;
         self.state = MachineState::InitializationMode;
@@ -256,6 +282,10 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// Leave Initialization Mode: the model checks its parameters and fixes its
+    /// initial state ([`FmuModel::exit_initialization`] on a copy, kept only if
+    /// it succeeds; an error is logged and moves the instance to the error
+    /// state). Then stepping (co-simulation) or Event Mode (Model Exchange).
     pub fn exit_initialization_mode(&mut self) -> CallResult {
         let f = self.names.exit_initialization_mode;
         self.begin(Function::ExitInitializationMode, f)?;
@@ -277,6 +307,8 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// fmi2Terminate / fmi3Terminate: the instance is Terminated; values can
+    /// still be read.
     pub fn terminate(&mut self) -> CallResult {
         self.begin(Function::Terminate, self.names.terminate)?;
         self.state = MachineState::Terminated;
@@ -284,6 +316,8 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// fmi2Reset / fmi3Reset: back to a freshly instantiated model (defaults, time
+    /// 0, no experiment), as if instantiated again.
     pub fn reset(&mut self) -> CallResult {
         self.begin(Function::Reset, self.names.reset)?;
         self.model = M::default();
@@ -313,6 +347,13 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// fmi2DoStep / fmi3DoStep: advance from the communication point `t` (s; it
+    /// must be the instance's time) by `h` (s; positive and finite, not past the
+    /// stop time) with the inputs held, by the model's own step or the layer's
+    /// integrator ([`FmuModel::CO_SIMULATION`]). Refused arguments or a model
+    /// error are logged and returned as `Error` (the model left as before the
+    /// step); a model that asks to stop ends the step early with `Discard`,
+    /// the instance's time then where it stopped.
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         let f = self.names.do_step;
@@ -490,6 +531,9 @@ impl<M: FmuModel> Instance<M> {
         })
     }
 
+    /// fmi2GetBoolean / fmi3GetBoolean: the Boolean values of `vrs` into `out`
+    /// (same length), with the outputs brought up to date first; an unknown
+    /// reference or one of another type is an error naming it.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
         self.get_values(self.names.get_boolean, "Boolean", vrs, out, |a| match a {
             Access::Boolean { get, .. } => Some(*get),
@@ -647,6 +691,10 @@ impl<M: FmuModel> Instance<M> {
         )
     }
 
+    /// fmi2SetInteger / fmi3SetInt32: set the Integer and Enumeration variables
+    /// `vrs` to `values`; each must be settable in the current state and within
+    /// its range (an Enumeration: one of its items). A refused value is logged
+    /// with the value kept, and the call returns `Error`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
         self.set_values(
             self.names.set_integer,
@@ -667,6 +715,8 @@ impl<M: FmuModel> Instance<M> {
         )
     }
 
+    /// fmi2SetBoolean / fmi3SetBoolean: set the Boolean variables `vrs` to
+    /// `values`; each must be settable in the current state.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
         self.set_values(
             self.names.set_boolean,

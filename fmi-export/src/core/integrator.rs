@@ -34,6 +34,8 @@ pub struct SolverState {
 }
 
 impl SolverState {
+    /// The state before the first step: no solver steps, indicators zero
+    /// (`M::EVENT_INDICATORS` of them).
     pub fn new<M: FmuModel>() -> Self {
         SolverState { previous_indicators: vec![0.0; M::EVENT_INDICATORS], ..Default::default() }
     }
@@ -55,6 +57,7 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Scratch vectors sized for `M`'s continuous states and event indicators.
     pub fn new<M: FmuModel>() -> Self {
         let n = M::CONTINUOUS_STATES;
         Workspace {

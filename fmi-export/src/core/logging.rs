@@ -28,6 +28,9 @@ fn category_for(status: Status) -> &'static str {
 /// The master's logger callback, as a front-end wraps it: one message of an
 /// instance, with its status and category, as C strings.
 pub trait LogSink: Send {
+    /// Deliver one message of the instance `instance_name` to the master,
+    /// with its status and its category (`logEvents`, `logStatusWarning`,
+    /// `logStatusDiscard`, `logStatusError`, `logStatusFatal`).
     fn emit(&self, instance_name: &CStr, status: Status, category: &CStr, message: &CStr);
 }
 

@@ -20,8 +20,12 @@ impl std::error::Error for ModelError {}
 /// A named set of parameter values shipped with the FMU (as JSON in
 /// `resources/parameter-sets/NAME.json`, loadable as fmpy `start_values`).
 pub struct ParameterSet {
+    /// The file name without `.json` (`resources/parameter-sets/NAME.json`).
     pub name: &'static str,
+    /// One line on what the set is for, shown in documentation/index.html.
     pub description: &'static str,
+    /// (variable name, value) pairs; each is checked against the table (known,
+    /// settable, of the variable's type, in range) when the FMU is packed.
     pub values: Vec<(&'static str, ParameterValue)>,
 }
 
@@ -29,8 +33,11 @@ pub struct ParameterSet {
 /// number (Real), integer (Integer, Enumeration) or true/false (Boolean).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParameterValue {
+    /// For a Real variable.
     Real(f64),
+    /// For an Integer or Enumeration variable.
     Integer(i32),
+    /// For a Boolean variable.
     Boolean(bool),
 }
 
@@ -54,8 +61,12 @@ impl From<bool> for ParameterValue {
 
 /// The default experiment a tool proposes.
 pub struct Experiment {
+    /// `DefaultExperiment/@startTime`, in seconds.
     pub start_time: f64,
+    /// `DefaultExperiment/@stopTime`, in seconds.
     pub stop_time: f64,
+    /// `DefaultExperiment/@stepSize`: the communication step a tool proposes, in
+    /// seconds.
     pub step_size: f64,
 }
 
@@ -68,12 +79,18 @@ pub enum CoSimulation {
     /// part) with forward Euler at a fixed solver step on the grid
     /// start + n step, and handles state and time events after each solver
     /// step, as the Reference FMUs' `cosimulation.c` does.
-    Euler { step: f64 },
+    Euler {
+        /// The solver step, in seconds.
+        step: f64,
+    },
     /// The layer integrates the continuous states with classical RK4 in the
     /// fewest equal substeps of at most `max_step` covering each
     /// communication step (no events), so results hardly depend on the
     /// master's step.
-    Rk4 { max_step: f64 },
+    Rk4 {
+        /// The largest RK4 substep, in seconds.
+        max_step: f64,
+    },
 }
 
 /// What a step left of the outputs ([`FmuModel::do_step_deferring_outputs`]).
@@ -111,7 +128,10 @@ pub struct EventUpdate {
 pub trait FmuModel: Default + Clone + Send + 'static {
     /// modelIdentifier: the name of the shared library and of the .fmu.
     const MODEL_IDENTIFIER: &'static str;
+    /// modelName: the model's name as tools show it.
     const MODEL_NAME: &'static str;
+    /// The description attribute of modelDescription.xml: one sentence on
+    /// what the model is.
     const DESCRIPTION: &'static str;
     /// An HTML fragment for documentation/index.html (model equations, caveats).
     const DOCUMENTATION_HTML: &'static str = "";
@@ -123,10 +143,14 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// `fmi_export::model_info!(Type);`.
     fn info() -> &'static crate::ModelInfo<Self>;
 
+    /// The default experiment written into modelDescription.xml (the default:
+    /// 0 to 10 s in steps of 0.01 s).
     fn default_experiment() -> Experiment {
         Experiment { start_time: 0.0, stop_time: 10.0, step_size: 0.01 }
     }
 
+    /// Named parameter sets packed into the FMU under
+    /// `resources/parameter-sets/` (the default: none).
     fn parameter_sets() -> Vec<ParameterSet> {
         Vec::new()
     }

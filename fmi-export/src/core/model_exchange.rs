@@ -18,6 +18,8 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// fmi2SetTime / fmi3SetTime: the time `t` (s, finite) at which the next
+    /// calls evaluate the model; the outputs become stale.
     pub fn set_time(&mut self, t: f64) -> CallResult {
         let f = self.names.set_time;
         self.begin(Function::SetTime, f)?;
@@ -30,6 +32,9 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// fmi2SetContinuousStates / fmi3SetContinuousStates: `x` must have the
+    /// model's number of states, all finite; a refused call keeps the previous
+    /// states.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> CallResult {
         let f = self.names.set_continuous_states;
         self.begin(Function::SetContinuousStates, f)?;
@@ -43,6 +48,8 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// fmi2GetContinuousStates / fmi3GetContinuousStates: the states into `x`
+    /// (the model's number of states long).
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> CallResult {
         let f = self.names.get_continuous_states;
         self.begin(Function::GetContinuousStates, f)?;
@@ -51,6 +58,8 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// The nominal magnitudes of the states into `x` (the model's number of
+    /// states long), for the master's error control.
     pub fn get_nominals_of_continuous_states(&mut self, x: &mut [f64]) -> CallResult {
         let f = self.names.get_nominals_of_continuous_states;
         self.begin(Function::GetNominalsOfContinuousStates, f)?;
@@ -59,6 +68,10 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// fmi2GetDerivatives / fmi3GetContinuousStateDerivatives: the state
+    /// derivatives (per second) at the current time, states and inputs into `dx`;
+    /// a model error (equations undefined there) is logged with the time and
+    /// returned as `Error`.
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> CallResult {
         let f = self.names.get_derivatives;
         self.begin(Function::GetDerivatives, f)?;
@@ -73,6 +86,9 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// fmi2GetEventIndicators / fmi3GetEventIndicators: the event indicators
+    /// into `z` (the model's number of indicators long); a state event is where
+    /// one changes sign.
     pub fn get_event_indicators(&mut self, z: &mut [f64]) -> CallResult {
         let f = self.names.get_event_indicators;
         self.begin(Function::GetEventIndicators, f)?;
@@ -82,6 +98,7 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// Enter Event Mode, where `new_discrete_states` runs the event iteration.
     pub fn enter_event_mode(&mut self) -> CallResult {
         self.begin(Function::EnterEventMode, self.names.enter_event_mode)?;
         self.state = MachineState::EventMode;
@@ -105,6 +122,7 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// Enter Continuous-Time Mode, where the master integrates the states.
     pub fn enter_continuous_time_mode(&mut self) -> CallResult {
         self.begin(Function::EnterContinuousTimeMode, self.names.enter_continuous_time_mode)?;
         self.state = MachineState::ContinuousTimeMode;

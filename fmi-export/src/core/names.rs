@@ -9,29 +9,51 @@ use crate::core::state_machine::MachineState;
 /// The names of the calls the core implements and checks, one field each.
 #[derive(Debug)]
 pub struct Names {
+    /// `fmi2SetDebugLogging` / `fmi3SetDebugLogging`: switches debug logging and its categories.
     pub set_debug_logging: &'static str,
     /// The call that carries the experiment (start, stop, tolerance).
     pub setup_experiment: &'static str,
+    /// `fmi2EnterInitializationMode` / `fmi3EnterInitializationMode`: starts Initialization Mode.
     pub enter_initialization_mode: &'static str,
+    /// `fmi2ExitInitializationMode` / `fmi3ExitInitializationMode`: ends Initialization Mode.
     pub exit_initialization_mode: &'static str,
+    /// `fmi2Terminate` / `fmi3Terminate`: ends the simulation.
     pub terminate: &'static str,
+    /// `fmi2Reset` / `fmi3Reset`: returns to the instantiated state.
     pub reset: &'static str,
+    /// `fmi2DoStep` / `fmi3DoStep`: a co-simulation step.
     pub do_step: &'static str,
+    /// `fmi2GetReal` / `fmi3GetFloat64`: reads Real (FMI 3.0: Float64) values.
     pub get_real: &'static str,
+    /// `fmi2GetInteger` / `fmi3GetInt32`: reads Integer (FMI 3.0: Int32) values.
     pub get_integer: &'static str,
+    /// `fmi2GetBoolean` / `fmi3GetBoolean`: reads Boolean values.
     pub get_boolean: &'static str,
+    /// `fmi2SetReal` / `fmi3SetFloat64`: writes Real (FMI 3.0: Float64) values.
     pub set_real: &'static str,
+    /// `fmi2SetInteger` / `fmi3SetInt32`: writes Integer (FMI 3.0: Int32) values.
     pub set_integer: &'static str,
+    /// `fmi2SetBoolean` / `fmi3SetBoolean`: writes Boolean values.
     pub set_boolean: &'static str,
+    /// `fmi2SetTime` / `fmi3SetTime`: Model Exchange: sets the time.
     pub set_time: &'static str,
+    /// `fmi2SetContinuousStates` / `fmi3SetContinuousStates`: Model Exchange: sets the states.
     pub set_continuous_states: &'static str,
+    /// `fmi2GetContinuousStates` / `fmi3GetContinuousStates`: Model Exchange: reads the states.
     pub get_continuous_states: &'static str,
+    /// `fmi2GetNominalsOfContinuousStates` / `fmi3GetNominalsOfContinuousStates`: Model Exchange: reads the states' nominal values.
     pub get_nominals_of_continuous_states: &'static str,
+    /// `fmi2GetDerivatives` / `fmi3GetContinuousStateDerivatives`: Model Exchange: reads the state derivatives.
     pub get_derivatives: &'static str,
+    /// `fmi2GetEventIndicators` / `fmi3GetEventIndicators`: Model Exchange: reads the event indicators.
     pub get_event_indicators: &'static str,
+    /// `fmi2EnterEventMode` / `fmi3EnterEventMode`: Model Exchange: enters Event Mode.
     pub enter_event_mode: &'static str,
+    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`: Model Exchange: one event iteration.
     pub new_discrete_states: &'static str,
+    /// `fmi2EnterContinuousTimeMode` / `fmi3EnterContinuousTimeMode`: Model Exchange: enters Continuous-Time Mode.
     pub enter_continuous_time_mode: &'static str,
+    /// `fmi2CompletedIntegratorStep` / `fmi3CompletedIntegratorStep`: Model Exchange: the end of an integrator step.
     pub completed_integrator_step: &'static str,
     /// The name of an FMU-state argument (`FMUstate`, `FMUState`).
     pub fmu_state: &'static str,

@@ -33,9 +33,11 @@ pub const SERIAL_MAGIC: &[u8; 8] = b"FMI2STAT";
 /// (2: the settable variables tagged by value reference, from the table.)
 pub const SERIAL_FORMAT: u32 = 2;
 
-/// Type tags of the saved settable values.
+/// The tag of a saved Real value (each saved settable value carries its type tag).
 pub const TAG_REAL: u8 = b'R';
+/// The tag of a saved Integer or Enumeration value.
 pub const TAG_INTEGER: u8 = b'I';
+/// The tag of a saved Boolean value.
 pub const TAG_BOOLEAN: u8 = b'B';
 
 /// The variables a serialized state carries: every one with a setter, in
@@ -198,6 +200,11 @@ pub fn load_model<M: FmuModel>(template: &M, input: &mut StateReader) -> Result<
     Ok(model)
 }
 
+/// An FMU state in memory (fmi2GetFMUstate / fmi3GetFMUState): a copy of
+/// everything an instance needs to continue from where it was (its place in
+/// the call sequence, the model, the time and experiment, the integrator's
+/// state), with a magic number and the model's tag first so that a pointer
+/// from the master is checked before it is used.
 #[repr(C)]
 #[derive(Clone)]
 pub struct Snapshot<M: FmuModel> {
@@ -213,6 +220,7 @@ pub struct Snapshot<M: FmuModel> {
 }
 
 impl<M: FmuModel> Snapshot<M> {
+    /// A copy of `instance`'s current state.
     pub fn of(instance: &Instance<M>) -> Self {
         Snapshot {
             magic: SNAPSHOT_MAGIC,
@@ -227,6 +235,9 @@ impl<M: FmuModel> Snapshot<M> {
         }
     }
 
+    /// Puts the instance back into the saved state (fmi2SetFMUstate): the model,
+    /// time, experiment, call-sequence state and integrator as they were; the
+    /// outputs count as current.
     pub fn restore_into(&self, instance: &mut Instance<M>) {
         instance.state = self.state;
         instance.model = self.model.clone();

@@ -8,13 +8,26 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u16)]
 pub enum MachineState {
+    /// Created by fmi2Instantiate, before initialization: parameters and
+    /// start values may be set.
     Instantiated = 1 << 0,
+    /// Between enter and exit of Initialization Mode: the initial unknowns
+    /// are computed from what is set.
     InitializationMode = 1 << 1,
+    /// Co-simulation: the last step completed; the next may be taken (FMI 3.0:
+    /// Step Mode).
     StepComplete = 1 << 2,
+    /// Co-simulation: a step ended early (fmi2Discard, the model asked to stop):
+    /// values can be read, no further step (FMI 3.0: Step Discarded).
     StepFailed = 1 << 3,
+    /// Co-simulation: a step was cancelled (not reached: steps are synchronous).
     StepCanceled = 1 << 4,
+    /// After fmi2Terminate: values can still be read, then freed or reset.
     Terminated = 1 << 5,
+    /// After a call returned fmi2Error: values can be read; only reset or free
+    /// recover.
     Error = 1 << 6,
+    /// After fmi2Fatal: only fmi2FreeInstance is allowed.
     Fatal = 1 << 7,
     /// Model Exchange: discrete states are updated (events, after initialization).
     EventMode = 1 << 8,
@@ -39,6 +52,7 @@ const ALL_STATES: [MachineState; 10] = {
 };
 
 impl MachineState {
+    /// The state as a one-bit mask, to test against [`Function::allowed_states`].
     #[inline]
     pub const fn bit(self) -> u16 {
         self as u16
@@ -65,6 +79,8 @@ impl MachineState {
         self.bit().trailing_zeros() as u8
     }
 
+    /// The state with serialized number `code` ([`MachineState::code`]); `None`
+    /// for a number no state has (a corrupt serialized state).
     pub fn from_code(code: u8) -> Option<Self> {
         ALL_STATES.into_iter().find(|s| s.code() == code)
     }
@@ -95,13 +111,21 @@ const READABLE: u16 = INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMI
 /// which it may be called.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Function {
+    /// fmi2SetDebugLogging.
     SetDebugLogging,
+    /// fmi2FreeInstance.
     FreeInstance,
+    /// fmi2SetupExperiment.
     SetupExperiment,
+    /// fmi2EnterInitializationMode.
     EnterInitializationMode,
+    /// fmi2ExitInitializationMode.
     ExitInitializationMode,
+    /// fmi2Terminate.
     Terminate,
+    /// fmi2Reset.
     Reset,
+    /// fmi2GetReal, fmi2GetInteger, fmi2GetBoolean, fmi2GetString.
     GetValues,
     /// fmi2SetReal.
     SetValues,
@@ -109,28 +133,48 @@ pub enum Function {
     /// not in Continuous-Time Mode (FMI 2.0.4 section 3.2.3: those rows have
     /// no "x" there; only continuous inputs change between events).
     SetDiscreteValues,
+    /// fmi2GetFMUstate, fmi2SetFMUstate and the serialization calls.
     FmuState,
+    /// fmi2FreeFMUstate.
     FreeFmuState,
+    /// fmi2GetDirectionalDerivative.
     GetDirectionalDerivative,
+    /// fmi2SetRealInputDerivatives.
     SetRealInputDerivatives,
+    /// fmi2GetRealOutputDerivatives.
     GetRealOutputDerivatives,
+    /// fmi2DoStep.
     DoStep,
+    /// fmi2CancelStep.
     CancelStep,
+    /// fmi2GetStatus and its typed variants.
     GetStatus,
     // Model Exchange
+    /// fmi2EnterEventMode.
     EnterEventMode,
+    /// fmi2NewDiscreteStates.
     NewDiscreteStates,
+    /// fmi2EnterContinuousTimeMode.
     EnterContinuousTimeMode,
+    /// fmi2CompletedIntegratorStep.
     CompletedIntegratorStep,
+    /// fmi2SetTime.
     SetTime,
+    /// fmi2SetContinuousStates.
     SetContinuousStates,
+    /// fmi2GetEventIndicators.
     GetEventIndicators,
+    /// fmi2GetContinuousStates.
     GetContinuousStates,
+    /// fmi2GetDerivatives.
     GetDerivatives,
+    /// fmi2GetNominalsOfContinuousStates.
     GetNominalsOfContinuousStates,
 }
 
 impl Function {
+    /// The states in which the function may be called, as a mask of
+    /// [`MachineState::bit`]s (FMI 2.0 sections 4.2.4 and 3.2.3).
     #[inline]
     pub const fn allowed_states(self) -> u16 {
         use Function::*;
@@ -190,6 +234,7 @@ impl Function {
         matches!(self, DoStep | CancelStep | GetStatus | SetRealInputDerivatives | GetRealOutputDerivatives)
     }
 
+    /// Whether the function may be called in `state`.
     #[inline]
     pub const fn allows(self, state: MachineState) -> bool {
         self.allowed_states() & state.bit() != 0

@@ -8,11 +8,20 @@ use std::os::raw::c_int;
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
+    /// The call succeeded.
     Ok = 0,
+    /// The call succeeded, but something is doubtful (logged).
     Warning = 1,
+    /// The call failed without harm (e.g. a step ended early because the model
+    /// asked to stop); the instance goes on.
     Discard = 2,
+    /// The call failed; the instance can only be reset or freed, its values
+    /// still read.
     Error = 3,
+    /// The instance is unusable; only freeing it is allowed.
     Fatal = 4,
+    /// FMI 2.0 only: an asynchronous step is still running (never: steps are
+    /// synchronous).
     Pending = 5,
 }
 

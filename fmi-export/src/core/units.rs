@@ -3,11 +3,17 @@
 
 /// A unit: name, exponents of (kg, m, s, rad), and display units (name, factor).
 pub struct UnitSpec {
+    /// The unit's name as models write it (`"rad/s"`) and the XML's `Unit/@name`.
     pub name: &'static str,
+    /// Exponent of kilogram in the unit.
     pub kg: i32,
+    /// Exponent of metre.
     pub m: i32,
+    /// Exponent of second.
     pub s: i32,
+    /// Exponent of radian (kept apart from 1, as FMI's `BaseUnit/@rad` does).
     pub rad: i32,
+    /// Display units: (name, factor) with display value = factor x value.
     pub display: &'static [(&'static str, f64)],
 }
 
@@ -30,6 +36,8 @@ pub const CATALOGUE: &[UnitSpec] = &[
     UnitSpec { name: "rad/s2", kg: 0, m: 0, s: -2, rad: 1, display: &[("deg/s2", DEG_PER_RAD)] },
 ];
 
+/// The catalogue entry named `name`; `None` for a unit the catalogue lacks
+/// (the table check reports it).
 pub fn lookup(name: &str) -> Option<&'static UnitSpec> {
     CATALOGUE.iter().find(|u| u.name == name)
 }

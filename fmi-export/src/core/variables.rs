@@ -4,31 +4,48 @@
 /// What a variable is to the outside (the standards' `causality`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Causality {
+    /// A value the master sets before or, if tunable, during the simulation.
     Parameter,
+    /// A parameter computed from other parameters in Initialization Mode.
     CalculatedParameter,
+    /// A value the master sets from outside (another FMU's output).
     Input,
+    /// A value the master reads and may pass to other FMUs.
     Output,
     #[default]
+    /// An internal value, visible for plotting only (e.g. a state that is no
+    /// output).
     Local,
+    /// The independent variable: time, in seconds.
     Independent,
 }
 
 /// When a variable's value may change (the standards' `variability`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Variability {
+    /// Never changes.
     Constant,
+    /// Set before initialization ends, then constant.
     Fixed,
+    /// Constant between events; the master may change it in Event Mode or
+    /// between co-simulation steps.
     Tunable,
+    /// Changes only at events (or communication points).
     Discrete,
     #[default]
+    /// May change at any time (Real only).
     Continuous,
 }
 
 /// How a variable's start value is meant (the standards' `initial`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Initial {
+    /// The start value is the initial value.
     Exact,
+    /// The start value is a guess the FMU's initialization may change.
     Approx,
+    /// Computed during initialization from other variables (no start value is
+    /// written).
     Calculated,
 }
 
@@ -38,22 +55,50 @@ pub const SMALLEST_POSITIVE: f64 = 5e-324;
 
 /// How a variable's value is read from and written to the model.
 pub enum Access<M> {
-    Real { get: fn(&M) -> f64, set: Option<fn(&mut M, f64)> },
-    Integer { get: fn(&M) -> i32, set: Option<fn(&mut M, i32)> },
-    Boolean { get: fn(&M) -> bool, set: Option<fn(&mut M, bool)> },
+    /// A Real (FMI 3.0: Float64) value.
+    Real {
+        /// Reads the value from the model.
+        get: fn(&M) -> f64,
+        /// Writes a value the layer has checked (finite, within min and max) and settable in the instance's state;
+        /// `None` for a variable the master cannot set.
+        set: Option<fn(&mut M, f64)>,
+    },
+    /// An Integer (FMI 3.0: Int32) or Enumeration (FMI 3.0: Int64) value.
+    Integer {
+        /// Reads the value from the model.
+        get: fn(&M) -> i32,
+        /// Writes a value the layer has checked (within min and max, an Enumeration's one of its items) and settable in the instance's state;
+        /// `None` for a variable the master cannot set.
+        set: Option<fn(&mut M, i32)>,
+    },
+    /// A Boolean value.
+    Boolean {
+        /// Reads the value from the model.
+        get: fn(&M) -> bool,
+        /// Writes a value the layer has settable in the instance's state;
+        /// `None` for a variable the master cannot set.
+        set: Option<fn(&mut M, bool)>,
+    },
 }
 
 /// The FMI base type of a variable, for messages and for the XML element name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BaseType {
+    /// fmi2Real / fmi3Float64.
     Real,
+    /// fmi2Integer / fmi3Int32.
     Integer,
+    /// fmi2Boolean / fmi3Boolean.
     Boolean,
+    /// fmi2String (no model of the layer declares one; the calls answer that
+    /// the reference is unknown).
     String,
+    /// An Integer with a declared enumeration type (FMI 3.0: Int64).
     Enumeration,
 }
 
 impl BaseType {
+    /// The FMI 2.0 element name (`Real`, `Integer`, ...).
     pub fn name(self) -> &'static str {
         match self {
             BaseType::Real => "Real",
@@ -72,19 +117,26 @@ impl BaseType {
 pub struct EnumerationType {
     /// The SimpleType's name, the variables' `declaredType`.
     pub name: &'static str,
+    /// The SimpleType's description, shown by tools.
     pub description: &'static str,
+    /// The items, each with its value; a variable of the type takes no other
+    /// value.
     pub items: &'static [EnumerationItem],
 }
 
 /// One `<Item>` of an enumeration type.
 #[derive(Debug, PartialEq, Eq)]
 pub struct EnumerationItem {
+    /// The item's name (`<Item name>`), unique within its type.
     pub name: &'static str,
+    /// The value fmi2Get/SetInteger (fmi3Get/SetInt64) passes for it.
     pub value: i32,
+    /// What the item means.
     pub description: &'static str,
 }
 
 impl EnumerationType {
+    /// The item whose value is `value`, if any.
     pub fn item(&self, value: i32) -> Option<&'static EnumerationItem> {
         self.items.iter().find(|i| i.value == value)
     }
@@ -99,17 +151,29 @@ impl EnumerationType {
 /// One ScalarVariable. The start value written to the XML is read from
 /// `M::default()` through `access`, so it cannot drift from the code.
 pub struct Variable<M> {
+    /// The variable's name as tools show it (`x`, `der(x)`, `cascade.k_p`):
+    /// unique in the table.
     pub name: &'static str,
+    /// Its value reference, unique in the table: how the C API names it.
     pub value_reference: u32,
+    /// One line on what the variable is, with its symbol or equation.
     pub description: &'static str,
+    /// What the variable is to the outside: parameter, input, output, ...
     pub causality: Causality,
+    /// When its value may change.
     pub variability: Variability,
     /// `None` writes no `initial` attribute (the standard's default applies).
     pub initial: Option<Initial>,
     /// A unit name from [`crate::core::units::CATALOGUE`] (Real only).
     pub unit: Option<&'static str>,
+    /// The unit tools show the value in by default (e.g. `deg` for a `rad`
+    /// variable); one of the unit's display units.
     pub display_unit: Option<&'static str>,
+    /// The smallest admissible value (`@min`), in the variable's unit; sets
+    /// below it are refused.
     pub min: Option<f64>,
+    /// The largest admissible value (`@max`), in the variable's unit; sets above
+    /// it are refused.
     pub max: Option<f64>,
     /// For outputs: the inputs (by name) this output depends on directly at
     /// communication points (ModelStructure/Outputs). `Some(&[])` declares no
@@ -129,10 +193,13 @@ pub struct Variable<M> {
     /// The table's derivatives are in the order of the model's
     /// `continuous_states`.
     pub derivative_of: Option<&'static str>,
+    /// How the layer reads the value from and writes it to the model.
     pub access: Access<M>,
 }
 
 impl<M> Variable<M> {
+    /// The variable's FMI type: Enumeration if it has an enumeration type, else
+    /// that of its accessors.
     pub fn base_type(&self) -> BaseType {
         if self.enumeration.is_some() {
             return BaseType::Enumeration;
@@ -206,7 +273,10 @@ impl<M> Variable<M> {
 /// The phases that decide which variables fmi2SetXXX may write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SetPhase {
+    /// Instantiated: before Initialization Mode, where start values and
+    /// parameters are set.
     BeforeInitialization,
+    /// In Initialization Mode.
     Initialization,
     /// Co-simulation between steps; Model Exchange in Event Mode.
     Stepping,
@@ -215,10 +285,11 @@ pub enum SetPhase {
 }
 
 impl SetPhase {
+    /// Every phase, in the order of their numbers.
     pub const ALL: [SetPhase; 4] =
         [SetPhase::BeforeInitialization, SetPhase::Initialization, SetPhase::Stepping, SetPhase::ContinuousTime];
 
-    /// The phase's bit in [`crate::core::info::RealSetter::phases`].
+    /// The phase as a one-bit mask.
     #[inline]
     pub const fn bit(self) -> u8 {
         1 << self as u8
@@ -238,10 +309,14 @@ impl<M> Default for Table<M> {
 }
 
 impl<M> Table<M> {
+    /// The table's variables, in the order they were declared (the order of
+    /// ModelVariables, and of the states' derivatives).
     pub fn into_vec(self) -> Vec<Variable<M>> {
         self.vars
     }
 
+    /// Appends a variable given in full, returning it to refine (e.g.
+    /// `.initially(..)`); the row helpers build theirs with it.
     pub fn push(&mut self, v: Variable<M>) -> &mut Variable<M> {
         self.vars.push(v);
         self.vars.last_mut().unwrap()

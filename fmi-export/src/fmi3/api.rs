@@ -257,8 +257,11 @@ macro_rules! __fmi3_expand {
 /// One function of the list, its types as written there (Rust tokens).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CFunction {
+    /// The C name, e.g. `fmi3DoStep`.
     pub name: &'static str,
+    /// Each parameter's type, in order, as the list spells it (e.g. `fmi3Float64`).
     pub parameters: &'static [&'static str],
+    /// The return type, e.g. `fmi3Status`.
     pub returns: &'static str,
 }
 

@@ -33,6 +33,8 @@ pub struct Extras {
     pub indicators: Vec<u32>,
 }
 
+/// The variables the FMI 3.0 description adds to the table `vars`: `time` and
+/// the event indicators' value references, numbered as [`Extras`] says.
 pub fn extras<M: FmuModel>(vars: &[Variable<M>]) -> Extras {
     let mut next = vars.iter().map(|v| v.value_reference + 1).max().unwrap_or(0);
     let time = if vars.iter().any(|v| v.causality == Causality::Independent) {

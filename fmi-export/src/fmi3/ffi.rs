@@ -23,9 +23,13 @@ use std::ptr;
 pub const INSTANCE3_MAGIC: u64 = 0x4655_4d49_4e53_5433; // "FUMINST3"
 
 #[repr(C)]
+/// An FMI 3.0 instance: the version-neutral [`Instance`] behind its own magic
+/// number and the model's tag, so a pointer from the master (or an FMI 2.0
+/// instance passed by mistake) is recognised before it is used.
 pub struct Instance3<M: FmuModel> {
     magic: u64,
     tag: u64,
+    /// The core instance every call forwards to.
     pub inner: Instance<M>,
 }
 
@@ -82,8 +86,14 @@ pub unsafe fn get_version<M: FmuModel>() -> *const fmi3Char {
 /// The interface-specific arguments of fmi3InstantiateCoSimulation.
 #[derive(Debug, Clone, Copy)]
 pub struct CoSimulationOptions {
+    /// `eventModeUsed`: must be false (the description says hasEventMode="false":
+    /// events are handled inside fmi3DoStep).
     pub event_mode_used: bool,
+    /// `earlyReturnAllowed`: accepted and unused (steps never return early on
+    /// their own).
     pub early_return_allowed: bool,
+    /// `nRequiredIntermediateVariables`: must be 0 (providesIntermediateUpdate is
+    /// false).
     pub n_required_intermediate_variables: usize,
 }
 
@@ -330,10 +340,13 @@ pub unsafe fn reset<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
 /// The FMI 3.0 types the table's variables have.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Type3 {
+    /// Float64 (FMI 2.0: Real).
     Float64,
+    /// Int32 (FMI 2.0: Integer).
     Int32,
     /// An Enumeration: read and written with fmi3Get/SetInt64 in FMI 3.0.
     Int64,
+    /// Boolean.
     Boolean,
 }
 
