@@ -52,7 +52,7 @@ fn logger() -> fmi2CallbackLogger {
 
 impl Library {
     /// Load from an unpacked FMU directory (modelDescription.xml + binaries/):
-    /// its binaries/linux64/<modelIdentifier>.so, or `library` instead (another
+    /// its `binaries/linux64/<modelIdentifier>.so`, or `library` instead (another
     /// build of the same model, e.g. the host-toolchain one, to compare).
     pub fn load(fmu_dir: &Path, library: Option<&Path>) -> Result<Library, String> {
         let md = fmu_dir.join("modelDescription.xml");

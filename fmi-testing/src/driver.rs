@@ -298,7 +298,7 @@ enum StepArgs {
 
 /// Run the operations decoded from `ops` on a fresh instance, free
 /// everything, and check that nothing leaked (exactly, with
-/// [`CountingAlloc`] installed). `Err` describes the first wrong status with
+/// [`CountingAlloc`](crate::memory::CountingAlloc) installed). `Err` describes the first wrong status with
 /// the trace of calls before it.
 pub fn run_sequence(api: &Fmi2Api, p: &Profile, mix: Mix, ops: &[OpWords]) -> Result<Coverage, String> {
     leak_checked("the sequence", || {

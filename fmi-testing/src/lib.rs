@@ -8,7 +8,7 @@
 //! the coverage of a run ([`coverage`]), the serialized state ([`serial`]).
 //! On it, one driver per interface, each checked against its standard's
 //! state tables written as independent data: FMI 2.0 co-simulation
-//! ([`driver`]) and Model Exchange ([`me_driver`]) against [`reference`],
+//! ([`driver`]) and Model Exchange ([`me_driver`]) against [`reference`](mod@reference),
 //! FMI 3.0 co-simulation and Model Exchange ([`fmi3_driver`]) against
 //! [`fmi3_reference`]. [`harness`] has the straight-line FMI 2.0 tests
 //! (sweeps, threads, memory); [`dependencies`] checks declared ModelStructure

@@ -276,7 +276,7 @@ pub fn evaluate_with_norms_into(
 
 /// Time derivatives of the adaptive state, eqs. (16)-(19) as corrected.
 /// dW_ih of (17) is rank one plus the leakage, and is kept in that form:
-/// dW_ih(j, i) = w_ih_row[j] w_ih_column[i] - w_ih_leak W_ih(j, i).
+/// `dW_ih(j, i) = w_ih_row[j] w_ih_column[i] - w_ih_leak W_ih(j, i)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rates {
     pub w_ih_row: DVector<f64>,

@@ -1,5 +1,5 @@
 //! The 23 coefficients of eq. (1), derived from a physical description of a
-//! 6.6 m torpedo-shaped vehicle (spec section 1: the paper's reference [14],
+//! 6.6 m torpedo-shaped vehicle (spec section 1: the paper's reference \[14\],
 //! where its k's come from, is not available).
 
 /// The coefficients k_i of eq. (1), named as in the paper.

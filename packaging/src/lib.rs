@@ -13,8 +13,8 @@ pub const FMU_CRATES: &[&str] =
     &["fmu-plant", "fmu-controller", "fmu-sensors", "dahlquist", "vanderpol", "bouncing-ball", "stair"];
 
 /// The FMI 2.0 platform folder and shared-library name for the build host
-/// (standard section 2.4: binaries/linux64/<id>.so, win64/<id>.dll,
-/// darwin64/<id>.dylib).
+/// (standard section 2.4: `binaries/linux64/<id>.so`, `win64/<id>.dll`,
+/// `darwin64/<id>.dylib`).
 pub fn platform() -> (&'static str, &'static str, &'static str, &'static str) {
     // (folder, built library prefix, extension, FMU binary extension)
     if cfg!(target_os = "windows") {

@@ -2,7 +2,7 @@
 //!
 //! `fmi-harness --fmu-dir DIR [--library SO] --h 0.01 --steps N [--mode time|count|memory]
 //! [--set NAME=VALUE ...]`
-//! - DIR: an unpacked FMU (modelDescription.xml, binaries/linux64/<id>.so);
+//! - DIR: an unpacked FMU (modelDescription.xml, `binaries/linux64/<id>.so`);
 //!   `--library` loads another build of the same model instead of its binary
 //! - `--set`: parameters set (fmi2SetReal/Integer/Boolean) before initialization
 //! - time: median ns per fmi2DoStep + fmi2GetReal(outputs)

@@ -616,7 +616,7 @@ impl<M: FmuModel> Instance<M> {
     /// fmi2SetReal. Fast path: every reference a settable Real and every
     /// value acceptable (what masters send each step): check them all, then
     /// write them all, without allocating; the setters of the references of
-    /// the call before are at hand ([`RecentSet`]). Otherwise (or if a value
+    /// the call before are at hand (`RecentSet`). Otherwise (or if a value
     /// is not acceptable) the general path, which also says what is wrong.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {

@@ -25,7 +25,8 @@ const SHARED: StaleBits = 1 << 63;
 
 /// Per value reference: the bits a read waits for, and the bits a set marks.
 pub struct Dependents {
-    /// `reads[vr]`: the bit of `vr` (or [`SHARED`]).
+    /// `reads[vr]`: the bit of `vr` (the first 63 variables with declared
+    /// dependencies have one each; the others share the top bit).
     pub reads: Vec<StaleBits>,
     /// `sets[vr]`: what a set of `vr` makes stale while stepping.
     pub sets: Vec<StaleBits>,

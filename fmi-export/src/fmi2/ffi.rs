@@ -275,7 +275,7 @@ unsafe fn set_values<M: FmuModel, T>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn get_real<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -286,7 +286,7 @@ pub unsafe fn get_real<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn get_integer<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -297,7 +297,7 @@ pub unsafe fn get_integer<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn get_boolean<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -317,7 +317,7 @@ pub unsafe fn get_boolean<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn get_string<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -332,7 +332,7 @@ pub unsafe fn get_string<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn set_real<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -343,7 +343,7 @@ pub unsafe fn set_real<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn set_integer<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -354,7 +354,7 @@ pub unsafe fn set_integer<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn set_boolean<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -370,7 +370,7 @@ pub unsafe fn set_boolean<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` and `value` must point to `n` elements when `n > 0`.
 pub unsafe fn set_string<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -393,7 +393,7 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
 }
 
 /// # Safety
-/// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`].
+/// `c` as for [`free_instance`]; `state` NULL or an FMU state of this FMU, not yet freed.
 pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2SetFMUstate";
     unsafe { with_instance::<M>(c, F, |inst| fmu_state::set(inst, F, state)) }
@@ -408,7 +408,7 @@ pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUs
 }
 
 /// # Safety
-/// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`]; `size` NULL
+/// `c` as for [`free_instance`]; `state` NULL or an FMU state of this FMU, not yet freed; `size` NULL
 /// or writable.
 pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     c: fmi2Component,
@@ -420,7 +420,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
 }
 
 /// # Safety
-/// `c` as for [`free_instance`]; `state` as for [`snapshot_ref`]; `bytes`
+/// `c` as for [`free_instance`]; `state` NULL or an FMU state of this FMU, not yet freed; `bytes`
 /// writable for `size` bytes.
 pub unsafe fn serialize_fmu_state<M: FmuModel>(
     c: fmi2Component,
@@ -451,7 +451,7 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 /// `fmi3::ffi`), on an instance the caller has checked: `f` names the C
 /// function in messages, `name` the state argument as the standard spells it
 /// (FMI 2.0 "FMUstate", 3.0 "FMUState"). An FMU state is an opaque pointer
-/// to a boxed [`Snapshot`] in both versions.
+/// to a boxed [`Snapshot`](crate::core::snapshot::Snapshot) in both versions.
 /// # Safety
 /// `c` as for [`free_instance`].
 pub unsafe fn get_directional_derivative<M: FmuModel>(
@@ -556,13 +556,13 @@ unsafe fn status_query<M: FmuModel, T>(
 }
 
 /// # Safety
-/// As [`status_query`].
+/// `c` as for [`free_instance`]; `value` NULL or writable.
 pub unsafe fn get_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
     unsafe { status_query::<M, fmi2Status>(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
 /// # Safety
-/// As [`status_query`].
+/// `c` as for [`free_instance`]; `value` NULL or writable.
 pub unsafe fn get_real_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut f64) -> fmi2Status {
     unsafe {
         status_query::<M, f64>(c, "fmi2GetRealStatus", kind, value, |i, k| {
@@ -572,7 +572,7 @@ pub unsafe fn get_real_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKin
 }
 
 /// # Safety
-/// As [`status_query`].
+/// `c` as for [`free_instance`]; `value` NULL or writable.
 pub unsafe fn get_integer_status<M: FmuModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -582,7 +582,7 @@ pub unsafe fn get_integer_status<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`status_query`].
+/// `c` as for [`free_instance`]; `value` NULL or writable.
 pub unsafe fn get_boolean_status<M: FmuModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -597,7 +597,7 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`status_query`].
+/// `c` as for [`free_instance`]; `value` NULL or writable.
 pub unsafe fn get_string_status<M: FmuModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -711,13 +711,13 @@ unsafe fn get_array<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `dx` must point to `nx` writable elements when `nx > 0`.
 pub unsafe fn get_derivatives<M: FmuModel>(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status {
     unsafe { get_array::<M>(c, "fmi2GetDerivatives", "derivatives", dx, nx, |i, out| i.get_derivatives(out)) }
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `z` must point to `ni` writable elements when `ni > 0`.
 pub unsafe fn get_event_indicators<M: FmuModel>(c: fmi2Component, z: *mut fmi2Real, ni: usize) -> fmi2Status {
     unsafe {
         get_array::<M>(c, "fmi2GetEventIndicators", "eventIndicators", z, ni, |i, out| i.get_event_indicators(out))
@@ -725,13 +725,13 @@ pub unsafe fn get_event_indicators<M: FmuModel>(c: fmi2Component, z: *mut fmi2Re
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `x` must point to `nx` writable elements when `nx > 0`.
 pub unsafe fn get_continuous_states<M: FmuModel>(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
     unsafe { get_array::<M>(c, "fmi2GetContinuousStates", "x", x, nx, |i, out| i.get_continuous_states(out)) }
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `x_nominal` must point to `nx` writable elements when `nx > 0`.
 pub unsafe fn get_nominals_of_continuous_states<M: FmuModel>(
     c: fmi2Component,
     x_nominal: *mut fmi2Real,

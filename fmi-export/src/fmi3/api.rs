@@ -5,7 +5,7 @@
 //! [`Fmi3Api`] that tests and benchmarks drive an FMU through (built from a
 //! crate's shims with [`fmi3_api!`](crate::fmi3_api) or from a loaded
 //! library with [`Fmi3Api::load`]) and [`FUNCTIONS`], which the tests
-//! compare with the standard's headers. As [`crate::api`] for FMI 2.0.
+//! compare with the standard's headers. As [`crate::fmi2::api`] for FMI 2.0.
 //!
 //! The functions of capabilities the FMUs do not declare (clocks,
 //! Configuration Mode, Scheduled Execution, directional derivatives, the

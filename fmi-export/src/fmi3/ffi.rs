@@ -177,11 +177,16 @@ unsafe fn instantiate<M: FmuModel>(
     result.unwrap_or(ptr::null_mut())
 }
 
-/// fmi3InstantiateModelExchange (see [`instantiate`]); the resource path
-/// is not needed, `visible` has no effect.
+/// fmi3InstantiateModelExchange: a new instance, or NULL (logged where a
+/// logger is given) for a NULL or empty instance name, a wrong
+/// instantiationToken (the GUID of the FMI 2.0 description: one token per
+/// build) or a model without Model Exchange. The resource path is not
+/// needed, `visible` has no effect; a NULL `log_message` is allowed, as in
+/// the Reference FMUs: nothing is logged.
 ///
 /// # Safety
-/// As [`instantiate`].
+/// Non-NULL string arguments must be NUL-terminated; `log_message`, when not
+/// NULL, must be callable with `environment` until the instance is freed.
 pub unsafe fn instantiate_model_exchange<M: FmuModel>(
     instance_name: fmi3String,
     token: fmi3String,
@@ -196,11 +201,20 @@ pub unsafe fn instantiate_model_exchange<M: FmuModel>(
     }
 }
 
-/// fmi3InstantiateCoSimulation (see [`instantiate`]); the intermediate
-/// update callback is never called (providesIntermediateUpdate is false).
+/// fmi3InstantiateCoSimulation: a new instance, or NULL (logged where a
+/// logger is given) for a NULL or empty instance name, a wrong
+/// instantiationToken (the GUID of the FMI 2.0 description: one token per
+/// build), `event_mode_used` (hasEventMode is false: the layer handles
+/// events inside fmi3DoStep) or required intermediate variables (none has
+/// intermediateUpdate). `early_return_allowed` has no effect: fmi3DoStep
+/// never returns early (mightReturnEarlyFromDoStep is false); the
+/// intermediate update callback is never called. A NULL `log_message` is
+/// allowed: nothing is logged.
 ///
 /// # Safety
-/// As [`instantiate`]; `required_intermediate_variables` is not read.
+/// Non-NULL string arguments must be NUL-terminated; `log_message`, when not
+/// NULL, must be callable with `environment` until the instance is freed;
+/// `required_intermediate_variables` is not read.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate_co_simulation<M: FmuModel>(
     instance_name: fmi3String,
@@ -235,8 +249,8 @@ pub unsafe fn instantiate_co_simulation<M: FmuModel>(
 }
 
 /// # Safety
-/// `c` must be NULL or a live instance from [`instantiate`] for `M`; it is
-/// invalid afterwards.
+/// `c` must be NULL or a live instance from [`instantiate_model_exchange`] or
+/// [`instantiate_co_simulation`] for `M`; it is invalid afterwards.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi3Instance) {
     if c.is_null() || !unsafe { header_matches(c, INSTANCE3_MAGIC, model_tag::<M>()) } {
         return;
@@ -495,7 +509,7 @@ unsafe fn set_values<M: FmuModel, T>(
 /// otherwise each reference is checked, and `time` read from the instance.
 ///
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn get_float64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -567,7 +581,7 @@ pub unsafe fn get_float64<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn set_float64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -592,7 +606,7 @@ pub unsafe fn set_float64<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn get_int32<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -617,7 +631,7 @@ pub unsafe fn get_int32<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn set_int32<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -644,7 +658,7 @@ pub unsafe fn set_int32<M: FmuModel>(
 /// fmi3GetInt64: the Enumeration variables (FMI 3.0 section 2.4.7.3).
 ///
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn get_int64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -680,7 +694,7 @@ pub unsafe fn get_int64<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn set_int64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -735,7 +749,7 @@ pub unsafe fn set_int64<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn get_boolean<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -767,7 +781,7 @@ pub unsafe fn get_boolean<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_values`].
+/// `c` as for [`free_instance`]; `vr` must point to `n_vr` and `value` to `n_values` elements when not NULL.
 pub unsafe fn set_boolean<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -1145,7 +1159,7 @@ unsafe fn get_array<M: FmuModel>(
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `dx` must point to `nx` writable elements when not NULL.
 pub unsafe fn get_continuous_state_derivatives<M: FmuModel>(c: fmi3Instance, dx: *mut f64, nx: usize) -> fmi3Status {
     unsafe {
         get_array::<M>(c, "fmi3GetContinuousStateDerivatives", "derivatives", dx, nx, |i, o| i.get_derivatives(o))
@@ -1153,13 +1167,13 @@ pub unsafe fn get_continuous_state_derivatives<M: FmuModel>(c: fmi3Instance, dx:
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `z` must point to `ni` writable elements when not NULL.
 pub unsafe fn get_event_indicators<M: FmuModel>(c: fmi3Instance, z: *mut f64, ni: usize) -> fmi3Status {
     unsafe { get_array::<M>(c, "fmi3GetEventIndicators", "eventIndicators", z, ni, |i, o| i.get_event_indicators(o)) }
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `x` must point to `nx` writable elements when not NULL.
 pub unsafe fn get_continuous_states<M: FmuModel>(c: fmi3Instance, x: *mut f64, nx: usize) -> fmi3Status {
     unsafe {
         get_array::<M>(c, "fmi3GetContinuousStates", "continuousStates", x, nx, |i, o| i.get_continuous_states(o))
@@ -1167,7 +1181,7 @@ pub unsafe fn get_continuous_states<M: FmuModel>(c: fmi3Instance, x: *mut f64, n
 }
 
 /// # Safety
-/// As [`get_array`].
+/// `c` as for [`free_instance`]; `x` must point to `nx` writable elements when not NULL.
 pub unsafe fn get_nominals_of_continuous_states<M: FmuModel>(c: fmi3Instance, x: *mut f64, nx: usize) -> fmi3Status {
     unsafe {
         get_array::<M>(c, "fmi3GetNominalsOfContinuousStates", "nominals", x, nx, |i, o| {
@@ -1195,13 +1209,13 @@ unsafe fn get_number<M: FmuModel>(c: fmi3Instance, f: &'static str, n: *mut usiz
 }
 
 /// # Safety
-/// As [`get_number`].
+/// `c` as for [`free_instance`]; `n` NULL or writable.
 pub unsafe fn get_number_of_event_indicators<M: FmuModel>(c: fmi3Instance, n: *mut usize) -> fmi3Status {
     unsafe { get_number::<M>(c, "fmi3GetNumberOfEventIndicators", n, M::EVENT_INDICATORS) }
 }
 
 /// # Safety
-/// As [`get_number`].
+/// `c` as for [`free_instance`]; `n` NULL or writable.
 pub unsafe fn get_number_of_continuous_states<M: FmuModel>(c: fmi3Instance, n: *mut usize) -> fmi3Status {
     unsafe { get_number::<M>(c, "fmi3GetNumberOfContinuousStates", n, M::CONTINUOUS_STATES) }
 }
@@ -1269,7 +1283,7 @@ unsafe fn unsupported<M: FmuModel>(c: fmi3Instance, f: &'static str, why: &'stat
 /// each answering with [`unsupported`]; none reads its other arguments.
 macro_rules! unsupported_functions {
     ($($f:ident($c:literal, $why:expr $(, $a:ident: $t:ty)* $(,)?)),* $(,)?) => {$(
-        #[doc = concat!("`", $c, "`: not supported (see [`unsupported`]).")]
+        #[doc = concat!("`", $c, "`: of a capability the modelDescription does not declare: logs why and returns fmi3Error.")]
         ///
         /// # Safety
         /// `c` as for [`free_instance`]; the other arguments are not accessed.
