@@ -21,6 +21,88 @@
 //! [`files`] writes what both versions' archives share (documentation,
 //! parameter sets); [`describe`] is the describe tool over both front-ends.
 //! Nothing in [`core`] imports a front-end.
+//!
+//! # A model
+//!
+//! A first-order lag `T dy/dt = u - y` as a co-simulation FMU: the variable
+//! table declares each variable once (name, value reference, unit,
+//! description, accessors); the layer checks the table, writes
+//! modelDescription.xml from it, dispatches the C API's values through it
+//! and saves the settable variables with the FMU state. The model's crate
+//! has `crate-type = ["cdylib"]` and calls [`export_fmu!`] once; the shared
+//! library then exports every FMI 2.0 and FMI 3.0 function.
+//!
+//! ```
+//! use fmi_export::{
+//!     export_fmu, model_info, DecodeError, FmuModel, ModelError, StateReader, StateWriter, Table, Variable,
+//! };
+//!
+//! #[derive(Debug, Clone)]
+//! pub struct Lag {
+//!     u: f64,
+//!     y: f64,
+//!     /// The time constant T, s.
+//!     t_lag: f64,
+//! }
+//!
+//! impl Default for Lag {
+//!     fn default() -> Self {
+//!         Lag { u: 0.0, y: 0.0, t_lag: 1.0 }
+//!     }
+//! }
+//!
+//! impl FmuModel for Lag {
+//!     const MODEL_IDENTIFIER: &'static str = "Lag";
+//!     const MODEL_NAME: &'static str = "Lag";
+//!     const DESCRIPTION: &'static str = "A first-order lag T dy/dt = u - y";
+//!
+//!     fn variable_table() -> Vec<Variable<Self>> {
+//!         let mut t = Table::<Self>::default();
+//!         t.input("u", 1, "1", "input u", |m| m.u, |m, v| m.u = v);
+//!         // No direct feedthrough; starts at rest, y = u.
+//!         t.output("y", 2, "1", "output y", &[], |m| m.y).initially(&["u"]);
+//!         t.parameter("T", 3, "s", "time constant T", |m| m.t_lag, |m, v| m.t_lag = v).positive();
+//!         t.into_vec()
+//!     }
+//!
+//!     model_info!(Lag);
+//!
+//!     fn update_initial_unknowns(&mut self) {
+//!         self.y = self.u;
+//!     }
+//!
+//!     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
+//!         Ok(())
+//!     }
+//!
+//!     /// Exact over a step with u held: y <- u + (y - u) exp(-h / T).
+//!     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
+//!         self.y = self.u + (self.y - self.u) * (-h / self.t_lag).exp();
+//!         Ok(())
+//!     }
+//!
+//!     /// u and T have setters, so the layer saves them; y is the model's.
+//!     fn save_state(&self, out: &mut StateWriter) {
+//!         out.f64(self.y);
+//!     }
+//!
+//!     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
+//!         self.y = input.f64()?;
+//!         if !self.y.is_finite() {
+//!             return Err(DecodeError(format!("y = {} is not finite", self.y)));
+//!         }
+//!         Ok(())
+//!     }
+//! }
+//!
+//! export_fmu!(Lag);
+//!
+//! # fn main() {
+//! // The table is checked and both descriptions are derived from it once.
+//! let xml = &Lag::info().xml;
+//! assert!(xml.contains(r#"name="T""#) && xml.contains(r#"causality="input""#));
+//! # }
+//! ```
 
 pub mod core;
 pub mod describe;
