@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # All tests: system packages, style gate, Python venv, build the FMUs, Rust tests (also under
-# valgrind), Python tests.
+# valgrind), API docs, the publishable crates packed and built, Python tests.
 # Usage: bash scripts/test-all.sh   (from anywhere)
 set -euo pipefail
 
@@ -25,6 +25,17 @@ cargo test --workspace --release
 
 echo "== test-all: Rust tests in debug (cargo test --workspace: what a developer types first; debug assertions on)"
 cargo test --workspace
+
+echo "== test-all: API docs (cargo doc --workspace --no-deps, RUSTDOCFLAGS=-D warnings: missing docs, broken links)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
+
+# The crates published to crates.io, one entry each. Packed together: cargo resolves their path
+# dependencies on each other through a local registry overlay, and builds each from its packed
+# sources alone (the verify build shares target/debug with the debug tests above). --allow-dirty:
+# a developer's uncommitted changes are what is checked.
+PUBLISHED_CRATES=(model-description fmi-export)
+echo "== test-all: publishable crates (cargo package ${PUBLISHED_CRATES[*]})"
+cargo package --allow-dirty "${PUBLISHED_CRATES[@]/#/--package=}"
 
 echo "== test-all: export layer and FMU hardening tests under valgrind (scripts/sanitize.sh)"
 bash scripts/sanitize.sh
