@@ -161,3 +161,8 @@ macro_rules! export_fmu {
         }
     };
 }
+
+/// The crate README's code blocks, compiled and run as doctests so that the README cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -318,3 +318,8 @@ pub struct DefaultExperiment {
     #[serde(rename = "@stepSize", default, with = "float", skip_serializing_if = "Option::is_none")]
     pub step_size: Option<f64>,
 }
+
+/// The crate README's code blocks, compiled and run as doctests so that the README cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
