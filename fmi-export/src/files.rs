@@ -7,7 +7,6 @@ use crate::core::table::enumeration_types;
 use crate::core::units;
 use crate::core::variables::{Access, Causality};
 use std::collections::BTreeSet;
-use std::path::Path;
 
 fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
@@ -175,24 +174,6 @@ pub fn check_parameter_set<M: FmuModel>(set: &ParameterSet) -> Result<(), String
             _ => return Err(at(format!("= {value:?} does not fit its type {}", var.base_type().name()))),
         };
         var.check_value(x).map_err(|why| at(format!("= {x} {why}")))?;
-    }
-    Ok(())
-}
-
-/// Write `description` as modelDescription.xml, `documentation` as
-/// documentation/index.html and the model's parameter sets (each checked
-/// against the table first) into `dir`.
-pub fn write_files<M: FmuModel>(dir: &Path, description: &str, documentation: &str) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir.join("documentation"))?;
-    std::fs::write(dir.join("modelDescription.xml"), description)?;
-    std::fs::write(dir.join("documentation/index.html"), documentation)?;
-    let sets = M::parameter_sets();
-    if !sets.is_empty() {
-        std::fs::create_dir_all(dir.join("resources/parameter-sets"))?;
-        for set in &sets {
-            check_parameter_set::<M>(set).map_err(std::io::Error::other)?;
-            std::fs::write(dir.join(format!("resources/parameter-sets/{}.json", set.name)), parameter_set_json(set))?;
-        }
     }
     Ok(())
 }

@@ -18,7 +18,9 @@
 //! ```
 //!
 //! [`files`] writes what both versions' archives share (documentation,
-//! parameter sets); [`describe`] is the describe tool over both front-ends.
+//! parameter sets); [`describe`] gives a model's files of either version, and
+//! its C function `fmu_export_describe` (exported by [`export_fmu!`]) is how
+//! `cargo fmu` reads them from a built library.
 //! Nothing in [`core`] imports a front-end.
 
 pub mod core;
@@ -64,11 +66,34 @@ macro_rules! model_info {
 /// Define every FMI 2.0 function (co-simulation and Model Exchange, from the
 /// one list in [`fmi2::api`]) as a `#[no_mangle] extern "C"` symbol that
 /// forwards to [`fmi2::ffi`] for the given model type, and every FMI 3.0
-/// function ([`export_fmi3!`]). Call once, in the model's cdylib crate.
+/// function ([`export_fmi3!`]), and the describe function
+/// `fmu_export_describe` ([`describe::DESCRIBE_SYMBOL`]) through which
+/// `cargo fmu` takes the FMU's files from the built library. Call once, in
+/// the model's cdylib crate.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
         $crate::export_fmi3!($model);
+        #[doc(hidden)]
+        pub mod __fmu_export_describe {
+            use super::*;
+            /// Writes the FMU's files of FMI `fmi_version` into `dir`
+            /// (`fmi_export::describe::DESCRIBE_SYMBOL`).
+            ///
+            /// # Safety
+            /// `dir`: NULL or a NUL-terminated string; `message`: NULL or
+            /// `capacity` writable bytes.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmu_export_describe(
+                fmi_version: ::std::ffi::c_int,
+                dir: *const ::std::ffi::c_char,
+                message: *mut ::std::ffi::c_char,
+                capacity: usize,
+            ) -> ::std::ffi::c_int {
+                // SAFETY: the caller's contract is describe_c's.
+                unsafe { $crate::describe::describe_c::<$model>(fmi_version, dir, message, capacity) }
+            }
+        }
         #[allow(non_snake_case)]
         #[doc(hidden)]
         pub mod __fmi2_exports {

@@ -6,141 +6,17 @@
 use crate::core::model::FmuModel;
 use crate::core::units;
 use crate::core::variables::{Access, Causality, EnumerationType, Initial, Variability, Variable};
-use std::collections::BTreeSet;
 
 /// Check the table: unique names and value references, known units, valid
 /// dependencies, and causality/variability/initial combinations that the
 /// FMI 2.0 standard allows.
+///
+/// Each error about one variable starts with its row: "row 3 ('x'): ..."
+/// (0-based, in the order of `variable_table()`), so that `cargo fmu build`
+/// points at the line to fix.
 pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
-    let mut names = BTreeSet::new();
-    let mut vrs = BTreeSet::new();
-    for v in vars {
-        if !names.insert(v.name) {
-            return Err(format!("duplicate name '{}'", v.name));
-        }
-        if !vrs.insert(v.value_reference) {
-            return Err(format!("duplicate value reference {} ('{}')", v.value_reference, v.name));
-        }
-        if v.description.is_empty() {
-            return Err(format!("'{}' has no description", v.name));
-        }
-        match (&v.access, v.unit) {
-            (Access::Real { .. }, None) => return Err(format!("Real '{}' has no unit", v.name)),
-            (Access::Real { .. }, Some(u)) => {
-                let spec = units::lookup(u).ok_or_else(|| format!("'{}': unknown unit '{u}'", v.name))?;
-                if let Some(d) = v.display_unit {
-                    if !spec.display.iter().any(|&(n, _)| n == d) {
-                        return Err(format!("'{}': unit '{u}' has no display unit '{d}'", v.name));
-                    }
-                }
-            }
-            (_, Some(_)) => return Err(format!("'{}': only Real variables have units", v.name)),
-            _ => {}
-        }
-        let settable = match v.access {
-            Access::Real { set, .. } => set.is_some(),
-            Access::Integer { set, .. } => set.is_some(),
-            Access::Boolean { set, .. } => set.is_some(),
-        };
-        match v.causality {
-            Causality::Parameter | Causality::Input if !settable => {
-                return Err(format!("'{}' is a {:?} without a setter", v.name, v.causality));
-            }
-            // An output with initial = exact has a settable start value.
-            Causality::Output if settable && v.initial == Some(Initial::Exact) => {}
-            Causality::Independent if settable => {
-                return Err(format!("the independent variable '{}' has a setter", v.name));
-            }
-            Causality::Output | Causality::CalculatedParameter if settable => {
-                return Err(format!("'{}' is a {:?} with a setter", v.name, v.causality));
-            }
-            _ => {}
-        }
-        let ok = matches!(
-            (v.causality, v.variability, v.initial),
-            (Causality::Parameter, Variability::Fixed | Variability::Tunable, None | Some(Initial::Exact))
-                | (
-                    Causality::CalculatedParameter,
-                    Variability::Fixed | Variability::Tunable,
-                    None | Some(Initial::Calculated) | Some(Initial::Approx),
-                )
-                | (Causality::Input, Variability::Discrete | Variability::Continuous, None)
-                | (Causality::Output, Variability::Discrete | Variability::Continuous, _)
-                | (Causality::Local, _, _)
-                | (Causality::Independent, Variability::Continuous, None)
-        );
-        if !ok {
-            return Err(format!(
-                "'{}': causality {:?} with variability {:?} and initial {:?} is not allowed by FMI 2.0",
-                v.name, v.causality, v.variability, v.initial
-            ));
-        }
-        if let Some(e) = v.enumeration {
-            if !matches!(v.access, Access::Integer { .. }) {
-                return Err(format!("'{}': an Enumeration is accessed as Integer", v.name));
-            }
-            validate_enumeration(e)?;
-            for other in vars.iter().filter_map(|x| x.enumeration) {
-                if other.name == e.name && other != e {
-                    return Err(format!("two different enumeration types are called '{}'", e.name));
-                }
-            }
-            if let Access::Integer { get, .. } = v.access {
-                let start = get(&M::default());
-                if e.item(start).is_none() {
-                    return Err(format!("'{}': start value {start} is not an item of {}", v.name, e.name));
-                }
-            }
-        }
-        if let Some(deps) = v.depends_on {
-            if v.causality != Causality::Output && v.derivative_of.is_none() {
-                return Err(format!("'{}': only outputs and state derivatives declare dependencies", v.name));
-            }
-            for d in deps {
-                match vars.iter().find(|x| x.name == *d) {
-                    Some(x) if x.causality == Causality::Input => {}
-                    // A derivative depends on states and inputs (ModelStructure/Derivatives).
-                    Some(x) if v.derivative_of.is_some() && is_state(vars, x.name) => {}
-                    _ => return Err(format!("'{}' depends on '{d}', which is not an input or a state", v.name)),
-                }
-            }
-        } else if v.causality == Causality::Output {
-            return Err(format!("output '{}' declares no dependencies on inputs", v.name));
-        }
-        match (v.initial_depends_on, v.is_initial_unknown()) {
-            (Some(deps), true) => {
-                for d in deps {
-                    match vars.iter().find(|x| x.name == *d) {
-                        Some(x) if x.is_initial_known() => {}
-                        _ => {
-                            return Err(format!(
-                                "'{}' depends initially on '{d}', which is not an input or parameter",
-                                v.name
-                            ))
-                        }
-                    }
-                }
-            }
-            (None, true) => {
-                return Err(format!("initial unknown '{}' declares no dependencies in Initialization Mode", v.name))
-            }
-            (Some(_), false) => {
-                return Err(format!("'{}' is not an initial unknown but declares initial dependencies", v.name))
-            }
-            (None, false) => {}
-        }
-        if let Some(of) = v.derivative_of {
-            match vars.iter().find(|x| x.name == of) {
-                Some(x)
-                    if matches!(x.access, Access::Real { .. })
-                        && x.variability == Variability::Continuous
-                        && x.derivative_of.is_none() => {}
-                _ => return Err(format!("'{}' is the derivative of '{of}', which is not a continuous Real", v.name)),
-            }
-            if vars.iter().filter(|x| x.derivative_of == Some(of)).count() > 1 {
-                return Err(format!("state '{of}' has more than one derivative"));
-            }
-        }
+    for (row, v) in vars.iter().enumerate() {
+        validate_row(vars, row, v).map_err(|e| format!("row {row} ('{}'): {e}", v.name))?;
     }
     let derivatives = vars.iter().filter(|v| v.derivative_of.is_some()).count();
     if derivatives != M::CONTINUOUS_STATES {
@@ -151,6 +27,166 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
     }
     if M::CONTINUOUS_STATES > 0 && !M::MODEL_EXCHANGE {
         return Err("a model with continuous states must offer Model Exchange".into());
+    }
+    Ok(())
+}
+
+/// The checks of row `row`, `v`, against the rows before it (duplicates) and
+/// the whole table (references by name).
+fn validate_row<M: FmuModel>(vars: &[Variable<M>], row: usize, v: &Variable<M>) -> Result<(), String> {
+    if let Some(first) = vars[..row].iter().position(|x| x.name == v.name) {
+        return Err(format!("duplicate name '{}' (also row {first})", v.name));
+    }
+    if let Some(first) = vars[..row].iter().position(|x| x.value_reference == v.value_reference) {
+        return Err(format!(
+            "duplicate value reference {} ('{}', also row {first} '{}')",
+            v.value_reference, v.name, vars[first].name
+        ));
+    }
+    if v.description.is_empty() {
+        return Err(format!("'{}' has no description", v.name));
+    }
+    match (&v.access, v.unit) {
+        (Access::Real { .. }, None) => return Err(format!("Real '{}' has no unit", v.name)),
+        (Access::Real { .. }, Some(u)) => {
+            let spec = units::lookup(u).ok_or_else(|| format!("'{}': unknown unit '{u}'", v.name))?;
+            if let Some(d) = v.display_unit {
+                if !spec.display.iter().any(|&(n, _)| n == d) {
+                    return Err(format!("'{}': unit '{u}' has no display unit '{d}'", v.name));
+                }
+            }
+        }
+        (_, Some(_)) => return Err(format!("'{}': only Real variables have units", v.name)),
+        _ => {}
+    }
+    let settable = match v.access {
+        Access::Real { set, .. } => set.is_some(),
+        Access::Integer { set, .. } => set.is_some(),
+        Access::Boolean { set, .. } => set.is_some(),
+    };
+    match v.causality {
+        Causality::Parameter | Causality::Input if !settable => {
+            return Err(format!("'{}' is a {:?} without a setter", v.name, v.causality));
+        }
+        // An output with initial = exact has a settable start value.
+        Causality::Output if settable && v.initial == Some(Initial::Exact) => {}
+        Causality::Independent if settable => {
+            return Err(format!("the independent variable '{}' has a setter", v.name));
+        }
+        Causality::Output | Causality::CalculatedParameter if settable => {
+            return Err(format!("'{}' is a {:?} with a setter", v.name, v.causality));
+        }
+        _ => {}
+    }
+    let ok = matches!(
+        (v.causality, v.variability, v.initial),
+        (Causality::Parameter, Variability::Fixed | Variability::Tunable, None | Some(Initial::Exact))
+            | (
+                Causality::CalculatedParameter,
+                Variability::Fixed | Variability::Tunable,
+                None | Some(Initial::Calculated) | Some(Initial::Approx),
+            )
+            | (Causality::Input, Variability::Discrete | Variability::Continuous, None)
+            | (Causality::Output, Variability::Discrete | Variability::Continuous, _)
+            | (Causality::Local, _, _)
+            | (Causality::Independent, Variability::Continuous, None)
+    );
+    if !ok {
+        return Err(format!(
+            "'{}': causality {:?} with variability {:?} and initial {:?} is not allowed by FMI 2.0",
+            v.name, v.causality, v.variability, v.initial
+        ));
+    }
+    if let Some(e) = v.enumeration {
+        if !matches!(v.access, Access::Integer { .. }) {
+            return Err(format!("'{}': an Enumeration is accessed as Integer", v.name));
+        }
+        validate_enumeration(e)?;
+        for other in vars.iter().filter_map(|x| x.enumeration) {
+            if other.name == e.name && other != e {
+                return Err(format!("two different enumeration types are called '{}'", e.name));
+            }
+        }
+        if let Access::Integer { get, .. } = v.access {
+            let start = get(&M::default());
+            if e.item(start).is_none() {
+                return Err(format!("'{}': start value {start} is not an item of {}", v.name, e.name));
+            }
+        }
+    }
+    if let Some(deps) = v.depends_on {
+        if v.causality != Causality::Output && v.derivative_of.is_none() {
+            return Err(format!("'{}': only outputs and state derivatives declare dependencies", v.name));
+        }
+        for d in deps {
+            match vars.iter().find(|x| x.name == *d) {
+                Some(x) if x.causality == Causality::Input => {}
+                // A derivative depends on states and inputs (ModelStructure/Derivatives).
+                Some(x) if v.derivative_of.is_some() && is_state(vars, x.name) => {}
+                _ => return Err(format!("'{}' depends on '{d}', which is not an input or a state", v.name)),
+            }
+        }
+    } else if v.causality == Causality::Output {
+        return Err(format!("output '{}' declares no dependencies on inputs", v.name));
+    }
+    match (v.initial_depends_on, v.is_initial_unknown()) {
+        (Some(deps), true) => {
+            for d in deps {
+                match vars.iter().find(|x| x.name == *d) {
+                    Some(x) if x.is_initial_known() => {}
+                    _ => {
+                        return Err(format!(
+                            "'{}' depends initially on '{d}', which is not an input or parameter",
+                            v.name
+                        ))
+                    }
+                }
+            }
+        }
+        (None, true) => {
+            return Err(format!("initial unknown '{}' declares no dependencies in Initialization Mode", v.name))
+        }
+        (Some(_), false) => {
+            return Err(format!("'{}' is not an initial unknown but declares initial dependencies", v.name))
+        }
+        (None, false) => {}
+    }
+    if let Some(of) = v.derivative_of {
+        match vars.iter().find(|x| x.name == of) {
+            Some(x)
+                if matches!(x.access, Access::Real { .. })
+                    && x.variability == Variability::Continuous
+                    && x.derivative_of.is_none() => {}
+            _ => return Err(format!("'{}' is the derivative of '{of}', which is not a continuous Real", v.name)),
+        }
+        if vars.iter().filter(|x| x.derivative_of == Some(of)).count() > 1 {
+            return Err(format!("state '{of}' has more than one derivative"));
+        }
+    }
+    // A state output (continuous, initial = exact, settable: what
+    // `Table::state_output` declares) is integrated only through a
+    // derivative row; without one it would silently stay constant.
+    let settable_exact_output = v.causality == Causality::Output
+        && v.variability == Variability::Continuous
+        && v.initial == Some(Initial::Exact)
+        && matches!(v.access, Access::Real { set: Some(_), .. });
+    if settable_exact_output && !is_state(vars, v.name) {
+        return Err(format!("the continuous state '{}' has no derivative row (Table::derivative of it)", v.name));
+    }
+    // The start value the XML writes must be one the FMU accepts.
+    if v.has_start() {
+        let defaults = M::default();
+        let start = match v.access {
+            Access::Real { get, .. } => Some(get(&defaults)),
+            Access::Integer { get, .. } if v.enumeration.is_none() => Some(get(&defaults) as f64),
+            _ => None,
+        };
+        if let Some(x) = start {
+            if !x.is_finite() {
+                return Err(format!("'{}': start value {x} is not finite", v.name));
+            }
+            v.check_value(x).map_err(|why| format!("'{}': start value {x} {why}", v.name))?;
+        }
     }
     Ok(())
 }
@@ -211,5 +247,28 @@ mod tests {
         assert!(e.contains("not an input or parameter"), "{e}");
         let e = with_edit(|v| v[3].depends_on = None).unwrap_err();
         assert!(e.contains("declares no dependencies on inputs"), "{e}");
+    }
+
+    #[test]
+    fn each_inconsistency_names_its_row() {
+        let name = |i: usize| Decay::variable_table()[i].name;
+        let e = with_edit(|v| v[2].name = v[0].name).unwrap_err();
+        assert_eq!(e, format!("row 2 ('{0}'): duplicate name '{0}' (also row 0)", name(0)));
+        let e = with_edit(|v| v[3].value_reference = v[1].value_reference).unwrap_err();
+        assert!(e.starts_with(&format!("row 3 ('{}'): duplicate value reference", name(3))), "{e}");
+        assert!(e.contains(&format!("also row 1 '{}'", name(1))), "{e}");
+        let e = with_edit(|v| v[3].depends_on = Some(&["nope"])).unwrap_err();
+        assert!(e.starts_with(&format!("row 3 ('{}'): ", name(3))) && e.contains("depends on 'nope'"), "{e}");
+        // a = 1 by default; a range that excludes it.
+        let a = Decay::variable_table().iter().position(|v| v.name == "a").unwrap();
+        let e = with_edit(|v| v[a].max = Some(0.5)).unwrap_err();
+        assert_eq!(e, format!("row {a} ('a'): 'a': start value 1 is outside its range [0, 0.5]"));
+        let e = with_edit(|v| {
+            let mut t = crate::Table::<Decay>::default();
+            t.state_output("s", 99, "m", "a state", |m| m.x, |m, x| m.x = x);
+            v.extend(t.into_vec());
+        })
+        .unwrap_err();
+        assert!(e.contains("('s'): the continuous state 's' has no derivative row"), "{e}");
     }
 }

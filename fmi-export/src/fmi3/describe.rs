@@ -284,8 +284,3 @@ pub fn documentation_html<M: FmuModel>() -> String {
     );
     crate::files::documentation_html::<M>(&interface, "Set and read with fmi3SetInt64/fmi3GetInt64.")
 }
-
-/// Write the FMI 3.0 modelDescription.xml, documentation and parameter sets into `dir`.
-pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
-    crate::files::write_files::<M>(dir, &xml::<M>(), &documentation_html::<M>())
-}
