@@ -9,8 +9,9 @@
 //! may write in which state), not from the exporter's `state_machine.rs`.
 //! The facts of the FMU (variables, ranges, start values, continuous states,
 //! event indicators, log categories, capabilities) come from the FMI 3.0
-//! modelDescription.xml it ships ([`Profile::shipped_fmi3`] runs its describe
-//! tool with `--fmi3`; the same reader and value generation as FMI 2.0).
+//! modelDescription.xml it ships ([`Profile::shipped_fmi3`]: the FMI 3.0
+//! description of `fmi_export::describe`; the same reader and value
+//! generation as FMI 2.0).
 //!
 //! Model Exchange sequences integrate like a master: explicit Euler steps
 //! (fmi3SetTime, fmi3SetContinuousStates, fmi3GetEventIndicators,

@@ -10,7 +10,7 @@ use crate::description::{
 use crate::expect::Quality;
 use crate::reference::VarFacts;
 use crate::runner::Picker;
-use fmi_export::FmuModel;
+use fmi_export::{describe, FmuModel};
 use std::ffi::CString;
 use std::sync::Mutex;
 
@@ -195,47 +195,42 @@ impl Profile {
         })
     }
 
-    /// The FMI 2.0 description the FMU ships: the describe tool of the FMU
-    /// crate (`env!("CARGO_BIN_EXE_<crate>-describe")` in its integration
-    /// tests, the program `packaging` runs to write the FMU's files) writes
-    /// it into a temporary directory, from which it is read. Read once per
-    /// process and tool.
-    pub fn shipped(describe_tool: &str) -> Profile {
-        Self::shipped_as(describe_tool, FmiVersion::V2)
+    /// The FMI 2.0 description the FMU ships: the modelDescription.xml of
+    /// `fmi_export::describe::describe::<M>` (what the FMU binary's
+    /// `fmu_export_describe` writes and `cargo fmu` packs), read back as
+    /// text. Built once per process, model and version.
+    pub fn shipped<M: FmuModel>() -> Profile {
+        Self::shipped_as::<M>(FmiVersion::V2)
     }
 
-    /// The FMI 3.0 description the FMU ships (the describe tool with `--fmi3`).
-    pub fn shipped_fmi3(describe_tool: &str) -> Profile {
-        Self::shipped_as(describe_tool, FmiVersion::V3)
+    /// The FMI 3.0 description the FMU ships.
+    pub fn shipped_fmi3<M: FmuModel>() -> Profile {
+        Self::shipped_as::<M>(FmiVersion::V3)
     }
 
-    fn shipped_as(describe_tool: &str, version: FmiVersion) -> Profile {
-        static CACHE: Mutex<Vec<(String, FmiVersion, Profile)>> = Mutex::new(Vec::new());
+    fn shipped_as<M: FmuModel>(version: FmiVersion) -> Profile {
+        static CACHE: Mutex<Vec<(&'static str, FmiVersion, Profile)>> = Mutex::new(Vec::new());
         let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, _, p)) = cache.iter().find(|(t, v, _)| t == describe_tool && *v == version) {
+        let id = M::MODEL_IDENTIFIER;
+        if let Some((_, _, p)) = cache.iter().find(|(m, v, _)| *m == id && *v == version) {
             return p.clone();
         }
-        let dir = std::env::temp_dir().join(format!("fmi-testing-{}-{}", std::process::id(), cache.len()));
-        let mut command = std::process::Command::new(describe_tool);
-        if version == FmiVersion::V3 {
-            command.arg("--fmi3");
-        }
-        let out =
-            command.arg(&dir).output().unwrap_or_else(|e| panic!("cannot run the describe tool {describe_tool}: {e}"));
-        assert!(out.status.success(), "{describe_tool} failed: {}", String::from_utf8_lossy(&out.stderr));
-        let path = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let p = Profile::from_description(&xml).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(p.version, version, "{}: the description of the wrong version", path.display());
-        cache.push((describe_tool.to_string(), version, p.clone()));
+        let which = match version {
+            FmiVersion::V2 => describe::FmiVersion::V2,
+            FmiVersion::V3 => describe::FmiVersion::V3,
+        };
+        let files = describe::describe::<M>(which).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let xml = files.file("modelDescription.xml").unwrap_or_else(|| panic!("{id}: no modelDescription.xml"));
+        let p = Profile::from_description(xml).unwrap_or_else(|e| panic!("{id} ({version:?}): {e}"));
+        assert_eq!(p.version, version, "{id}: the description of the wrong version");
+        cache.push((id, version, p.clone()));
         p
     }
 
     /// From the modelDescription.xml text that `M`'s describe tool writes
     /// into the FMU (`M::info().xml`; only the text, none of the tables it
     /// was generated from). The hardening tests use [`Profile::shipped`],
-    /// which reads the written file.
+    /// the file the FMU archive holds.
     pub fn of<M: FmuModel>() -> Profile {
         Profile::from_description(&M::info().xml).unwrap_or_else(|e| panic!("{}: {e}", M::MODEL_IDENTIFIER))
     }

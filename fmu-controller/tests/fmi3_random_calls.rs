@@ -16,6 +16,6 @@ fn api() -> Fmi3Api {
 
 #[test]
 fn fmi3_co_simulation_random_call_sequences_get_the_statuses_fmi3_allows() {
-    let facts = Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-controller-describe"));
+    let facts = Profile::shipped_fmi3::<fmu_controller::NnDepthController>();
     random_call_sequences3("controller FMI 3.0 CS", &api(), &facts, Kind::CoSimulation, 1024, 1..=120, Events::None);
 }

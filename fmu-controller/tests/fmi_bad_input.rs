@@ -10,7 +10,7 @@ const K29: f64 = -0.0147102;
 
 fn check(cases: &[(&[(&str, f64)], RejectedBy, &[&str])]) {
     let api = fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"));
+    let p = Profile::shipped::<fmu_controller::NnDepthController>();
     let failures: Vec<String> = cases
         .iter()
         .filter_map(|(values, by, names)| ts::expect_rejection(&api, &p, values, *by, names).err())

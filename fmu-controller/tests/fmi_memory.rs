@@ -17,7 +17,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"))
+    let p = Profile::shipped::<fmu_controller::NnDepthController>()
         .good("v", 5.0, 40.0)
         .good("theta", -0.4, 0.4)
         .good("omega_z1", -0.3, 0.3)

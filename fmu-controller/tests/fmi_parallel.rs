@@ -28,7 +28,7 @@ fn sensors(i: usize, k: usize) -> [f64; 6] {
 fn hardening_parallel_instances_match_sequential_bit_for_bit() {
     ts::parallel_matches_sequential(
         &fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports),
-        &Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe")),
+        &Profile::shipped::<fmu_controller::NnDepthController>(),
         (4, 3, 2000, H),
         |p, i| vec![(p.by_name("y_e").vr, sensors(i, 0)[0])],
         |p, i, k| INPUTS.iter().zip(sensors(i, k)).map(|(n, x)| (p.by_name(n).vr, x)).collect(),

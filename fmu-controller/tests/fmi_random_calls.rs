@@ -28,7 +28,7 @@ fn api() -> ts::Fmi2Api {
 /// stay finite over the sequence's few tens of seconds; steps longer than
 /// 10,000 s (1e6 adaptation substeps of 10 ms) are refused.
 fn profile() -> Profile {
-    Profile::shipped(env!("CARGO_BIN_EXE_fmu-controller-describe"))
+    Profile::shipped::<fmu_controller::NnDepthController>()
         .good("y_e", -5.0, 80.0)
         .good("dy_e", -3.0, 3.0)
         .good("theta", -0.4, 0.4)

@@ -16,6 +16,6 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn fmi3_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_export::fmi3_api!(fmu_plant::__fmi3_exports);
-    let facts = Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-plant-describe")).good("delta_e", -0.5, 0.5);
+    let facts = Profile::shipped_fmi3::<fmu_plant::AuvDepthPlant>().good("delta_e", -0.5, 0.5);
     memory_test3(&api, &facts, 1 << 20);
 }

@@ -27,7 +27,7 @@ fn api() -> Fmi3Api {
 /// range is 0.05 to 0.2 s; a rate limit needs the servo, so it stays 0;
 /// steps longer than 10,000 s are refused.
 fn facts() -> Profile {
-    Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+    Profile::shipped_fmi3::<fmu_plant::AuvDepthPlant>()
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)

@@ -15,7 +15,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_10000_model_exchange_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+    let p = Profile::shipped::<fmu_plant::AuvDepthPlant>()
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)

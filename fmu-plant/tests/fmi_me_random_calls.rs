@@ -25,7 +25,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 /// As the co-simulation hardening test's profile (tests/fmi_random_calls.rs),
 /// plus the documented domain of the derivatives.
 fn profile() -> Profile {
-    Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+    Profile::shipped::<fmu_plant::AuvDepthPlant>()
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)

@@ -17,6 +17,6 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe")).good("delta_e", -0.5, 0.5);
+    let p = Profile::shipped::<fmu_plant::AuvDepthPlant>().good("delta_e", -0.5, 0.5);
     ts::memory_test(&api, &p, 1 << 20);
 }

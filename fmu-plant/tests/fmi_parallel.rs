@@ -22,7 +22,7 @@ fn delta_e(i: usize, k: usize) -> f64 {
 fn hardening_parallel_instances_match_sequential_bit_for_bit() {
     ts::parallel_matches_sequential(
         &fmi_testing::fmi2_api!(fmu_plant::__fmi2_exports),
-        &Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe")),
+        &Profile::shipped::<fmu_plant::AuvDepthPlant>(),
         (4, 3, 2000, H),
         |p, i| vec![(p.by_name("y_e_0").vr, 10.0 * i as f64)],
         |p, i, k| vec![(p.by_name("delta_e").vr, delta_e(i, k))],

@@ -35,7 +35,7 @@ fn api() -> ts::Fmi2Api {
 ///   in +-1 m/s must work (no range limits them: any finite value is admitted);
 /// * steps longer than 10,000 s (1e6 internal steps of 10 ms) are refused.
 fn profile() -> Profile {
-    Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))
+    Profile::shipped::<fmu_plant::AuvDepthPlant>()
         .good("delta_e", -0.5, 0.5)
         .good("tau_delta", 0.05, 0.2)
         .good("delta_rate_max", 0.0, 0.0)

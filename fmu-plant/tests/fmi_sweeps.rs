@@ -19,7 +19,7 @@ fn api() -> ts::Fmi2Api {
 fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
     ts::assert_no_violations(
         "AuvDepthPlant",
-        ts::extreme_values_sweep(&api(), &Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe"))),
+        ts::extreme_values_sweep(&api(), &Profile::shipped::<fmu_plant::AuvDepthPlant>()),
     );
 }
 
@@ -29,7 +29,7 @@ fn hardening_edited_state_bytes_are_rejected_or_harmless() {
         "AuvDepthPlant",
         ts::corrupted_state_sweep(
             &api(),
-            &Profile::shipped(env!("CARGO_BIN_EXE_fmu-plant-describe")),
+            &Profile::shipped::<fmu_plant::AuvDepthPlant>(),
             50,
             &[0x01, 0x10, 0x40, 0x80, 0xff],
         ),

@@ -15,6 +15,6 @@ fn api() -> Fmi3Api {
 
 #[test]
 fn fmi3_co_simulation_random_call_sequences_get_the_statuses_fmi3_allows() {
-    let facts = Profile::shipped_fmi3(env!("CARGO_BIN_EXE_fmu-sensors-describe"));
+    let facts = Profile::shipped_fmi3::<fmu_sensors::AuvSensors>();
     random_call_sequences3("sensors FMI 3.0 CS", &api(), &facts, Kind::CoSimulation, 1024, 1..=120, Events::None);
 }

@@ -8,7 +8,7 @@ use fmi_testing::harness::{self as ts, Profile, RejectedBy};
 
 fn check(cases: &[(&[(&str, f64)], RejectedBy, &[&str])]) {
     let api = fmi_testing::fmi2_api!(fmu_sensors::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe"));
+    let p = Profile::shipped::<fmu_sensors::AuvSensors>();
     let failures: Vec<String> = cases
         .iter()
         .filter_map(|(values, by, names)| ts::expect_rejection(&api, &p, values, *by, names).err())

@@ -13,7 +13,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_10000_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(fmu_sensors::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe"))
+    let p = Profile::shipped::<fmu_sensors::AuvSensors>()
         .good("delay_y_e", 0.0, 20.0)
         .good("delay_theta", 0.0, 20.0)
         .good("sigma_y_e", 0.0, 1.0)

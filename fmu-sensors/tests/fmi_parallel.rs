@@ -12,7 +12,7 @@ const H: f64 = 0.01;
 fn hardening_parallel_instances_match_sequential_bit_for_bit() {
     ts::parallel_matches_sequential(
         &fmi_testing::fmi2_api!(fmu_sensors::__fmi2_exports),
-        &Profile::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe")),
+        &Profile::shipped::<fmu_sensors::AuvSensors>(),
         (4, 3, 2000, H),
         |p, i| {
             let f = 1.0 + i as f64;

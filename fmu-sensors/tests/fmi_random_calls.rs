@@ -20,7 +20,7 @@ fn api() -> ts::Fmi2Api {
 /// least 1 ms, so that a step of at most 1 s takes a few hundred samples,
 /// delays up to 50 samples) and true values of a vehicle in normal operation.
 pub fn profile() -> Profile {
-    let mut p = Profile::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe"));
+    let mut p = Profile::shipped::<fmu_sensors::AuvSensors>();
     for (name, lo, hi) in
         [("y_e", -5.0, 100.0), ("dy_e", -3.0, 3.0), ("theta", -0.5, 0.5), ("omega_z1", -0.5, 0.5), ("v", 0.0, 40.0)]
     {

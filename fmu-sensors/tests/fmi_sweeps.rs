@@ -13,7 +13,7 @@ fn api() -> ts::Fmi2Api {
 fn hardening_extreme_admissible_values_never_fatal_and_states_restorable() {
     ts::assert_no_violations(
         "AuvSensors",
-        ts::extreme_values_sweep(&api(), &Profile::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe"))),
+        ts::extreme_values_sweep(&api(), &Profile::shipped::<fmu_sensors::AuvSensors>()),
     );
 }
 
@@ -23,7 +23,7 @@ fn hardening_edited_state_bytes_are_rejected_or_harmless() {
         "AuvSensors",
         ts::corrupted_state_sweep(
             &api(),
-            &Profile::shipped(env!("CARGO_BIN_EXE_fmu-sensors-describe")),
+            &Profile::shipped::<fmu_sensors::AuvSensors>(),
             50,
             &[0x01, 0x10, 0x40, 0x80, 0xff],
         ),

@@ -16,6 +16,6 @@ static ALLOC: CountingAlloc = CountingAlloc;
 fn hardening_10000_model_exchange_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(bouncing_ball::__fmi2_exports);
     // Dropped from 0.1 m, the ball bounces within the cycle's 0.2 s.
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_bouncing-ball-describe")).good("h", 0.1, 0.1);
+    let p = Profile::shipped::<bouncing_ball::BouncingBall>().good("h", 0.1, 0.1);
     fmi_testing::harness::memory_test_of(&api, &p, 1 << 20, fmi_testing::me_driver::me_lifecycle);
 }

@@ -14,7 +14,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_model_exchange_random_call_sequences() {
     let api = fmi_testing::fmi2_api!(dahlquist::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_dahlquist-describe"));
+    let p = Profile::shipped::<dahlquist::Dahlquist>();
     assert_eq!(p.me.as_ref().map(|m| (m.state_names.clone(), m.ni)), Some((vec!["x".to_string()], 0)));
     random_me_call_sequences("Dahlquist (Model Exchange)", &api, &p, 256, 1..=100, Events::None);
 }

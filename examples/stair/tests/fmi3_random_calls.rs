@@ -29,7 +29,7 @@ fn api() -> Fmi3Api {
 /// t = 9 s (CS). The first time event is at t = 1 whatever the start time
 /// (as in the Reference FMU's model.c), so experiments start before it.
 fn profile() -> Profile {
-    Profile::shipped_fmi3(env!("CARGO_BIN_EXE_stair-describe"))
+    Profile::shipped_fmi3::<stair::Stair>()
         .me_steps(&[0.05, 0.1, 0.2, 0.5])
         .me_start_times(&[0.0, 0.0, 0.5, -2.0])
         .good_steps(&[0.5, 1.0, 2.0, 5.0])

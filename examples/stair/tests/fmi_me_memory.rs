@@ -16,6 +16,6 @@ static ALLOC: CountingAlloc = CountingAlloc;
 fn hardening_10000_model_exchange_cycles_leak_nothing_and_do_not_grow_the_rss() {
     let api = fmi_testing::fmi2_api!(stair::__fmi2_exports);
     // Experiments start at 0: the cycle's 0.2 s end before the first time event at 1 s.
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_stair-describe"));
+    let p = Profile::shipped::<stair::Stair>();
     fmi_testing::harness::memory_test_of(&api, &p, 1 << 20, fmi_testing::me_driver::me_lifecycle);
 }

@@ -14,7 +14,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 #[test]
 fn hardening_model_exchange_random_call_sequences() {
     let api = fmi_testing::fmi2_api!(vanderpol::__fmi2_exports);
-    let p = Profile::shipped(env!("CARGO_BIN_EXE_vanderpol-describe"));
+    let p = Profile::shipped::<vanderpol::VanDerPol>();
     let states = p.me.as_ref().map(|m| m.state_names.clone());
     assert_eq!(states, Some(vec!["x0".to_string(), "x1".to_string()]));
     random_me_call_sequences("VanDerPol (Model Exchange)", &api, &p, 256, 1..=100, Events::None);
