@@ -50,10 +50,13 @@ pub fn metadata(manifest_path: Option<&Path>) -> Result<Metadata, String> {
     let v = json_output(&mut cmd)?;
     let mut packages = Vec::new();
     for p in v["packages"].as_array().ok_or("cargo metadata: no packages")? {
-        let cdylib = p["targets"].as_array().into_iter().flatten().any(|t| {
-            t["crate_types"].as_array().into_iter().flatten().any(|c| c == "cdylib")
-        });
-        let package = Package { name: str_field(p, "name")?.to_string(), manifest_path: str_field(p, "manifest_path")?.into() };
+        let cdylib = p["targets"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .any(|t| t["crate_types"].as_array().into_iter().flatten().any(|c| c == "cdylib"));
+        let package =
+            Package { name: str_field(p, "name")?.to_string(), manifest_path: str_field(p, "manifest_path")?.into() };
         packages.push((package, cdylib));
     }
     Ok(Metadata {
@@ -86,9 +89,10 @@ pub fn select(meta: &Metadata, manifest_path: Option<&Path>, names: &[String]) -
         names
             .iter()
             .map(|n| {
-                meta.packages.iter().find(|(p, _)| &p.name == n).ok_or_else(|| {
-                    format!("no package '{n}' in the workspace at {}", meta.workspace_root.display())
-                })
+                meta.packages
+                    .iter()
+                    .find(|(p, _)| &p.name == n)
+                    .ok_or_else(|| format!("no package '{n}' in the workspace at {}", meta.workspace_root.display()))
             })
             .collect::<Result<_, _>>()?
     };

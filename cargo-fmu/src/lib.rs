@@ -67,7 +67,14 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { manifest_path: None, packages: Vec::new(), fmi: Fmi::Both, out_dir: None, target_dir: None, host: false }
+        Options {
+            manifest_path: None,
+            packages: Vec::new(),
+            fmi: Fmi::Both,
+            out_dir: None,
+            target_dir: None,
+            host: false,
+        }
     }
 }
 
@@ -89,4 +96,3 @@ pub fn build(options: &Options) -> Result<Vec<PathBuf>, String> {
     }
     Ok(fmus)
 }
-

@@ -2,7 +2,10 @@
 //! functions of the export layer's one list (`fmi_export::fmi3::api`, which
 //! fmi-export/tests/fmi3_api_standard.rs checks against the standard's
 //! headers): its dynamic symbol table (`nm -D`) has every one and no other
-//! `fmi3*` symbol, and `Fmi3Api::load` finds them all through dlsym.
+//! `fmi3*` symbol, and `Fmi3Api::load` finds them all through dlsym. Beside
+//! the `fmi2*` and `fmi3*` functions it exports exactly one more,
+//! `fmu_export_describe` (what `cargo fmu` calls to take the FMU's files from
+//! the library), and it writes the files `fmi_export::describe` gives.
 
 use fmi_export::fmi3::api::{Fmi3Api, FUNCTIONS};
 use std::collections::BTreeSet;
@@ -19,8 +22,8 @@ fn library() -> PathBuf {
     so
 }
 
-#[test]
-fn the_library_exports_exactly_the_listed_fmi3_functions() {
+/// The library's defined dynamic symbols (`nm -D --defined-only`).
+fn dynamic_symbols() -> BTreeSet<String> {
     let so = library();
     let out = Command::new("nm")
         .args(["-D", "--defined-only"])
@@ -30,8 +33,13 @@ fn the_library_exports_exactly_the_listed_fmi3_functions() {
     assert!(out.status.success(), "nm -D {}: {}", so.display(), String::from_utf8_lossy(&out.stderr));
     // Lines `0000000000123450 T fmi3DoStep`.
     let text = String::from_utf8(out.stdout).unwrap();
-    let exported: BTreeSet<&str> =
-        text.lines().filter_map(|l| l.split_whitespace().last()).filter(|s| s.starts_with("fmi3")).collect();
+    text.lines().filter_map(|l| l.split_whitespace().last()).map(String::from).collect()
+}
+
+#[test]
+fn the_library_exports_exactly_the_listed_fmi3_functions() {
+    let symbols = dynamic_symbols();
+    let exported: BTreeSet<&str> = symbols.iter().map(String::as_str).filter(|s| s.starts_with("fmi3")).collect();
     let listed: BTreeSet<&str> = FUNCTIONS.iter().map(|f| f.name).collect();
     let missing: Vec<_> = listed.difference(&exported).collect();
     let extra: Vec<_> = exported.difference(&listed).collect();
@@ -62,4 +70,48 @@ fn the_fmi3_loader_finds_every_function_and_they_answer() {
         );
         assert!(refused.is_null(), "a NULL instance name must be refused");
     }
+}
+
+#[test]
+fn the_one_other_export_is_the_describe_function_and_it_writes_the_shipped_files() {
+    use fmi_export::describe::{describe, DescribeFn, FmiVersion, DESCRIBE_SYMBOL};
+    let symbols = dynamic_symbols();
+    let others: Vec<&str> =
+        symbols.iter().map(String::as_str).filter(|s| !s.starts_with("fmi2") && !s.starts_with("fmi3")).collect();
+    assert_eq!(others, [DESCRIBE_SYMBOL]);
+    let path = CString::new(library().to_string_lossy().as_bytes()).unwrap();
+    // SAFETY: dlopen of the FMU binary; its initialisers are Rust statics only.
+    let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+    assert!(!handle.is_null(), "dlopen failed");
+    let name = CString::new(DESCRIBE_SYMBOL).unwrap();
+    // SAFETY: a live handle; the symbol is export_fmu!'s function of type DescribeFn.
+    let f: DescribeFn = unsafe {
+        let p = libc::dlsym(handle, name.as_ptr());
+        assert!(!p.is_null(), "dlsym {DESCRIBE_SYMBOL}");
+        std::mem::transmute::<*mut libc::c_void, DescribeFn>(p)
+    };
+    let dir = std::env::temp_dir().join(format!("fmu-plant-describe-{}", std::process::id()));
+    let c_dir = CString::new(dir.to_str().unwrap()).unwrap();
+    for (code, version) in [(2, FmiVersion::V2), (3, FmiVersion::V3)] {
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut message = [0 as std::ffi::c_char; 256];
+        // SAFETY: a NUL-terminated path and a buffer of the given size.
+        let rc = unsafe { f(code, c_dir.as_ptr(), message.as_mut_ptr(), message.len()) };
+        // SAFETY: the function NUL-terminates within the buffer.
+        let text = unsafe { CStr::from_ptr(message.as_ptr()) }.to_str().unwrap().to_string();
+        assert_eq!((rc, text.as_str()), (0, "AuvDepthPlant"), "FMI {code}");
+        let expected = describe::<fmu_plant::AuvDepthPlant>(version).unwrap();
+        assert!(expected.files.len() >= 3, "XML, documentation and the parameter sets");
+        for (file, text) in &expected.files {
+            let written = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+            assert_eq!(&written, text, "FMI {code}: {file}");
+        }
+    }
+    let mut message = [0 as std::ffi::c_char; 256];
+    // SAFETY: as above.
+    let rc = unsafe { f(4, c_dir.as_ptr(), message.as_mut_ptr(), message.len()) };
+    let text = unsafe { CStr::from_ptr(message.as_ptr()) }.to_str().unwrap().to_string();
+    assert_eq!(rc, 1, "{text}");
+    assert!(text.contains("FMI version 4"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -26,9 +26,7 @@ fn api() -> Fmi3Api {
 /// steps up to 50 ms, so that most sequences reach the floor (as the FMI 2.0
 /// Model Exchange test).
 fn profile() -> Profile {
-    Profile::shipped_fmi3::<bouncing_ball::BouncingBall>()
-        .good("h", 0.01, 0.2)
-        .me_steps(&[5e-3, 0.01, 0.02, 0.05])
+    Profile::shipped_fmi3::<bouncing_ball::BouncingBall>().good("h", 0.01, 0.2).me_steps(&[5e-3, 0.01, 0.02, 0.05])
 }
 
 #[test]

@@ -21,9 +21,7 @@ static ALLOC: CountingAlloc = CountingAlloc;
 /// Start heights from 1 cm to 0.2 m (set before initialization) and Euler
 /// steps up to 50 ms, so that most sequences reach the floor.
 fn profile() -> Profile {
-    Profile::shipped::<bouncing_ball::BouncingBall>()
-        .good("h", 0.01, 0.2)
-        .me_steps(&[5e-3, 0.01, 0.02, 0.05])
+    Profile::shipped::<bouncing_ball::BouncingBall>().good("h", 0.01, 0.2).me_steps(&[5e-3, 0.01, 0.02, 0.05])
 }
 
 #[test]

@@ -22,9 +22,7 @@ fn hardening_model_exchange_random_call_sequences_with_time_events() {
     // Steps up to 0.5 s, so that sequences reach the events a second apart.
     // The first time event is at t = 1 whatever the start time (as in the
     // Reference FMU's model.c), so experiments start before it.
-    let p = Profile::shipped::<stair::Stair>()
-        .me_steps(&[0.05, 0.1, 0.2, 0.5])
-        .me_start_times(&[0.0, 0.0, 0.5, -2.0]);
+    let p = Profile::shipped::<stair::Stair>().me_steps(&[0.05, 0.1, 0.2, 0.5]).me_start_times(&[0.0, 0.0, 0.5, -2.0]);
     assert_eq!(p.me.as_ref().map(|m| (m.nx(), m.ni)), Some((0, 0)));
     random_me_call_sequences("Stair (Model Exchange)", &api, &p, 512, 1..=150, Events::Time);
 }
