@@ -83,6 +83,9 @@ def outside_crate(tmp_path, name, cargo_toml, lib_rs):
     (crate / "src").mkdir(parents=True)
     (crate / "Cargo.toml").write_text(cargo_toml.replace(PLACEHOLDER, str(REPO_ROOT)))
     (crate / "src" / "lib.rs").write_text(lib_rs)
+    # The workspace's lock file: the same dependency versions as the workspace (so the shared target
+    # is reused), and no registry index update per crate (cargo drops the entries it does not need).
+    shutil.copy(REPO_ROOT / "Cargo.lock", crate / "Cargo.lock")
     shared = CACHE / "target"
     shared.mkdir(parents=True, exist_ok=True)
     (crate / "target").symlink_to(shared, target_is_directory=True)
@@ -121,7 +124,8 @@ def test_the_readme_quickstart_builds_validates_and_simulates(tmp_path, cargo_en
         assert cs["time"][-1] == pytest.approx(10.0)
         assert cs["x"][-1] == pytest.approx(EULER_X10, rel=1e-12), p
         me = simulate_fmu(str(p), fmi_type="ModelExchange", relative_tolerance=1e-10, output_interval=0.1)
-        assert me["x"][-1] == pytest.approx(math.exp(-10.0), rel=1e-6), p
+        # CVode's absolute tolerance bounds the error, not a relative one (x falls to 4.5e-5).
+        assert max(abs(x - math.exp(-t)) for t, x in zip(me["time"], me["x"])) < 1e-7, p
 
 
 def test_the_ported_dahlquist_outside_the_workspace_becomes_both_fmus(tmp_path, cargo_env):
@@ -152,8 +156,8 @@ fmi-export = {{ path = "{PLACEHOLDER}/fmi-export" }}
 # (edit of the quickstart's lib.rs: old -> new, the message `cargo fmu build` must print)
 BROKEN = {
     "duplicate name": (
-        't.parameter("k", 3,', 't.parameter("x", 3,',
-        "Decay: invalid variable table: row 2 ('x'): duplicate name 'x' (also row 0)",
+        't.derivative("der(x)", 2,', 't.derivative("x", 2,',
+        "Decay: invalid variable table: row 1 ('x'): duplicate name 'x' (also row 0)",
     ),
     "duplicate value reference": (
         't.parameter("k", 3,', 't.parameter("k", 1,',
