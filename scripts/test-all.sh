@@ -33,7 +33,7 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 # dependencies on each other through a local registry overlay, and builds each from its packed
 # sources alone (the verify build shares target/debug with the debug tests above). --allow-dirty:
 # a developer's uncommitted changes are what is checked.
-PUBLISHED_CRATES=(model-description fmi-export)
+PUBLISHED_CRATES=(model-description fmi-export cargo-fmu)
 echo "== test-all: publishable crates (cargo package ${PUBLISHED_CRATES[*]})"
 cargo package --allow-dirty "${PUBLISHED_CRATES[@]/#/--package=}"
 

@@ -6,8 +6,8 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The FMI 2.0 binary folder and the FMU binary's extension for the build
-/// host (standard section 2.4: binaries/linux64/<id>.so, win64/<id>.dll,
-/// darwin64/<id>.dylib).
+/// host (standard section 2.4: `binaries/linux64/<id>.so`, `win64/<id>.dll`,
+/// `darwin64/<id>.dylib`).
 pub fn fmi2_platform() -> (&'static str, &'static str) {
     if cfg!(target_os = "windows") {
         ("win64", "dll")

@@ -10,14 +10,19 @@ use std::process::{Command, Stdio};
 /// A package with a cdylib library target.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Package {
+    /// The package name, as `-p NAME` takes it.
     pub name: String,
+    /// Its Cargo.toml.
     pub manifest_path: PathBuf,
 }
 
 /// What `cargo metadata --no-deps` gives.
 #[derive(Debug, Clone)]
 pub struct Metadata {
+    /// The workspace's root directory (its `.venv/bin` is searched for cargo-zigbuild).
     pub workspace_root: PathBuf,
+    /// cargo's target directory as `cargo metadata` reports it (`CARGO_TARGET_DIR`, `build.target-dir`
+    /// or `<root>/target`).
     pub target_directory: PathBuf,
     /// Every workspace package: (package, has a cdylib library target).
     pub packages: Vec<(Package, bool)>,

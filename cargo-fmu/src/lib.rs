@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! `cargo fmu build`: build a Rust model crate as a release cdylib and pack
 //! its FMI 2.0 and/or FMI 3.0 FMU.
 //!

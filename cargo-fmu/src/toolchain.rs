@@ -12,7 +12,14 @@ pub const DEFAULT_GLIBC: &str = "2.17";
 pub enum Toolchain {
     /// `cargo zigbuild --target <triple>.<glibc>`: links against an old glibc
     /// so the binaries load on older Linux distributions than the build host.
-    Zig { cargo_zigbuild: PathBuf, triple: String, glibc: String },
+    Zig {
+        /// The cargo-zigbuild program found.
+        cargo_zigbuild: PathBuf,
+        /// The Rust target triple, e.g. `x86_64-unknown-linux-gnu`.
+        triple: String,
+        /// The glibc version linked against, e.g. `2.17` (`FMU_GLIBC`).
+        glibc: String,
+    },
     /// Plain `cargo build --release` for the host.
     Host,
 }

@@ -42,8 +42,8 @@ pub struct Description {
     /// The modelIdentifier: the binary's and the archive's name.
     pub model_identifier: &'static str,
     /// The archive's files, by path relative to its root ('/' separators):
-    /// modelDescription.xml, documentation/index.html and
-    /// resources/parameter-sets/<name>.json.
+    /// `modelDescription.xml`, `documentation/index.html` and
+    /// `resources/parameter-sets/<name>.json`.
     pub files: Vec<(String, String)>,
 }
 
