@@ -41,7 +41,8 @@ pub struct Names {
     pub set_continuous_states: &'static str,
     /// `fmi2GetContinuousStates` / `fmi3GetContinuousStates`: Model Exchange: reads the states.
     pub get_continuous_states: &'static str,
-    /// `fmi2GetNominalsOfContinuousStates` / `fmi3GetNominalsOfContinuousStates`: Model Exchange: reads the states' nominal values.
+    /// `fmi2GetNominalsOfContinuousStates` / `fmi3GetNominalsOfContinuousStates`: Model Exchange: reads
+    /// the states' nominal values.
     pub get_nominals_of_continuous_states: &'static str,
     /// `fmi2GetDerivatives` / `fmi3GetContinuousStateDerivatives`: Model Exchange: reads the state derivatives.
     pub get_derivatives: &'static str,

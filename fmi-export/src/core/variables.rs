@@ -12,9 +12,9 @@ pub enum Causality {
     Input,
     /// A value the master reads and may pass to other FMUs.
     Output,
-    #[default]
     /// An internal value, visible for plotting only (e.g. a state that is no
     /// output).
+    #[default]
     Local,
     /// The independent variable: time, in seconds.
     Independent,
@@ -32,8 +32,8 @@ pub enum Variability {
     Tunable,
     /// Changes only at events (or communication points).
     Discrete,
-    #[default]
     /// May change at any time (Real only).
+    #[default]
     Continuous,
 }
 
@@ -59,15 +59,17 @@ pub enum Access<M> {
     Real {
         /// Reads the value from the model.
         get: fn(&M) -> f64,
-        /// Writes a value the layer has checked (finite, within min and max) and settable in the instance's state;
-        /// `None` for a variable the master cannot set.
+        /// Writes a value the layer has checked (finite, within min and max,
+        /// settable in the instance's state); `None` for a variable the master
+        /// cannot set.
         set: Option<fn(&mut M, f64)>,
     },
     /// An Integer (FMI 3.0: Int32) or Enumeration (FMI 3.0: Int64) value.
     Integer {
         /// Reads the value from the model.
         get: fn(&M) -> i32,
-        /// Writes a value the layer has checked (within min and max, an Enumeration's one of its items) and settable in the instance's state;
+        /// Writes a value the layer has checked (within min and max, for an
+        /// Enumeration one of its items, settable in the instance's state);
         /// `None` for a variable the master cannot set.
         set: Option<fn(&mut M, i32)>,
     },
@@ -75,8 +77,9 @@ pub enum Access<M> {
     Boolean {
         /// Reads the value from the model.
         get: fn(&M) -> bool,
-        /// Writes a value the layer has settable in the instance's state;
-        /// `None` for a variable the master cannot set.
+        /// Writes a value (the layer has checked that the variable is settable
+        /// in the instance's state); `None` for a variable the master cannot
+        /// set.
         set: Option<fn(&mut M, bool)>,
     },
 }

@@ -22,10 +22,10 @@ use std::ptr;
 /// Written first in every FMI 3.0 instance (differs from the FMI 2.0 one).
 pub const INSTANCE3_MAGIC: u64 = 0x4655_4d49_4e53_5433; // "FUMINST3"
 
-#[repr(C)]
 /// An FMI 3.0 instance: the version-neutral [`Instance`] behind its own magic
 /// number and the model's tag, so a pointer from the master (or an FMI 2.0
 /// instance passed by mistake) is recognised before it is used.
+#[repr(C)]
 pub struct Instance3<M: FmuModel> {
     magic: u64,
     tag: u64,
@@ -1283,7 +1283,9 @@ unsafe fn unsupported<M: FmuModel>(c: fmi3Instance, f: &'static str, why: &'stat
 /// each answering with [`unsupported`]; none reads its other arguments.
 macro_rules! unsupported_functions {
     ($($f:ident($c:literal, $why:expr $(, $a:ident: $t:ty)* $(,)?)),* $(,)?) => {$(
-        #[doc = concat!("`", $c, "`: of a capability the modelDescription does not declare: logs why and returns fmi3Error.")]
+        #[doc = concat!(
+            "`", $c, "`: of a capability the modelDescription does not declare: logs why and returns fmi3Error."
+        )]
         ///
         /// # Safety
         /// `c` as for [`free_instance`]; the other arguments are not accessed.
