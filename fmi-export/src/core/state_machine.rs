@@ -24,8 +24,8 @@ pub enum MachineState {
     StepCanceled = 1 << 4,
     /// After fmi2Terminate: values can still be read, then freed or reset.
     Terminated = 1 << 5,
-    /// After a call returned fmi2Error: values can be read; only reset or free
-    /// recover.
+    /// After a call returned fmi2Error: values can be read; reset, a saved
+    /// FMU state or free recover.
     Error = 1 << 6,
     /// After fmi2Fatal: only fmi2FreeInstance is allowed.
     Fatal = 1 << 7,

@@ -15,8 +15,8 @@ pub enum Status {
     /// The call failed without harm (e.g. a step ended early because the model
     /// asked to stop); the instance goes on.
     Discard = 2,
-    /// The call failed; the instance can only be reset or freed, its values
-    /// still read.
+    /// The call failed; the instance can then only be read, reset, set to a
+    /// saved FMU state or freed.
     Error = 3,
     /// The instance is unusable; only freeing it is allowed.
     Fatal = 4,
