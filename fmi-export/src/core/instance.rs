@@ -169,8 +169,8 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// (outputs stale, states changed since the outputs were computed): what
-    /// the next refresh will do, for the layer's tests.
-    #[doc(hidden)]
+    /// the next refresh will do (nothing, `update_outputs_after_set` or
+    /// `update_outputs`), for the layer's tests of its lazy outputs.
     pub fn staleness(&self) -> (bool, bool) {
         (self.stale_outputs != 0, self.states_changed)
     }
