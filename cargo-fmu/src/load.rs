@@ -84,3 +84,34 @@ unsafe fn call(
 unsafe fn call(library: &CStr, _: &CStr, _: i32, _: &CStr, _: &mut [c_char]) -> Result<c_int, String> {
     Err(format!("cannot load {}: cargo fmu loads libraries with dlopen (Unix only)", library.to_string_lossy()))
 }
+
+#[cfg(all(test, target_os = "linux"))]
+mod tests {
+    use super::*;
+
+    /// This process's libc, as a shared library on disk (from /proc/self/maps).
+    fn mapped_libc() -> std::path::PathBuf {
+        let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
+        let line = maps.lines().find(|l| l.contains("/libc.so") || l.contains("/libc-")).expect("libc mapped");
+        line.split_whitespace().last().unwrap().into()
+    }
+
+    #[test]
+    fn a_library_built_for_another_machine_is_a_clear_error() {
+        let dir = std::env::temp_dir().join(format!("cargo-fmu-load-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // A real shared library whose ELF header says aarch64 (e_machine, bytes 18-19: 183).
+        let mut bytes = std::fs::read(mapped_libc()).unwrap();
+        bytes[18..20].copy_from_slice(&183u16.to_le_bytes());
+        let foreign = dir.join("libforeign.so");
+        std::fs::write(&foreign, bytes).unwrap();
+        let e = describe(&foreign, 2, &dir).unwrap_err();
+        assert!(e.contains(&format!("cannot load {}", foreign.display())), "{e}");
+        let host = format!("({}-{})", std::env::consts::ARCH, std::env::consts::OS);
+        assert!(e.contains(&format!("must be built for a platform this machine can load {host}")), "{e}");
+        // A library that loads but is no FMU of fmi-export.
+        let e = describe(&mapped_libc(), 2, &dir).unwrap_err();
+        assert!(e.contains("does not export fmu_export_describe"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

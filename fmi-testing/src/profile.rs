@@ -227,9 +227,8 @@ impl Profile {
         p
     }
 
-    /// From the modelDescription.xml text that `M`'s describe tool writes
-    /// into the FMU (`M::info().xml`; only the text, none of the tables it
-    /// was generated from). The hardening tests use [`Profile::shipped`],
+    /// From the FMI 2.0 modelDescription.xml text of `M` (`M::info().xml`;
+    /// only the text, none of the tables it was generated from). The hardening tests use [`Profile::shipped`],
     /// the file the FMU archive holds.
     pub fn of<M: FmuModel>() -> Profile {
         Profile::from_description(&M::info().xml).unwrap_or_else(|e| panic!("{}: {e}", M::MODEL_IDENTIFIER))
