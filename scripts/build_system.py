@@ -24,9 +24,10 @@ delta_e back to the plant. No sensors output depends directly on an input, so th
 is the same in a Jacobi and a Gauss-Seidel coupling; only the delta_e link tells them apart.
 Where the sensors' parameters are:
 * SSP: in the system-level parameter set (resources/AuvDepthLoopSensors.ssv, names
-  "sensors.sigma_y_e" ...), like the other components' case-study values, and again in a
-  component-level ParameterBinding of the sensors component (resources/sensors-typical.ssv,
-  names without prefix), the form importers that apply bindings to a component read;
+  "sensors.sigma_y_e" ...), like the other components' case-study values: the set fmpy's
+  simulate_ssp takes as parameter_set; and again in a ParameterBinding of the sensors component
+  (resources/sensors-typical.ssv, names without prefix), which libcosim's SSP loader applies and
+  Ecos offers as the parameter set "sensors-typical" (neither reads the system-level binding);
 * OSP: InitialValues of the sensors simulator;
 * container FMU: container parameters (sigma_y_e ..., seed) whose start values the
   container runtime sets on the sensors component when it is instantiated.
