@@ -151,8 +151,10 @@ OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 OSP_DIR = f"{SYSTEM_NAME}-osp"
 OSP_FILE = "OspSystemStructure.xml"
 # InitialValues beyond the case study's parameters: the depth command (a controller input,
-# not a connection) and the switch that keeps the paper's law
-OSP_EXTRA_INITIAL_VALUES = {PLANT: [], CONTROLLER: ["y_cmd", "known_terms"]}
+# not a connection), the switch that keeps the paper's law and the controller structure (1 the
+# pitch cascade, 2 the paper's depth law: an FMI 2.0 Integer, which libcosim sets, where an
+# Enumeration would be dropped)
+OSP_EXTRA_INITIAL_VALUES = {PLANT: [], CONTROLLER: ["y_cmd", "known_terms", "structure"]}
 
 
 @dataclass(frozen=True)

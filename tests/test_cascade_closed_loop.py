@@ -197,8 +197,8 @@ def test_the_pitch_cascade_set_lists_the_defaults(controller_sets, controller_md
     cascade = controller_sets["pitch-cascade"]
     assert cascade["structure"] == 1 and isinstance(cascade["structure"], int)
     (structure,) = [v for v in controller_md.modelVariables if v.name == "structure"]
-    assert structure.type == "Enumeration" and int(structure.start) == 1
-    assert [i.name for i in structure.declaredType.items] == ["pitch_cascade", "depth"]
+    assert structure.type == "Integer" and int(structure.start) == 1  # FMI 2.0: an Integer over the items
+    assert "1 (pitch_cascade), 2 (depth)" in structure.description
     assert len(cascade) == 16
     for name, value in cascade.items():
         if name != "structure":

@@ -1,5 +1,7 @@
-"""The controller's `structure` Enumeration (issue 8) through fmpy: declared in TypeDefinitions, read and written
-with fmi2Get/SetInteger, range-checked on set, and validated cascade parameters at initialization."""
+"""The controller's `structure` (issue 8) through fmpy: in FMI 2.0 an Integer over the items of the Enumeration
+Structure (which FMI 3.0 declares; OSP libcosim drops FMI 2.0 Enumerations, issue 16), the items in its
+description, read and written with fmi2Get/SetInteger, refused on set when no item, and validated cascade
+parameters at initialization."""
 
 import re
 
@@ -19,11 +21,10 @@ def errors(c):
 
 def test_the_type_and_the_variable_in_the_model_description(controller_md):
     (v,) = [v for v in controller_md.modelVariables if v.name == "structure"]
-    assert (v.type, v.causality, v.variability, int(v.start)) == ("Enumeration", "parameter", "fixed", 1)
-    t = v.declaredType
-    assert t.name == "Structure"
-    assert [(i.name, int(i.value)) for i in t.items] == [("pitch_cascade", 1), ("depth", 2)]
-    assert all(i.description for i in t.items)
+    assert (v.type, v.causality, v.variability, int(v.start)) == ("Integer", "parameter", "fixed", 1)
+    assert (int(v.min), int(v.max)) == (1, 2) and v.declaredType is None
+    assert v.description.endswith("[an Integer here, the Enumeration Structure in FMI 3.0: 1 (pitch_cascade), 2 (depth)]")
+    assert not controller_md.typeDefinitions
 
 
 def test_structure_reads_and_writes_as_an_integer(new_controller):

@@ -99,6 +99,18 @@ def test_fmi3_description_has_the_fmi2_variables_and_structure(model):
     assert list(v3) == [v.name for v in md2.modelVariables]
     for v in md2.modelVariables:
         w = v3[v.name]
+        if w.type == "Enumeration":
+            # FMI 2.0 declares an Enumeration as an Integer over its items (OSP libcosim drops
+            # FMI 2.0 Enumerations), listing them in its description
+            items = [(int(i.value), i.name) for i in w.declaredType.items]
+            assert v.type == "Integer", v.name
+            assert (int(v.min), int(v.max)) == (min(items)[0], max(items)[0]), v.name
+            listing = ", ".join(f"{value} ({name})" for value, name in items)
+            assert v.description == (f"{w.description} [an Integer here, the Enumeration {w.declaredType.name} "
+                                     f"in FMI 3.0: {listing}]"), v.name
+            assert (w.valueReference, w.causality, w.variability, w.initial, w.start) == (
+                v.valueReference, v.causality, v.variability, v.initial, v.start), v.name
+            continue
         assert (w.valueReference, w.causality, w.variability, w.initial, w.unit, w.min, w.max) == (
             v.valueReference,
             v.causality,

@@ -324,6 +324,42 @@ def test_osp_initial_values_reach_the_fmus(built, plant_fmu, controller_fmu):
     assert float(np.max(np.abs(r["plant.y_e"] - ref["plant.y_e"]))) <= 1e-12
 
 
+def test_structure_is_a_libcosim_variable_written_in_the_osp_file(built, controller_fmu):
+    """FMI 2.0 declares structure an Integer (libcosim drops Enumerations): libcosim lists it, and
+    the OSP file sets it (1, the default pitch cascade), where a user selects the paper's law."""
+    ex = CosimExecution.from_osp_config_file(str(built["osp"]))
+    c = ex.slave_index_from_instance_name("controller")
+    (v,) = [v for v in ex.slave_variables(c) if v.name.decode() == "structure"]
+    assert v.type == 1  # libcosim's variable_type: 0 real, 1 integer, 2 string, 3 boolean
+    assert '<InitialValue variable="structure"><Integer value="1"/></InitialValue>' in built["osp"].read_text()
+
+
+def test_an_osp_file_with_structure_2_runs_the_papers_law(built, plant_fmu, controller_fmu, osp_run):
+    """The OSP file with structure = 2: libcosim runs the paper's depth law, the same bits as
+    fmpy's FMU2Slave calls with the start value structure = 2 on libcosim's grid, far from the
+    default cascade's run."""
+    text = built["osp"].read_text(encoding="utf-8")
+    old = '<InitialValue variable="structure"><Integer value="1"/></InitialValue>'
+    changed = built["osp"].parent / "OspSystemStructure_structure_2.xml"
+    changed.write_text(text.replace(old, old.replace('value="1"', 'value="2"')), encoding="utf-8")
+    try:
+        ex = CosimExecution.from_osp_config_file(str(changed))
+        c = ex.slave_index_from_instance_name("controller")
+        cv = references(ex, c)
+        obs_k = CosimObserver.create_last_value()
+        assert ex.add_observer(obs_k)
+        r = run_loop(ex, stop_time=20.0)
+        k_hat_t = obs_k.last_real_values(c, [cv["k_hat_t"]])[0]
+    finally:
+        changed.unlink()
+    ref = master_on_grid_of(r, plant_fmu, controller_fmu, controller_start={"structure": 2})
+    for k in ("plant.y_e", "plant.theta", "delta_e"):
+        assert np.array_equal(r[k], ref[k]), f"{k}: max difference {np.max(np.abs(r[k] - ref[k])):.3e}"
+    assert k_hat_t == 0.0126885  # the depth law reports the cascade's k_hat_t at its prior (k39_prior)
+    n = len(r["time"])
+    assert float(np.max(np.abs(r["delta_e"] - osp_run["delta_e"][:n]))) > 1e-2, "structure = 2 changed nothing"
+
+
 # ---------------------------------------------------------------------------
 # (c) the SSP file through libcosim's SSP loader
 # ---------------------------------------------------------------------------
@@ -404,6 +440,9 @@ def run_child(fmu, var, typ, value, steps=100):
     # Rules across parameters (a value outside its own range is refused by the set already).
     ("plant", "delta_rate_max", "Real", 0.5, "fmi2ExitInitializationMode: delta_rate_max = 0.5 rad/s rejected"),
     ("controller", "k_hat_start", "Real", 1.0, "fmi2ExitInitializationMode: k_hat_start = 1 is outside"),
+    # structure is an FMI 2.0 Integer over its items: libcosim sets it, the FMU refuses a non-item
+    ("controller", "structure", "Integer", 3,
+     "fmi2SetInteger: 'structure' = 3 is not one of the items of Structure: 1 (pitch_cascade), 2 (depth)"),
 ])
 def test_initialization_error_aborts_the_libcosim_process_with_the_fmus_message(
         plant_fmu, controller_fmu, which, var, typ, value, message):
@@ -414,6 +453,15 @@ def test_initialization_error_aborts_the_libcosim_process_with_the_fmus_message(
     assert proc.returncode == -signal.SIGABRT, f"child exit {proc.returncode}: {proc.stderr}"
     assert message in proc.stderr, proc.stderr
     assert "Model error" in proc.stderr  # libcosim's cosim::error carries the FMU's message
+
+
+def test_a_good_structure_lets_the_same_child_run(controller_fmu):
+    """The same child with structure = 2 (an item) steps 1 s and exits 0, and libcosim no longer
+    warns that it drops the variable."""
+    proc = run_child(controller_fmu, "structure", "Integer", 2)
+    assert proc.returncode == 0, proc.stderr
+    assert "STEPPED ok=True t_ns=1000000000" in proc.stdout
+    assert "will be ignored" not in proc.stdout + proc.stderr
 
 
 def test_a_good_initial_value_lets_the_same_child_run(plant_fmu):

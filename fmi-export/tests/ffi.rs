@@ -1229,24 +1229,23 @@ mod enumeration {
     }
 
     #[test]
-    fn the_xml_declares_the_type_and_the_variable_refers_to_it() {
-        use model_description::{FmiModelDescription, SimpleTypeKind, VariableKind};
+    fn the_fmi2_xml_declares_an_integer_over_the_items_and_lists_them() {
+        // FMI 2.0 importers differ on Enumerations (OSP libcosim drops them): an Integer with
+        // the items' range, the items in its description; no TypeDefinitions (FMI 3.0 keeps
+        // the Enumeration type: tests/fmi3.rs).
+        use model_description::{FmiModelDescription, VariableKind};
         let xml = &Decay::info().xml;
         let md = FmiModelDescription::from_xml(xml).unwrap();
-        let types = &md.type_definitions.as_ref().expect("<TypeDefinitions>").simple_types;
-        assert_eq!(types.len(), 1);
-        assert_eq!(types[0].name, "Mode");
-        let SimpleTypeKind::Enumeration(e) = &types[0].kind else { panic!("{:?}", types[0].kind) };
-        let items: Vec<(&str, i32)> = e.items.iter().map(|i| (i.name.as_str(), i.value)).collect();
-        assert_eq!(items, vec![("slow", 1), ("fast", 3)]);
+        assert!(md.type_definitions.is_none(), "{xml}");
+        assert!(!xml.contains("<Enumeration") && !xml.contains("<TypeDefinitions"), "{xml}");
         let var = md.model_variables.variables.iter().find(|v| v.name == "mode").unwrap();
-        let VariableKind::Enumeration(ev) = &var.kind else { panic!("{:?}", var.kind) };
-        assert_eq!((ev.declared_type.as_str(), ev.start), ("Mode", Some(1)));
-        assert!(xml.contains(r#"<Enumeration declaredType="Mode" start="1" />"#), "{xml}");
-        assert!(xml.contains(r#"<Item name="fast" value="3" description="another item" />"#), "{xml}");
-        // The schema's order: UnitDefinitions, TypeDefinitions, LogCategories.
-        let at = |tag: &str| xml.find(tag).unwrap_or_else(|| panic!("no {tag}"));
-        assert!(at("<UnitDefinitions") < at("<TypeDefinitions") && at("<TypeDefinitions") < at("<LogCategories"));
+        let VariableKind::Integer(iv) = &var.kind else { panic!("{:?}", var.kind) };
+        assert_eq!((iv.min, iv.max, iv.start), (Some(1), Some(3), Some(1)));
+        assert_eq!(
+            var.description.as_deref(),
+            Some("an enumeration parameter [an Integer here, the Enumeration Mode in FMI 3.0: 1 (slow), 3 (fast)]")
+        );
+        assert!(xml.contains(r#"<Integer min="1" max="3" start="1" />"#), "{xml}");
     }
 
     #[test]

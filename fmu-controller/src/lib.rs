@@ -805,7 +805,7 @@ impl FmuModel for NnDepthController {
             "structure",
             52,
             &STRUCTURE,
-            "Controller structure: 1 pitch_cascade (default), 2 depth (the paper's law; its parameters above)",
+            "Controller structure: pitch_cascade (the default) or depth (the paper's law; its parameters above)",
             |m| m.structure,
             |m, v| m.structure = v,
         );

@@ -4,7 +4,6 @@
 use crate::core::bytes::fnv1a64;
 use crate::core::logging::CATEGORIES;
 use crate::core::model::FmuModel;
-use crate::core::table::enumeration_types;
 use crate::core::units;
 use crate::core::variables::{Access, Causality, Variable};
 use crate::description::{initial, to_unit, variability};
@@ -23,36 +22,26 @@ fn causality(c: Causality) -> md::Causality {
     }
 }
 
-fn type_definitions<M>(vars: &[Variable<M>]) -> Option<md::TypeDefinitions> {
-    let simple_types: Vec<md::SimpleType> = enumeration_types(vars)
-        .into_iter()
-        .map(|e| md::SimpleType {
-            name: e.name.to_string(),
-            description: Some(e.description.to_string()),
-            kind: md::SimpleTypeKind::Enumeration(md::EnumerationType {
-                quantity: None,
-                items: e
-                    .items
-                    .iter()
-                    .map(|i| md::Item {
-                        name: i.name.to_string(),
-                        value: i.value,
-                        description: Some(i.description.to_string()),
-                    })
-                    .collect(),
-            }),
-        })
-        .collect();
-    (!simple_types.is_empty()).then_some(md::TypeDefinitions { simple_types })
+/// The ScalarVariable's description: the table's, and for an Enumeration (an
+/// Integer in FMI 2.0) its items, so that a user of any tool sees the choices.
+fn description<M>(v: &Variable<M>) -> String {
+    match v.enumeration {
+        Some(e) => format!("{} [an Integer here, the Enumeration {} in FMI 3.0: {}]", v.description, e.name, e.listing()),
+        None => v.description.to_string(),
+    }
 }
 
 /// `index_of` gives a variable's 1-based ScalarVariable index by name.
 fn start_of<M: FmuModel>(v: &Variable<M>, defaults: &M, index_of: impl Fn(&str) -> Option<u32>) -> md::VariableKind {
     let start = v.has_start();
     if let (Some(e), Access::Integer { get, .. }) = (v.enumeration, &v.access) {
-        // The type holds the items; min and max follow from them.
-        return md::VariableKind::Enumeration(md::EnumerationVariable {
-            declared_type: e.name.to_string(),
+        // FMI 2.0 importers differ on Enumerations (OSP libcosim warns and drops the
+        // variable), all take an Integer: one ranging over the items, which the
+        // description lists (`description`); FMI 3.0 keeps the Enumeration type. A value
+        // between two items is still refused by the set (check_value).
+        return md::VariableKind::Integer(md::IntegerVariable {
+            min: e.items.iter().map(|i| i.value).min(),
+            max: e.items.iter().map(|i| i.value).max(),
             start: start.then(|| get(defaults)),
             ..Default::default()
         });
@@ -93,7 +82,7 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
             .map(|v| md::ScalarVariable {
                 name: v.name.to_string(),
                 value_reference: v.value_reference,
-                description: Some(v.description.to_string()),
+                description: Some(description(v)),
                 causality: Some(causality(v.causality)),
                 variability: Some(variability(v.variability)),
                 initial: v.initial.map(initial),
@@ -167,7 +156,7 @@ pub fn model_description<M: FmuModel>(vars: &[Variable<M>], guid: &str) -> md::F
             provides_directional_derivative: Some(false),
         }),
         unit_definitions: Some(unit_definitions),
-        type_definitions: type_definitions(vars),
+        type_definitions: None,
         log_categories: Some(md::LogCategories {
             categories: CATEGORIES
                 .iter()
@@ -220,7 +209,9 @@ pub fn documentation_html<M: FmuModel>() -> String {
          (a build on Windows gives <code>binaries/win64/{id}.dll</code>, on macOS <code>binaries/darwin64/{id}.dylib</code>).</p>",
         guid = M::info().guid
     );
-    crate::files::documentation_html::<M>(&interface, "Set and read with fmi2SetInteger/fmi2GetInteger.")
+    crate::files::documentation_html::<M>(&interface, "FMI 2.0 declares each variable of these types as an Integer ranging over the items (OSP libcosim \
+         and other FMI 2.0 importers drop Enumeration variables), its description listing them; set and read \
+         with fmi2SetInteger/fmi2GetInteger, a value that is not an item is refused.")
 }
 
 /// Write the FMI 2.0 modelDescription.xml, documentation and parameter sets into `dir`.
