@@ -191,3 +191,41 @@ def test_the_fmi3_ssp_simulates_as_the_fmi2_ssp_bit_for_bit(ssps, monkeypatch):
         assert np.array_equal(r2[name], r3[name]), name
     # the loop ran: the plant moved and the controller commanded a deflection
     assert np.ptp(r3["plant.y_e"]) > 0.01 and np.max(np.abs(r3["controller.delta_e"])) > 1e-4
+
+
+# ---------------------------------------------------------------------------
+# the loop with sensors (AuvDepthLoopSensors-fmi3.ssp)
+# ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def sensors_ssps(bs, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ssp3-sensors")
+    ssp2, ssp3 = out / f"{bs.SENSORS_SYSTEM_NAME}.ssp", out / f"{bs.SENSORS_SYSTEM_NAME}-fmi3.ssp"
+    bs.build_ssp(_fmu(FMU_DIR, bs.PLANT_ID), _fmu(FMU_DIR, bs.CONTROLLER_ID), ssp2,
+                 sensors_fmu=_fmu(FMU_DIR, bs.SENSORS_ID))
+    bs.build_ssp(_fmu(FMI3_DIR, bs.PLANT_ID), _fmu(FMI3_DIR, bs.CONTROLLER_ID), ssp3, fmi_version="3.0",
+                 sensors_fmu=_fmu(FMI3_DIR, bs.SENSORS_ID))
+    return ssp2, ssp3
+
+
+def test_the_fmi3_sensors_ssp_is_the_fmi2_one_with_fmi3_fmus(bs, sensors_ssps):
+    ssd2, ssd3 = read_ssd(str(sensors_ssps[0]), validate=True), read_ssd(str(sensors_ssps[1]), validate=True)
+    assert _structure(ssd3, sensors_ssps[1]) == _structure(ssd2, sensors_ssps[0])
+    assert [e.name for e in ssd3.system.elements] == ["plant", "sensors", "controller"]
+    with zipfile.ZipFile(sensors_ssps[1]) as zf:
+        assert zf.read("resources/AuvSensors.fmu") == _fmu(FMI3_DIR, bs.SENSORS_ID).read_bytes()
+
+
+def test_the_fmi3_sensors_ssp_simulates_as_the_fmi2_one_bit_for_bit(sensors_ssps, monkeypatch):
+    """With the sensors' noise (the bound sensors-typical values): the same draws, the same bits."""
+    params = read_ssd(str(sensors_ssps[0])).system.parameterBindings[0].parameterValues[0]
+    kw = dict(stop_time=5.0, step_size=0.01, parameter_set=params)
+    r2 = ssp_sim.simulate_ssp(str(sensors_ssps[0]), **kw)
+    monkeypatch.setattr(ssp_sim, "instantiate_fmu", _instantiate_fmi3)
+    r3 = ssp_sim.simulate_ssp(str(sensors_ssps[1]), **kw)
+    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) >= 500
+    for name in r2.dtype.names:
+        assert np.array_equal(r2[name], r3[name]), name
+    noise = r3["sensors.y_e_measured"][100:] - r3["plant.y_e"][99:-1]
+    assert 0.03 < float(np.std(noise)) < 0.07, "the sensors' noise did not reach the FMI 3.0 run"

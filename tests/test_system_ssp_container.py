@@ -269,6 +269,9 @@ def test_cli_writes_the_artefacts(plant_fmu, controller_fmu, tmp_path):
     assert sorted(p.name for p in osp.iterdir()) == ["AuvDepthPlant.fmu", "NnDepthController.fmu",
                                                      "OspSystemStructure.xml"]
     assert "validate_fmu reports no problems" in proc.stdout
-    expected = ("AuvDepthLoop.ssp", "AuvDepthLoop-fmi3.ssp", "AuvDepthLoop.fmu", "AuvDepthLoop-osp")
+    expected = ("AuvDepthLoop.ssp", "AuvDepthLoop-fmi3.ssp", "AuvDepthLoop.fmu", "AuvDepthLoop-osp",
+                # the loop with sensors, when AuvSensors.fmu is there (tests/test_system_sensors.py)
+                "AuvDepthLoopSensors.ssp", "AuvDepthLoopSensors-fmi3.ssp", "AuvDepthLoopSensors.fmu",
+                "AuvDepthLoopSensors-osp")
     leftovers = [p.name for p in tmp_path.iterdir() if p.name not in expected]
     assert not leftovers, f"temporary files left behind: {leftovers}"
