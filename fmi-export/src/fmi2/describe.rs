@@ -26,7 +26,9 @@ fn causality(c: Causality) -> md::Causality {
 /// Integer in FMI 2.0) its items, so that a user of any tool sees the choices.
 fn description<M>(v: &Variable<M>) -> String {
     match v.enumeration {
-        Some(e) => format!("{} [an Integer here, the Enumeration {} in FMI 3.0: {}]", v.description, e.name, e.listing()),
+        Some(e) => {
+            format!("{} [an Integer here, the Enumeration {} in FMI 3.0: {}]", v.description, e.name, e.listing())
+        }
         None => v.description.to_string(),
     }
 }
@@ -209,9 +211,12 @@ pub fn documentation_html<M: FmuModel>() -> String {
          (a build on Windows gives <code>binaries/win64/{id}.dll</code>, on macOS <code>binaries/darwin64/{id}.dylib</code>).</p>",
         guid = M::info().guid
     );
-    crate::files::documentation_html::<M>(&interface, "FMI 2.0 declares each variable of these types as an Integer ranging over the items (OSP libcosim \
+    crate::files::documentation_html::<M>(
+        &interface,
+        "FMI 2.0 declares each variable of these types as an Integer ranging over the items (OSP libcosim \
          and other FMI 2.0 importers drop Enumeration variables), its description listing them; set and read \
-         with fmi2SetInteger/fmi2GetInteger, a value that is not an item is refused.")
+         with fmi2SetInteger/fmi2GetInteger, a value that is not an item is refused.",
+    )
 }
 
 /// Write the FMI 2.0 modelDescription.xml, documentation and parameter sets into `dir`.
