@@ -45,7 +45,7 @@ class Unit:
         self.fmu.setupExperiment(startTime=start_time)
         for name, value in (start or {}).items():
             setter = {"Real": (self.fmu.setReal, float), "Integer": (self.fmu.setInteger, int),
-                      "Boolean": (self.fmu.setBoolean, bool)}[types[name]]
+                      "Enumeration": (self.fmu.setInteger, int), "Boolean": (self.fmu.setBoolean, bool)}[types[name]]
             setter[0]([self.vr[name]], [setter[1](value)])
         self.fmu.enterInitializationMode()
 

@@ -276,3 +276,17 @@ def test_the_same_child_with_a_good_v_0_dives(plant_fmu):
     line = next(x for x in proc.stdout.splitlines() if x.startswith("AFTER"))
     y_e = float(line.split("y_e=")[1].split()[0])
     assert y_e > 0.5, line
+
+
+def test_structure_2_through_an_ecos_parameter_set_runs_the_papers_law(plant_fmu, controller_fmu, api_run):
+    """structure is an FMI 2.0 Integer (an Enumeration before issue 16, which Ecos too ignores: "No
+    variable named 'structure' of type int registered", the loop then runs the cascade): an Ecos
+    parameter set with structure = 2 runs the paper's law, the Jacobi master with start value
+    structure = 2 bit for bit."""
+    ss = loop_structure(plant_fmu, controller_fmu)
+    assert ss.add_parameter_set("paper", {"controller::structure": 2})
+    r = run_loop(EcosSimulation(structure=ss, step_size=H), parameter_set="paper", steps=1000)
+    ref = master_on_grid_of(r, plant_fmu, controller_fmu, controller_start={"structure": 2})
+    for k, k_ref in (("plant.y_e", "plant.y_e"), ("plant.theta", "plant.theta"), ("delta_e", "delta_e_now")):
+        assert np.array_equal(r[k], ref[k_ref]), f"{k}: max difference {np.max(np.abs(r[k] - ref[k_ref])):.3e}"
+    assert float(np.max(np.abs(r["delta_e"] - api_run["delta_e"][:1001]))) > 1e-2, "structure = 2 changed nothing"
