@@ -23,6 +23,9 @@ PLANT_FMU = Path(os.environ.get("AUV_PLANT_FMU", FMU_DIR / "AuvDepthPlant.fmu"))
 PARAMETER_SETS = Path(os.environ.get("AUV_PLANT_PARAMETER_SETS", FMU_DIR / "parameter-sets" / "AuvDepthPlant"))
 # AUV_CONTROLLER_FMU likewise for the controller
 CONTROLLER_FMU = Path(os.environ.get("AUV_CONTROLLER_FMU", FMU_DIR / "NnDepthController.fmu"))
+# AUV_SENSORS_FMU likewise for the sensors
+SENSORS_FMU = Path(os.environ.get("AUV_SENSORS_FMU", FMU_DIR / "AuvSensors.fmu"))
+SENSORS_SETS = FMU_DIR / "parameter-sets" / "AuvSensors"
 SCRIPTS_DIR = REPO_ROOT / "scripts"
 
 BUILD_HINT = "build it first with `cargo run --release -p packaging` (or run `bash scripts/test-all.sh`)"
@@ -122,6 +125,18 @@ def controller_md(controller_fmu):
     from fmpy import read_model_description
 
     return read_model_description(controller_fmu, validate=False)
+
+
+@pytest.fixture(scope="session")
+def sensors_fmu():
+    """Path (str) of the built sensors FMU; fails clearly when it has not been built."""
+    return str(_require(SENSORS_FMU, "The sensors FMU"))
+
+
+@pytest.fixture(scope="session")
+def sensors_typical(sensors_fmu):
+    """The sensors' parameter set sensors-typical.json {name: value}."""
+    return _load_json(SENSORS_SETS / "sensors-typical.json")
 
 
 @pytest.fixture(scope="session")

@@ -32,6 +32,10 @@ def default_controller_fmu():
     return str(fmu_dir() / "NnDepthController.fmu")
 
 
+def default_sensors_fmu():
+    return str(fmu_dir() / "AuvSensors.fmu")
+
+
 BUILD_HINT = "build it with `cargo run --release -p packaging`"
 
 
@@ -64,6 +68,31 @@ def parameter_set(fmu_path, name):
     if not isinstance(data, dict):
         raise ValueError(f"{fmu_path}: parameter set {name!r} is not a JSON object")
     return data
+
+
+def named_or_file_set(fmu_path, name_or_path):
+    """A parameter set {name: value}: the JSON file name_or_path when it names a file (or ends in
+    .json), else the set of that name the FMU ships (e.g. "sensors-typical"); ValueError otherwise."""
+    text = os.fspath(name_or_path)
+    if os.path.isfile(text) or text.endswith(".json") or os.sep in text:
+        try:
+            with open(text, encoding="utf-8") as f:
+                data = json.load(f)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"{text}: cannot read a JSON parameter set: {exc}") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{text}: expected a JSON object {{name: value}}, got {type(data).__name__}")
+        return data
+    if not os.path.isfile(fmu_path):
+        raise ValueError(f"{fmu_path} is missing ({BUILD_HINT}); cannot read its parameter set {text!r}")
+    return parameter_set(fmu_path, text)
+
+
+def sensors_parameters(name_or_path, sensors_fmu=None):
+    """The sensors' start values {name: value} of a shipped parameter set ("sensors-typical",
+    "sensors-noisy") or a JSON file: closed_loop(..., sensors_start={**sensors_parameters(...),
+    "seed": 7})."""
+    return named_or_file_set(sensors_fmu or default_sensors_fmu(), name_or_path)
 
 
 def _settable(variables, name, what, source):
