@@ -95,6 +95,28 @@ def test_a_jump_after_10_s_is_its_size_over_the_step():
     assert mt.max_rate_deg_s(t, d) == pytest.approx(300.0, rel=1e-9)
 
 
+@pytest.mark.parametrize("jumps, p99", [(20, 2.0), (49, 2.0), (50, 6.0), (80, 402.0)])
+def test_rate_p99_ignores_the_rarest_percent_of_the_pairs(jumps, p99):
+    """5000 pairs after 10 s at 10 ms (10-60 s), a 2 deg/s ramp; `jumps` of them also carry a 4 deg
+    jump (402 deg/s): up to 49 the 99th percentile (linear, at rank 0.99 x 4999 = 4949.01 of the
+    sorted rates) is the ramp's rate; with 50 it lies 1 % of the way to a jump's; from 51 on a jump's."""
+    t = np.arange(6001) * 0.01
+    steps = np.zeros(6001)
+    steps[1000 + 50 * np.arange(1, jumps + 1)] = 4.0  # jump k between samples 1000 + 50 k - 1 and 1000 + 50 k
+    d = np.radians(2.0 * t + np.cumsum(steps))
+    assert mt.rate_p99_deg_s(t, d) == pytest.approx(p99, rel=1e-9)
+    assert mt.max_rate_deg_s(t, d) == pytest.approx(402.0, rel=1e-9)
+    assert mt.rate_p99_deg_s(t[:3], d[:3]) == 0.0  # no pair after 10 s
+
+
+def test_std_of_a_sine_over_whole_periods():
+    d = math.radians(0.2) * np.sin(2 * math.pi * 5.0 * T) + 0.3  # 50 whole periods in 50-60 s, offset
+    assert mt.std_deg(T, d) == pytest.approx(0.2 / math.sqrt(2.0), rel=1e-3)
+    f = mt.judge_run(T, EXP, 0.0 * T, d, 50.0, DELTA_MAX)
+    assert f.delta_e_std_deg == mt.std_deg(T, d)
+    assert f.rate_p99_deg_s == pytest.approx(0.2 * 2 * math.pi * 5.0, rel=1e-3)  # the sine's peak rate
+
+
 def test_rate_until_ignores_what_happens_after_the_window():
     t = np.arange(6001) * 0.01
     d = np.where(t < 40.0 - 1e-9, 0.0, math.radians(3.0)) + math.radians(2.0) * t  # 2 deg/s, 3 deg jump at 40 s

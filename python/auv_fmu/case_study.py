@@ -11,6 +11,11 @@ comparison (--no-paper-law skips it). Writes to <out>:
                             (the paper's Fig. 4)
   fig5_delta_e.png          delta_e in deg vs. time, one panel per run (the paper's Fig. 5)
   adaptation.png            the first run's k_hat (k_hat_t), weight norms, b_hat_1..4 and S (S_t)
+With --sensors SET (a parameter set of the sensors FMU, sensors-typical or sensors-noisy, or a JSON
+file) the loop is plant -> sensors -> controller -> plant (master.closed_loop's sensors), the CSVs
+also hold sensors.<output> (the measured signals), every file name gets the suffix _<SET> (e.g.
+case_study_sensors-typical.csv, fig4_depth_sensors-typical.png) and measured_<SET>.png shows the
+first run's true and measured depth and its fin command.
 and prints per run a summary (auv_fmu.metrics.judge_run: rise and settling time, overshoot, final
 error, max |y_e - y_cmd| over 50-60 s, max |theta|, max |delta_e|, the smoothness of delta_e: sign
 reversals/s and share at +-delta_max over 50-60 s, max fin command rate after 10 s, smooth yes/no;
@@ -20,6 +25,7 @@ Progress goes to stderr. The exit code is non-zero if a simulation raised.
 Usage: python -m auv_fmu case-study [--out out] [--step 0.01] [--master gauss-seidel|jacobi]
            [--stop-time 60] [--plant-parameters target/fmu/parameter-sets/AuvDepthPlant/stern-plane.json]
            [--controller-parameters JSON] [--no-paper-law] [--plant-fmu PATH] [--controller-fmu PATH]
+           [--sensors sensors-typical|sensors-noisy|FILE.json] [--sensors-seed N] [--sensors-fmu PATH]
 """
 
 import argparse
@@ -32,7 +38,8 @@ from .defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_DELTA_MAX
 from .defaults import SMOOTH_REVERSALS_PER_S, STOP_TIME
 from .fmu import start_value as typed_start
 from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop
-from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, write_csv
+from .util import BUILD_HINT, ProgressBar, add_sensors_options, default_controller_fmu, default_plant_fmu, load_json
+from .util import sensors_option, write_csv
 
 PAPER_LAW = {"structure": 2}  # the paper's depth-channel law (target/fmu/parameter-sets/NnDepthController)
 STRUCTURES = {1: "pitch cascade", 2: "depth law"}  # the controller's Enumeration `structure`
@@ -54,6 +61,7 @@ def parse_args(argv=None, prog=None):
                     help='skip the comparison run with the paper\'s law ({"structure": 2})')
     ap.add_argument("--plant-fmu", default=default_plant_fmu())
     ap.add_argument("--controller-fmu", default=default_controller_fmu())
+    add_sensors_options(ap)
     return ap.parse_args(argv)
 
 
@@ -108,7 +116,9 @@ def summary(m, args, label=None):
         f"  {'delta_e, ' + w + ':':<28}"
         f"{fmt(f.reversals_per_s, '', 1)} sign reversals/s, "
         f"at +-delta_max {fmt(100.0 * f.saturated_share, '', 1)} % of the time",
-        f"  {'max fin rate after ' + format(f.rate_from, 'g') + ' s:':<28}{f.max_rate_deg_s:.4g} deg/s",
+        f"  {'max fin rate after ' + format(f.rate_from, 'g') + ' s:':<28}{f.max_rate_deg_s:.4g} deg/s "
+        f"(p99 {f.rate_p99_deg_s:.4g} deg/s)",
+        f"  {'delta_e std, ' + w + ':':<28}{f.delta_e_std_deg:.4g} deg",
         f"  smooth:                     {'yes' if f.smooth else 'no'} (criterion: <= {SMOOTH_REVERSALS_PER_S:g} "
         f"reversal/s and <= {SMOOTH_RATE_DEG_S:g} deg/s)",
     ]
@@ -133,6 +143,8 @@ COMPARED = [  # (row label, {w}: the window, Summary -> value, format)
     ("reversals/s {w}", lambda m: m.figures.reversals_per_s, "{:.1f}"),
     ("at +-delta_max {w} [%]", lambda m: m.figures.saturated_share, "pct"),
     ("max fin rate after {rate} s [deg/s]", lambda m: m.figures.max_rate_deg_s, "{:.4g}"),
+    ("fin rate p99 after {rate} s [deg/s]", lambda m: m.figures.rate_p99_deg_s, "{:.4g}"),
+    ("delta_e std {w} [deg]", lambda m: m.figures.delta_e_std_deg, "{:.4g}"),
     ("smooth", lambda m: m.figures.smooth, "yesno"),
 ]
 
@@ -183,10 +195,16 @@ def main(argv=None, prog="auv-fmu case-study"):
     controller_start = dict(CASE_STUDY_CONTROLLER)
     if args.controller_parameters:
         controller_start.update(load_json(args.controller_parameters))
+    try:
+        sensors_fmu, sensors_start, tag = sensors_option(args)
+    except ValueError as exc:
+        print(f"case_study: {exc}", file=sys.stderr)
+        return 2
+    suffix = f"_{tag}" if tag else ""
     # (csv name, controller start values, label given by the parameters)
-    configs = [("case_study.csv", controller_start, args.controller_parameters)]
+    configs = [(f"case_study{suffix}.csv", controller_start, args.controller_parameters)]
     if not args.no_paper_law:
-        configs.append(("case_study_paper_law.csv", dict(CASE_STUDY_CONTROLLER, **PAPER_LAW), None))
+        configs.append((f"case_study_paper_law{suffix}.csv", dict(CASE_STUDY_CONTROLLER, **PAPER_LAW), None))
 
     os.makedirs(args.out, exist_ok=True)
     parameter_names = ("structure", "k_min", "k_max", "delta_max", "epsilon", "epsilon_t", "k39_prior")
@@ -194,12 +212,13 @@ def main(argv=None, prog="auv-fmu case-study"):
     for csv_name, start, parameters in configs:
         known = _start_values(args.controller_fmu, parameter_names, start)
         structure = int(known["structure"] or 2)  # an FMU without the Enumeration has only the depth law
-        label = run_label(structure, parameters) if parameters or csv_name == "case_study.csv" else \
+        label = run_label(structure, parameters) if parameters or csv_name == configs[0][0] else \
             "paper's law (structure 2)"
         bar = ProgressBar(f"closed loop {label}, {args.master} h={args.step:g}s")
         try:
             result = closed_loop(args.plant_fmu, args.controller_fmu, stop_time=args.stop_time, step=args.step,
-                                 master=args.master, plant_start=plant_start, controller_start=start, progress=bar)
+                                 master=args.master, plant_start=plant_start, controller_start=start, progress=bar,
+                                 sensors=sensors_fmu, sensors_start=sensors_start)
         except Exception as exc:  # the FMUs or the master raised: report it and fail
             bar.close()
             print(f"case_study: simulation failed ({label}): {exc}", file=sys.stderr)
@@ -213,12 +232,16 @@ def main(argv=None, prog="auv-fmu case-study"):
         runs.append((label, result, m, known))
 
     subtitle = f"{args.master}, h = {args.step:g} s" + (
-        f", {os.path.basename(args.plant_parameters)}" if args.plant_parameters else ", forward-plane defaults")
-    paths = {name: os.path.join(args.out, name) for name in ("fig4_depth.png", "fig5_delta_e.png", "adaptation.png")}
+        f", {os.path.basename(args.plant_parameters)}" if args.plant_parameters else ", forward-plane defaults") + (
+        f", {tag}, seed {sensors_start.get('seed', '?')}" if tag else "")
+    paths = {name: os.path.join(args.out, f"{name}{suffix}.png") for name in ("fig4_depth", "fig5_delta_e", "adaptation")}
     shown = [(label, result, m.figures) for label, result, m, _ in runs]
-    figures.plot_depth(shown, paths["fig4_depth.png"], subtitle)
-    figures.plot_delta_e(shown, paths["fig5_delta_e.png"], subtitle)
+    figures.plot_depth(shown, paths["fig4_depth"], subtitle)
+    figures.plot_delta_e(shown, paths["fig5_delta_e"], subtitle)
     label, result, m, known = runs[0]
+    if tag:
+        paths["measured"] = os.path.join(args.out, f"measured{suffix}.png")
+        figures.plot_measured(result, m.figures, paths["measured"], f"{label}; {subtitle}")
     k_name, bound_names, s_name, eps_name = ACTIVE_SIGNALS.get(m.structure, ACTIVE_SIGNALS[2])
     if bound_names:
         k_bounds = [known[b] for b in bound_names]
@@ -227,7 +250,7 @@ def main(argv=None, prog="auv-fmu case-study"):
     else:
         k_bounds = [None]
     cascade = m.structure == 1
-    figures.plot_adaptation(result, paths["adaptation.png"], f"{label}; {subtitle}",
+    figures.plot_adaptation(result, paths["adaptation"], f"{label}; {subtitle}",
                             k_bounds=[float(k) for k in k_bounds] if None not in k_bounds else None,
                             epsilon=known[eps_name], k_name=k_name, s_name=s_name,
                             k_unit="1/m2" if cascade else "1/m", s_unit="rad/s" if cascade else "m/s")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .master import CONTROLLER_PREFIX, PLANT_PREFIX
+from .master import CONTROLLER_PREFIX, PLANT_PREFIX, SENSORS_PREFIX
 from .metrics import DEG
 
 
@@ -49,6 +49,40 @@ def moving_average(t, x, window):
 
 
 RUN_COLORS = ("C0", "C3", "C2", "C1", "C4", "C5")
+
+
+def plot_measured(result, figures_, path, subtitle):
+    """The loop with sensors (closed_loop(..., sensors=...)): top, the true depth y_e, the measured
+    one (sensors.y_e_measured, what the controller reads) and the filtered reference; middle, the
+    same from 45 s on, where the noise is seen against the settled depth; bottom, the fin command
+    delta_e (and the applied fin, when the plant has a servo). figures_: the run's metrics.RunFigures."""
+    plt = _pyplot()
+    t = result["time"]
+    fig, ax = plt.subplots(3, 1, figsize=(8, 9), gridspec_kw={"height_ratios": [3, 2, 2]})
+    late = t >= 45.0 - 1e-9
+    for a, keep in ((ax[0], slice(None)), (ax[1], late)):
+        a.plot(t[keep], result[SENSORS_PREFIX + "y_e_measured"][keep], color="C1", linewidth=0.6,
+               label="measured y_e (sensors.y_e_measured)")
+        a.plot(t[keep], result[PLANT_PREFIX + "y_e"][keep], color="C0", linewidth=1.4, label="true y_e (plant)")
+        a.plot(t[keep], result[CONTROLLER_PREFIX + "y_ref"][keep], color="k", linestyle="--", linewidth=0.8,
+               label="y_ref")
+        a.set_ylabel("depth [m] (positive down)")
+    ax[1].axhline(figures_.y_cmd, color="0.5", linewidth=0.8, linestyle=":", label=f"command {figures_.y_cmd:g} m")
+    ax[0].set_title("Depth with sensors: true and measured (top; from 45 s, middle), fin command (bottom)\n"
+                    + subtitle, fontsize=10)
+    ax[2].plot(t, result[CONTROLLER_PREFIX + "delta_e"] * DEG, color="C3", linewidth=0.6,
+               label=f"delta_e command (std {figures_.delta_e_std_deg:.3g} deg over "
+                     f"{figures_.window[0]:g}-{figures_.window[1]:g} s, rate p99 after {figures_.rate_from:g} s "
+                     f"{figures_.rate_p99_deg_s:.3g} deg/s)")
+    applied = result.get(PLANT_PREFIX + "delta_applied")
+    if applied is not None and not np.array_equal(applied, result[CONTROLLER_PREFIX + "delta_e"]):
+        ax[2].plot(t, applied * DEG, color="k", linewidth=0.8, label="delta_applied (after the fin servo)")
+    ax[2].set_ylabel("delta_e [deg]")
+    ax[2].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize=7)
+    save(fig, path)
 
 
 def plot_depth(runs, path, subtitle):

@@ -126,9 +126,9 @@ def saturated_share(t, d, delta_max, window=SETTLE_WINDOW):
     return float(np.mean(np.abs(x) >= delta_max * (1.0 - AT_LIMIT))) if len(x) else float("nan")
 
 
-def max_rate_deg_s(t, d, after=RATE_AFTER, until=None):
-    """max |d delta/dt| in deg/s, from finite differences of consecutive samples, over the pairs of
-    samples both at or after `after` (and at or before `until`, when given; 0 if there is no such pair)."""
+def rates_deg_s(t, d, after=RATE_AFTER, until=None):
+    """|d delta/dt| in deg/s, from finite differences of consecutive samples, over the pairs of
+    samples both at or after `after` (and at or before `until`, when given); empty if there is no such pair."""
     t = np.asarray(t, dtype=float)
     d = np.asarray(d, dtype=float)
     keep = t >= after - TIME_TOL
@@ -136,8 +136,30 @@ def max_rate_deg_s(t, d, after=RATE_AFTER, until=None):
         keep &= t <= until + TIME_TOL
     t, d = t[keep], d[keep]
     if len(t) < 2:
-        return 0.0
-    return float(np.max(np.abs(np.diff(d) / np.diff(t)))) * DEG
+        return np.zeros(0)
+    return np.abs(np.diff(d) / np.diff(t)) * DEG
+
+
+def max_rate_deg_s(t, d, after=RATE_AFTER, until=None):
+    """max of rates_deg_s (0 if there is no pair of samples)."""
+    r = rates_deg_s(t, d, after, until)
+    return float(np.max(r)) if len(r) else 0.0
+
+
+RATE_PERCENTILE = 99.0  # the fin command rate a servo must follow most of the time: its 99th percentile
+
+
+def rate_p99_deg_s(t, d, after=RATE_AFTER, until=None):
+    """The 99th percentile of rates_deg_s (numpy's linear interpolation; 0 if there is no pair): under
+    sensor noise the max rate is one extreme sample, the p99 what a fin servo meets 99 % of the time."""
+    r = rates_deg_s(t, d, after, until)
+    return float(np.percentile(r, RATE_PERCENTILE)) if len(r) else 0.0
+
+
+def std_deg(t, d, window=SETTLE_WINDOW):
+    """The standard deviation (population, ddof 0) of d over the window, in deg (nan if no sample)."""
+    x = np.asarray(d, dtype=float)[window_mask(t, window)]
+    return float(np.std(x)) * DEG if len(x) else float("nan")
 
 
 def is_smooth(reversals_per_s, rate_deg_s, max_reversals_per_s=SMOOTH_REVERSALS_PER_S,
@@ -183,6 +205,8 @@ class RunFigures:
     rate_from: float  # s: the fin command rate is taken from max(span start, rate_after) ...
     max_rate_deg_s: float  # ... to the span's end: max |d delta_e/dt| (deg/s)
     smooth: bool  # reversals_per_s <= 1 and max_rate_deg_s <= 60 (is_smooth)
+    rate_p99_deg_s: float  # the 99th percentile of |d delta_e/dt| over the same pairs as max_rate_deg_s
+    delta_e_std_deg: float  # the standard deviation of delta_e over the window (deg)
 
 
 def judge_run(t, y_e, theta, delta_e, y_cmd, delta_max=DEFAULT_DELTA_MAX, window=None, span=None,
@@ -216,4 +240,6 @@ def judge_run(t, y_e, theta, delta_e, y_cmd, delta_max=DEFAULT_DELTA_MAX, window
             max_abs_theta_deg=max_abs(theta) * DEG, max_abs_delta_e_deg=max_abs(delta_e) * DEG,
             reversals=sign_reversals(t, delta_e, window), reversals_per_s=reversals_per_s,
             delta_max=delta_max, saturated_share=saturated_share(t, delta_e, delta_max, window),
-            rate_from=rate_from, max_rate_deg_s=max_rate, smooth=is_smooth(reversals_per_s, max_rate))
+            rate_from=rate_from, max_rate_deg_s=max_rate, smooth=is_smooth(reversals_per_s, max_rate),
+            rate_p99_deg_s=rate_p99_deg_s(t, delta_e, rate_from, span[1]),
+            delta_e_std_deg=std_deg(t, delta_e, window))

@@ -11,11 +11,14 @@ and prints per run and leg: max |y_e - cmd| over the last 10 s of the leg, max |
 sign reversals/s of delta_e over the last 10 s of the leg, max fin command rate over the leg (from
 10 s on, as everywhere), settled (<= 0.1 m) and smooth (<= 1 reversal/s, <= 60 deg/s): each leg
 judged by auv_fmu.metrics.judge_run over its own samples.
+With --sensors SET (sensors-typical, sensors-noisy or a JSON file) every run flies with the sensors FMU
+between plant and controller; the files are then mission_<SET>.csv (also <run>.y_e_measured) and
+mission_<SET>.png, and the table adds the fin rate's 99th percentile per leg.
 Exit code 0 when the runs completed (whatever the figures), 1 if a simulation raised, 2 on bad options.
 
 Usage: python -m auv_fmu mission [--out out] [--step 0.01] [--master gauss-seidel|jacobi]
            [--runs forward,stern,forward_servo,stern_servo] [--controller-parameters JSON]
-           [--plant-fmu PATH] [--controller-fmu PATH]
+           [--plant-fmu PATH] [--controller-fmu PATH] [--sensors SET] [--sensors-seed N] [--sensors-fmu PATH]
 """
 
 import argparse
@@ -25,8 +28,9 @@ import sys
 from . import metrics as mt
 from .defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT, DEFAULT_STEP, FIN_SERVO, SETTLE_SECONDS
 from .defaults import SETTLED_TOLERANCE, VEHICLES
-from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, closed_loop, piecewise_constant
-from .util import BUILD_HINT, ProgressBar, default_controller_fmu, default_plant_fmu, load_json, parameter_set
+from .master import CONTROLLER_PREFIX, MASTERS, PLANT_PREFIX, SENSORS_PREFIX, closed_loop, piecewise_constant
+from .util import BUILD_HINT, ProgressBar, add_sensors_options, default_controller_fmu, default_plant_fmu, load_json
+from .util import parameter_set, sensors_option
 from .util import write_csv as util_write_csv
 
 LEGS = ((0.0, 50.0), (60.0, 20.0), (120.0, 80.0))  # (from t [s], depth command [m])
@@ -36,6 +40,7 @@ RUNS = {"forward": (VEHICLES["forward"], False), "stern": (VEHICLES["stern"], Fa
         "forward_servo": (VEHICLES["forward"], True), "stern_servo": (VEHICLES["stern"], True)}
 SIGNALS = (PLANT_PREFIX + "y_e", CONTROLLER_PREFIX + "y_ref", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e",
            PLANT_PREFIX + "delta_applied")
+MEASURED_SIGNALS = (SENSORS_PREFIX + "y_e_measured",)  # recorded too when the sensors fly along
 
 
 def leg_windows(legs=LEGS, stop_time=MISSION_STOP_TIME):
@@ -45,16 +50,18 @@ def leg_windows(legs=LEGS, stop_time=MISSION_STOP_TIME):
 
 
 def fly(plant, controller, plant_start, controller_start=None, legs=LEGS, stop_time=MISSION_STOP_TIME,
-        step=DEFAULT_STEP, master="gauss-seidel", progress=None, record=SIGNALS):
+        step=DEFAULT_STEP, master="gauss-seidel", progress=None, record=SIGNALS, sensors=None, sensors_start=None):
     """One mission: closed_loop with y_cmd = the legs' piecewise-constant command (held over each
-    step, changed by the master at the legs' start times). Returns closed_loop's dict (record and
+    step, changed by the master at the legs' start times), with the sensors FMU between plant and
+    controller when given (then also MEASURED_SIGNALS). Returns closed_loop's dict (record and
     controller.y_cmd)."""
     start = dict(CASE_STUDY_CONTROLLER)
     start.update(controller_start or {})
+    record = list(record) + [CONTROLLER_PREFIX + "y_cmd"] + (list(MEASURED_SIGNALS) if sensors is not None else [])
     return closed_loop(plant, controller, stop_time=stop_time, step=step, master=master,
                        plant_start=dict(CASE_STUDY_PLANT, **plant_start), controller_start=start,
                        input_schedule={"y_cmd": piecewise_constant(list(legs))}, progress=progress,
-                       record=list(record) + [CONTROLLER_PREFIX + "y_cmd"])
+                       record=record, sensors=sensors, sensors_start=sensors_start)
 
 
 def judge_legs(t, y_e, theta, delta_e, legs=LEGS, stop_time=MISSION_STOP_TIME):
@@ -75,20 +82,24 @@ def parse_args(argv=None, prog=None):
     ap.add_argument("--controller-parameters", help="JSON {name: value} of controller start values")
     ap.add_argument("--plant-fmu", default=default_plant_fmu())
     ap.add_argument("--controller-fmu", default=default_controller_fmu())
+    add_sensors_options(ap)
     return ap.parse_args(argv)
 
 
-def table(per_run):
-    """The printed figures: per_run = [(run name, [RunFigures of each leg])]."""
+def table(per_run, p99=False):
+    """The printed figures: per_run = [(run name, [RunFigures of each leg])]; p99: also the fin
+    rate's 99th percentile (the runs with sensors)."""
     lines = [f"{'run':<14} {'leg':<16} {'max|y_e-cmd|':>12} {'max|theta|':>10} {'rev/s':>6} {'max rate':>10} "
-             f"{'settled':>7} {'smooth':>6}",
-             f"{'':<14} {'':<16} {'last 10 s':>12} {'deg':>10} {'10 s':>6} {'deg/s':>10}"]
+             + (f"{'p99 rate':>10} " if p99 else "") + f"{'settled':>7} {'smooth':>6}",
+             f"{'':<14} {'':<16} {'last 10 s':>12} {'deg':>10} {'10 s':>6} {'deg/s':>10}"
+             + (f" {'deg/s':>10}" if p99 else "")]
     for name, legs in per_run:
         for f in legs:
             leg = f"{f.span[0]:g}-{f.span[1]:g} s {f.y_cmd:g} m"
             lines.append(f"{name:<14} {leg:<16} {f.max_err:>10.4f} m {f.max_abs_theta_deg:>10.2f} "
                          f"{f.reversals_per_s:>6.1f} {f.max_rate_deg_s:>10.4g} "
-                         f"{'yes' if f.settled else 'NO':>7} {'yes' if f.smooth else 'NO':>6}")
+                         + (f"{f.rate_p99_deg_s:>10.4g} " if p99 else "")
+                         + f"{'yes' if f.settled else 'NO':>7} {'yes' if f.smooth else 'NO':>6}")
     return "\n".join(lines)
 
 
@@ -119,12 +130,14 @@ def plot(path, results, subtitle):
 
 
 def write_csv(path, results):
-    """mission.csv: time, y_cmd, then SIGNALS of each run as <run>.<signal> (util.write_csv)."""
+    """mission.csv: time, y_cmd, then SIGNALS (and MEASURED_SIGNALS, when recorded) of each run as
+    <run>.<signal> (util.write_csv)."""
     first = results[next(iter(results))]
     columns = {"time": first["time"], "y_cmd": first[CONTROLLER_PREFIX + "y_cmd"]}
     for name, r in results.items():
-        for key in SIGNALS:
-            columns[f"{name}.{key.split('.', 1)[1]}"] = r[key]
+        for key in SIGNALS + MEASURED_SIGNALS:
+            if key in r:
+                columns[f"{name}.{key.split('.', 1)[1]}"] = r[key]
     util_write_csv(path, columns, list(columns))
 
 
@@ -142,6 +155,7 @@ def main(argv=None, prog="auv-fmu mission"):
     controller_start = load_json(args.controller_parameters) if args.controller_parameters else {}
     try:
         sets = {s: parameter_set(args.plant_fmu, s) for s in {RUNS[n][0] for n in names} | {FIN_SERVO}}
+        sensors_fmu, sensors_start, tag = sensors_option(args)
     except ValueError as exc:
         print(f"mission: {exc}", file=sys.stderr)
         return 2
@@ -153,7 +167,7 @@ def main(argv=None, prog="auv-fmu mission"):
         bar = ProgressBar(f"mission {name}, {args.master} h={args.step:g}s")
         try:
             results[name] = fly(args.plant_fmu, args.controller_fmu, plant_start, controller_start, step=args.step,
-                                master=args.master, progress=bar)
+                                master=args.master, progress=bar, sensors=sensors_fmu, sensors_start=sensors_start)
         except Exception as exc:  # the FMUs or the master raised: report it and fail
             bar.close()
             print(f"mission: simulation failed ({name}): {exc}", file=sys.stderr)
@@ -161,13 +175,15 @@ def main(argv=None, prog="auv-fmu mission"):
         bar.close()
     per_run = [(name, judge_legs(r["time"], r[PLANT_PREFIX + "y_e"], r[PLANT_PREFIX + "theta"],
                                   r[CONTROLLER_PREFIX + "delta_e"])) for name, r in results.items()]
-    csv_path, png_path = os.path.join(args.out, "mission.csv"), os.path.join(args.out, "mission.png")
+    suffix = f"_{tag}" if tag else ""
+    csv_path, png_path = (os.path.join(args.out, f"mission{suffix}.{ext}") for ext in ("csv", "png"))
     write_csv(csv_path, results)
     controller = os.path.basename(args.controller_parameters) if args.controller_parameters else "controller defaults"
-    subtitle = f"{args.master}, h = {args.step:g} s, {controller}"
+    subtitle = f"{args.master}, h = {args.step:g} s, {controller}" + (
+        f", sensors {tag} (seed {sensors_start.get('seed', '?')})" if tag else "")
     plot(png_path, results, subtitle)
     print(f"mission: {', '.join(f'{cmd:g} m from {t:g} s' for t, cmd in LEGS)}, {MISSION_STOP_TIME:g} s; {subtitle}")
-    print(table(per_run))
+    print(table(per_run, p99=bool(tag)))
     ok = all(f.settled and f.smooth for _, legs in per_run for f in legs)
     print(f"every leg settled (<= {SETTLED_TOLERANCE:g} m over its last {SETTLE_SECONDS:g} s) and smooth: "
           f"{'yes' if ok else 'NO'}")

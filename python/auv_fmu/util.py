@@ -95,6 +95,39 @@ def sensors_parameters(name_or_path, sensors_fmu=None):
     return named_or_file_set(sensors_fmu or default_sensors_fmu(), name_or_path)
 
 
+def add_sensors_options(ap):
+    """The sensors options of the tools: --sensors SET, --sensors-seed N, --sensors-fmu PATH."""
+    ap.add_argument("--sensors", metavar="SET",
+                    help="put the sensors FMU between plant and controller with this parameter set: the name of "
+                         "one it ships (sensors-typical, sensors-noisy) or a JSON file {name: value}")
+    ap.add_argument("--sensors-seed", type=int, metavar="N", help="the sensors' seed (default: the set's, else 80)")
+    ap.add_argument("--sensors-fmu", default=default_sensors_fmu(), metavar="PATH",
+                    help="the sensors FMU (default target/fmu/AuvSensors.fmu)")
+
+
+def sensors_option(args):
+    """(sensors FMU path or None, its start values, the set's tag for file names or "") from
+    add_sensors_options' options; ValueError for a set that cannot be read."""
+    if not args.sensors:
+        if args.sensors_seed is not None:
+            raise ValueError("--sensors-seed needs --sensors SET")
+        return None, None, ""
+    start = dict(sensors_parameters(args.sensors, args.sensors_fmu))
+    if not os.path.isfile(args.sensors_fmu):
+        raise ValueError(f"the sensors FMU {args.sensors_fmu} is missing: {BUILD_HINT}")
+    from fmpy import read_model_description
+
+    md = read_model_description(args.sensors_fmu, validate=False)
+    start = check_start_values(start, md, "sensors", f"--sensors {args.sensors}")
+    if args.sensors_seed is not None:
+        start["seed"] = args.sensors_seed
+    elif "seed" not in start:  # its start value, set explicitly (the same bits), so the printouts can name it
+        seed = next((v for v in md.modelVariables if v.name == "seed"), None)
+        if seed is not None and seed.start is not None:
+            start["seed"] = convert(seed, seed.start)
+    return args.sensors_fmu, start, Path(args.sensors).stem
+
+
 def _settable(variables, name, what, source):
     v = variables.get(name)
     if v is None:
