@@ -7,10 +7,13 @@ and rows re-simulated here, in this process, with auv_fmu.master.closed_loop on 
 from the CSV's factors, their figures (settling and the smoothness of delta_e) computed here from
 the definitions. Sweeps: the forward vehicle with the default controller (the pitch cascade), the
 stern vehicle with the fin servo (the same draws), the paper's law (--controller-parameters
-paper-law.json: it chatters) and the depth law with known terms (depth-known-terms.json).
+paper-law.json: it chatters), the depth law with known terms (depth-known-terms.json) and the
+stern vehicle with the fin servo and sensors-typical (--sensors: each run its own sensors seed, the
+same CSV whatever the workers and batches).
 """
 
 import csv
+import hashlib
 import json
 import math
 import subprocess
@@ -27,7 +30,7 @@ STUDY = [sys.executable, "-m", "auv_fmu", "monte-carlo"]
 CONTROLLER_SETS = REPO_ROOT / "target" / "fmu" / "parameter-sets" / "NnDepthController"
 DELTA_MAX = math.radians(30.0)
 OUTCOMES = ["settled", "final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg",
-            "reversals_per_s", "saturated_share", "max_rate_deg_s", "smooth"]
+            "reversals_per_s", "saturated_share", "max_rate_deg_s", "smooth", "rate_p99_deg_s", "delta_e_std_deg"]
 SPREAD = 0.3
 SEED = 7
 NONZERO_K = ["k11", "k18", "k21", "k22", "k232", "k29", "k31", "k32", "k37", "k39"]
@@ -105,12 +108,13 @@ def test_sweep_draws_are_in_range_and_from_the_seed(sweep, mc):
 
 
 def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, base, row, controller_start=CASE_STUDY_CONTROLLER,
-                              extra_plant=None):
+                              extra_plant=None, sensors=None, sensors_start=None):
     """Row `row` re-simulated: base {k: nominal} (a vehicle's parameter set) scaled by the row's factors,
     its disturbances, extra_plant (the fin servo) over it; figures from the definitions (settled: |y_e - 50|
     <= 0.1 m over 50-60 s; sign changes of delta_e between consecutive samples over 50-60 s, samples with
     |delta_e| <= 1e-6 rad having no sign, per second; share of samples at |delta_e| >= 30 deg; max
-    |difference quotient| of delta_e over the samples from 10 s; smooth: <= 1/s and <= 60 deg/s)."""
+    |difference quotient| of delta_e over the samples from 10 s and its 99th percentile; smooth: <= 1/s and
+    <= 60 deg/s; the std of delta_e over 50-60 s). With sensors (an FMU path), sensors_start."""
     start = dict(CASE_STUDY_PLANT)
     start.update(base)
     start.update(extra_plant or {})
@@ -118,14 +122,16 @@ def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, base, row, contr
         start[k] = base[k] * float(row[f"factor_{k}"])
     start["k28"], start["k38"] = float(row["k28"]), float(row["k38"])
     res = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=60.0, step=0.01, master="gauss-seidel",
-                            plant_start=start, controller_start=controller_start)
+                            plant_start=start, controller_start=controller_start, sensors=sensors,
+                            sensors_start=sensors_start)
     t, y, d = res["time"], res["plant.y_e"], res["controller.delta_e"]
     late = t >= 50.0 - 1e-9
     max_err = float(np.max(np.abs(y[late] - 50.0)))
     signed = d[late][np.abs(d[late]) > 1e-6]
     reversals = int(np.sum(np.sign(signed[1:]) != np.sign(signed[:-1]))) / 10.0
     after = t >= 10.0 - 1e-9
-    rate = float(np.max(np.abs(np.diff(d[after]) / np.diff(t[after])))) * 180.0 / math.pi
+    rates = np.abs(np.diff(d[after]) / np.diff(t[after])) * 180.0 / math.pi
+    rate = float(np.max(rates))
     return {
         "settled": max_err <= 0.1,
         "final_error_m": float(y[-1] - 50.0),
@@ -136,6 +142,8 @@ def _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, base, row, contr
         "saturated_share": float(np.mean(np.abs(d[late]) >= DELTA_MAX * (1 - 1e-9))),
         "max_rate_deg_s": rate,
         "smooth": reversals <= 1.0 and rate <= 60.0,
+        "rate_p99_deg_s": float(np.percentile(rates, 99.0)),
+        "delta_e_std_deg": float(np.std(d[late])) * 180.0 / math.pi,
     }
 
 
@@ -144,7 +152,8 @@ def _assert_row_is(row, ref):
         assert row[flag] == ("1" if ref[flag] else "0"), (row["run"], flag)
     assert float(row["final_error_m"]) == ref["final_error_m"], row["run"]
     assert float(row["max_err_50_60_m"]) == ref["max_err_50_60_m"], row["run"]
-    for key in ("max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share", "max_rate_deg_s"):
+    for key in ("max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share", "max_rate_deg_s",
+                "rate_p99_deg_s", "delta_e_std_deg"):
         assert float(row[key]) == pytest.approx(ref[key], rel=1e-12, abs=1e-12), (row["run"], key)
 
 
@@ -275,6 +284,7 @@ def test_options_are_typed_by_the_model_description(mc, controller_md, plant_md)
 
 @pytest.mark.parametrize("args", [["--controller", "hidden=1.5"], ["--plant", "k28=0.1"], ["--plant", "nope=1"],
                                   ["--spread", "1.5"], ["--runs", "0"], ["--controller-parameters", "missing.json"],
+                                  ["--sensors", "no-such-set"], ["--sensors", "BAD_NAME"],
                                   ["--controller-parameters", "BAD_NAME"], ["--controller-parameters", "BAD_TYPE"]])
 def test_bad_options_exit_2_before_starting_a_cluster(tmp_path, args):
     (tmp_path / "BAD_NAME").write_text('{"structure": 2, "no_such_gain": 1.0}')
@@ -304,3 +314,47 @@ def test_reused_instances_recover_after_a_failed_run(mc, cosim, plant_fmu, contr
         assert outcome.pop("error") == ""
         assert outcome.pop("cpu_s") > 0
         assert outcome == ref
+
+
+def _sensors_seed(study_seed, index):
+    """The README's definition: the first 4 bytes of SHA-256("<seed>:<index>"), little-endian, top bit cleared."""
+    return int.from_bytes(hashlib.sha256(f"{study_seed}:{index}".encode()).digest()[:4], "little") % 2**31
+
+
+@pytest.fixture(scope="module")
+def sensors_sweep(scheduler, tmp_path_factory):
+    """The 8 draws of seed 7 on the stern vehicle with the fin servo and sensors-typical.json."""
+    out = tmp_path_factory.mktemp("mc_sensors")
+    proc = run_study(out, "--runs", 8, "--seed", SEED, "--scheduler", scheduler, "--vehicle", "stern", "--fin-servo",
+                     "--sensors", "sensors-typical")
+    return out, proc, read_csv(out / "runs.csv")
+
+
+def test_sensors_sweep_seeds_each_run_and_rows_match_closed_loop_rerun(sensors_sweep, sweep, cosim, plant_fmu,
+                                                                       controller_fmu, sensors_fmu, sensors_typical,
+                                                                       stern_plane, fin_servo):
+    """Each run's sensors seed is derived from (study seed, run index); two rows re-simulated here with
+    the three-FMU loop and that seed give the CSV's figures bit for bit; the vehicles are the sweep's."""
+    _, proc, rows = sensors_sweep
+    drawn = ["run"] + factor_columns() + list(DISTURBANCES)
+    assert [[r[c] for c in drawn] for r in rows] == [[r[c] for c in drawn] for r in sweep[2]]
+    assert list(rows[0])[len(drawn)] == "sensors_seed"
+    assert [int(r["sensors_seed"]) for r in rows] == [_sensors_seed(SEED, i) for i in range(8)]
+    assert all(r["error"] == "" for r in rows)
+    for row in (rows[1], rows[6]):
+        ref = _outcome_from_closed_loop(cosim, plant_fmu, controller_fmu, stern_plane, row, extra_plant=fin_servo,
+                                        sensors=sensors_fmu,
+                                        sensors_start={**sensors_typical, "seed": int(row["sensors_seed"])})
+        _assert_row_is(row, ref)
+    # the noise is there (today's controller passes it to the fin), and differs from run to run
+    assert all(float(r["rate_p99_deg_s"]) > 10.0 for r in rows)
+    assert len({r["delta_e_std_deg"] for r in rows}) == 8
+    assert "sensors:        sensors-typical (seed per run: sensors_seed(7, run))" in proc.stdout
+    assert "settled + p99:  0/8 within 0.1 m and p99 <= 10 deg/s" in proc.stdout
+
+
+def test_sensors_sweep_does_not_depend_on_workers_or_batches(sensors_sweep, tmp_path):
+    out, _, _ = sensors_sweep
+    run_study(tmp_path, "--runs", 8, "--workers", 1, "--seed", SEED, "--batch-size", 3, "--vehicle", "stern",
+              "--fin-servo", "--sensors", "sensors-typical")
+    assert (tmp_path / "runs.csv").read_text() == (out / "runs.csv").read_text()

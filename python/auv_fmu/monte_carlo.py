@@ -15,6 +15,14 @@ y_e(60 s) - y_cmd, max |theta|, max |delta_e| and the smoothness of the fin comm
 after 10 s, smooth (<= 1 reversal/s and <= 60 deg/s). A run that raises counts as neither settled
 nor smooth; its message goes into the CSV and the study goes on.
 
+With --sensors SET (a parameter set of the sensors FMU, sensors-typical or sensors-noisy, or a JSON
+file) every run has the sensors FMU between plant and controller (master.closed_loop's sensors), with
+its own sensors seed sensors_seed(study seed, run index) (the first 31 bits of SHA-256 of
+"<seed>:<index>"), so run i has the same vehicle and the same noise whatever the number of runs,
+workers or the scheduling. The judging is of the true depth; the CSV adds the sensors_seed column, and
+the summary the share of runs within 0.1 m with a fin command rate p99 after 10 s <= 10 deg/s (every
+run's p99 and delta_e std over 50-60 s are in the CSV in any case).
+
 All random numbers are drawn up front in this process from numpy.random.default_rng(seed): one
 row of 12 uniforms per run (the 10 factors in the order above, then k28, then k38), so run i is
 the same vehicle whatever the number of runs, workers or the scheduling, and has the same factors
@@ -39,6 +47,7 @@ Usage: python -m auv_fmu monte-carlo --runs 1000 --spread 0.3 --seed 1 --workers
            [--vehicle forward|stern] [--fin-servo] [--scheduler tcp://HOST:PORT]
            [--controller-parameters target/fmu/parameter-sets/NnDepthController/paper-law.json]
            [--controller NAME=VALUE ...] [--plant NAME=VALUE ...] [--out DIR] [--batch-size B] [--step 0.01]
+           [--sensors sensors-typical|sensors-noisy|FILE.json] [--sensors-fmu PATH]
 """
 
 import argparse
@@ -65,17 +74,20 @@ from .figures import plot_monte_carlo
 from .fmu import FmiError, Slave
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop
 from .util import (BUILD_HINT, check_start_values, default_controller_fmu, default_plant_fmu,  # noqa: F401
-                   load_json, parameter_set, parse_assignments)
+                   default_sensors_fmu, load_json, parameter_set, parse_assignments, sensors_parameters)
 
 DEFAULT_PLANT_FMU = default_plant_fmu()
 DEFAULT_CONTROLLER_FMU = default_controller_fmu()
+DEFAULT_SENSORS_FMU = default_sensors_fmu()
+P99_LIMIT_DEG_S = 10.0  # deg/s: the summary's share of runs whose fin command rate p99 after 10 s is at most this
 DISTURBANCES = (("k28", -0.5, 0.5), ("k38", -0.2, 0.2))  # (name, low, high): constant, drawn per run
 RECORD = (PLANT_PREFIX + "y_e", PLANT_PREFIX + "theta", CONTROLLER_PREFIX + "delta_e")  # what a run needs
 # runs.csv's columns of a run's figures: column -> the field of metrics.RunFigures
 OUTCOME_FIELDS = {"settled": "settled", "final_error_m": "final_error", "max_err_50_60_m": "max_err",
                   "max_abs_theta_deg": "max_abs_theta_deg", "max_abs_delta_e_deg": "max_abs_delta_e_deg",
                   "reversals_per_s": "reversals_per_s", "saturated_share": "saturated_share",
-                  "max_rate_deg_s": "max_rate_deg_s", "smooth": "smooth"}
+                  "max_rate_deg_s": "max_rate_deg_s", "smooth": "smooth", "rate_p99_deg_s": "rate_p99_deg_s",
+                  "delta_e_std_deg": "delta_e_std_deg"}
 OUTCOME_COLUMNS = list(OUTCOME_FIELDS)
 
 
@@ -117,6 +129,14 @@ def draw_runs(n_runs, spread, seed, coefficient_names):
     return factors, disturbances
 
 
+def sensors_seed(study_seed, index):
+    """The sensors' seed of run index of the study with seed study_seed: the first 4 bytes of
+    SHA-256("<study_seed>:<index>") as a little-endian integer, top bit cleared (a non-negative
+    Integer); a function of the two alone, so each run's noise does not depend on the scheduling."""
+    digest = hashlib.sha256(f"{int(study_seed)}:{int(index)}".encode()).digest()
+    return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
 def run_plant_start(base_plant, nominal, coefficient_names, factors_row, disturbances_row):
     """The plant start values of one run: the base ones, each scaled k = nominal * factor, and
     the disturbances."""
@@ -141,42 +161,48 @@ _names = itertools.count()
 
 
 class _Pair:
-    """A plant and a controller instance (Slaves on the extracted FMUs), reused across runs."""
+    """A plant and a controller instance (Slaves on the extracted FMUs), and a sensors instance when
+    the study has sensors, reused across runs."""
 
-    def __init__(self, plant_dir, plant_md, controller_dir, controller_md):
-        self.dirs = (plant_dir, plant_md, controller_dir, controller_md)
-        self.plant = self.ctrl = None
+    def __init__(self, plant_dir, plant_md, controller_dir, controller_md, sensors_dir=None, sensors_md=None):
+        self.dirs = (plant_dir, plant_md, controller_dir, controller_md, sensors_dir, sensors_md)
+        self.plant = self.ctrl = self.sensors = None
         self._make()
 
     def _make(self):
-        plant_dir, plant_md, controller_dir, controller_md = self.dirs
+        plant_dir, plant_md, controller_dir, controller_md, sensors_dir, sensors_md = self.dirs
         self.free()
         self.plant = Slave(plant_dir, plant_md, instance_name=f"plant-{os.getpid()}-{next(_names)}", role="plant")
         self.ctrl = Slave(controller_dir, controller_md, instance_name=f"controller-{os.getpid()}-{next(_names)}",
                           role="controller")
+        if sensors_dir is not None:
+            self.sensors = Slave(sensors_dir, sensors_md, instance_name=f"sensors-{os.getpid()}-{next(_names)}",
+                                 role="sensors")
         self.fresh = True
 
+    def instances(self):
+        return [inst for inst in (self.plant, self.ctrl, self.sensors) if inst is not None]
+
     def free(self):
-        for inst in (self.plant, self.ctrl):
-            if inst is not None:
-                try:
-                    inst.free()
-                except Exception:
-                    pass
-        self.plant = self.ctrl = None
+        for inst in self.instances():
+            try:
+                inst.free()
+            except Exception:
+                pass
+        self.plant = self.ctrl = self.sensors = None
 
     def prepare(self):
-        """fmi2Reset both (back to Instantiated, default values); a fresh pair needs none, and a
+        """fmi2Reset each (back to Instantiated, default values); a fresh pair needs none, and a
         pair whose reset fails is replaced by new instances."""
         if not self.fresh:
             try:
-                self.plant.reset()
-                self.ctrl.reset()
+                for inst in self.instances():
+                    inst.reset()
             except FmiError:
                 self._make()
         self.fresh = False
-        self.plant.forget_messages()
-        self.ctrl.forget_messages()
+        for inst in self.instances():
+            inst.forget_messages()
 
 
 def run_outcome(result, y_cmd, delta_max=DEFAULT_DELTA_MAX):
@@ -187,7 +213,7 @@ def run_outcome(result, y_cmd, delta_max=DEFAULT_DELTA_MAX):
     return {column: getattr(f, name) for column, name in OUTCOME_FIELDS.items()}
 
 
-def _extract_once(key, plant_fmu, controller_fmu):
+def _extract_once(key, plant_fmu, controller_fmu, sensors_fmu=None):
     """The study's FMUs extracted in this process: by the plugin, or else here from the paths."""
     with _LOCK:
         if key not in _FMU_DIRS:
@@ -195,7 +221,8 @@ def _extract_once(key, plant_fmu, controller_fmu):
 
             tmp = tempfile.mkdtemp(prefix="monte_carlo_fmus_")
             _TEMP_DIRS.append((key, tmp))
-            _FMU_DIRS[key] = _extract_pair(tmp, plant_fmu, controller_fmu, extract, read_model_description)
+            _FMU_DIRS[key] = _extract_pair(tmp, plant_fmu, controller_fmu, extract, read_model_description,
+                                           sensors_fmu)
         return _FMU_DIRS[key]
 
 
@@ -205,40 +232,46 @@ def _remove_temp_dirs():
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _extract_pair(directory, plant_fmu, controller_fmu, extract, read_model_description):
+def _extract_pair(directory, plant_fmu, controller_fmu, extract, read_model_description, sensors_fmu=None):
+    """(plant dir, md, controller dir, md, sensors dir or None, md or None)."""
     dirs = []
-    for fmu, sub in ((plant_fmu, "plant"), (controller_fmu, "controller")):
+    for fmu, sub in ((plant_fmu, "plant"), (controller_fmu, "controller"), (sensors_fmu, "sensors")):
+        if fmu is None:
+            dirs.append((None, None))
+            continue
         target = os.path.join(directory, sub)
         os.makedirs(target, exist_ok=True)
         dirs.append((extract(fmu, unzipdir=target), read_model_description(fmu, validate=False)))
-    return dirs[0][0], dirs[0][1], dirs[1][0], dirs[1][1]
+    return tuple(x for pair in dirs for x in pair)
 
 
-def _pair_for(key, plant_fmu, controller_fmu):
+def _pair_for(key, plant_fmu, controller_fmu, sensors_fmu=None):
     pairs = getattr(_TLS, "pairs", None)
     if pairs is None:
         pairs = _TLS.pairs = {}
     pair = pairs.get(key)
     if pair is None or pair.plant is None:  # none yet, or freed by free_all
-        pair = pairs[key] = _Pair(*_extract_once(key, plant_fmu, controller_fmu))
+        pair = pairs[key] = _Pair(*_extract_once(key, plant_fmu, controller_fmu, sensors_fmu))
         with _LOCK:
             _ALL_PAIRS.append((key, pair))
     return pair
 
 
 def run_batch(runs, study, plant_fmu, controller_fmu, controller_start, y_cmd, stop_time=STOP_TIME, step=DEFAULT_STEP,
-              delta_max=DEFAULT_DELTA_MAX):
-    """Simulate [(run index, plant start values), ...] on this thread's reused pair of instances.
-    Returns [(run index, outcome dict with "error": "" or the message, and "cpu_s": the thread's
-    CPU time for the run), ...]; never raises for a failing run."""
-    pair = _pair_for(study, plant_fmu, controller_fmu)
+              delta_max=DEFAULT_DELTA_MAX, sensors_fmu=None):
+    """Simulate [(run index, plant start values), ...] on this thread's reused pair of instances,
+    or [(run index, plant start values, sensors start values), ...] with the sensors FMU sensors_fmu
+    between plant and controller. Returns [(run index, outcome dict with "error": "" or the message,
+    and "cpu_s": the thread's CPU time for the run), ...]; never raises for a failing run."""
+    pair = _pair_for(study, plant_fmu, controller_fmu, sensors_fmu)
     out = []
-    for index, plant_start in runs:
+    for index, plant_start, *sensors_start in runs:
         cpu0 = time.thread_time()
         try:
             pair.prepare()
             result = closed_loop(pair.plant, pair.ctrl, stop_time=stop_time, step=step, master="gauss-seidel",
-                                 plant_start=plant_start, controller_start=controller_start, record=RECORD)
+                                 plant_start=plant_start, controller_start=controller_start, record=RECORD,
+                                 sensors=pair.sensors, sensors_start=sensors_start[0] if sensors_start else None)
             outcome = run_outcome(result, y_cmd, delta_max)
             outcome["error"] = ""
         except Exception as exc:  # the run failed: recorded, not settled; the next run resets
@@ -276,11 +309,12 @@ class FmuPlugin(WorkerPlugin):
     """Ships the two FMUs to every worker (also ones that join later) and extracts them once into
     the worker's local directory; frees the worker's instances when it closes."""
 
-    def __init__(self, key, plant_bytes, controller_bytes):
+    def __init__(self, key, plant_bytes, controller_bytes, sensors_bytes=None):
         self.key = key
         self.name = f"auv-monte-carlo-fmus-{key}"
         self.plant_bytes = plant_bytes
         self.controller_bytes = controller_bytes
+        self.sensors_bytes = sensors_bytes
 
     def setup(self, worker):
         from fmpy import extract, read_model_description
@@ -288,12 +322,16 @@ class FmuPlugin(WorkerPlugin):
         directory = os.path.join(worker.local_directory, self.name)
         os.makedirs(directory, exist_ok=True)
         paths = []
-        for data, fname in ((self.plant_bytes, "AuvDepthPlant.fmu"), (self.controller_bytes, "NnDepthController.fmu")):
+        for data, fname in ((self.plant_bytes, "AuvDepthPlant.fmu"), (self.controller_bytes, "NnDepthController.fmu"),
+                            (self.sensors_bytes, "AuvSensors.fmu")):
+            if data is None:
+                paths.append(None)
+                continue
             path = os.path.join(directory, fname)
             with open(path, "wb") as f:
                 f.write(data)
             paths.append(path)
-        dirs = _extract_pair(directory, paths[0], paths[1], extract, read_model_description)
+        dirs = _extract_pair(directory, paths[0], paths[1], extract, read_model_description, paths[2])
         with _LOCK:
             _FMU_DIRS[self.key] = dirs
 
@@ -378,7 +416,8 @@ def execute(client, batches, key, args, controller_start, y_cmd, progress, delta
 
     futures = client.map(run_batch, batches, study=key, plant_fmu=os.path.abspath(args.plant_fmu),
                          controller_fmu=os.path.abspath(args.controller_fmu), controller_start=controller_start,
-                         y_cmd=y_cmd, stop_time=STOP_TIME, step=args.step, delta_max=delta_max, pure=False)
+                         y_cmd=y_cmd, stop_time=STOP_TIME, step=args.step, delta_max=delta_max,
+                         sensors_fmu=os.path.abspath(args.sensors_fmu) if args.sensors else None, pure=False)
     batch_of = {f.key: b for f, b in zip(futures, batches)}
     results = []
     for future in as_completed(futures):
@@ -463,6 +502,11 @@ def parse_args(argv=None, prog=None):
     ap.add_argument("--step", type=float, default=DEFAULT_STEP, help="communication step [s] (default 0.01)")
     ap.add_argument("--plant-fmu", default=DEFAULT_PLANT_FMU)
     ap.add_argument("--controller-fmu", default=DEFAULT_CONTROLLER_FMU)
+    ap.add_argument("--sensors", metavar="SET",
+                    help="put the sensors FMU between plant and controller with this parameter set (sensors-typical, "
+                         "sensors-noisy or a JSON file); each run's seed is sensors_seed(--seed, run index)")
+    ap.add_argument("--sensors-fmu", default=DEFAULT_SENSORS_FMU, metavar="PATH",
+                    help="the sensors FMU (default target/fmu/AuvSensors.fmu)")
     return ap.parse_args(argv)
 
 
@@ -499,6 +543,13 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         if args.controller_parameters:
             controller_file = check_start_values(load_json(args.controller_parameters), controller_md, "controller",
                                                  f"--controller-parameters {args.controller_parameters}")
+        sensors_base = None
+        if args.sensors:
+            if not os.path.isfile(args.sensors_fmu):
+                return bad(f"the sensors FMU {args.sensors_fmu} is missing: {BUILD_HINT}")
+            sensors_md = read_model_description(args.sensors_fmu, validate=False)
+            sensors_base = check_start_values(sensors_parameters(args.sensors, args.sensors_fmu), sensors_md,
+                                              "sensors", f"--sensors {args.sensors}")
     except (ValueError, OSError, zipfile.BadZipFile) as exc:
         return bad(str(exc))
     except SystemExit as exc:  # load_json: an unreadable file
@@ -525,12 +576,19 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     factors, disturbances = draw_runs(args.runs, args.spread, args.seed, coefficient_names)
     runs = [(i, run_plant_start(base_plant, nominal, coefficient_names, factors[i], disturbances[i]))
             for i in range(args.runs)]
+    seeds = [sensors_seed(args.seed, i) for i in range(args.runs)] if sensors_base is not None else None
+    if seeds is not None:
+        runs = [(i, plant_start, dict(sensors_base, seed=seeds[i])) for i, plant_start in runs]
 
     with open(args.plant_fmu, "rb") as f:
         plant_bytes = f.read()
     with open(args.controller_fmu, "rb") as f:
         controller_bytes = f.read()
-    key = hashlib.sha256(plant_bytes + b"\0" + controller_bytes).hexdigest()[:16]
+    sensors_bytes = None
+    if sensors_base is not None:
+        with open(args.sensors_fmu, "rb") as f:
+            sensors_bytes = f.read()
+    key = hashlib.sha256(plant_bytes + b"\0" + controller_bytes + b"\0" + (sensors_bytes or b"")).hexdigest()[:16]
 
     from distributed import Client, LocalCluster
 
@@ -544,7 +602,7 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
                                dashboard_address=None)
         client = Client(cluster)
-    plugin = FmuPlugin(key, plant_bytes, controller_bytes)
+    plugin = FmuPlugin(key, plant_bytes, controller_bytes, sensors_bytes)
     try:
         if args.scheduler:
             _ship_package(client)
@@ -575,13 +633,16 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     outcomes = dict(results)
     factor_cols = [f"factor_{name}" for name in coefficient_names]
     dist_cols = [name for name, _, _ in DISTURBANCES]
+    seed_cols = ["sensors_seed"] if seeds is not None else []
     result_cols = OUTCOME_COLUMNS + ["error"]
-    header = ["run"] + factor_cols + dist_cols + result_cols
+    header = ["run"] + factor_cols + dist_cols + seed_cols + result_cols
     rows = []
     for i in range(args.runs):
         row = {"run": i}
         row.update({c: float(factors[i, j]) for j, c in enumerate(factor_cols)})
         row.update({c: float(disturbances[i, j]) for j, c in enumerate(dist_cols)})
+        if seeds is not None:
+            row["sensors_seed"] = seeds[i]
         outcome = outcomes.get(i) or failed_outcome("no result")
         row.update({c: outcome[c] for c in result_cols})
         rows.append(row)
@@ -595,7 +656,7 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
     both = settled & smooth
     errored = np.array([bool(r["error"]) for r in rows], dtype=bool)
     numeric = ["final_error_m", "max_err_50_60_m", "max_abs_theta_deg", "max_abs_delta_e_deg", "reversals_per_s", "saturated_share",
-               "max_rate_deg_s"]
+               "max_rate_deg_s", "rate_p99_deg_s", "delta_e_std_deg"]
     table = {c: np.array([r[c] for r in rows], dtype=float) for c in factor_cols + dist_cols + numeric}
     ranked = ranking(factor_cols + dist_cols, table, both)
     vehicle_text = f"{args.vehicle} ({VEHICLES[args.vehicle]}.json)" + (
@@ -603,8 +664,13 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         if servo else ", no fin servo")
     controller_text = " ".join(([os.path.basename(args.controller_parameters)] if args.controller_parameters else [])
                                + [f"--controller {x}" for x in args.controller]) or "defaults (pitch cascade)"
+    sensors_text = f"{args.sensors} (seed per run: sensors_seed({args.seed}, run))" if args.sensors else \
+        "none (the controller reads the true outputs)"
     options = f"vehicle {args.vehicle}{' + fin servo' if servo else ''}; controller {controller_text}" + (
-        "; " + " ".join(f"--plant {x}" for x in args.plant) if args.plant else "")
+        "; " + " ".join(f"--plant {x}" for x in args.plant) if args.plant else "") + (
+        f"; sensors {args.sensors}" if args.sensors else "")
+    p99_ok = table["rate_p99_deg_s"] <= P99_LIMIT_DEG_S
+    settled_p99 = settled & p99_ok
     png_path = os.path.join(args.out, "monte_carlo.png")
     plot_monte_carlo(png_path, table, both, errored, ranked,
                      f"Monte Carlo: {args.runs} runs, spread {args.spread:g}, seed {args.seed}, "
@@ -643,6 +709,7 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         f"{STOP_TIME:g} s, gauss-seidel",
         f"  vehicle:        {vehicle_text}",
         f"  controller:     {controller_text}",
+        f"  sensors:        {sensors_text}",
         f"  options:        {options}",
         f"  workers:        {n_workers} ({n_threads} threads, {where}), {len(batches)} tasks of up to {size} runs",
         f"  pass rate:      {share(settled, 'settled')}; |y_e - {y_cmd:g}| <= {SETTLED_TOLERANCE:g} m over "
@@ -651,6 +718,10 @@ def main(argv=None, prog="auv-fmu monte-carlo"):
         f"over {SETTLE_WINDOW[0]:g}-{SETTLE_WINDOW[1]:g} s and fin command rate after {RATE_AFTER:g} s "
         f"<= {SMOOTH_RATE_DEG_S:g} deg/s",
         f"  both:           {share(both, 'settled and smooth')}",
+        f"  fin rate p99:   {share(p99_ok, f'with a fin command rate p99 after {RATE_AFTER:g} s <= {P99_LIMIT_DEG_S:g} deg/s')}; "
+        f"worst p99 {worst('rate_p99_deg_s', 'deg/s', digits=4)}, worst delta_e std "
+        f"{SETTLE_WINDOW[0]:g}-{SETTLE_WINDOW[1]:g} s {worst('delta_e_std_deg', 'deg')}",
+        f"  settled + p99:  {share(settled_p99, f'within {SETTLED_TOLERANCE:g} m and p99 <= {P99_LIMIT_DEG_S:g} deg/s')}",
         f"  raised:         {int(errored.sum())}"
         + (f" (first: run {first_error}: {rows[first_error]['error']})" if errored.any() else ""),
         (f"  |final error|:  median {np.median(np.abs(table['final_error_m'][finite])):.3g} m, worst "
