@@ -392,3 +392,50 @@ def test_criteria_limits_are_options(plant_fmu, controller_fmu):
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
     assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 8.")
     assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 8.2, abs_tol=0.1)
+
+
+# ---------------------------------------------------------------------------
+# The three-FMU system: --sensors
+# ---------------------------------------------------------------------------
+
+
+def test_check_with_sensors_judges_the_three_fmu_loop(plant_fmu, controller_fmu, sensors_fmu, sensors_typical,
+                                                      tmp_path):
+    """--sensors sensors-typical --sensors-seed 5: the figures are those of closed_loop(..., sensors=...)
+    with that seed (the true depth settles; today's controller passes the noise to the fin, so the
+    smoothness criteria fail); the JUnit XML names the set."""
+    junit = tmp_path / "check.xml"
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--sensors-seed", 5,
+                     "--scenario", "gs-10ms", junit=junit)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "sensors sensors-typical (seed 5) between plant and controller" in proc.stdout
+    ref = closed_loop(plant_fmu, controller_fmu, stop_time=60.0, step=0.01, sensors=sensors_fmu,
+                      sensors_start={**sensors_typical, "seed": 5})
+    t, y, d = ref["time"], ref["plant.y_e"], ref["controller.delta_e"]
+    late, after = t >= 50.0 - 1e-9, t >= 10.0 - 1e-9
+    rates = np.abs(np.diff(d[after]) / np.diff(t[after])) * 180.0 / math.pi
+    row = next(line for line in proc.stdout.splitlines() if line.startswith("gs-10ms ")).split()
+    assert row[1] == f"{np.max(np.abs(y[late] - 50.0)):.4f}"  # max|y_e-50| of the true depth
+    assert row[6] == f"{np.max(rates):.1f}" and row[8] == f"{np.percentile(rates, 99.0):.1f}"
+    assert row[-6:] == ["pass", "pass", "pass", "pass", "FAIL", "FAIL"]
+    root = ET.parse(junit).getroot()
+    assert root.find(".//property[@name='sensors']").get("value") == "sensors-typical"
+
+
+def test_check_with_sensors_judges_the_true_depth(plant_fmu, controller_fmu):
+    """Without the smoothness criteria sensors-typical passes at GS 50 ms and Jacobi 10 ms; three times
+    the noise (sensors-noisy) at GS 50 ms puts the true depth 0.12 m off over 50-60 s: settle fails."""
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--no-smoothness",
+                     "--scenario", "gs-50ms", "jacobi-10ms")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--no-smoothness",
+                     "--scenario", "gs-50ms")
+    assert proc.returncode == 1 and "FAIL gs-50ms settle: max |y_e - 50| over 50-60 s = 0.1" in proc.stdout, \
+        proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("args, text", [(["--sensors", "no-such-set"], "no parameter set 'no-such-set'"),
+                                        (["--sensors-seed", "3"], "--sensors-seed needs --sensors")])
+def test_bad_sensors_options_exit_2(plant_fmu, controller_fmu, args, text):
+    proc = run_check(plant_fmu, controller_fmu, *args, "--scenario", "gs-10ms")
+    assert proc.returncode == 2 and text in proc.stderr, proc.stdout + proc.stderr

@@ -3,11 +3,16 @@ scenarios and judge each run by the acceptance criteria.
 
     python -m auv_fmu check --plant P.fmu --controller C.fmu [--map CTRL=PLANT ...]
         [--plant-parameters F.json] [--controller-parameters F.json] [--scenario NAME ...]
-        [--junit out.xml] [--no-smoothness] [criteria options]
+        [--junit out.xml] [--no-smoothness] [--sensors SET [--sensors-seed N] [--sensors-fmu S.fmu]]
+        [criteria options]
 
 Scenarios: the case study (60 s, command 50 m from the FMUs' start values) with the Gauss-Seidel
 master at h = 1, 10, 50 ms and the Jacobi master at h = 10, 50 ms by default (names gs-1ms, gs-10ms,
 gs-50ms, jacobi-10ms, jacobi-50ms; any `gs-<h>ms` or `jacobi-<h>ms` is accepted).
+With --sensors SET (a parameter set of the sensors FMU, sensors-typical or sensors-noisy, or a JSON
+file) every scenario runs the three-FMU loop plant -> sensors -> controller -> plant
+(master.closed_loop's sensors: the sensors' x_measured feed the controller's x), judged by the same
+criteria on the true depth and pitch.
 
 Criteria of each run (the defaults; each has an option):
   settle      max |y_e - y_cmd| over 50-60 s <= 0.1 m
@@ -24,7 +29,7 @@ the same name. --map CTRL=PLANT connects controller variable CTRL with plant var
 names differ (the roles above then follow the mapping).
 
 Prints a table (scenario, max |y_e - y_cmd| over the window, max |theta|, reversals/s, max fin rate,
-pass/fail per criterion) and writes JUnit XML (--junit: one testcase per scenario and criterion).
+its 99th percentile, pass/fail per criterion) and writes JUnit XML (--junit: one testcase per scenario and criterion).
 Exit code: 0 when every criterion passed, 1 when one failed, 2 on an error: a missing variable, an
 FMU that returned an error (a one-line message names the FMU, the function or the variable), bad
 options; the JUnit XML is written in every case, with an error entry for an error.
@@ -49,7 +54,7 @@ from . import metrics as mt
 from .defaults import (DEFAULT_DELTA_MAX, RATE_AFTER, SETTLE_WINDOW, SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, STOP_TIME,
                        Y_CMD)
 from .fmu import FmuError, MissingVariable, start_value
-from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop, connections
+from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop, connections, sensor_connections
 
 DEFAULT_SCENARIOS = ("gs-1ms", "gs-10ms", "gs-50ms", "jacobi-10ms", "jacobi-50ms")
 CRITERIA = ("settle", "pitch", "fin-bound", "finite", "reversals", "fin-rate")
@@ -263,12 +268,14 @@ def evaluate(result, roles, limits, y_cmd):
     return f, bad, outcomes
 
 
-def run_scenario(sc, plant_fmu, controller_fmu, plant_start, controller_start, mapping, roles, limits, y_cmd):
+def run_scenario(sc, plant_fmu, controller_fmu, plant_start, controller_start, mapping, roles, limits, y_cmd,
+                 sensors_fmu=None, sensors_start=None):
     res = ScenarioResult(sc)
     t0 = time.monotonic()
     try:
         result = closed_loop(plant_fmu, controller_fmu, stop_time=STOP_TIME, step=sc.step, master=sc.master,
-                             plant_start=plant_start, controller_start=controller_start, mapping=mapping)
+                             plant_start=plant_start, controller_start=controller_start, mapping=mapping,
+                             sensors=sensors_fmu, sensors_start=sensors_start)
     except Exception as exc:  # an FMI call failed (FmiError), a variable is missing, fmpy raised
         res.error, res.error_type = " ".join(str(exc).split()), type(exc).__name__
     else:
@@ -288,16 +295,17 @@ def _num(x, fmt):
 
 def table(results, y_cmd, window=SETTLE_WINDOW):
     head = ["scenario", f"max|y_e-{y_cmd:g}| {window[0]:g}-{window[1]:g}s", "max|theta|", "reversals/s",
-            "max fin rate"] + list(CRITERIA)
+            "max fin rate", "p99 fin rate"] + list(CRITERIA)
     rows = []
     for r in results:
         if r.error:
-            rows.append([r.scenario.name, "-", "-", "-", "-"] + ["ERROR"] * len(CRITERIA))
+            rows.append([r.scenario.name, "-", "-", "-", "-", "-"] + ["ERROR"] * len(CRITERIA))
             continue
         f = r.figures
         marks = {"pass": "pass", "fail": "FAIL", "skip": "skip"}
         rows.append([r.scenario.name, _num(f.max_err, ".4f") + " m", _num(f.max_abs_theta_deg, ".2f") + " deg",
-                     _num(f.reversals_per_s, ".2f"), _num(f.max_rate_deg_s, ".1f") + " deg/s"]
+                     _num(f.reversals_per_s, ".2f"), _num(f.max_rate_deg_s, ".1f") + " deg/s",
+                     _num(f.rate_p99_deg_s, ".1f") + " deg/s"]
                     + [marks[o.status] for o in r.outcomes])
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
     lines = ["  ".join(str(x).ljust(w) for x, w in zip(row, widths)).rstrip() for row in [head] + rows]
@@ -387,6 +395,9 @@ def parse_args(argv=None, prog=None):
     ap.add_argument("--rate-after", type=float, default=Limits.rate_after,
                     help="fin-rate: from this time on [s] (default 10)")
     ap.add_argument("--no-smoothness", action="store_true", help="skip the smoothness criteria (reversals, fin-rate)")
+    from .util import add_sensors_options
+
+    add_sensors_options(ap)
     return ap.parse_args(argv)
 
 
@@ -402,7 +413,8 @@ def _load(path, option):
 def main(argv=None, prog="auv-fmu check"):
     args = parse_args(argv, prog)
     properties = {"plant": os.path.abspath(args.plant), "controller": os.path.abspath(args.controller),
-                  "map": " ".join(args.map), "smoothness": str(not args.no_smoothness)}
+                  "map": " ".join(args.map), "smoothness": str(not args.no_smoothness),
+                  "sensors": args.sensors or ""}
 
     def fail_setup(exc):
         msg = " ".join(str(exc).split())
@@ -417,6 +429,18 @@ def main(argv=None, prog="auv-fmu check"):
         plant = _description(args.plant, "plant")
         ctrl = _description(args.controller, "controller")
         roles, _, _ = resolve_roles(plant, ctrl, mapping, args.command_input)
+        sensors_fmu, sensors_start = None, None
+        if args.sensors:
+            from .util import sensors_option
+
+            sensors = _description(args.sensors_fmu, "sensors")
+            try:
+                sensors_fmu, sensors_start, _ = sensors_option(args)
+                sensor_connections(plant, sensors, ctrl, mapping)
+            except ValueError as exc:
+                raise CheckError(f"--sensors {args.sensors}: {exc}") from None
+        elif args.sensors_seed is not None:
+            raise CheckError("--sensors-seed needs --sensors SET")
         plant_start = _load(args.plant_parameters, "--plant-parameters") if args.plant_parameters else {}
         controller_start = _load(args.controller_parameters, "--controller-parameters") \
             if args.controller_parameters else {}
@@ -437,11 +461,13 @@ def main(argv=None, prog="auv-fmu check"):
     print(f"check: plant {args.plant}, controller {args.controller}"
           + (f", map {' '.join(args.map)}" if args.map else "")
           + f"; {STOP_TIME:g} s, command {args.command:g} m, delta_max {delta_max * mt.DEG:g} deg"
-          + ("" if limits.smoothness else "; smoothness not checked (--no-smoothness)"))
+          + ("" if limits.smoothness else "; smoothness not checked (--no-smoothness)")
+          + (f"; sensors {args.sensors} (seed {sensors_start.get('seed', '?')}) between plant and controller"
+             if sensors_fmu else ""))
     results = []
     for sc in scenarios:
         r = run_scenario(sc, args.plant, args.controller, plant_start, controller_start, mapping, roles, limits,
-                         args.command)
+                         args.command, sensors_fmu, sensors_start)
         results.append(r)
         if r.error:
             print(f"check: {sc.name}: {r.error}", file=sys.stderr)
