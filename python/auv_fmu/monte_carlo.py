@@ -74,7 +74,7 @@ from .figures import plot_monte_carlo
 from .fmu import FmiError, Slave
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop
 from .util import (BUILD_HINT, check_start_values, default_controller_fmu, default_plant_fmu,  # noqa: F401
-                   default_sensors_fmu, load_json, parameter_set, parse_assignments, sensors_parameters)
+                   default_sensors_fmu, is_terminal, load_json, parameter_set, parse_assignments, sensors_parameters)
 
 DEFAULT_PLANT_FMU = default_plant_fmu()
 DEFAULT_CONTROLLER_FMU = default_controller_fmu()
@@ -346,16 +346,16 @@ class FmuPlugin(WorkerPlugin):
 
 
 class Progress:
-    """A textual bar on stderr: runs done, elapsed time, runs/s; redrawn at most 5 times a second
-    (on a terminal) or every 10 % (otherwise)."""
+    """A textual bar on stderr: runs done, elapsed time, runs/s; on a terminal redrawn in place at most
+    5 times a second, on anything else (a log) one line at the start and one at the end."""
 
-    def __init__(self, total, width=30, stream=sys.stderr):
-        self.total, self.width, self.stream = total, width, stream
+    def __init__(self, total, width=30, stream=None):
+        self.total, self.width, self.stream = total, width, stream or sys.stderr
         self.done = 0
         self.t0 = time.monotonic()
-        self.tty = hasattr(stream, "isatty") and stream.isatty()
+        self.tty = is_terminal(self.stream)
         self.last_draw = -1.0
-        self.last_decile = -1
+        self.ended = False
         self.draw(force=True)
 
     def update(self, k):
@@ -364,10 +364,12 @@ class Progress:
 
     def draw(self, force=False):
         now = time.monotonic()
-        decile = 10 * self.done // max(self.total, 1)
-        if not force and (now - self.last_draw < 0.2 if self.tty else decile == self.last_decile):
+        if not force and (not self.tty or now - self.last_draw < 0.2):
             return
-        self.last_draw, self.last_decile = now, decile
+        if not self.tty and self.ended:
+            return
+        self.last_draw = now
+        self.ended = self.done >= self.total
         elapsed = now - self.t0
         filled = self.width * self.done // max(self.total, 1)
         rate = self.done / elapsed if elapsed > 0 else 0.0

@@ -186,11 +186,22 @@ def write_csv(path, result, columns):
             w.writerow([repr(float(x)) for x in row])
 
 
+def is_terminal(stream):
+    """Whether stream is a terminal (a progress bar redraws itself there with \\r; in a log it would
+    leave one frame per redraw)."""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):  # no isatty, or a closed stream
+        return False
+
+
 class ProgressBar:
-    """A textual bar on stderr, redrawn when the fraction crosses a multiple of 2 %."""
+    """A textual bar on stderr: on a terminal redrawn in place when the fraction crosses a multiple of
+    2 %; on anything else (a log, a pipe) one line when it starts and one when it ends."""
 
     def __init__(self, label, width=40, stream=None):
         self.label, self.width, self.stream = label, width, stream or sys.stderr
+        self.tty = is_terminal(self.stream)
         self.shown = -1
         self.t0 = time.monotonic()
 
@@ -198,13 +209,23 @@ class ProgressBar:
         pct = int(fraction * 100 + 1e-9) // 2 * 2
         if pct == self.shown:
             return
+        first = self.shown < 0
         self.shown = pct
+        elapsed = time.monotonic() - self.t0
+        if not self.tty:
+            if first:
+                self.stream.write(f"{self.label}: started\n")
+                self.stream.flush()
+            return
         filled = self.width * pct // 100
         bar = "#" * filled + "." * (self.width - filled)
-        self.stream.write(f"\r{self.label} [{bar}] {pct:3d} % {time.monotonic() - self.t0:6.1f} s")
+        self.stream.write(f"\r{self.label} [{bar}] {pct:3d} % {elapsed:6.1f} s")
         self.stream.flush()
 
     def close(self):
         if self.shown >= 0:
-            self.stream.write("\n")
+            if self.tty:
+                self.stream.write("\n")
+            else:
+                self.stream.write(f"{self.label}: {self.shown} % after {time.monotonic() - self.t0:.1f} s\n")
             self.stream.flush()
