@@ -2,18 +2,23 @@
 sensors=...)): bit for bit against an independent loop written here from fmpy's FMU2Slave calls
 (tests/fmpy_master.Unit), with both masters; the seed selects the noise and repeats its bits; the
 sensors' timing in the loop (perfect sensors deliver the plant's output of one step before); the
-routing of the connections; the parameter sets by name and by path.
+routing of the connections; the parameter sets by name and by path; case-study and mission with
+--sensors (their CSVs equal closed_loop's three-FMU runs bit for bit).
 (Without sensors the loop is pinned by test_closed_loop.py, test_master.py and the figures' tests.)"""
 
+import csv
+import subprocess
+import sys
 import types
 
 import numpy as np
 import pytest
 
 import fmpy_master as fm
+from auv_fmu.defaults import CASE_STUDY_CONTROLLER, CASE_STUDY_PLANT
 from auv_fmu.master import SENSORS_PREFIX, closed_loop, sensor_connections
 from auv_fmu.util import sensors_parameters
-from conftest import SENSORS_SETS
+from conftest import REPO_ROOT, SENSORS_SETS
 
 TRUE = fm.SENSORS  # y_e, dy_e, theta, omega_z1, v
 MEASURED = [x + "_measured" for x in TRUE]
@@ -126,3 +131,57 @@ def test_parameter_sets_by_name_or_path(sensors_fmu):
     assert sensors_parameters("sensors-noisy", sensors_fmu)["sigma_y_e"] == pytest.approx(0.15)
     with pytest.raises(ValueError, match="no parameter set 'nope'"):
         sensors_parameters("nope", sensors_fmu)
+
+
+# ------------------------------------------------------------------------------------------
+# The tools' --sensors SET
+# ------------------------------------------------------------------------------------------
+
+
+def read_columns(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    return {name: data[:, i] for i, name in enumerate(rows[0])}
+
+
+def test_case_study_with_sensors_writes_its_own_files(tmp_path, plant_fmu, controller_fmu, sensors_fmu,
+                                                      sensors_typical):
+    """case-study --sensors sensors-typical --sensors-seed 3: the CSV is closed_loop's three-FMU run with
+    that seed, bit for bit (true and measured signals), in files of their own beside the usual ones."""
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "auv_fmu", "case-study", "--stop-time", "5", "--out", str(out),
+                           "--no-paper-law", "--sensors", "sensors-typical", "--sensors-seed", "3",
+                           "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu, "--sensors-fmu", sensors_fmu],
+                          cwd=REPO_ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == [
+        "adaptation_sensors-typical.png", "case_study_sensors-typical.csv", "fig4_depth_sensors-typical.png",
+        "fig5_delta_e_sensors-typical.png", "measured_sensors-typical.png"]
+    assert "p99" in proc.stdout and "delta_e std" in proc.stdout
+    got = read_columns(out / "case_study_sensors-typical.csv")
+    ref = closed_loop(plant_fmu, controller_fmu, stop_time=5.0, sensors=sensors_fmu,
+                      plant_start=CASE_STUDY_PLANT, controller_start=CASE_STUDY_CONTROLLER,
+                      sensors_start={**sensors_typical, "seed": 3})
+    assert list(got) == list(ref)
+    for key in ref:
+        assert np.array_equal(got[key], ref[key]), key
+    assert "sensors.y_e_measured" in got and "plant.y_e" in got
+
+
+def test_mission_with_sensors(tmp_path, plant_fmu, controller_fmu, sensors_fmu):
+    from auv_fmu import mission
+    from auv_fmu.util import parameter_set
+
+    proc = subprocess.run([sys.executable, "-m", "auv_fmu", "mission", "--out", str(tmp_path), "--runs", "forward",
+                           "--sensors", "sensors-noisy", "--plant-fmu", plant_fmu, "--controller-fmu", controller_fmu,
+                           "--sensors-fmu", sensors_fmu], cwd=REPO_ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (tmp_path / "mission_sensors-noisy.png").is_file() and not (tmp_path / "mission.csv").exists()
+    got = read_columns(tmp_path / "mission_sensors-noisy.csv")
+    start = {**sensors_parameters("sensors-noisy", sensors_fmu), "seed": 1}  # the FMU's default seed
+    ref = mission.fly(plant_fmu, controller_fmu, parameter_set(plant_fmu, "forward-plane"), sensors=sensors_fmu,
+                      sensors_start=start)
+    assert np.array_equal(got["forward.y_e_measured"], ref["sensors.y_e_measured"])
+    assert np.array_equal(got["forward.delta_e"], ref["controller.delta_e"])
+    assert "p99 rate" in proc.stdout
