@@ -383,3 +383,30 @@ def test_ssp_file_in_ecos_equals_the_jacobi_master(built, plant_fmu, controller_
         err = float(np.max(np.abs(rec[:, j] - ref[k])))
         assert err == 0.0, f"{k}: Ecos vs fmpy Jacobi master, max difference {err:.3e}"
     assert settled_true_depth(times, rec[:, 0]) <= 0.1
+
+
+# ---------------------------------------------------------------------------
+# auv_fmu.master's three-FMU loop (closed_loop(sensors=...))
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_auv_fmu_master_equals_the_independent_master(cosim, plant_fmu, controller_fmu, sensors_fmu, typical,
+                                                      gauss_seidel, scheme):
+    """The project's master with sensors= gives the independent master's run bit for bit over 60 s
+    (so every importer above agrees with it as with the independent one)."""
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=STOP, step=H, master=scheme, sensors=sensors_fmu,
+                          sensors_start=typical)
+    ref = gauss_seidel if scheme == "gauss-seidel" else master(plant_fmu, controller_fmu, sensors_fmu, typical,
+                                                               fm.grid(STOP, H), master="jacobi")
+    assert np.array_equal(r["time"], ref["time"])
+    for k, k_ref in (("plant.y_e", "plant.y_e"), ("plant.theta", "plant.theta"), ("controller.delta_e", "delta_e")):
+        assert np.array_equal(r[k], ref[k_ref]), f"{k}: max difference {np.max(np.abs(r[k] - ref[k_ref])):.3e}"
+
+
+def test_container_equals_the_auv_fmu_gauss_seidel_master(cosim, container_run, plant_fmu, controller_fmu,
+                                                          sensors_fmu, typical):
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=STOP, step=H, master="gauss-seidel",
+                          sensors=sensors_fmu, sensors_start=typical)
+    err = fm.window_max(container_run["time"], container_run["y_e"] - r["plant.y_e"], 0.0, STOP)
+    assert err <= 1e-9, f"container vs auv_fmu.master Gauss-Seidel: {err:.3e} m"
