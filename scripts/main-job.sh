@@ -18,7 +18,7 @@ bash scripts/venv.sh
 echo "== main-job: build FMUs, FMI 2.0 and FMI 3.0 (cargo run --release -p packaging: target/fmu/*.fmu, target/fmu/fmi3/*.fmu)"
 cargo run --release -p packaging
 
-echo "== main-job: the closed loop as SSP files (FMI 2.0 and FMI 3.0 components), OSP folder and container FMU (target/fmu/AuvDepthLoop.ssp, AuvDepthLoop-fmi3.ssp, AuvDepthLoop-osp/, AuvDepthLoop.fmu)"
+echo "== main-job: the closed loop, and the loop with sensors, as SSP files (FMI 2.0 and FMI 3.0 components), OSP folders and container FMUs (target/fmu/AuvDepthLoop.ssp, AuvDepthLoop-fmi3.ssp, AuvDepthLoop-osp/, AuvDepthLoop.fmu; AuvDepthLoopSensors*)"
 .venv/bin/python scripts/build_system.py --fmu-dir target/fmu --out-dir target/fmu --fmi both
 
 echo "== main-job: plant doublet response"
