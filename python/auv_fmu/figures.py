@@ -70,13 +70,13 @@ def plot_measured(result, figures_, path, subtitle):
     ax[1].axhline(figures_.y_cmd, color="0.5", linewidth=0.8, linestyle=":", label=f"command {figures_.y_cmd:g} m")
     ax[0].set_title("Depth with sensors: true and measured (top; from 45 s, middle), fin command (bottom)\n"
                     + subtitle, fontsize=10)
-    ax[2].plot(t, result[CONTROLLER_PREFIX + "delta_e"] * DEG, color="C3", linewidth=0.6,
+    applied = result.get(PLANT_PREFIX + "delta_applied")
+    if applied is not None:  # under the command: without a servo it is the command one step late
+        ax[2].plot(t, applied * DEG, color="0.55", linewidth=1.2, label="delta_applied (the plant's fin, after its servo)")
+    ax[2].plot(t, result[CONTROLLER_PREFIX + "delta_e"] * DEG, color="C3", linewidth=0.5,
                label=f"delta_e command (std {figures_.delta_e_std_deg:.3g} deg over "
                      f"{figures_.window[0]:g}-{figures_.window[1]:g} s, rate p99 after {figures_.rate_from:g} s "
                      f"{figures_.rate_p99_deg_s:.3g} deg/s)")
-    applied = result.get(PLANT_PREFIX + "delta_applied")
-    if applied is not None and not np.array_equal(applied, result[CONTROLLER_PREFIX + "delta_e"]):
-        ax[2].plot(t, applied * DEG, color="k", linewidth=0.8, label="delta_applied (after the fin servo)")
     ax[2].set_ylabel("delta_e [deg]")
     ax[2].set_xlabel("time [s]")
     for a in ax:
