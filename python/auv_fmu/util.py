@@ -39,16 +39,24 @@ def default_sensors_fmu():
 BUILD_HINT = "build it with `cargo run --release -p packaging`"
 
 
-def load_json(path):
-    """A JSON object {name: value} from path (a parameter set); SystemExit with a message otherwise."""
+def read_json_set(path):
+    """A JSON object {name: value} from path (a parameter set); ValueError with a message otherwise."""
     try:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, ValueError) as exc:
-        raise SystemExit(f"{path}: cannot read a JSON parameter set: {exc}") from None
+        raise ValueError(f"{path}: cannot read a JSON parameter set: {exc}") from None
     if not isinstance(data, dict):
-        raise SystemExit(f"{path}: expected a JSON object {{name: value}}, got {type(data).__name__}")
+        raise ValueError(f"{path}: expected a JSON object {{name: value}}, got {type(data).__name__}")
     return data
+
+
+def load_json(path):
+    """read_json_set, with SystemExit (the message) in place of ValueError: for the tools' options."""
+    try:
+        return read_json_set(path)
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from None
 
 
 PARAMETER_SETS = "resources/parameter-sets/"  # where packaging puts an FMU's parameter sets
@@ -75,14 +83,7 @@ def named_or_file_set(fmu_path, name_or_path):
     .json), else the set of that name the FMU ships (e.g. "sensors-typical"); ValueError otherwise."""
     text = os.fspath(name_or_path)
     if os.path.isfile(text) or text.endswith(".json") or os.sep in text:
-        try:
-            with open(text, encoding="utf-8") as f:
-                data = json.load(f)
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"{text}: cannot read a JSON parameter set: {exc}") from None
-        if not isinstance(data, dict):
-            raise ValueError(f"{text}: expected a JSON object {{name: value}}, got {type(data).__name__}")
-        return data
+        return read_json_set(text)
     if not os.path.isfile(fmu_path):
         raise ValueError(f"{fmu_path} is missing ({BUILD_HINT}); cannot read its parameter set {text!r}")
     return parameter_set(fmu_path, text)
