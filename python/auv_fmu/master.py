@@ -207,7 +207,7 @@ def closed_loop(plant, controller, stop_time=STOP_TIME, step=DEFAULT_STEP, maste
     keys restricts it). The controller's row at t_i holds what it output at t_i, i.e.
     (Gauss-Seidel) for the sensors of t_i, or (Jacobi) for those of t_i-1: in both cases
     controller.delta_e[i] is the value the plant was given over [t_i, t_i+1]. The sensors' row at
-    t_i is what the controller was given at t_i (Gauss-Seidel) or at t_i+1 (Jacobi).
+    t_i is what the controller was given at t_i (with Jacobi its delta_e shows it from t_i+1 on).
 
     progress: None or callable(fraction in [0, 1]), called after initialization (0.0) and after
     every communication step (the last call is 1.0).
