@@ -29,7 +29,7 @@ cargo test --workspace
 echo "== test-all: API docs (cargo doc --workspace --no-deps, RUSTDOCFLAGS=-D warnings: missing docs, broken links)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
-# The crates published to crates.io, one entry each. Packed together: cargo resolves their path
+# The crates meant for crates.io, one entry each. Packed together: cargo resolves their path
 # dependencies on each other through a local registry overlay, and builds each from its packed
 # sources alone (the verify build shares target/debug with the debug tests above). --allow-dirty:
 # a developer's uncommitted changes are what is checked.
