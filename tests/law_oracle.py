@@ -67,10 +67,10 @@ DEPTH_DEFAULTS = {
 
 # The cascade's own parameters (contract table).
 CASCADE_DEFAULTS = {
-    "k_p": 0.6,
-    "k_i": 0.05,
+    "k_p": 0.45,
+    "k_i": 0.07,
     "theta_max": 20.0 * DEG,
-    "tau_f": 0.3,
+    "tau_f": 0.1,
     "lambda_t": 3.0,
     "Lambda_t": 6.0,
     "epsilon_t": 0.005,

@@ -44,10 +44,10 @@ impl Default for CascadeGains {
     /// The spec's design: derived from the k39 prior alone (docs/controller-design.md).
     fn default() -> Self {
         CascadeGains {
-            k_p: 0.6,
-            k_i: 0.05,
+            k_p: 0.45,
+            k_i: 0.07,
             theta_max: 20f64.to_radians(),
-            tau_f: 0.3,
+            tau_f: 0.1,
             lambda_t: 3.0,
             big_lambda_t: 6.0,
             epsilon_t: 0.005,

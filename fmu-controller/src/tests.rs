@@ -330,15 +330,12 @@ fn without_speed_the_cascade_commands_nothing_and_holds_z_and_the_estimates() {
     c.do_step(0.2, 0.05).unwrap();
     assert_eq!((c.adaptive.clone(), c.z), (adaptive, z));
     assert_ne!(c.filter, filter, "the command filter still runs (towards theta_c = 0)");
-    assert_eq!(
-        c.filter,
-        filter
-            .advance(0.0, 0.3, 0.01)
-            .advance(0.0, 0.3, 0.01)
-            .advance(0.0, 0.3, 0.01)
-            .advance(0.0, 0.3, 0.01)
-            .advance(0.0, 0.3, 0.01)
-    );
+    let tau_f = c.cascade.tau_f;
+    let mut want = filter;
+    for _ in 0..5 {
+        want = want.advance(0.0, tau_f, 0.01);
+    }
+    assert_eq!(c.filter, want);
 }
 
 #[test]

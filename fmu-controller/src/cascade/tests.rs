@@ -38,7 +38,7 @@ fn evaluate(g: &CascadeGains, s: &Sensors, z: f64, filter: &Reference, a: &Adapt
 #[test]
 fn defaults_are_the_contracts() {
     let g = g();
-    assert_eq!((g.k_p, g.k_i, g.tau_f, g.lambda_t, g.big_lambda_t, g.epsilon_t), (0.6, 0.05, 0.3, 3.0, 6.0, 0.005));
+    assert_eq!((g.k_p, g.k_i, g.tau_f, g.lambda_t, g.big_lambda_t, g.epsilon_t), (0.45, 0.07, 0.1, 3.0, 6.0, 0.005));
     assert_eq!(g.theta_max, 0.3490658503988659);
     assert_eq!((g.gamma_ho_t, g.gamma_ih_t, g.gamma_k_t, g.k39_prior), (20.0, 0.2, 0.5, 0.0126885));
     assert_eq!((g.scale_e_t, g.scale_de_t, g.scale_big_theta, g.scale_ddtheta_d), (0.1, 0.2, 0.2, 1.0));
@@ -50,7 +50,7 @@ fn outer_loop_is_the_path_angle_pi_clamped() {
     let g = g();
     // Inside the bound: u_o = (dy_em - k_p e - k_i z)/v, z' = e.
     let o = outer_loop(&g, 2.0, 10.0, 3.0, 30.0);
-    let u_o = (3.0 - 0.6 * 2.0 - 0.05 * 10.0) / 30.0;
+    let u_o = (3.0 - 0.45 * 2.0 - 0.07 * 10.0) / 30.0;
     assert!((o.u_o - u_o).abs() < 1e-16);
     assert_eq!((o.theta_c, o.z_rate), (o.u_o, 2.0));
     // Beyond: clamped to +-theta_max.
@@ -149,7 +149,7 @@ fn inner_law_at_one_instant_follows_the_contract() {
     let e = s.y_e - REF.y;
     let u_o = (REF.dy - g.k_p * e - g.k_i * z) / s.v;
     assert!((sig.outer.u_o - u_o).abs() < 1e-15 && sig.outer.theta_c == u_o && sig.e == e);
-    let dd = (u_o - 0.05) / (0.3 * 0.3) - 2.0 * 0.02 / 0.3;
+    let dd = (u_o - 0.05) / (0.1 * 0.1) - 2.0 * 0.02 / 0.1;
     assert!((sig.ddtheta_d - dd).abs() < 1e-14);
     // Inner surface.
     let (e_t, de_t) = (s.theta - 0.05, s.omega_z1 - 0.02);
