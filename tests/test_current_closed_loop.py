@@ -4,11 +4,13 @@ at 60 s, after the 50 m step (issue 16): a 2 m/s head current (u_current = -2) a
 85-100 s with no sign reversal of delta_e there; dy_e shifts by w_current at once.
 
 Measured (both planes; GS 10/50 ms, Jacobi 10 ms; with and without the servo): the head current
-moves the depth by at most 0.017 m and leaves 0.001 m over 85-100 s. The downwelling asks a path
-angle of about -1 deg, which only the outer loop's slow integral (k_i = 0.05 1/s^2) finds: the depth
-peaks 0.94 m (forward) / 1.07 m (stern) off and is still 0.098 m / 0.110 m off over 85-100 s, with
-delta_e crossing zero there once. That criterion is the controller work's (marked xfail, strict:
-it reports when a controller change makes it pass)."""
+moves the depth by at most 0.01 m and leaves under 0.001 m over 85-100 s. The downwelling asks a path
+angle of about -1 deg, which the outer loop's integral finds (k_p = 0.45 1/s, k_i = 0.07 1/s^2, outer
+poles about -0.32 +- 0.13j rad/s, docs/controller-design.md): the depth peaks about 0.95 m (forward) /
+1.07 m (stern) off and is back within 0.002 m / 0.005 m over 85-100 s; delta_e settles to its new trim
+(about -1e-3 deg) and its last sign change is at about 81 s / 82 s, before the window. With the
+earlier gains (k_p = 0.6, k_i = 0.05, tau_f = 0.3) the downwelling left 0.098 m / 0.110 m and one
+reversal in the window (this test failed)."""
 
 import numpy as np
 import pytest
@@ -68,9 +70,14 @@ def test_dy_e_shifts_by_w_current_at_once(current_run, plane):
     assert down["plant.w_current"][i] == 0.5 and down["plant.w_current"][i - 1] == 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="the outer loop's integral finds the -1 deg path angle too slowly: "
-                   "0.098 m (forward) / 0.110 m (stern) off over 85-100 s, one sign reversal; controller work")
 @pytest.mark.parametrize("plane", ["forward", "stern"])
 def test_a_downwelling_switched_on_at_60_s_is_held(current_run, plane):
-    error, reversals = depth_error_and_reversals(current_run(plane, "downwelling"))
-    assert error <= 0.1 and reversals == 0, (error, reversals)
+    r = current_run(plane, "downwelling")
+    error, reversals = depth_error_and_reversals(r)
+    assert error <= 0.1 and reversals == 0, (error, reversals)  # measured 0.002 / 0.005 m, 0
+    # The current really pushed the vehicle off (the test sees a disturbance, not a quiet run) and the
+    # outer integral took it up: after it the pitch is about 1 deg nose-down against the path angle
+    # -asin(0.5/30) the depth asks for.
+    t = r["time"]
+    assert np.max(np.abs(r["plant.y_e"][t >= SWITCH_ON] - 50.0)) > 0.5
+    assert np.mean(r["plant.theta"][t >= WINDOW[0]]) < np.mean(r["plant.theta"][(t >= 50.0) & (t < SWITCH_ON)]) - np.radians(0.5)

@@ -190,7 +190,7 @@ CASCADE_SETS = [
     ("mixed", {"hidden": 13, "Gamma_ho_t": 50.0, "Gamma_ih_t": 0.7, "Gamma_k_t": 2.0, "Gamma_w": 0.03,
                "tau_f": 0.5, "lambda_t": 2.0, "Lambda_t": 4.0, "delta_max": 25 * DEG, "scale_e_t": 0.2,
                "scale_de_t": 0.3, "scale_Theta": 0.3, "scale_ddtheta_d": 2.0, "scale_theta": 0.7,
-               "scale_omega_z1": 0.25, "scale_v": 20.0, "tau_ref": 2.0}),
+               "scale_omega_z1": 0.25, "scale_v": 20.0, "tau_ref": 2.0, "k_p": 0.6, "k_i": 0.05}),
 ]
 
 
@@ -321,17 +321,17 @@ CASCADE_MOVED = {"y_e": 1.0, "dy_e": 0.5, "theta": 0.05, "omega_z1": 0.1}
 def _cascade_first_step_facts(get, hidden=10):
     """Hand-computed from the contract with its defaults. Initialization at rest (reference at 0,
     theta_d = 0), then y_e = 1, dy_e = 0.5, theta = 0.05, omega_z1 = 0.1, v = 30:
-      e = 1, z = 0: u_o = (0 - 0.6)/30 = -0.02 = theta_c (inside +-20 deg);
-      theta_d'' = -0.02/0.09; e_t = 0.05, de_t = 0.1, S_t = 0.1 + 3*0.05 = 0.25, S_D = 0.245;
-      Y_hat_t = 0 + 6*0.25 + 3*0.1 + 0.02/0.09; u_c_t = 0; g_hat = k39 * 900;
-      delta_e = -Y_hat_t/g_hat = -0.1771 rad (not clamped).
+      e = 1, z = 0: u_o = (0 - 0.45)/30 = -0.015 = theta_c (inside +-20 deg);
+      theta_d'' = -0.015/0.01 (tau_f = 0.1 s); e_t = 0.05, de_t = 0.1, S_t = 0.1 + 3*0.05 = 0.25, S_D = 0.245;
+      Y_hat_t = 0 + 6*0.25 + 3*0.1 + 0.015/0.01; u_c_t = 0; g_hat = k39 * 900;
+      delta_e = -Y_hat_t/g_hat = -0.2890 rad (not clamped).
     One step of 10 ms: W_ho_j = 0.01*20*0.5*0.245 = 0.0245; z = 0.01; b_hat_1 = 0.01*0.01*0.245;
       k_hat_t = k39 + 0.01 * 0.5 k39^2 * 0.245 * 900 * delta_e (inside [0.5, 2] k39)."""
     o0, o1 = get()
-    y_hat = 6 * 0.25 + 0.3 + 0.02 / 0.09
+    y_hat = 6 * 0.25 + 0.3 + 0.015 / 0.01
     delta = -y_hat / (K39 * 900.0)
-    assert o0["theta_c"] == pytest.approx(-0.02, rel=1e-12)
-    assert o0["ddtheta_d"] == pytest.approx(-0.02 / 0.09, rel=1e-12)
+    assert o0["theta_c"] == pytest.approx(-0.015, rel=1e-12)
+    assert o0["ddtheta_d"] == pytest.approx(-0.015 / 0.01, rel=1e-12)
     assert o0["S_t"] == pytest.approx(0.25, rel=1e-12)
     assert o0["Y_hat_t"] == pytest.approx(y_hat, rel=1e-12)
     assert o0["u_c_t"] == 0.0
