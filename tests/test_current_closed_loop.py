@@ -4,7 +4,7 @@ at 60 s, after the 50 m step (issue 16): a 2 m/s head current (u_current = -2) a
 85-100 s with no sign reversal of delta_e there; dy_e shifts by w_current at once.
 
 Measured (both planes; GS 10/50 ms, Jacobi 10 ms; with and without the servo): the head current
-moves the depth by at most 0.01 m and leaves under 0.001 m over 85-100 s. The downwelling asks a path
+moves the depth by at most 0.005 m and leaves under 0.001 m over 85-100 s. The downwelling asks a path
 angle of about -1 deg, which the outer loop's integral finds (k_p = 0.45 1/s, k_i = 0.07 1/s^2, outer
 poles about -0.32 +- 0.13j rad/s, docs/controller-design.md): the depth peaks about 0.95 m (forward) /
 1.07 m (stern) off and is back within 0.002 m / 0.005 m over 85-100 s; delta_e settles to its new trim
