@@ -33,14 +33,15 @@ def reference(t, y0=0.0, y1=50.0):
 
 
 def sensors(t):
-    """Synthetic measurements near the reference dive (so that the law does not just saturate),
+    """Synthetic measurements near the reference dive, the pitch near the path angle dy/v it asks (so
+    that the law does not just saturate: with the retuned outer loop a level pitch pins delta_e),
     with a depth wobble, a pitch oscillation, a speed ripple and a command change at 7 s, so
     that the continuation after t = 5 s exercises every input."""
     y, dy = reference(t)
     return {
         "y_e": y + 0.4 * math.sin(1.3 * t),
         "dy_e": dy + 0.52 * math.cos(1.3 * t),
-        "theta": 0.12 * math.sin(0.6 * t),
+        "theta": dy / 30.0 + 0.12 * math.sin(0.6 * t),
         "omega_z1": 0.072 * math.cos(0.6 * t),
         "v": 30.0 + 0.5 * math.sin(0.25 * t),
         "y_cmd": 50.0 if t < 7.0 else 48.0,
