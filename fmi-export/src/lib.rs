@@ -37,11 +37,21 @@ pub use crate::core::model::{
 };
 pub use crate::core::status::Status;
 pub use crate::core::variables::{
-    Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable,
+    Access, Causality, EnumerationItem, EnumerationType, Field, Initial, Table, Variability, Variable,
 };
 
 #[cfg(test)]
 mod test_model;
+
+/// A row's accessor of a model field, named once: `field!(cascade.k_p)` is
+/// the [`Field`] with getter `|m| m.cascade.k_p` and setter
+/// `|m, v| m.cascade.k_p = v` (the row's method fixes the model type).
+#[macro_export]
+macro_rules! field {
+    ($($path:tt)+) => {
+        $crate::Field { get: |m| m.$($path)+, set: |m, v| m.$($path)+ = v }
+    };
+}
 
 /// Implements `FmuModel::info` for a concrete model type, caching its
 /// [`ModelInfo`] in a per-type static (immutable once built); the GUID is

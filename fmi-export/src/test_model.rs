@@ -39,15 +39,15 @@ impl FmuModel for Decay {
 
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.parameter("a", 0, "1/s", "decay rate", |m| m.a, |m, v| m.a = v).range(Some(0.0), None);
-        t.parameter("x0", 1, "m", "initial state", |m| m.x0, |m, v| m.x0 = v);
-        t.input("u", 2, "m/s", "input", |m| m.u, |m, v| m.u = v);
+        t.parameter("a", 0, "1/s", "decay rate", field!(a)).range(Some(0.0), None);
+        t.parameter("x0", 1, "m", "initial state", field!(x0));
+        t.input("u", 2, "m/s", "input", field!(u));
         t.output("x", 3, "m", "state", &[], |m| m.x).initially(&["x0"]);
         t.output("y", 4, "m", "gain times state", &["u"], |m| m.tunable_gain * m.x).initially(&["x0", "gain"]);
-        t.tunable("gain", 5, "1", "tunable gain", |m| m.tunable_gain, |m, v| m.tunable_gain = v);
-        t.integer_parameter("n", 6, "an integer parameter", |m| m.n, |m, v| m.n = v).range(Some(1.0), Some(100.0));
-        t.enumeration_parameter("mode", 8, &MODE, "an enumeration parameter", |m| m.mode, |m, v| m.mode = v);
-        t.boolean_parameter("flag", 7, "a boolean parameter; true makes do_step panic", |m| m.flag, |m, v| m.flag = v);
+        t.tunable("gain", 5, "1", "tunable gain", field!(tunable_gain));
+        t.integer_parameter("n", 6, "an integer parameter", field!(n)).range(Some(1.0), Some(100.0));
+        t.enumeration_parameter("mode", 8, &MODE, "an enumeration parameter", field!(mode));
+        t.boolean_parameter("flag", 7, "a boolean parameter; true makes do_step panic", field!(flag));
         t.into_vec()
     }
 

@@ -11,7 +11,7 @@ pub mod reference;
 
 use cascade::{CascadeGains, CascadeSignals};
 use fmi_export::{
-    export_fmu, model_info, DecodeError, EnumerationItem, EnumerationType, Experiment, FmuModel, ModelError,
+    export_fmu, field, model_info, DecodeError, EnumerationItem, EnumerationType, Experiment, FmuModel, ModelError,
     ParameterSet, ParameterValue, StateReader, StateWriter, StepOutputs, Table, Variable,
 };
 use law::{Adaptive, Evaluation, Gains, Rates, ReferenceSignal, Sensors};
@@ -259,6 +259,7 @@ impl NnDepthController {
 
 impl NnDepthController {
     /// The pitch cascade's parameters (value references 53-67) and outputs (70-79).
+    #[rustfmt::skip]
     fn cascade_table(t: &mut Table<Self>) {
         const ALL_INPUTS: &[&str] = &["y_e", "dy_e", "theta", "omega_z1", "v", "y_cmd"];
         // theta_c = clamp((dy_em - k_p e - k_i z)/v): y_e, v and (through y_em with tau_ref = 0) y_cmd.
@@ -266,245 +267,84 @@ impl NnDepthController {
         const PITCH_INPUTS: &[&str] = &["y_e", "theta", "omega_z1", "v", "y_cmd"];
         // e_t = theta - theta_d: the pitch, and theta_d (through theta_c with tau_f = 0).
         const PITCH_ERROR_INPUTS: &[&str] = &["y_e", "theta", "v", "y_cmd"];
-        t.parameter(
-            "k_p",
-            53,
-            "1/s",
+        t.parameter("k_p", 53, "1/s",
             "Cascade: proportional gain of the outer path-angle PI, u_o = (dy_em - k_p e - k_i z)/v",
-            |m| m.cascade.k_p,
-            |m, v| m.cascade.k_p = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "k_i",
-            54,
-            "1/s2",
+            field!(cascade.k_p)).range(Some(0.0), None).group(CASCADE);
+        t.parameter("k_i", 54, "1/s2",
             "Cascade: integral gain of the outer PI (z' = e, frozen while winding up against +-theta_max)",
-            |m| m.cascade.k_i,
-            |m, v| m.cascade.k_i = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "theta_max",
-            55,
-            "rad",
+            field!(cascade.k_i)).range(Some(0.0), None).group(CASCADE);
+        t.parameter("theta_max", 55, "rad",
             "Cascade: bound of the pitch command, theta_c = clamp(u_o, +-theta_max)",
-            |m| m.cascade.theta_max,
-            |m, v| m.cascade.theta_max = v,
-        )
-        .positive();
-        t.parameter(
-            "tau_f",
-            56,
-            "s",
+            field!(cascade.theta_max)).positive().group(CASCADE);
+        t.parameter("tau_f", 56, "s",
             "Cascade: time constant of the critically damped command filter theta_c -> theta_d (0 = no filter)",
-            |m| m.cascade.tau_f,
-            |m, v| m.cascade.tau_f = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "lambda_t",
-            57,
-            "1/s",
+            field!(cascade.tau_f)).range(Some(0.0), None).group(CASCADE);
+        t.parameter("lambda_t", 57, "1/s",
             "Cascade: slope of the inner sliding surface S_t = de_t + lambda_t e_t",
-            |m| m.cascade.lambda_t,
-            |m, v| m.cascade.lambda_t = v,
-        )
-        .positive();
-        t.parameter(
-            "Lambda_t",
-            58,
-            "1/s",
+            field!(cascade.lambda_t)).positive().group(CASCADE);
+        t.parameter("Lambda_t", 58, "1/s",
             "Cascade: known inner S-dynamics gain; Y_hat_t = NN + Lambda_t S_t + lambda_t de_t - theta_d''",
-            |m| m.cascade.big_lambda_t,
-            |m, v| m.cascade.big_lambda_t = v,
-        )
-        .positive();
-        t.parameter(
-            "epsilon_t",
-            59,
-            "rad/s",
-            "Cascade: boundary-layer width of the inner S_Delta",
-            |m| m.cascade.epsilon_t,
-            |m, v| m.cascade.epsilon_t = v,
-        )
-        .positive();
-        t.parameter(
-            "Gamma_ho_t",
-            60,
-            "1",
+            field!(cascade.big_lambda_t)).positive().group(CASCADE);
+        t.parameter("epsilon_t", 59, "rad/s",
+            "Cascade: boundary-layer width of the inner S_Delta", field!(cascade.epsilon_t)).positive().group(CASCADE);
+        t.parameter("Gamma_ho_t", 60, "1",
             "Cascade: adaptation gain of W_ho, eq. (16), pitch channel",
-            |m| m.cascade.gamma_ho_t,
-            |m, v| m.cascade.gamma_ho_t = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "Gamma_ih_t",
-            61,
-            "1",
+            field!(cascade.gamma_ho_t)).range(Some(0.0), None).group(CASCADE);
+        t.parameter("Gamma_ih_t", 61, "1",
             "Cascade: adaptation gain of W_ih, eq. (17), pitch channel",
-            |m| m.cascade.gamma_ih_t,
-            |m, v| m.cascade.gamma_ih_t = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "Gamma_k_t",
-            62,
-            "1",
+            field!(cascade.gamma_ih_t)).range(Some(0.0), None).group(CASCADE);
+        t.parameter("Gamma_k_t", 62, "1",
             "Cascade: adaptation gain of k_hat_t, eq. (18), normalised: the effective gain is Gamma_k_t k39_prior^2",
-            |m| m.cascade.gamma_k_t,
-            |m, v| m.cascade.gamma_k_t = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "k39_prior",
-            63,
-            "1/m2",
+            field!(cascade.gamma_k_t)).range(Some(0.0), None).group(CASCADE);
+        t.parameter("k39_prior", 63, "1/m2",
             "Cascade: prior of the plane moment k39 (nonzero): k_hat_t(0), projection range [0.5, 2] k39_prior",
-            |m| m.cascade.k39_prior,
-            |m, v| m.cascade.k39_prior = v,
-        );
-        t.parameter(
-            "scale_e_t",
-            64,
-            "rad",
-            "Cascade: scale of NN input e_t",
-            |m| m.cascade.scale_e_t,
-            |m, v| m.cascade.scale_e_t = v,
-        )
-        .positive();
-        t.parameter(
-            "scale_de_t",
-            65,
-            "rad/s",
-            "Cascade: scale of NN input de_t",
-            |m| m.cascade.scale_de_t,
-            |m, v| m.cascade.scale_de_t = v,
-        )
-        .positive();
-        t.parameter(
-            "scale_Theta",
-            66,
-            "rad",
+            field!(cascade.k39_prior)).group(CASCADE);
+        t.parameter("scale_e_t", 64, "rad",
+            "Cascade: scale of NN input e_t", field!(cascade.scale_e_t)).positive().group(CASCADE);
+        t.parameter("scale_de_t", 65, "rad/s",
+            "Cascade: scale of NN input de_t", field!(cascade.scale_de_t)).positive().group(CASCADE);
+        t.parameter("scale_Theta", 66, "rad",
             "Cascade: scale of NN input Theta = asin(dy_e/v)",
-            |m| m.cascade.scale_big_theta,
-            |m, v| m.cascade.scale_big_theta = v,
-        )
-        .positive();
-        t.parameter(
-            "scale_ddtheta_d",
-            67,
-            "rad/s2",
-            "Cascade: scale of NN input theta_d''",
-            |m| m.cascade.scale_ddtheta_d,
-            |m, v| m.cascade.scale_ddtheta_d = v,
-        )
-        .positive();
-        t.output(
-            "theta_c",
-            70,
-            "rad",
+            field!(cascade.scale_big_theta)).positive().group(CASCADE);
+        t.parameter("scale_ddtheta_d", 67, "rad/s2",
+            "Cascade: scale of NN input theta_d''", field!(cascade.scale_ddtheta_d)).positive().group(CASCADE);
+        t.output("theta_c", 70, "rad",
             "Cascade: pitch command theta_c of the outer PI (0 in the depth law)",
-            OUTER_INPUTS,
-            |m| m.cascade_only(m.signals.outer.theta_c),
-        )
-        .initially(&["k_p", "structure", "tau_ref", "theta_max", "v", "y_cmd", "y_e"]);
-        t.output(
-            "theta_d",
-            71,
-            "rad",
+            OUTER_INPUTS, |m| m.cascade_only(m.signals.outer.theta_c))
+            .initially(&["k_p", "structure", "tau_ref", "theta_max", "v", "y_cmd", "y_e"]);
+        t.output("theta_d", 71, "rad",
             "Cascade: filtered pitch command theta_d (0 in the depth law)",
-            OUTER_INPUTS,
-            |m| m.cascade_only(m.signals.theta_d),
-        )
-        .initially(&["k_p", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd", "y_e"]);
-        t.output("dtheta_d", 72, "rad/s", "Cascade: theta_d' of the command filter (0 in the depth law)", &[], |m| {
-            m.cascade_only(m.signals.dtheta_d)
-        })
-        .initially(&[]);
-        t.output(
-            "ddtheta_d",
-            73,
-            "rad/s2",
+            OUTER_INPUTS, |m| m.cascade_only(m.signals.theta_d))
+            .initially(&["k_p", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd", "y_e"]);
+        t.output("dtheta_d", 72, "rad/s",
+            "Cascade: theta_d' of the command filter (0 in the depth law)",
+            &[], |m| m.cascade_only(m.signals.dtheta_d)).initially(&[]);
+        t.output("ddtheta_d", 73, "rad/s2",
             "Cascade: theta_d'' of the command filter (0 in the depth law)",
-            OUTER_INPUTS,
-            |m| m.cascade_only(m.signals.ddtheta_d),
-        )
-        .initially(&["k_p", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd", "y_e"]);
-        t.output("z", 74, "m.s", "Cascade: outer integral z, z' = e (0 in the depth law)", &[], |m| {
-            m.cascade_only(m.z)
-        })
-        .initially(&[]);
-        t.output(
-            "e_t",
-            75,
-            "rad",
+            OUTER_INPUTS, |m| m.cascade_only(m.signals.ddtheta_d))
+            .initially(&["k_p", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd", "y_e"]);
+        t.output("z", 74, "m.s",
+            "Cascade: outer integral z, z' = e (0 in the depth law)", &[], |m| m.cascade_only(m.z)).initially(&[]);
+        t.output("e_t", 75, "rad",
             "Cascade: pitch error e_t = theta - theta_d (0 in the depth law)",
-            PITCH_ERROR_INPUTS,
-            |m| m.cascade_only(m.eval.e),
-        )
-        .initially(&["k_p", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd", "y_e"]);
-        t.output(
-            "S_t",
-            76,
-            "rad/s",
+            PITCH_ERROR_INPUTS, |m| m.cascade_only(m.eval.e))
+            .initially(&["k_p", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd", "y_e"]);
+        t.output("S_t", 76, "rad/s",
             "Cascade: inner sliding surface S_t = de_t + lambda_t e_t (0 in the depth law)",
-            PITCH_INPUTS,
-            |m| m.cascade_only(m.eval.s),
-        )
-        .initially(&[
-            "k_p",
-            "lambda_t",
-            "omega_z1",
-            "structure",
-            "tau_f",
-            "tau_ref",
-            "theta",
-            "theta_max",
-            "v",
-            "y_cmd",
-            "y_e",
-        ]);
-        t.output(
-            "Y_hat_t",
-            77,
-            "rad/s2",
+            PITCH_INPUTS, |m| m.cascade_only(m.eval.s))
+            .initially(&["k_p", "lambda_t", "omega_z1", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v",
+                "y_cmd", "y_e"]);
+        t.output("Y_hat_t", 77, "rad/s2",
             "Cascade: Y_hat_t = NN + Lambda_t S_t + lambda_t de_t - theta_d'' (0 in the depth law)",
-            ALL_INPUTS,
-            |m| m.cascade_only(m.eval.y_hat),
-        )
-        .initially(&[
-            "Lambda_t",
-            "k_p",
-            "lambda_t",
-            "omega_z1",
-            "structure",
-            "tau_f",
-            "tau_ref",
-            "theta",
-            "theta_max",
-            "v",
-            "y_cmd",
-            "y_e",
-        ]);
-        t.output(
-            "u_c_t",
-            78,
-            "rad/s2",
+            ALL_INPUTS, |m| m.cascade_only(m.eval.y_hat))
+            .initially(&["Lambda_t", "k_p", "lambda_t", "omega_z1", "structure", "tau_f", "tau_ref", "theta",
+                "theta_max", "v", "y_cmd", "y_e"]);
+        t.output("u_c_t", 78, "rad/s2",
             "Cascade: compensation term u_c_t of eq. (15) on pitch (0 in the depth law)",
-            ALL_INPUTS,
-            |m| m.cascade_only(m.eval.u_c),
-        )
-        .initially(&[]);
-        t.output(
-            "k_hat_t",
-            79,
-            "1/m2",
+            ALL_INPUTS, |m| m.cascade_only(m.eval.u_c)).initially(&[]);
+        t.output("k_hat_t", 79, "1/m2",
             "Cascade: estimate k_hat_t of k39 (eq. 18), projected onto [0.5, 2] k39_prior (k39_prior in the depth law)",
-            &[],
-            |m| m.k_hat_t(),
-        )
-        .initially(&["k39_prior"]);
+            &[], |m| m.k_hat_t()).initially(&["k39_prior"]);
     }
 }
 
@@ -542,274 +382,104 @@ impl FmuModel for NnDepthController {
         'Adaptive Depth Control for AUVs Based on Feedforward Neural Networks', with the errata of the spec fixed.";
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");
 
+    #[rustfmt::skip]
     fn variable_table() -> Vec<Variable<Self>> {
         const ALL_INPUTS: &[&str] = &["y_e", "dy_e", "theta", "omega_z1", "v", "y_cmd"];
         const DEPTH_INPUTS: &[&str] = &["y_e", "dy_e", "y_cmd"];
         const ERROR_INPUTS: &[&str] = &["y_e", "y_cmd"];
         let mut t = Table::<Self>::default();
-        t.input("y_e", 1, "m", "Measured depth y_e (pressure sensor)", |m| m.sensors.y_e, |m, v| m.sensors.y_e = v);
-        t.input("dy_e", 2, "m/s", "Measured depth rate dy_e/dt", |m| m.sensors.dy_e, |m, v| m.sensors.dy_e = v);
-        t.input(
-            "theta",
-            3,
-            "rad",
-            "Measured pitch theta (inclinometer)",
-            |m| m.sensors.theta,
-            |m, v| m.sensors.theta = v,
-        );
-        t.input(
-            "omega_z1",
-            4,
-            "rad/s",
-            "Measured pitch rate omega_z1 (rate gyro)",
-            |m| m.sensors.omega_z1,
-            |m, v| m.sensors.omega_z1 = v,
-        );
-        t.input("v", 5, "m/s", "Measured speed v", |m| m.sensors.v, |m, v| m.sensors.v = v);
-        t.input(
-            "y_cmd",
-            6,
-            "m",
-            "Depth command (passed through the reference prefilter)",
-            |m| m.y_cmd,
-            |m, v| m.y_cmd = v,
-        );
-        t.output(
-            "delta_e",
-            10,
-            "rad",
+        t.input("y_e", 1, "m", "Measured depth y_e (pressure sensor)", field!(sensors.y_e));
+        t.input("dy_e", 2, "m/s", "Measured depth rate dy_e/dt", field!(sensors.dy_e));
+        t.input("theta", 3, "rad", "Measured pitch theta (inclinometer)", field!(sensors.theta));
+        t.input("omega_z1", 4, "rad/s", "Measured pitch rate omega_z1 (rate gyro)", field!(sensors.omega_z1));
+        t.input("v", 5, "m/s", "Measured speed v", field!(sensors.v));
+        t.input("y_cmd", 6, "m", "Depth command (passed through the reference prefilter)", field!(y_cmd));
+        t.output("delta_e", 10, "rad",
             "Depth-plane deflection delta_e, eq. (14) (of the inner law in the cascade), clamped to +-delta_max",
-            ALL_INPUTS,
-            |m| m.eval.delta_e,
-        )
-        .initially(&[
-            "Lambda",
-            "Lambda_t",
-            "delta_max",
-            "dy_e",
-            "k39_prior",
-            "k_hat_start",
-            "k_p",
-            "known_terms",
-            "lambda",
-            "lambda_t",
-            "omega_z1",
-            "structure",
-            "tau_f",
-            "tau_ref",
-            "theta",
-            "theta_max",
-            "v",
-            "y_cmd",
-            "y_e",
-        ]);
-        t.output(
-            "S",
-            11,
-            "m/s",
+            ALL_INPUTS, |m| m.eval.delta_e)
+            .initially(&["Lambda", "Lambda_t", "delta_max", "dy_e", "k39_prior", "k_hat_start", "k_p", "known_terms",
+                "lambda", "lambda_t", "omega_z1", "structure", "tau_f", "tau_ref", "theta", "theta_max", "v", "y_cmd",
+                "y_e"]);
+        t.output("S", 11, "m/s",
             "Sliding surface S = de/dt + lambda e (depth structure; 0 in the cascade)",
-            DEPTH_INPUTS,
-            |m| m.depth_only(m.eval.s),
-        )
-        .initially(&["dy_e", "lambda", "structure", "tau_ref", "y_cmd", "y_e"]);
-        t.output("e", 12, "m", "Tracking error e = y_e - y_em (both structures)", ERROR_INPUTS, |m| m.depth_error())
-            .initially(&["tau_ref", "y_cmd", "y_e"]);
-        t.output("y_ref", 13, "m", "Filtered reference depth y_em", &["y_cmd"], |m| m.reference_signal().y)
-            .initially(&["tau_ref", "y_cmd", "y_e"]);
+            DEPTH_INPUTS, |m| m.depth_only(m.eval.s))
+            .initially(&["dy_e", "lambda", "structure", "tau_ref", "y_cmd", "y_e"]);
+        t.output("e", 12, "m",
+            "Tracking error e = y_e - y_em (both structures)",
+            ERROR_INPUTS, |m| m.depth_error()).initially(&["tau_ref", "y_cmd", "y_e"]);
+        t.output("y_ref", 13, "m",
+            "Filtered reference depth y_em",
+            &["y_cmd"], |m| m.reference_signal().y).initially(&["tau_ref", "y_cmd", "y_e"]);
         t.output("dy_ref", 14, "m/s", "Reference depth rate dy_em/dt", &[], |m| m.reference_signal().dy).initially(&[]);
-        t.output("ddy_ref", 15, "m/s2", "Reference depth acceleration d2y_em/dt2", &["y_cmd"], |m| {
-            m.reference_signal().ddy
-        })
-        .initially(&["tau_ref", "y_cmd", "y_e"]);
-        t.output(
-            "Y_hat",
-            16,
-            "m/s2",
+        t.output("ddy_ref", 15, "m/s2",
+            "Reference depth acceleration d2y_em/dt2",
+            &["y_cmd"], |m| m.reference_signal().ddy).initially(&["tau_ref", "y_cmd", "y_e"]);
+        t.output("Y_hat", 16, "m/s2",
             "Estimate of Y(x) of eq. (7) used in eq. (14) (depth structure; 0 in the cascade)",
-            ALL_INPUTS,
-            |m| m.depth_only(m.eval.y_hat),
-        )
-        .initially(&["Lambda", "dy_e", "known_terms", "lambda", "tau_ref", "y_cmd", "y_e"]);
-        t.output(
-            "u_c",
-            17,
-            "m/s2",
+            ALL_INPUTS, |m| m.depth_only(m.eval.y_hat))
+            .initially(&["Lambda", "dy_e", "known_terms", "lambda", "tau_ref", "y_cmd", "y_e"]);
+        t.output("u_c", 17, "m/s2",
             "Compensation term u_c of eq. (15) (depth structure; 0 in the cascade)",
-            ALL_INPUTS,
-            |m| m.depth_only(m.eval.u_c),
-        )
-        .initially(&[]);
-        t.output(
-            "k_hat",
-            18,
-            "1/m",
+            ALL_INPUTS, |m| m.depth_only(m.eval.u_c)).initially(&[]);
+        t.output("k_hat", 18, "1/m",
             "Estimate k_hat of k29 (eq. 18), projected onto [k_min, k_max] (depth structure; k_hat_start in the cascade)",
-            &[],
-            |m| m.k_hat(),
-        ).initially(&["k_hat_start"]);
-        t.output("norm_W_ih", 19, "1", "Frobenius norm of W_ih_hat (the active structure's network)", &[], |m| {
-            m.eval.norm_w_ih
-        })
-        .initially(&[]);
-        t.output(
-            "norm_W_ho",
-            20,
-            "1",
+            &[], |m| m.k_hat()).initially(&["k_hat_start"]);
+        t.output("norm_W_ih", 19, "1",
+            "Frobenius norm of W_ih_hat (the active structure's network)", &[], |m| m.eval.norm_w_ih).initially(&[]);
+        t.output("norm_W_ho", 20, "1",
             "Frobenius norm of W_ho_hat (the active structure's network; m/s2 in the depth law, rad/s2 in the cascade)",
-            &[],
-            |m| m.eval.norm_w_ho,
-        )
-        .initially(&[]);
+            &[], |m| m.eval.norm_w_ho).initially(&[]);
         t.output("b_hat_1", 21, "1", "b_hat_1 of eq. (19)", &[], |m| m.adaptive.b_hat[0]).initially(&[]);
         t.output("b_hat_2", 22, "1", "b_hat_2 of eq. (19)", &[], |m| m.adaptive.b_hat[1]).initially(&[]);
         t.output("b_hat_3", 23, "1", "b_hat_3 of eq. (19)", &[], |m| m.adaptive.b_hat[2]).initially(&[]);
         t.output("b_hat_4", 24, "1", "b_hat_4 of eq. (19)", &[], |m| m.adaptive.b_hat[3]).initially(&[]);
-        t.parameter(
-            "Gamma_ho",
-            30,
-            "1",
-            "Gamma_ho: adaptation gain of W_ho, eq. (16) (paper: 5 I)",
-            |m| m.gains.gamma_ho,
-            |m, v| m.gains.gamma_ho = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "Gamma_ih",
-            31,
-            "1",
+        t.parameter("Gamma_ho", 30, "1",
+            "Gamma_ho: adaptation gain of W_ho, eq. (16) (paper: 5 I)", field!(gains.gamma_ho)).range(Some(0.0), None);
+        t.parameter("Gamma_ih", 31, "1",
             "Gamma_ih: adaptation gain of W_ih, eq. (17) (paper: 0.2 I)",
-            |m| m.gains.gamma_ih,
-            |m, v| m.gains.gamma_ih = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "Gamma_k",
-            32,
-            "1",
-            "Gamma_k: adaptation gain of k_hat, eq. (18) (paper: 0.05)",
-            |m| m.gains.gamma_k,
-            |m, v| m.gains.gamma_k = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "Gamma_w",
-            33,
-            "1",
+            field!(gains.gamma_ih)).range(Some(0.0), None);
+        t.parameter("Gamma_k", 32, "1",
+            "Gamma_k: adaptation gain of k_hat, eq. (18) (paper: 0.05)", field!(gains.gamma_k)).range(Some(0.0), None);
+        t.parameter("Gamma_w", 33, "1",
             "Gamma_w: adaptation gain of b_hat, eq. (19) (not in the paper; 0.01 to 0.1 converge, 0 diverges)",
-            |m| m.gains.gamma_w,
-            |m, v| m.gains.gamma_w = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "lambda",
-            34,
-            "1/s",
-            "lambda: slope of the sliding surface S = de/dt + lambda e (paper: 4)",
-            |m| m.gains.lambda,
-            |m, v| m.gains.lambda = v,
-        )
-        .positive();
-        t.parameter(
-            "Lambda",
-            35,
-            "1/s",
+            field!(gains.gamma_w)).range(Some(0.0), None);
+        t.parameter("lambda", 34, "1/s",
+            "lambda: slope of the sliding surface S = de/dt + lambda e (paper: 4)", field!(gains.lambda)).positive();
+        t.parameter("Lambda", 35, "1/s",
             "Lambda of eq. (6): the S-dynamics the NN's Y of eq. (7) contains; used by the law only with known_terms",
-            |m| m.gains.big_lambda,
-            |m, v| m.gains.big_lambda = v,
-        )
-        .positive();
-        t.parameter(
-            "epsilon",
-            36,
-            "m/s",
-            "epsilon: boundary-layer width of S_Delta (paper: 0.3)",
-            |m| m.gains.epsilon,
-            |m, v| m.gains.epsilon = v,
-        )
-        .positive();
-        t.integer_parameter(
-            "hidden",
-            37,
+            field!(gains.big_lambda)).positive();
+        t.parameter("epsilon", 36, "m/s",
+            "epsilon: boundary-layer width of S_Delta (paper: 0.3)", field!(gains.epsilon)).positive();
+        t.integer_parameter("hidden", 37,
             "p: number of hidden neurons of the NN, eq. (3) (paper: 10)",
-            |m| m.hidden,
-            |m, v| m.hidden = v,
-        )
-        .range(Some(1.0), Some(MAX_HIDDEN as f64));
-        t.parameter(
-            "tau_ref",
-            38,
-            "s",
+            field!(hidden)).range(Some(1.0), Some(MAX_HIDDEN as f64));
+        t.parameter("tau_ref", 38, "s",
             "Time constant of the critically damped reference prefilter (0 = raw step)",
-            |m| m.tau_ref,
-            |m, v| m.tau_ref = v,
-        )
-        .range(Some(0.0), None);
-        t.parameter(
-            "delta_max",
-            39,
-            "rad",
-            "delta_max: deflection limit; delta_e is clamped to +-delta_max",
-            |m| m.gains.delta_max,
-            |m, v| m.gains.delta_max = v,
-        )
-        .positive();
-        t.parameter(
-            "k_hat_start",
-            40,
-            "1/m",
-            "k_hat(0): initial estimate of k29",
-            |m| m.k_hat_start,
-            |m, v| m.k_hat_start = v,
-        );
-        t.parameter(
-            "k_min",
-            41,
-            "1/m",
-            "Lower projection bound of k_hat (same sign as k_max, not containing 0)",
-            |m| m.gains.k_min,
-            |m, v| m.gains.k_min = v,
-        );
-        t.parameter("k_max", 42, "1/m", "Upper projection bound of k_hat", |m| m.gains.k_max, |m, v| m.gains.k_max = v);
-        t.parameter("scale_e", 43, "m", "Scale of NN input e", |m| m.scales[0], |m, v| m.scales[0] = v).positive();
-        t.parameter("scale_de", 44, "m/s", "Scale of NN input de/dt", |m| m.scales[1], |m, v| m.scales[1] = v)
-            .positive();
-        t.parameter("scale_theta", 45, "rad", "Scale of NN input theta", |m| m.scales[2], |m, v| m.scales[2] = v)
-            .positive();
-        t.parameter(
-            "scale_omega_z1",
-            46,
-            "rad/s",
-            "Scale of NN input omega_z1",
-            |m| m.scales[3],
-            |m, v| m.scales[3] = v,
-        )
-        .positive();
-        t.parameter("scale_v", 47, "m/s", "Scale of NN input v", |m| m.scales[4], |m, v| m.scales[4] = v).positive();
-        t.parameter("scale_dy_ref", 48, "m/s", "Scale of NN input dy_em/dt", |m| m.scales[5], |m, v| m.scales[5] = v)
-            .positive();
-        t.parameter(
-            "scale_ddy_ref",
-            49,
-            "m/s2",
-            "Scale of NN input d2y_em/dt2",
-            |m| m.scales[6],
-            |m, v| m.scales[6] = v,
-        )
-        .positive();
-        t.parameter("sigma", 51, "1", "sigma-modification (leakage) of eqs. (16), (17), (19): adds -sigma Gamma W to each law (0: the paper's laws)",
-                    |m| m.gains.sigma, |m, v| m.gains.sigma = v)
-            .range(Some(0.0), None);
-        t.boolean_parameter("known_terms", 50, "Compute the known part Lambda S + lambda de/dt - d2y_em/dt2 of Y (7) explicitly, the NN learns f(x) only (false: the paper's law)",
-                            |m| m.gains.known_terms, |m, v| m.gains.known_terms = v);
-        t.enumeration_parameter(
-            "structure",
-            52,
-            &STRUCTURE,
+            field!(tau_ref)).range(Some(0.0), None);
+        t.parameter("delta_max", 39, "rad",
+            "delta_max: deflection limit; delta_e is clamped to +-delta_max", field!(gains.delta_max)).positive();
+        t.parameter("k_hat_start", 40, "1/m", "k_hat(0): initial estimate of k29", field!(k_hat_start));
+        t.parameter("k_min", 41, "1/m",
+            "Lower projection bound of k_hat (same sign as k_max, not containing 0)", field!(gains.k_min));
+        t.parameter("k_max", 42, "1/m", "Upper projection bound of k_hat", field!(gains.k_max));
+        t.parameter("scale_e", 43, "m", "Scale of NN input e", field!(scales[0])).positive();
+        t.parameter("scale_de", 44, "m/s", "Scale of NN input de/dt", field!(scales[1])).positive();
+        t.parameter("scale_theta", 45, "rad", "Scale of NN input theta", field!(scales[2])).positive();
+        t.parameter("scale_omega_z1", 46, "rad/s", "Scale of NN input omega_z1", field!(scales[3])).positive();
+        t.parameter("scale_v", 47, "m/s", "Scale of NN input v", field!(scales[4])).positive();
+        t.parameter("scale_dy_ref", 48, "m/s", "Scale of NN input dy_em/dt", field!(scales[5])).positive();
+        t.parameter("scale_ddy_ref", 49, "m/s2", "Scale of NN input d2y_em/dt2", field!(scales[6])).positive();
+        t.parameter("sigma", 51, "1",
+            "sigma-modification (leakage) of eqs. (16), (17), (19): adds -sigma Gamma W to each law (0: the paper's laws)",
+            field!(gains.sigma)).range(Some(0.0), None);
+        t.boolean_parameter("known_terms", 50,
+            "Compute the known part Lambda S + lambda de/dt - d2y_em/dt2 of Y (7) explicitly, the NN learns f(x) only (false: the paper's law)",
+            field!(gains.known_terms));
+        t.enumeration_parameter("structure", 52, &STRUCTURE,
             "Controller structure: 1 pitch_cascade (default), 2 depth (the paper's law; its parameters above)",
-            |m| m.structure,
-            |m, v| m.structure = v,
-        );
+            field!(structure));
         Self::cascade_table(&mut t);
+
         t.into_vec()
     }
 
@@ -823,11 +493,13 @@ impl FmuModel for NnDepthController {
         let d = NnDepthController::default();
         let info = NnDepthController::info();
         // The cascade's parameters as the defaults have them, read through the table.
-        let cascade_values: Vec<(&'static str, ParameterValue)> = CASCADE_PARAMETERS
+        let cascade_values: Vec<(&'static str, ParameterValue)> = info
+            .variables()
             .iter()
-            .map(|name| match info.by_name(name).map(|v| &v.access) {
-                Some(fmi_export::Access::Real { get, .. }) => (*name, ParameterValue::Real(get(&d))),
-                _ => unreachable!("{name} is a Real parameter of the table"),
+            .filter(|v| v.group == Some(CASCADE))
+            .map(|v| match v.access {
+                fmi_export::Access::Real { get, .. } => (v.name, ParameterValue::Real(get(&d))),
+                _ => unreachable!("{} is a Real parameter of the table", v.name),
             })
             .collect();
         vec![
@@ -1082,25 +754,8 @@ impl NnDepthController {
     }
 }
 
-/// The cascade's parameters in the table's order.
-pub const CASCADE_PARAMETERS: [&str; N_CASCADE_GAINS] = [
-    "k_p",
-    "k_i",
-    "theta_max",
-    "tau_f",
-    "lambda_t",
-    "Lambda_t",
-    "epsilon_t",
-    "Gamma_ho_t",
-    "Gamma_ih_t",
-    "Gamma_k_t",
-    "k39_prior",
-    "scale_e_t",
-    "scale_de_t",
-    "scale_Theta",
-    "scale_ddtheta_d",
-];
-const N_CASCADE_GAINS: usize = 15;
+/// The row group of the pitch cascade's parameters (its parameter set).
+pub const CASCADE: &str = "cascade";
 
 export_fmu!(NnDepthController);
 

@@ -8,8 +8,8 @@ use coefficients::{Coefficients, Vehicle};
 
 use dynamics::{Current, Servo, State};
 use fmi_export::{
-    export_fmu, model_info, CoSimulation, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue,
-    StateReader, StateWriter, Table, Variable,
+    export_fmu, field, model_info, CoSimulation, DecodeError, Experiment, FmuModel, ModelError, ParameterSet,
+    ParameterValue, StateReader, Table, Variable,
 };
 
 /// The plant: coefficients, limits, initial conditions, state and input.
@@ -85,7 +85,7 @@ impl AuvDepthPlant {
     }
 
     /// The right-hand side of eq. (1) and of the servo, in the order of
-    /// [`AuvDepthPlant::continuous_states`]: eq. (1) sees the deflection that
+    /// the state rows (v, alpha, omega_z1, theta, y_e, x_e, servo_position): eq. (1) sees the deflection that
     /// acts (`delta_applied`), the current carries the vehicle; without the
     /// servo its position stays put.
     pub fn state_derivatives(&self) -> [f64; 7] {
@@ -133,9 +133,6 @@ impl AuvDepthPlant {
 /// and well inside its stability limit (h/tau = 2.78).
 pub const MIN_SERVO_TIME_CONSTANT: f64 = dynamics::MAX_INTERNAL_STEP;
 
-type Getter = fn(&AuvDepthPlant) -> f64;
-type Setter = fn(&mut AuvDepthPlant, f64);
-
 /// One coefficient of eq. (1) as a parameter: its value reference (fixed:
 /// SSP files and masters address it by it), unit, role and accessors.
 struct Coefficient {
@@ -143,8 +140,7 @@ struct Coefficient {
     value_reference: u32,
     unit: &'static str,
     description: &'static str,
-    get: Getter,
-    set: Setter,
+    field: fmi_export::Field<AuvDepthPlant, f64>,
 }
 
 /// Every coefficient once, in the paper's order: `name = value reference, unit, role;`.
@@ -159,8 +155,7 @@ macro_rules! coefficient_table {
                 value_reference: $vr,
                 unit: $unit,
                 description: $doc,
-                get: |m| m.k.$k,
-                set: |m, v| m.k.$k = v,
+                field: field!(k.$k),
             }),*
         ];
     };
@@ -258,7 +253,7 @@ fn coefficient_set(name: &'static str, description: &'static str, vehicle: Vehic
     ParameterSet {
         name,
         description,
-        values: COEFFICIENTS.iter().map(|c| (c.name, ParameterValue::Real((c.get)(&plant)))).collect(),
+        values: COEFFICIENTS.iter().map(|c| (c.name, ParameterValue::Real((c.field.get)(&plant)))).collect(),
     }
 }
 
@@ -276,66 +271,38 @@ impl FmuModel for AuvDepthPlant {
 
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.input(
-            "delta_e",
-            1,
-            "rad",
-            "Depth-plane deflection command delta_e; clamped to +-delta_max",
-            |m| m.delta_e,
-            |m, v| m.delta_e = v,
-        );
-        t.output("v", 2, "m/s", "Speed v", &[], |m| m.state.v).initially(&["v_0"]);
-        t.output("alpha", 3, "rad", "Angle of attack alpha", &[], |m| m.state.alpha).initially(&["alpha_0"]);
-        t.output("omega_z1", 4, "rad/s", "Pitch rate omega_z1", &[], |m| m.state.omega_z1).initially(&["omega_z1_0"]);
-        t.output("theta", 5, "rad", "Pitch angle theta", &[], |m| m.state.theta).initially(&["theta_0"]);
-        t.output("y_e", 6, "m", "Depth y_e (positive down)", &[], |m| m.state.y_e).initially(&["y_e_0"]);
-        t.output("x_e", 7, "m", "Distance travelled along X_e", &[], |m| m.state.x_e).initially(&["x_e_0"]);
+        t.input("delta_e", 1, "rad", "Depth-plane deflection command delta_e; clamped to +-delta_max", field!(delta_e));
+        t.calculated_state("v", 2, "m/s", "Speed v", field!(state.v)).initially(&["v_0"]);
+        t.calculated_state("alpha", 3, "rad", "Angle of attack alpha", field!(state.alpha)).initially(&["alpha_0"]);
+        t.calculated_state("omega_z1", 4, "rad/s", "Pitch rate omega_z1", field!(state.omega_z1))
+            .initially(&["omega_z1_0"]);
+        t.calculated_state("theta", 5, "rad", "Pitch angle theta", field!(state.theta)).initially(&["theta_0"]);
+        t.calculated_state("y_e", 6, "m", "Depth y_e (positive down)", field!(state.y_e)).initially(&["y_e_0"]);
+        t.calculated_state("x_e", 7, "m", "Distance travelled along X_e", field!(state.x_e)).initially(&["x_e_0"]);
         t.output("dy_e", 8, "m/s", "Depth rate dy_e/dt = v sin(Theta) + w_current", &["w_current"], |m| m.depth_rate())
             .initially(&["v_0", "alpha_0", "theta_0", "w_current"]);
         t.output("Theta", 9, "rad", "Path angle Theta = theta - alpha", &[], |m| m.state.path_angle())
             .initially(&[])
             .initially(&["alpha_0", "theta_0"]);
         for c in COEFFICIENTS {
-            t.parameter(c.name, c.value_reference, c.unit, c.description, c.get, c.set);
+            t.parameter(c.name, c.value_reference, c.unit, c.description, c.field);
         }
-        t.parameter("delta_max", 33, "rad", "Depth-plane deflection limit", |m| m.delta_max, |m, v| m.delta_max = v)
+        t.parameter("delta_max", 33, "rad", "Depth-plane deflection limit", field!(delta_max))
             .range(Some(0.0), Some(std::f64::consts::FRAC_PI_2));
-        t.parameter(
-            "v_0",
-            34,
-            "m/s",
-            "Initial speed v(0); must be positive (eq. 1 divides by v)",
-            |m| m.initial.v,
-            |m, v| m.initial.v = v,
-        )
-        .positive();
-        t.parameter(
-            "alpha_0",
-            35,
-            "rad",
-            "Initial angle of attack alpha(0)",
-            |m| m.initial.alpha,
-            |m, v| m.initial.alpha = v,
-        );
-        t.parameter(
-            "omega_z1_0",
-            36,
-            "rad/s",
-            "Initial pitch rate omega_z1(0)",
-            |m| m.initial.omega_z1,
-            |m, v| m.initial.omega_z1 = v,
-        );
-        t.parameter("theta_0", 37, "rad", "Initial pitch theta(0)", |m| m.initial.theta, |m, v| m.initial.theta = v);
-        t.parameter("y_e_0", 38, "m", "Initial depth y_e(0)", |m| m.initial.y_e, |m, v| m.initial.y_e = v);
-        t.parameter("x_e_0", 39, "m", "Initial distance x_e(0)", |m| m.initial.x_e, |m, v| m.initial.x_e = v);
+        t.parameter("v_0", 34, "m/s", "Initial speed v(0); must be positive (eq. 1 divides by v)", field!(initial.v))
+            .positive();
+        t.parameter("alpha_0", 35, "rad", "Initial angle of attack alpha(0)", field!(initial.alpha));
+        t.parameter("omega_z1_0", 36, "rad/s", "Initial pitch rate omega_z1(0)", field!(initial.omega_z1));
+        t.parameter("theta_0", 37, "rad", "Initial pitch theta(0)", field!(initial.theta));
+        t.parameter("y_e_0", 38, "m", "Initial depth y_e(0)", field!(initial.y_e));
+        t.parameter("x_e_0", 39, "m", "Initial distance x_e(0)", field!(initial.x_e));
         t.parameter(
             "tau_delta",
             40,
             "s",
             "Fin servo time constant: delta_applied' = (clamped delta_e - delta_applied)/tau_delta, rate-limited; \
              0 = no servo (default); otherwise at least 0.01 s",
-            |m| m.tau_delta,
-            |m, v| m.tau_delta = v,
+            field!(tau_delta),
         )
         .range(Some(0.0), None);
         t.parameter(
@@ -343,8 +310,7 @@ impl FmuModel for AuvDepthPlant {
             41,
             "rad/s",
             "Fin servo rate limit |delta_applied'| <= delta_rate_max; 0 = no limit (default); needs tau_delta > 0",
-            |m| m.delta_rate_max,
-            |m, v| m.delta_rate_max = v,
+            field!(delta_rate_max),
         )
         .range(Some(0.0), None);
         t.output(
@@ -357,7 +323,7 @@ impl FmuModel for AuvDepthPlant {
             |m| m.delta_applied(),
         )
         .initially(&["delta_e", "delta_max", "tau_delta"]);
-        // The state derivatives of eq. (1), in the order of continuous_states.
+        // The state derivatives of eq. (1), in the order of the states.
         t.derivative("der(v)", 43, "m/s2", "dv/dt (eq. 1)", "v", BODY_STATES, |m| m.state_derivatives()[0])
             .initially(INITIAL_SPEED);
         t.derivative("der(alpha)", 44, "rad/s", "dalpha/dt (eq. 1)", "alpha", FORCE_DEPENDENCIES, |m| {
@@ -385,7 +351,7 @@ impl FmuModel for AuvDepthPlant {
             49,
             "rad",
             "Fin servo position (a state; starts at 0; stays 0 while tau_delta = 0)",
-            |m| m.servo_position,
+            field!(servo_position),
         )
         .initially(&[]);
         t.derivative(
@@ -398,8 +364,8 @@ impl FmuModel for AuvDepthPlant {
             |m| m.state_derivatives()[6],
         )
         .initially(&["delta_e", "delta_max", "tau_delta", "delta_rate_max"]);
-        t.input("u_current", 51, "m/s", CURRENT_U, |m| m.current.u, |m, v| m.current.u = v);
-        t.input("w_current", 52, "m/s", CURRENT_W, |m| m.current.w, |m, v| m.current.w = v);
+        t.input("u_current", 51, "m/s", CURRENT_U, field!(current.u));
+        t.input("w_current", 52, "m/s", CURRENT_W, field!(current.w));
         t.into_vec()
     }
 
@@ -447,33 +413,9 @@ impl FmuModel for AuvDepthPlant {
         Ok(())
     }
 
-    const MODEL_EXCHANGE: bool = true;
-    /// v, alpha, omega_z1, theta, y_e, x_e of eq. (1) and the servo position.
-    const CONTINUOUS_STATES: usize = 7;
     /// RK4 in substeps of at most 10 ms, accurate to about 2e-9 m in y_e over
     /// 20 s, so results do not depend on the master's step.
     const CO_SIMULATION: CoSimulation = CoSimulation::Rk4 { max_step: dynamics::MAX_INTERNAL_STEP };
-
-    fn continuous_states(&self, x: &mut [f64]) {
-        let s = self.state.to_array();
-        x[..6].copy_from_slice(&s);
-        x[6] = self.servo_position;
-    }
-
-    fn set_continuous_states(&mut self, x: &[f64]) {
-        self.state = State { v: x[0], alpha: x[1], omega_z1: x[2], theta: x[3], y_e: x[4], x_e: x[5] };
-        self.servo_position = x[6];
-    }
-
-    fn derivatives(&self, dx: &mut [f64]) -> Result<(), ModelError> {
-        // Eq. (1) divides by v.
-        if !(self.state.v > 0.0) {
-            return Err(ModelError(dynamics::speed_error(self.state.v)));
-        }
-        let d = self.state_derivatives();
-        dx[..7].copy_from_slice(&d);
-        Ok(())
-    }
 
     /// The RK4 stages: eq. (1) at `x` without storing it as the state.
     #[inline]
@@ -495,21 +437,11 @@ impl FmuModel for AuvDepthPlant {
         }
     }
 
-    /// The states of eq. (1) and the servo's position; the export layer saves
-    /// the coefficients, limits, initial conditions, servo parameters and
-    /// delta_e from the table.
-    fn save_state(&self, out: &mut StateWriter) {
-        out.f64s(&self.state.to_array());
-        out.f64(self.servo_position);
-    }
-
-    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        self.state = State::from_array(input.f64s_exact(6)?.try_into().unwrap());
-        self.servo_position = input.f64()?;
-        // The integrator never leaves a non-finite state behind.
-        if !self.state.is_finite() {
-            return Err(DecodeError("non-finite state of eq. (1)".into()));
-        }
+    /// The export layer saves the states of eq. (1) and the servo's position
+    /// (the state rows), the coefficients, limits, initial conditions, servo
+    /// parameters and delta_e (the settable rows): nothing else to save.
+    /// The restored servo position is checked against the restored limit.
+    fn load_state(&mut self, _input: &mut StateReader) -> Result<(), DecodeError> {
         // (delta_max, restored and range-checked by the export layer before
         // this, is the saved one.) The servo's position never leaves +-delta_max:
         // it moves towards a command clamped to that range, from 0.

@@ -23,8 +23,8 @@ pub mod noise;
 
 use channel::{Channel, MAX_DELAY, MAX_SAMPLES_PER_STEP};
 use fmi_export::{
-    export_fmu, model_info, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue, StateReader,
-    StateWriter, Table, Variable,
+    export_fmu, field, model_info, DecodeError, Experiment, FmuModel, ModelError, ParameterSet, ParameterValue,
+    StateReader, StateWriter, Table, Variable,
 };
 
 /// The channels, in the order of their value references: the true values
@@ -63,14 +63,7 @@ impl Default for AuvSensors {
 /// initial dependencies are in the same order by index and by value reference).
 macro_rules! channel_rows {
     ($t:ident, $i:literal, $name:literal, $unit:literal, $what:literal) => {
-        $t.input(
-            $name,
-            1 + $i,
-            $unit,
-            concat!("True ", $what, " (from the plant)"),
-            |m| m.channels[$i].input,
-            |m, v| m.channels[$i].input = v,
-        );
+        $t.input($name, 1 + $i, $unit, concat!("True ", $what, " (from the plant)"), field!(channels[$i].input));
         $t.output(
             concat!($name, "_measured"),
             11 + $i,
@@ -91,8 +84,7 @@ macro_rules! channel_rows {
             30 + 10 * $i,
             $unit,
             concat!("Standard deviation of the white Gaussian noise on ", $what, ", per sample"),
-            |m| m.channels[$i].p.sigma,
-            |m, v| m.channels[$i].p.sigma = v,
+            field!(channels[$i].p.sigma),
         )
         .range(Some(0.0), None);
         $t.parameter(
@@ -100,16 +92,14 @@ macro_rules! channel_rows {
             31 + 10 * $i,
             $unit,
             concat!("Constant bias added to ", $what),
-            |m| m.channels[$i].p.bias,
-            |m, v| m.channels[$i].p.bias = v,
+            field!(channels[$i].p.bias),
         );
         $t.parameter(
             concat!("resolution_", $name),
             32 + 10 * $i,
             $unit,
             concat!("Quantization step of ", $what, ": the nearest multiple is output (0 = none)"),
-            |m| m.channels[$i].p.resolution,
-            |m, v| m.channels[$i].p.resolution = v,
+            field!(channels[$i].p.resolution),
         )
         .range(Some(0.0), None);
         $t.integer_parameter(
@@ -120,8 +110,7 @@ macro_rules! channel_rows {
                 $what,
                 " in samples: sample k outputs the measurement of sample k - delay (before that, sample 0's)"
             ),
-            |m| m.channels[$i].p.delay,
-            |m, v| m.channels[$i].p.delay = v,
+            field!(channels[$i].p.delay),
         )
         .range(Some(0.0), Some(MAX_DELAY as f64));
         $t.parameter(
@@ -129,8 +118,7 @@ macro_rules! channel_rows {
             34 + 10 * $i,
             "s",
             concat!("Sample period of ", $what, ": samples at start + k period, held between"),
-            |m| m.channels[$i].p.period,
-            |m, v| m.channels[$i].p.period = v,
+            field!(channels[$i].p.period),
         )
         .positive();
         $t.parameter(
@@ -142,8 +130,7 @@ macro_rules! channel_rows {
                 $what,
                 " is lost (the output holds the last one; sample 0 never is)"
             ),
-            |m| m.channels[$i].p.dropout,
-            |m, v| m.channels[$i].p.dropout = v,
+            field!(channels[$i].p.dropout),
         )
         .range(Some(0.0), Some(1.0));
     };
@@ -207,8 +194,7 @@ impl FmuModel for AuvSensors {
             "seed",
             80,
             "Seed of the noise (every value, negative ones too, selects its own noise)",
-            |m| m.seed,
-            |m, v| m.seed = v,
+            field!(seed),
         );
         t.into_vec()
     }

@@ -3,8 +3,7 @@
 //! FMUs (v0.0.41) to the `fmi-export` layer. Equations and the event only.
 
 use fmi_export::{
-    export_fmu, model_info, CoSimulation, DecodeError, EventUpdate, Experiment, FmuModel, ModelError, StateReader,
-    StateWriter, Table, Variable,
+    export_fmu, field, model_info, CoSimulation, EventUpdate, Experiment, FmuModel, ModelError, Table, Variable,
 };
 
 /// The Reference FMU's fixed solver step (config.h `FIXED_SOLVER_STEP`).
@@ -16,7 +15,6 @@ pub const EVENT_EPSILON: f64 = 1e-10;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct BouncingBall {
-    pub time: f64,
     /// Position of the ball, m.
     pub h: f64,
     /// Velocity of the ball, m/s.
@@ -29,7 +27,7 @@ pub struct BouncingBall {
 
 impl Default for BouncingBall {
     fn default() -> Self {
-        BouncingBall { time: 0.0, h: 1.0, v: 0.0, g: -9.81, e: 0.7 }
+        BouncingBall { h: 1.0, v: 0.0, g: -9.81, e: 0.7 }
     }
 }
 
@@ -50,17 +48,19 @@ impl FmuModel for BouncingBall {
     const MODEL_NAME: &'static str = "BouncingBall";
     const DESCRIPTION: &'static str = "This model calculates the trajectory, over time, of a ball dropped from a \
         height of 1 m (Modelica Reference FMUs v0.0.41, ported to Rust)";
+    const CO_SIMULATION: CoSimulation = CoSimulation::Euler { step: FIXED_SOLVER_STEP };
+    const EVENT_INDICATORS: usize = 1;
 
     // Value references as in the Reference FMU: time 0, h 1, der(h) 2, v 3, der(v) 4, g 5, e 6, v_min 7.
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.independent("time", 0, "s", "Simulation time", |m| m.time);
-        t.state_output("h", 1, "m", "Position of the ball", |m| m.h, |m, x| m.h = x);
+        t.independent("time", 0, "s", "Simulation time");
+        t.state_output("h", 1, "m", "Position of the ball", field!(h));
         t.derivative("der(h)", 2, "m/s", "Derivative of h", "h", &["v"], |m| m.v).initially(&["v"]);
-        t.state_output("v", 3, "m/s", "Velocity of the ball", |m| m.v, |m, x| m.v = x);
+        t.state_output("v", 3, "m/s", "Velocity of the ball", field!(v));
         t.derivative("der(v)", 4, "m/s2", "Derivative of v", "v", &[], |m| m.g).initially(&["g"]);
-        t.parameter("g", 5, "m/s2", "Gravity acting on the ball", |m| m.g, |m, x| m.g = x);
-        t.tunable("e", 6, "1", "Coefficient of restitution", |m| m.e, |m, x| m.e = x).range(Some(0.5), Some(1.0));
+        t.parameter("g", 5, "m/s2", "Gravity acting on the ball", field!(g));
+        t.tunable("e", 6, "1", "Coefficient of restitution", field!(e)).range(Some(0.5), Some(1.0));
         t.constant("v_min", 7, "m/s", "Velocity below which the ball stops bouncing", |_| V_MIN);
         t.into_vec()
     }
@@ -69,35 +69,6 @@ impl FmuModel for BouncingBall {
 
     fn default_experiment() -> Experiment {
         Experiment { start_time: 0.0, stop_time: 3.0, step_size: 1e-2 }
-    }
-
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        Ok(())
-    }
-
-    const MODEL_EXCHANGE: bool = true;
-    const CONTINUOUS_STATES: usize = 2;
-    const EVENT_INDICATORS: usize = 1;
-    const CO_SIMULATION: CoSimulation = CoSimulation::Euler { step: FIXED_SOLVER_STEP };
-
-    fn set_time(&mut self, t: f64) {
-        self.time = t;
-    }
-
-    fn continuous_states(&self, x: &mut [f64]) {
-        x[0] = self.h;
-        x[1] = self.v;
-    }
-
-    fn set_continuous_states(&mut self, x: &[f64]) {
-        self.h = x[0];
-        self.v = x[1];
-    }
-
-    fn derivatives(&self, dx: &mut [f64]) -> Result<(), ModelError> {
-        dx[0] = self.v;
-        dx[1] = self.g;
-        Ok(())
     }
 
     fn event_indicators(&self, z: &mut [f64]) {
@@ -118,19 +89,6 @@ impl FmuModel for BouncingBall {
             }
         }
         Ok(EventUpdate { values_of_continuous_states_changed: bounced, ..EventUpdate::default() })
-    }
-
-    /// h, v, g and e are saved by the layer (they are settable); the time is ours.
-    fn save_state(&self, out: &mut StateWriter) {
-        out.f64(self.time);
-    }
-
-    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        self.time = input.f64()?;
-        if !self.time.is_finite() {
-            return Err(DecodeError(format!("time {} is not finite", self.time)));
-        }
-        Ok(())
     }
 }
 

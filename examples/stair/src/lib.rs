@@ -3,8 +3,8 @@
 //! (v0.0.41) to the `fmi-export` layer. The event logic only.
 
 use fmi_export::{
-    export_fmu, model_info, CoSimulation, DecodeError, EventUpdate, Experiment, FmuModel, ModelError, StateReader,
-    StateWriter, Table, Variable,
+    export_fmu, field, model_info, CoSimulation, DecodeError, EventUpdate, Experiment, FmuModel, ModelError,
+    StateReader, StateWriter, Table, Variable,
 };
 
 /// The Reference FMU's fixed solver step (config.h `FIXED_SOLVER_STEP`).
@@ -14,7 +14,6 @@ pub const COUNTER_MAX: i32 = 10;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stair {
-    pub time: f64,
     /// Counts the seconds.
     pub counter: i32,
     /// The next time event, s.
@@ -23,7 +22,7 @@ pub struct Stair {
 
 impl Default for Stair {
     fn default() -> Self {
-        Stair { time: 0.0, counter: 1, next_event_time: 1.0 }
+        Stair { counter: 1, next_event_time: 1.0 }
     }
 }
 
@@ -43,9 +42,8 @@ impl FmuModel for Stair {
     // Value references as in the Reference FMU: time 0, counter 1.
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.independent("time", 0, "s", "Simulation time", |m| m.time);
-        t.integer_output("counter", 1, "counts the seconds", |m| m.counter, |m, k| m.counter = k)
-            .range(None, Some(COUNTER_MAX as f64));
+        t.independent("time", 0, "s", "Simulation time");
+        t.integer_output("counter", 1, "counts the seconds", field!(counter)).range(None, Some(COUNTER_MAX as f64));
         t.into_vec()
     }
 
@@ -55,16 +53,8 @@ impl FmuModel for Stair {
         Experiment { start_time: 0.0, stop_time: 10.0, step_size: 0.2 }
     }
 
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        Ok(())
-    }
-
-    const MODEL_EXCHANGE: bool = true;
+    /// The layer's Euler co-simulation: Model Exchange follows (time events, no states).
     const CO_SIMULATION: CoSimulation = CoSimulation::Euler { step: FIXED_SOLVER_STEP };
-
-    fn set_time(&mut self, t: f64) {
-        self.time = t;
-    }
 
     fn next_event_time(&self) -> Option<f64> {
         Some(self.next_event_time)
@@ -87,21 +77,15 @@ impl FmuModel for Stair {
         })
     }
 
-    /// The counter is saved by the layer (it is settable); the time and the
-    /// next time event are ours.
+    /// The counter and time are saved by the layer; the next time event is ours.
     fn save_state(&self, out: &mut StateWriter) {
-        out.f64(self.time);
         out.f64(self.next_event_time);
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        self.time = input.f64()?;
         self.next_event_time = input.f64()?;
-        if !(self.time.is_finite() && self.next_event_time.is_finite()) {
-            return Err(DecodeError(format!(
-                "time {} and next event time {} must be finite",
-                self.time, self.next_event_time
-            )));
+        if !self.next_event_time.is_finite() {
+            return Err(DecodeError(format!("next event time {} must be finite", self.next_event_time)));
         }
         Ok(())
     }

@@ -1,17 +1,13 @@
 //! VanDerPol: the Van der Pol oscillator, ported from the Modelica Reference
 //! FMUs (v0.0.41) to the `fmi-export` layer. Equations only.
 
-use fmi_export::{
-    export_fmu, model_info, CoSimulation, DecodeError, Experiment, FmuModel, ModelError, StateReader, StateWriter,
-    Table, Variable,
-};
+use fmi_export::{export_fmu, field, model_info, CoSimulation, Experiment, FmuModel, Table, Variable};
 
 /// The Reference FMU's fixed solver step (config.h `FIXED_SOLVER_STEP`).
 pub const FIXED_SOLVER_STEP: f64 = 1e-2;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct VanDerPol {
-    pub time: f64,
     pub x0: f64,
     pub x1: f64,
     pub mu: f64,
@@ -19,7 +15,7 @@ pub struct VanDerPol {
 
 impl Default for VanDerPol {
     fn default() -> Self {
-        VanDerPol { time: 0.0, x0: 2.0, x1: 0.0, mu: 1.0 }
+        VanDerPol { x0: 2.0, x1: 0.0, mu: 1.0 }
     }
 }
 
@@ -39,17 +35,18 @@ impl FmuModel for VanDerPol {
     const MODEL_NAME: &'static str = "Van der Pol oscillator";
     const DESCRIPTION: &'static str =
         "This model implements the van der Pol oscillator (Modelica Reference FMUs v0.0.41, ported to Rust)";
+    const CO_SIMULATION: CoSimulation = CoSimulation::Euler { step: FIXED_SOLVER_STEP };
 
     // Value references as in the Reference FMU: time 0, x0 1, der(x0) 2, x1 3, der(x1) 4, mu 5.
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.independent("time", 0, "s", "Simulation time", |m| m.time);
-        t.state_output("x0", 1, "1", "the first state", |m| m.x0, |m, v| m.x0 = v);
+        t.independent("time", 0, "s", "Simulation time");
+        t.state_output("x0", 1, "1", "the first state", field!(x0));
         t.derivative("der(x0)", 2, "1/s", "der(x0) = x1", "x0", &["x1"], |m| m.der_x0()).initially(&["x1"]);
-        t.state_output("x1", 3, "1", "the second state", |m| m.x1, |m, v| m.x1 = v);
+        t.state_output("x1", 3, "1", "the second state", field!(x1));
         t.derivative("der(x1)", 4, "1/s", "der(x1) = mu (1 - x0^2) x1 - x0", "x1", &["x0", "x1"], |m| m.der_x1())
             .initially(&["x0", "x1", "mu"]);
-        t.parameter("mu", 5, "1", "damping mu", |m| m.mu, |m, v| m.mu = v);
+        t.parameter("mu", 5, "1", "damping mu", field!(mu));
         t.into_vec()
     }
 
@@ -57,47 +54,6 @@ impl FmuModel for VanDerPol {
 
     fn default_experiment() -> Experiment {
         Experiment { start_time: 0.0, stop_time: 20.0, step_size: 1e-2 }
-    }
-
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        Ok(())
-    }
-
-    const MODEL_EXCHANGE: bool = true;
-    const CONTINUOUS_STATES: usize = 2;
-    const CO_SIMULATION: CoSimulation = CoSimulation::Euler { step: FIXED_SOLVER_STEP };
-
-    fn set_time(&mut self, t: f64) {
-        self.time = t;
-    }
-
-    fn continuous_states(&self, x: &mut [f64]) {
-        x[0] = self.x0;
-        x[1] = self.x1;
-    }
-
-    fn set_continuous_states(&mut self, x: &[f64]) {
-        self.x0 = x[0];
-        self.x1 = x[1];
-    }
-
-    fn derivatives(&self, dx: &mut [f64]) -> Result<(), ModelError> {
-        dx[0] = self.der_x0();
-        dx[1] = self.der_x1();
-        Ok(())
-    }
-
-    /// x0, x1 and mu are saved by the layer (they are settable); the time is ours.
-    fn save_state(&self, out: &mut StateWriter) {
-        out.f64(self.time);
-    }
-
-    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
-        self.time = input.f64()?;
-        if !self.time.is_finite() {
-            return Err(DecodeError(format!("time {} is not finite", self.time)));
-        }
-        Ok(())
     }
 }
 

@@ -5,7 +5,7 @@
 use crate::core::model::FmuModel;
 use crate::core::staleness::{Dependents, StaleBits};
 use crate::core::table;
-use crate::core::variables::{Access, SetPhase, Variable};
+use crate::core::variables::{Access, Causality, SetPhase, Variable};
 
 /// The getter of a Real variable.
 type RealGetter<M> = fn(&M) -> f64;
@@ -48,8 +48,25 @@ impl<M> RealSetter<M> {
 /// of fmi2SetReal (never called for a value).
 pub(crate) fn keep<M>(_: &mut M, _: f64) {}
 
+/// A continuous state as the layer reads and writes it (from its row).
+pub struct State<M> {
+    pub get: fn(&M) -> f64,
+    pub set: fn(&mut M, f64),
+    /// Whether its row has no setter for the master, so the layer saves it
+    /// with the FMU state itself (the settable ones are saved as variables).
+    pub hidden: bool,
+}
+
 pub struct ModelInfo<M: FmuModel> {
     variables: Vec<Variable<M>>,
+    /// The continuous states, in the order of the table's derivatives
+    /// (fmi2GetContinuousStates).
+    pub states: Vec<State<M>>,
+    /// The state derivatives' getters, in the table's order.
+    pub derivatives: Vec<RealGetter<M>>,
+    /// The value reference of the independent variable (`time`), if the
+    /// table has one: the layer answers its reads.
+    pub time_vr: Option<u32>,
     /// `by_vr[vr]` = index into `variables` + 1, 0 where no variable has `vr`.
     by_vr: Vec<u32>,
     /// `real_getters[vr]`: the getter of the Real variable `vr` (the fast
@@ -94,13 +111,37 @@ impl<M: FmuModel> ModelInfo<M> {
             *table = vec![RealSetter::REJECT; max_vr + 2];
         }
         let mut integer_getters = vec![None; max_vr + 1];
+        let states = table::state_indices(&variables)
+            .into_iter()
+            .map(|i| {
+                let v = &variables[i];
+                let (get, settable) = match v.access {
+                    Access::Real { get, set } => (get, set.is_some()),
+                    _ => unreachable!("validate_table: a state is a Real"),
+                };
+                let set = v.state_set.expect("validate_table: a state has a setter");
+                State { get, set, hidden: !settable }
+            })
+            .collect();
+        let derivatives = variables
+            .iter()
+            .filter(|v| v.derivative_of.is_some())
+            .filter_map(|v| match v.access {
+                Access::Real { get, .. } => Some(get),
+                _ => None,
+            })
+            .collect();
+        let time_vr = variables.iter().find(|v| v.causality == Causality::Independent).map(|v| v.value_reference);
         let dependents = Dependents::of(&variables, max_vr);
         for v in &variables {
             if let Access::Integer { get, .. } = v.access {
                 integer_getters[v.value_reference as usize] = Some(get);
             }
             if let Access::Real { get, set } = v.access {
-                real_getters[v.value_reference as usize] = Some(get);
+                // (Time is the layer's: its reads take the general path.)
+                if v.causality != Causality::Independent {
+                    real_getters[v.value_reference as usize] = Some(get);
+                }
                 if let (Some(set), None) = (set, v.enumeration) {
                     // Finite bounds: x within them is finite.
                     let min = v.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX);
@@ -113,7 +154,25 @@ impl<M: FmuModel> ModelInfo<M> {
             }
         }
         let (guid, xml) = describe(&variables);
-        ModelInfo { variables, by_vr, real_getters, real_setters, integer_getters, dependents, guid, xml }
+        ModelInfo {
+            variables,
+            states,
+            derivatives,
+            time_vr,
+            by_vr,
+            real_getters,
+            real_setters,
+            integer_getters,
+            dependents,
+            guid,
+            xml,
+        }
+    }
+
+    /// The number of continuous states.
+    #[inline]
+    pub fn n_states(&self) -> usize {
+        self.states.len()
     }
 
     pub fn variables(&self) -> &[Variable<M>] {

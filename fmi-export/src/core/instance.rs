@@ -152,6 +152,20 @@ impl<M: FmuModel> Instance<M> {
         self.time
     }
 
+    /// The time the model's equations are at, which the `time` variable
+    /// reads: the communication point, or with the layer's integrator after
+    /// initialization its solver's clock (Euler: on its grid start + n step,
+    /// as the Reference FMUs' `time`).
+    pub fn model_time(&self) -> f64 {
+        let integrated = !matches!(M::CO_SIMULATION, crate::core::model::CoSimulation::ModelStep);
+        let initialized = !matches!(self.state, MachineState::Instantiated | MachineState::InitializationMode);
+        if self.interface == Interface::CoSimulation && integrated && initialized {
+            self.solver.time
+        } else {
+            self.time
+        }
+    }
+
     /// (outputs stale, states changed since the outputs were computed): what
     /// the next refresh will do, for the layer's tests.
     #[doc(hidden)]
@@ -462,7 +476,15 @@ impl<M: FmuModel> Instance<M> {
         self.get_values(self.names.get_real, "Real", vrs, out, |a| match a {
             Access::Real { get, .. } => Some(*get),
             _ => None,
-        })
+        })?;
+        // The independent variable is the layer's clock.
+        if let Some(time_vr) = self.info.time_vr {
+            let t = self.model_time();
+            for (slot, _) in out.iter_mut().zip(vrs).filter(|(_, &vr)| vr == time_vr) {
+                *slot = t;
+            }
+        }
+        Ok(())
     }
 
     /// fmi2GetInteger, with a fast path as [`Instance::get_real`]'s.

@@ -56,7 +56,7 @@ pub struct Workspace {
 
 impl Workspace {
     pub fn new<M: FmuModel>() -> Self {
-        let n = M::CONTINUOUS_STATES;
+        let n = M::info().n_states();
         Workspace {
             x0: vec![0.0; n],
             x: vec![0.0; n],
@@ -139,7 +139,7 @@ pub fn communication_step_deferring_outputs<M: FmuModel>(
     match M::CO_SIMULATION {
         // Euler saves the states for the rollback itself, once it takes a solver step.
         CoSimulation::Euler { step } => euler_step(model, solver, work, start_time, t + h, step).map(integrated),
-        CoSimulation::ModelStep if M::CONTINUOUS_STATES == 0 => own_step(model),
+        CoSimulation::ModelStep if M::info().n_states() == 0 => own_step(model),
         method => {
             let saved = save(model, solver, work);
             let result = match method {
@@ -157,15 +157,16 @@ pub fn communication_step_deferring_outputs<M: FmuModel>(
 /// The solver clock, with the continuous states copied into `work.x0`.
 #[inline]
 fn save<M: FmuModel>(model: &M, solver: &SolverState, work: &mut Workspace) -> (u64, f64) {
-    model.continuous_states(&mut work.x0[..M::CONTINUOUS_STATES]);
+    model.continuous_states(&mut work.x0[..M::info().n_states()]);
     (solver.steps, solver.time)
 }
 
 /// Back to what [`save`] kept: the step failed.
 #[cold]
 fn roll_back<M: FmuModel>(model: &mut M, solver: &mut SolverState, work: &Workspace, saved: (u64, f64)) {
-    if M::CONTINUOUS_STATES > 0 {
-        model.set_continuous_states(&work.x0[..M::CONTINUOUS_STATES]);
+    let nx = M::info().n_states();
+    if nx > 0 {
+        model.set_continuous_states(&work.x0[..nx]);
     }
     (solver.steps, solver.time) = saved;
     model.set_time(solver.time);
@@ -225,8 +226,7 @@ fn rk4_step<M: FmuModel>(
 ) -> Result<StepEnd, ModelError> {
     let n = substeps(h, max_step)?;
     let sub = h / n;
-    // Slices of the model's constant length: the loops below unroll.
-    let nx = M::CONTINUOUS_STATES;
+    let nx = M::info().n_states();
     let Workspace { x0, x, stage, k1, k2, k3, k4, .. } = work;
     let (x0, x, stage) = (&x0[..nx], &mut x[..nx], &mut stage[..nx]);
     let (k1, k2, k3, k4) = (&mut k1[..nx], &mut k2[..nx], &mut k3[..nx], &mut k4[..nx]);
@@ -236,9 +236,10 @@ fn rk4_step<M: FmuModel>(
         if i > 0 {
             time = t + i as f64 * sub;
         }
-        // k1 at the substep's start: the model's states are x already.
+        // k1 at the substep's start: the model's states are x already (so a
+        // model's own derivatives_at, like the RK4 stages', evaluates them).
         model.set_time(time);
-        model.derivatives(k1)?;
+        model.derivatives_at(x, k1)?;
         let half = 0.5 * sub;
         rk4_stage(model, x, stage, k1, half, k2, time + half)?;
         rk4_stage(model, x, stage, k2, half, k3, time + half)?;
@@ -317,7 +318,7 @@ fn euler_solver_steps<M: FmuModel>(
     t_next: f64,
     step: f64,
 ) -> Result<StepEnd, ModelError> {
-    let (nx, nz) = (M::CONTINUOUS_STATES, M::EVENT_INDICATORS);
+    let (nx, nz) = (M::info().n_states(), M::EVENT_INDICATORS);
     let mut taken = 0.0;
     loop {
         taken += 1.0;

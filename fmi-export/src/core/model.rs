@@ -103,11 +103,14 @@ pub struct EventUpdate {
 /// co-simulation integrator; the model owns values and equations.
 ///
 /// A discrete-time model implements [`FmuModel::do_step`]. A continuous
-/// model declares its states ([`FmuModel::CONTINUOUS_STATES`]) and event
-/// indicators and implements the Model Exchange hooks
-/// ([`FmuModel::continuous_states`], [`FmuModel::derivatives`], ...); it is
-/// then exported for Model Exchange and, through
-/// [`FmuModel::CO_SIMULATION`], for co-simulation from the same equations.
+/// model declares its states and their derivatives in its table
+/// ([`crate::Table::state_output`], [`crate::Table::derivative`], ...): the
+/// layer reads and writes the states, evaluates the derivatives and saves
+/// the states with the FMU state from those rows. It adds event indicators
+/// and events if it has them, and is exported for Model Exchange and,
+/// through [`FmuModel::CO_SIMULATION`], for co-simulation from the same
+/// equations. The layer keeps time: hooks that need it take it as an
+/// argument; a model never stores or saves it.
 pub trait FmuModel: Default + Clone + Send + 'static {
     /// modelIdentifier: the name of the shared library and of the .fmu.
     const MODEL_IDENTIFIER: &'static str;
@@ -151,7 +154,9 @@ pub trait FmuModel: Default + Clone + Send + 'static {
 
     /// fmi2ExitInitializationMode: validate the parameters and fix the
     /// initial state. An error leaves the instance in the error state.
-    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
 
     /// Advance from `t` by `h > 0` with the inputs held, leaving the outputs
     /// current. On error the model's state must be left as it was. Only
@@ -176,31 +181,48 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// How co-simulation advances this model.
     const CO_SIMULATION: CoSimulation = CoSimulation::ModelStep;
 
-    /// Whether the FMU offers Model Exchange (the model then implements the
-    /// continuous-time hooks below, with no states if it has none).
-    const MODEL_EXCHANGE: bool = false;
-
-    /// The number of continuous states, in the order of the table's state
-    /// derivatives (ModelStructure/Derivatives).
-    const CONTINUOUS_STATES: usize = 0;
+    /// Whether the FMU offers Model Exchange: by default when the layer
+    /// co-simulates the model through its Model Exchange part (Euler, RK4),
+    /// which has every hook then (Stair: time events and no states). A model
+    /// with states and a step of its own sets it.
+    const MODEL_EXCHANGE: bool = !matches!(Self::CO_SIMULATION, CoSimulation::ModelStep);
 
     /// The number of event indicators (state events where one changes sign).
     const EVENT_INDICATORS: usize = 0;
 
-    /// fmi2SetTime and every solver step of the layer's integrator: models
-    /// whose equations read time keep it.
+    /// fmi2SetTime, every solver step of the layer's integrator and a
+    /// restored state: for a model whose derivatives read time (the layer
+    /// keeps time and answers the `time` variable itself; a model that uses
+    /// this hook holds a copy and does not save it).
     fn set_time(&mut self, _t: f64) {}
 
-    /// Write the continuous states into `x` (`CONTINUOUS_STATES` long).
-    fn continuous_states(&self, _x: &mut [f64]) {}
+    /// Write the continuous states into `x` (one per state row, in the order
+    /// of the derivatives): read through the rows' getters.
+    #[inline]
+    fn continuous_states(&self, x: &mut [f64]) {
+        for (x, state) in x.iter_mut().zip(&Self::info().states) {
+            *x = (state.get)(self);
+        }
+    }
 
-    /// Take the continuous states from `x` (finite, `CONTINUOUS_STATES` long).
-    fn set_continuous_states(&mut self, _x: &[f64]) {}
+    /// Take the continuous states from `x` (finite): through the rows' setters.
+    #[inline]
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        for (&x, state) in x.iter().zip(&Self::info().states) {
+            (state.set)(self, x);
+        }
+    }
 
-    /// The state derivatives at the current time, states and inputs. An
-    /// error (e.g. a state where the equations are undefined) reaches the
-    /// master as fmi2Error naming the call.
-    fn derivatives(&self, _dx: &mut [f64]) -> Result<(), ModelError> {
+    /// The state derivatives at the current time, states and inputs: the
+    /// derivative rows' getters, once [`FmuModel::check_states`] accepts the
+    /// states. An error (e.g. a state where the equations are undefined)
+    /// reaches the master as fmi2Error naming the call.
+    #[inline]
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), ModelError> {
+        self.check_states()?;
+        for (dx, get) in dx.iter_mut().zip(&Self::info().derivatives) {
+            *dx = get(self);
+        }
         Ok(())
     }
 
@@ -224,9 +246,10 @@ pub trait FmuModel: Default + Clone + Send + 'static {
         x.fill(1.0);
     }
 
-    /// The states after a solver step of the layer's integrator: a model
-    /// rejects a state where its equations break down (e.g. v <= 0), before
-    /// the next step integrates through it.
+    /// The states after a solver step of the layer's integrator, and before
+    /// the default [`FmuModel::derivatives`] evaluates them: a model rejects
+    /// a state where its equations break down (e.g. v <= 0), before the next
+    /// step integrates through it.
     fn check_states(&self) -> Result<(), ModelError> {
         Ok(())
     }
@@ -247,16 +270,20 @@ pub trait FmuModel: Default + Clone + Send + 'static {
     /// needed to continue bit for bit (states, estimates, filters, modes).
     /// The export layer saves every variable of the table that has a setter
     /// (parameters, inputs) itself; values the outputs are computed from need
-    /// not be saved if `load_state` recomputes them.
-    fn save_state(&self, out: &mut StateWriter);
+    /// not be saved if `load_state` recomputes them; the layer also saves
+    /// the continuous states and time. Nothing by default.
+    fn save_state(&self, _out: &mut StateWriter) {}
 
     /// Read what `save_state` wrote, into `self`: a clone of the current
     /// model into which the export layer has already written the saved
     /// settable variables, each checked as fmi2SetXXX would (so the internal
     /// state may be checked against them); on error the caller discards it.
     /// Reject internal states the model could never have reached (NaN,
-    /// infinite, out of their range), and leave the outputs current.
-    fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError>;
+    /// infinite, out of their range), and leave the outputs current. The
+    /// continuous states are restored (and checked finite) before.
+    fn load_state(&mut self, _input: &mut StateReader) -> Result<(), DecodeError> {
+        Ok(())
+    }
 
     /// A restored state, once its variables and internal state are loaded:
     /// `after_initialization` says whether it was saved after

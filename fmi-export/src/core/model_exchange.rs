@@ -33,7 +33,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn set_continuous_states(&mut self, x: &[f64]) -> CallResult {
         let f = self.names.set_continuous_states;
         self.begin(Function::SetContinuousStates, f)?;
-        self.check_length(f, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        self.check_length(f, "nx", x.len(), self.info.n_states())?;
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             let msg = format!("{f}: x[{i}] = {} rejected: states must be finite (kept the previous states)", x[i]);
             return Err(self.fail(Status::Error, &msg));
@@ -46,7 +46,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> CallResult {
         let f = self.names.get_continuous_states;
         self.begin(Function::GetContinuousStates, f)?;
-        self.check_length(f, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        self.check_length(f, "nx", x.len(), self.info.n_states())?;
         self.model.continuous_states(x);
         Ok(())
     }
@@ -54,7 +54,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_nominals_of_continuous_states(&mut self, x: &mut [f64]) -> CallResult {
         let f = self.names.get_nominals_of_continuous_states;
         self.begin(Function::GetNominalsOfContinuousStates, f)?;
-        self.check_length(f, "nx", x.len(), M::CONTINUOUS_STATES)?;
+        self.check_length(f, "nx", x.len(), self.info.n_states())?;
         self.model.nominals(x);
         Ok(())
     }
@@ -62,7 +62,7 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> CallResult {
         let f = self.names.get_derivatives;
         self.begin(Function::GetDerivatives, f)?;
-        self.check_length(f, "nx", dx.len(), M::CONTINUOUS_STATES)?;
+        self.check_length(f, "nx", dx.len(), self.info.n_states())?;
         self.refresh_outputs();
         match self.model.derivatives(dx) {
             Ok(()) => Ok(()),

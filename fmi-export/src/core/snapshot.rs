@@ -10,7 +10,13 @@
 //!    u32 count, then for every variable with a setter, in table order, u32
 //!    value reference, u8 type tag ([`TAG_REAL`], [`TAG_INTEGER`] (also
 //!    Enumeration), [`TAG_BOOLEAN`]) and the value (f64, i32, u8 0/1);
-//! 2. the model's internal state, as its `save_state` writes it.
+//! 2. the model's internal state: the continuous states whose rows the
+//!    master cannot set (calculated or local states, not in part 1), written
+//!    by this layer as u64 count + f64s in the order of the derivatives
+//!    (nothing when the model has none), then what its `save_state` writes.
+//!
+//! Time is the layer's (the payload's time and the solver's clock); no
+//! model saves it.
 //!
 //! On load the saved value references must be the table's, in its order, and
 //! each value must pass what fmi2SetXXX checks; the values are written
@@ -30,8 +36,9 @@ pub const SNAPSHOT_MAGIC: u64 = 0x4655_534e_4150_5332; // "FUSNAPS2"
 /// The first bytes of every serialized state.
 pub const SERIAL_MAGIC: &[u8; 8] = b"FMI2STAT";
 /// Bump when the layout changes; older buffers are then rejected, not misread.
-/// (2: the settable variables tagged by value reference, from the table.)
-pub const SERIAL_FORMAT: u32 = 2;
+/// (2: the settable variables tagged by value reference, from the table;
+/// 3: the layer saves the continuous states and time, models neither.)
+pub const SERIAL_FORMAT: u32 = 3;
 
 /// Type tags of the saved settable values.
 pub const TAG_REAL: u8 = b'R';
@@ -177,6 +184,10 @@ pub fn save_model<M: FmuModel>(model: &M, out: &mut StateWriter) {
     write_variables(model, &mut variables);
     out.raw(&variables.bytes);
     let mut internal = StateWriter::default();
+    let hidden: Vec<f64> = M::info().states.iter().filter(|s| s.hidden).map(|s| (s.get)(model)).collect();
+    if !hidden.is_empty() {
+        internal.f64s(&hidden);
+    }
     model.save_state(&mut internal);
     out.raw(&internal.bytes);
 }
@@ -193,6 +204,17 @@ pub fn load_model<M: FmuModel>(template: &M, input: &mut StateReader) -> Result<
     read_variables(&mut model, &mut r)?;
     r.finish()?;
     let mut r = StateReader::new(internal);
+    let hidden: Vec<_> = M::info().states.iter().filter(|s| s.hidden).collect();
+    if !hidden.is_empty() {
+        let x = r.f64s_exact(hidden.len())?;
+        // The integrators never leave a non-finite state behind.
+        if let Some(k) = x.iter().position(|x| !x.is_finite()) {
+            return Err(DecodeError(format!("continuous state {k} = {} rejected: not finite", x[k])));
+        }
+        for (state, x) in hidden.iter().zip(x) {
+            (state.set)(&mut model, x);
+        }
+    }
     model.load_state(&mut r)?;
     r.finish()?;
     Ok(model)
@@ -234,6 +256,8 @@ impl<M: FmuModel> Snapshot<M> {
         instance.start_time = self.start_time;
         instance.stop_time = self.stop_time;
         instance.solver.clone_from(&self.solver);
+        let t = instance.model_time();
+        instance.model.set_time(t);
         // Saved after a refresh, or rebuilt by load_state: current.
         (instance.stale_outputs, instance.states_changed) = (0, false);
     }

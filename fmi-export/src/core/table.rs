@@ -142,14 +142,16 @@ pub fn validate_table<M: FmuModel>(vars: &[Variable<M>]) -> Result<(), String> {
             }
         }
     }
-    let derivatives = vars.iter().filter(|v| v.derivative_of.is_some()).count();
-    if derivatives != M::CONTINUOUS_STATES {
-        return Err(format!(
-            "the table has {derivatives} state derivatives, the model {} continuous states",
-            M::CONTINUOUS_STATES
-        ));
+    for i in state_indices(vars) {
+        if vars[i].state_set.is_none() {
+            return Err(format!(
+                "'{}' is a continuous state (a derivative is of it) but its row gives no setter: \
+                 declare it with state_output, calculated_state or local_state",
+                vars[i].name
+            ));
+        }
     }
-    if M::CONTINUOUS_STATES > 0 && !M::MODEL_EXCHANGE {
+    if vars.iter().any(|v| v.derivative_of.is_some()) && !M::MODEL_EXCHANGE {
         return Err("a model with continuous states must offer Model Exchange".into());
     }
     Ok(())

@@ -43,6 +43,22 @@ pub enum Access<M> {
     Boolean { get: fn(&M) -> bool, set: Option<fn(&mut M, bool)> },
 }
 
+/// A field of the model, read and written: what a settable row accesses,
+/// written once with [`crate::field!`] (`field!(cascade.k_p)` is the getter
+/// `|m| m.cascade.k_p` and the setter `|m, v| m.cascade.k_p = v`).
+pub struct Field<M, T> {
+    pub get: fn(&M) -> T,
+    pub set: fn(&mut M, T),
+}
+
+impl<M, T> Clone for Field<M, T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<M, T> Copy for Field<M, T> {}
+
 /// The FMI base type of a variable, for messages and for the XML element name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BaseType {
@@ -129,6 +145,12 @@ pub struct Variable<M> {
     /// The table's derivatives are in the order of the model's
     /// `continuous_states`.
     pub derivative_of: Option<&'static str>,
+    /// For a continuous state: how the layer writes it (fmi2SetContinuousStates,
+    /// the integrators, a restored FMU state), also where the master may not
+    /// (`access` has no setter: an output or local computed from parameters).
+    pub state_set: Option<fn(&mut M, f64)>,
+    /// A group of rows ([`Variable::group`]), e.g. a parameter set's members.
+    pub group: Option<&'static str>,
     pub access: Access<M>,
 }
 
@@ -275,6 +297,8 @@ impl<M> Table<M> {
             initial_depends_on: None,
             enumeration: None,
             derivative_of: None,
+            state_set: None,
+            group: None,
             access: Access::Real { get, set },
         })
     }
@@ -286,9 +310,9 @@ impl<M> Table<M> {
         vr: u32,
         unit: &'static str,
         description: &'static str,
-        get: fn(&M) -> f64,
-        set: fn(&mut M, f64),
+        field: Field<M, f64>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         self.real(name, vr, unit, description, Causality::Parameter, Variability::Fixed, None, get, Some(set))
     }
 
@@ -299,9 +323,9 @@ impl<M> Table<M> {
         vr: u32,
         unit: &'static str,
         description: &'static str,
-        get: fn(&M) -> f64,
-        set: fn(&mut M, f64),
+        field: Field<M, f64>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         self.real(name, vr, unit, description, Causality::Parameter, Variability::Tunable, None, get, Some(set))
     }
 
@@ -312,9 +336,9 @@ impl<M> Table<M> {
         vr: u32,
         unit: &'static str,
         description: &'static str,
-        get: fn(&M) -> f64,
-        set: fn(&mut M, f64),
+        field: Field<M, f64>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         self.real(name, vr, unit, description, Causality::Input, Variability::Continuous, None, get, Some(set))
     }
 
@@ -354,9 +378,9 @@ impl<M> Table<M> {
         vr: u32,
         unit: &'static str,
         description: &'static str,
-        get: fn(&M) -> f64,
-        set: fn(&mut M, f64),
+        field: Field<M, f64>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         let v = self.real(
             name,
             vr,
@@ -369,20 +393,49 @@ impl<M> Table<M> {
             Some(set),
         );
         v.depends_on = Some(&[]);
+        v.state_set = Some(set);
+        v
+    }
+
+    /// A continuous state that is an output computed in Initialization Mode
+    /// (initial = calculated, e.g. from a parameter v_0; its dependencies
+    /// follow with [`Variable::initially`]): the master reads it, the layer
+    /// alone writes it; no direct feedthrough.
+    pub fn calculated_state(
+        &mut self,
+        name: &'static str,
+        vr: u32,
+        unit: &'static str,
+        description: &'static str,
+        field: Field<M, f64>,
+    ) -> &mut Variable<M> {
+        let v = self.output(name, vr, unit, description, &[], field.get);
+        v.state_set = Some(field.set);
         v
     }
 
     /// The independent variable (`time`, causality independent): no start
-    /// value, read-only; the model keeps it through [`crate::FmuModel::set_time`].
+    /// value, read-only. The layer keeps time and answers its reads (the
+    /// model sees time as its hooks' argument, or through
+    /// [`crate::FmuModel::set_time`]); the getter here is never called.
     pub fn independent(
         &mut self,
         name: &'static str,
         vr: u32,
         unit: &'static str,
         description: &'static str,
-        get: fn(&M) -> f64,
     ) -> &mut Variable<M> {
-        self.real(name, vr, unit, description, Causality::Independent, Variability::Continuous, None, get, None)
+        self.real(
+            name,
+            vr,
+            unit,
+            description,
+            Causality::Independent,
+            Variability::Continuous,
+            None,
+            |_| f64::NAN,
+            None,
+        )
     }
 
     /// A Real constant (a local variable with variability constant).
@@ -429,16 +482,16 @@ impl<M> Table<M> {
     }
 
     /// A continuous state that is not an output (a local, calculated
-    /// variable, e.g. an actuator's position).
+    /// variable, e.g. an actuator's position): the layer alone writes it.
     pub fn local_state(
         &mut self,
         name: &'static str,
         vr: u32,
         unit: &'static str,
         description: &'static str,
-        get: fn(&M) -> f64,
+        field: Field<M, f64>,
     ) -> &mut Variable<M> {
-        self.real(
+        let v = self.real(
             name,
             vr,
             unit,
@@ -446,9 +499,11 @@ impl<M> Table<M> {
             Causality::Local,
             Variability::Continuous,
             Some(Initial::Calculated),
-            get,
+            field.get,
             None,
-        )
+        );
+        v.state_set = Some(field.set);
+        v
     }
 
     /// A fixed parameter of a non-Real type (no unit).
@@ -474,6 +529,8 @@ impl<M> Table<M> {
             initial_depends_on: None,
             enumeration: None,
             derivative_of: None,
+            state_set: None,
+            group: None,
             access,
         })
     }
@@ -484,9 +541,9 @@ impl<M> Table<M> {
         name: &'static str,
         vr: u32,
         description: &'static str,
-        get: fn(&M) -> i32,
-        set: fn(&mut M, i32),
+        field: Field<M, i32>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         self.fixed_parameter(name, vr, description, Access::Integer { get, set: Some(set) })
     }
 
@@ -498,9 +555,9 @@ impl<M> Table<M> {
         vr: u32,
         ty: &'static EnumerationType,
         description: &'static str,
-        get: fn(&M) -> i32,
-        set: fn(&mut M, i32),
+        field: Field<M, i32>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         let v = self.fixed_parameter(name, vr, description, Access::Integer { get, set: Some(set) });
         v.enumeration = Some(ty);
         v.min = ty.items.iter().map(|i| i.value).min().map(f64::from);
@@ -516,9 +573,9 @@ impl<M> Table<M> {
         name: &'static str,
         vr: u32,
         description: &'static str,
-        get: fn(&M) -> i32,
-        set: fn(&mut M, i32),
+        field: Field<M, i32>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         self.push(Variable {
             name,
             value_reference: vr,
@@ -534,6 +591,8 @@ impl<M> Table<M> {
             initial_depends_on: None,
             enumeration: None,
             derivative_of: None,
+            state_set: None,
+            group: None,
             access: Access::Integer { get, set: Some(set) },
         })
     }
@@ -544,9 +603,9 @@ impl<M> Table<M> {
         name: &'static str,
         vr: u32,
         description: &'static str,
-        get: fn(&M) -> bool,
-        set: fn(&mut M, bool),
+        field: Field<M, bool>,
     ) -> &mut Variable<M> {
+        let Field { get, set } = field;
         self.fixed_parameter(name, vr, description, Access::Boolean { get, set: Some(set) })
     }
 }
@@ -582,6 +641,13 @@ impl<M> Variable<M> {
     /// written to the XML).
     pub fn positive(&mut self) -> &mut Self {
         self.min = Some(SMALLEST_POSITIVE);
+        self
+    }
+
+    /// Put the row into a group (e.g. the members of a parameter set), so
+    /// code that treats the group reads it from the table.
+    pub fn group(&mut self, group: &'static str) -> &mut Self {
+        self.group = Some(group);
         self
     }
 

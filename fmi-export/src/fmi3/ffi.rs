@@ -1190,7 +1190,7 @@ pub unsafe fn get_number_of_event_indicators<M: FmuModel>(c: fmi3Instance, n: *m
 /// # Safety
 /// As [`get_number`].
 pub unsafe fn get_number_of_continuous_states<M: FmuModel>(c: fmi3Instance, n: *mut usize) -> fmi3Status {
-    unsafe { get_number::<M>(c, "fmi3GetNumberOfContinuousStates", n, M::CONTINUOUS_STATES) }
+    unsafe { get_number::<M>(c, "fmi3GetNumberOfContinuousStates", n, M::info().n_states()) }
 }
 
 /// fmi3UpdateDiscreteStates: one event iteration (fmi2NewDiscreteStates).
