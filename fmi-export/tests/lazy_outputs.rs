@@ -5,7 +5,7 @@
 use fmi_export::core::instance::Instance;
 use fmi_export::core::logging::Logger;
 use fmi_export::{
-    model_info, DecodeError, FmuModel, ModelError, StateReader, StateWriter, StepOutputs, Table, Variable,
+    field, model_info, DecodeError, FmuModel, ModelError, StateReader, StateWriter, StepOutputs, Table, Variable,
 };
 use std::ffi::CString;
 
@@ -26,8 +26,8 @@ impl FmuModel for Counted {
 
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.parameter("a", 1, "1", "gain", |m| m.a, |m, v| m.a = v);
-        t.input("u", 2, "m", "input", |m| m.u, |m, v| m.u = v);
+        t.parameter("a", 1, "1", "gain", field!(a));
+        t.input("u", 2, "m", "input", field!(u));
         t.output("y", 3, "m", "a u + x", &["u"], |m| m.y).initially(&["a", "u"]);
         t.into_vec()
     }
@@ -149,9 +149,9 @@ impl FmuModel for Deferring {
 
     fn variable_table() -> Vec<Variable<Self>> {
         let mut t = Table::<Self>::default();
-        t.parameter("a", 1, "1", "gain", |m| m.a, |m, v| m.a = v);
-        t.input("u", 2, "m", "input", |m| m.u, |m, v| m.u = v);
-        t.input("w", 5, "m", "another input", |m| m.w, |m, v| m.w = v);
+        t.parameter("a", 1, "1", "gain", field!(a));
+        t.input("u", 2, "m", "input", field!(u));
+        t.input("w", 5, "m", "another input", field!(w));
         t.output("y", 3, "m", "a u + x", &["u"], |m| m.y).initially(&["a", "u"]);
         t.output("z", 4, "m", "x", &[], |m| m.z).initially(&[]);
         t.output("v", 6, "m", "w + x", &["w"], |m| m.v).initially(&["w"]);

@@ -4,6 +4,7 @@ use super::*;
 use dynamics::{derivative, Current, State};
 use fmi_export::core::snapshot::{load_model, save_model};
 use fmi_export::files::check_parameter_set;
+use fmi_export::StateWriter;
 
 /// One co-simulation step of the plant through the export layer's RK4 (as fmi2DoStep does).
 fn step(p: &mut AuvDepthPlant, h: f64) -> Result<(), String> {
@@ -103,12 +104,14 @@ fn save_and_load_carry_the_servo() {
 #[test]
 fn load_rejects_a_servo_position_it_could_never_reach() {
     let mut p = initialized(FIN_SERVO_TAU, 0.0);
+    // (The layer saves and restores the servo position, a state row, and
+    // rejects a non-finite one; the plant one beyond +-delta_max.)
     for bad in [f64::NAN, f64::INFINITY, 0.6, -1.0] {
         p.servo_position = bad;
         let mut w = StateWriter::default();
-        p.save_state(&mut w);
-        let err = AuvDepthPlant::default().load_state(&mut StateReader::new(&w.bytes)).unwrap_err();
-        assert!(err.0.contains("servo position"), "{bad}: {}", err.0);
+        save_model(&p, &mut w);
+        let err = load_model(&AuvDepthPlant::default(), &mut StateReader::new(&w.bytes)).unwrap_err();
+        assert!(err.0.contains("servo position") || err.0.contains("'servo_position'"), "{bad}: {}", err.0);
     }
 }
 

@@ -35,7 +35,7 @@ fn model_exchange_with_explicit_euler_reproduces_the_reference() {
         &api!(bouncing_ball::__fmi2_exports),
         &BouncingBall::info().guid,
         &columns::<BouncingBall>(&r.names),
-        (BouncingBall::CONTINUOUS_STATES, BouncingBall::EVENT_INDICATORS),
+        (BouncingBall::info().n_states(), BouncingBall::EVENT_INDICATORS),
         e.stop_time,
         FIXED_SOLVER_STEP,
         e.step_size,

@@ -35,7 +35,7 @@ fn model_exchange_with_explicit_euler_reproduces_the_reference() {
         &api!(dahlquist::__fmi2_exports),
         &Dahlquist::info().guid,
         &columns::<Dahlquist>(&r.names),
-        (Dahlquist::CONTINUOUS_STATES, Dahlquist::EVENT_INDICATORS),
+        (Dahlquist::info().n_states(), Dahlquist::EVENT_INDICATORS),
         e.stop_time,
         FIXED_SOLVER_STEP,
         e.step_size,

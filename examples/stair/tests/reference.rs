@@ -35,7 +35,7 @@ fn model_exchange_with_explicit_euler_reproduces_the_reference() {
         &api!(stair::__fmi2_exports),
         &Stair::info().guid,
         &columns::<Stair>(&r.names),
-        (Stair::CONTINUOUS_STATES, Stair::EVENT_INDICATORS),
+        (Stair::info().n_states(), Stair::EVENT_INDICATORS),
         e.stop_time,
         FIXED_SOLVER_STEP,
         e.step_size,

@@ -35,7 +35,7 @@ fn model_exchange_with_explicit_euler_reproduces_the_reference() {
         &api!(vanderpol::__fmi2_exports),
         &VanDerPol::info().guid,
         &columns::<VanDerPol>(&r.names),
-        (VanDerPol::CONTINUOUS_STATES, VanDerPol::EVENT_INDICATORS),
+        (VanDerPol::info().n_states(), VanDerPol::EVENT_INDICATORS),
         e.stop_time,
         FIXED_SOLVER_STEP,
         e.step_size,

@@ -50,6 +50,8 @@ pub(crate) fn keep<M>(_: &mut M, _: f64) {}
 
 /// A continuous state as the layer reads and writes it (from its row).
 pub struct State<M> {
+    /// Its row's name.
+    pub name: &'static str,
     pub get: fn(&M) -> f64,
     pub set: fn(&mut M, f64),
     /// Whether its row has no setter for the master, so the layer saves it
@@ -120,7 +122,7 @@ impl<M: FmuModel> ModelInfo<M> {
                     _ => unreachable!("validate_table: a state is a Real"),
                 };
                 let set = v.state_set.expect("validate_table: a state has a setter");
-                State { get, set, hidden: !settable }
+                State { name: v.name, get, set, hidden: !settable }
             })
             .collect();
         let derivatives = variables

@@ -209,7 +209,7 @@ pub fn load_model<M: FmuModel>(template: &M, input: &mut StateReader) -> Result<
         let x = r.f64s_exact(hidden.len())?;
         // The integrators never leave a non-finite state behind.
         if let Some(k) = x.iter().position(|x| !x.is_finite()) {
-            return Err(DecodeError(format!("continuous state {k} = {} rejected: not finite", x[k])));
+            return Err(DecodeError(format!("continuous state '{}' = {} rejected: not finite", hidden[k].name, x[k])));
         }
         for (state, x) in hidden.iter().zip(x) {
             (state.set)(&mut model, x);

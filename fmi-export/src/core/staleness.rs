@@ -103,7 +103,7 @@ mod tests {
     #[test]
     fn beyond_63_tracked_variables_the_rest_share_the_bit_every_set_marks() {
         let mut t = crate::core::variables::Table::<Decay>::default();
-        t.input("u", 0, "1", "input", |_| 0.0, |_, _| {});
+        t.input("u", 0, "1", "input", crate::field!(u));
         for vr in 1..=70 {
             t.output("y", vr, "1", "output", &[], |_| 0.0);
         }

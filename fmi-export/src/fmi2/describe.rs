@@ -239,9 +239,9 @@ mod tests {
     /// and a constant.
     fn with_reference_kinds() -> Vec<Variable<Decay>> {
         let mut t = crate::Table::<Decay>::default();
-        t.independent("time", 20, "s", "simulation time", |_| 0.0);
-        t.state_output("z", 21, "m", "a state that is an output", field!(x));
-        t.integer_output("k", 22, "a discrete Integer output", field!(n)).range(None, Some(100.0));
+        t.independent("time", 20, "s", "simulation time");
+        t.state_output("z", 21, "m", "a state that is an output", crate::field!(x));
+        t.integer_output("k", 22, "a discrete Integer output", crate::field!(n)).range(None, Some(100.0));
         t.constant("c", 23, "m/s", "a constant", |_| 0.5);
         let mut vars = Decay::variable_table();
         vars.extend(t.into_vec());
