@@ -127,8 +127,31 @@ def compact_tables(src):
             i += 1
         body = src[start: i - 1]
         stmts, tail = statements(body)
-        new = "\n" + "".join(squash(s) for s in stmts) + (tail.rstrip() + "\n" if tail.strip() else "") + "    "
+        new = "\n" + "".join(squash(s) for s in stmts) + ("\n" + " " * 8 + tail.strip() + "\n" if tail.strip() else "") + "    "
         src = src[:start] + new + src[i - 1:]
+    return src
+
+
+OLD_SET = """CASCADE_PARAMETERS
+            .iter()
+            .map(|name| match info.by_name(name).map(|v| &v.access) {
+                Some(fmi_export::Access::Real { get, .. }) => (*name, ParameterValue::Real(get(&d))),
+                _ => unreachable!("{name} is a Real parameter of the table"),
+            })"""
+NEW_SET = """info
+            .variables()
+            .iter()
+            .filter(|v| v.group == Some(CASCADE))
+            .map(|v| match v.access {
+                fmi_export::Access::Real { get, .. } => (v.name, ParameterValue::Real(get(&d))),
+                _ => unreachable!("{} is a Real parameter of the table", v.name),
+            })"""
+
+
+def imports(src):
+    """`field` imported where a top-level `use fmi_export::{export_fmu, ...}` exists and rows use it."""
+    if "field!(" in src and re.search(r"use fmi_export::\{[^}]*\bexport_fmu, (?!field)", src):
+        src = re.sub(r"(use fmi_export::\{[^}]*?\bexport_fmu, )(?!field)", r"\1field, ", src, count=1)
     return src
 
 
@@ -137,7 +160,8 @@ def main(paths):
         src = open(path).read()
         new = PAIR.sub(lambda m: f"field!({m.group('path')})", src)
         new = INDEPENDENT.sub(lambda m: m.group(1).rstrip(",") + ")", new)
-        new = cascade_groups(new)
+        new = cascade_groups(new).replace(OLD_SET, NEW_SET)
+        new = imports(new)
         if "NnDepthController" in new and "fn cascade_table" in new:
             new = compact_tables(new)
         if new != src:

@@ -476,7 +476,7 @@ impl FmuModel for NnDepthController {
             "Compute the known part Lambda S + lambda de/dt - d2y_em/dt2 of Y (7) explicitly, the NN learns f(x) only (false: the paper's law)",
             field!(gains.known_terms));
         t.enumeration_parameter("structure", 52, &STRUCTURE,
-            "Controller structure: 1 pitch_cascade (default), 2 depth (the paper's law; its parameters above)",
+            "Controller structure: pitch_cascade (the default) or depth (the paper's law; its parameters above)",
             field!(structure));
         Self::cascade_table(&mut t);
 
