@@ -168,7 +168,7 @@ BROKEN = {
         "Decay: invalid variable table: row 1 ('der(x)'): 'der(x)' depends on 'y', which is not an input or a state",
     ),
     "start outside min/max": (
-        "|m, v| m.k = v);", "|m, v| m.k = v).range(Some(0.0), Some(0.5));",
+        "field!(k));", "field!(k)).range(Some(0.0), Some(0.5));",
         "Decay: invalid variable table: row 2 ('k'): 'k': start value 1 is outside its range [0, 0.5]",
     ),
     "state without derivative": (
