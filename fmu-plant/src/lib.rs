@@ -429,6 +429,15 @@ impl FmuModel for AuvDepthPlant {
         Ok(())
     }
 
+    /// Model Exchange's fmi2GetDerivatives: eq. (1) once for all seven (the
+    /// rows' getters, which the default calls one by one, would evaluate it
+    /// seven times); the same values as the rows.
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), ModelError> {
+        self.check_states()?;
+        dx[..7].copy_from_slice(&self.state_derivatives());
+        Ok(())
+    }
+
     fn check_states(&self) -> Result<(), ModelError> {
         if self.state.v > 0.0 {
             Ok(())
