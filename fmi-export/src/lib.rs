@@ -36,7 +36,7 @@
 //!
 //! ```
 //! use fmi_export::{
-//!     export_fmu, model_info, DecodeError, FmuModel, ModelError, StateReader, StateWriter, Table, Variable,
+//!     export_fmu, field, model_info, DecodeError, FmuModel, ModelError, StateReader, StateWriter, Table, Variable,
 //! };
 //!
 //! #[derive(Debug, Clone)]
@@ -60,10 +60,10 @@
 //!
 //!     fn variable_table() -> Vec<Variable<Self>> {
 //!         let mut t = Table::<Self>::default();
-//!         t.input("u", 1, "1", "input u", |m| m.u, |m, v| m.u = v);
+//!         t.input("u", 1, "1", "input u", field!(u));
 //!         // No direct feedthrough; starts at rest, y = u.
 //!         t.output("y", 2, "1", "output y", &[], |m| m.y).initially(&["u"]);
-//!         t.parameter("T", 3, "s", "time constant T", |m| m.t_lag, |m, v| m.t_lag = v).positive();
+//!         t.parameter("T", 3, "s", "time constant T", field!(t_lag)).positive();
 //!         t.into_vec()
 //!     }
 //!
@@ -122,11 +122,21 @@ pub use crate::core::model::{
 };
 pub use crate::core::status::Status;
 pub use crate::core::variables::{
-    Access, Causality, EnumerationItem, EnumerationType, Initial, Table, Variability, Variable,
+    Access, Causality, EnumerationItem, EnumerationType, Field, Initial, Table, Variability, Variable,
 };
 
 #[cfg(test)]
 mod test_model;
+
+/// A row's accessor of a model field, named once: `field!(cascade.k_p)` is
+/// the [`Field`] with getter `|m| m.cascade.k_p` and setter
+/// `|m, v| m.cascade.k_p = v` (the row's method fixes the model type).
+#[macro_export]
+macro_rules! field {
+    ($($path:tt)+) => {
+        $crate::Field { get: |m| m.$($path)+, set: |m, v| m.$($path)+ = v }
+    };
+}
 
 /// Implements `FmuModel::info` for a concrete model type, caching its
 /// [`ModelInfo`] in a per-type static (immutable once built); the GUID is
