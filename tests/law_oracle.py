@@ -84,10 +84,20 @@ CASCADE_DEFAULTS = {
     "scale_ddtheta_d": 1.0,
 }
 
+# The cascade's measurement estimator (docs/controller-interface.md, "The measurement estimator").
+ESTIMATOR_DEFAULTS = {
+    "estimator": True,
+    "l_y_e": 0.5,
+    "l_theta": 0.5,
+    "l_omega_z1": 5.0,
+    "l_d": 36.0,
+    "l_v": 0.5,
+}
+
 DEPTH_OUTPUTS = ("delta_e", "S", "e", "y_ref", "dy_ref", "ddy_ref", "Y_hat", "u_c", "k_hat",
                  "norm_W_ih", "norm_W_ho", "b_hat_1", "b_hat_2", "b_hat_3", "b_hat_4")
 CASCADE_OUTPUTS = ("theta_c", "theta_d", "dtheta_d", "ddtheta_d", "z", "e_t", "S_t", "Y_hat_t", "u_c_t",
-                   "k_hat_t")
+                   "k_hat_t", "y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -312,11 +322,15 @@ class CascadeLaw(_Law):
     filter (theta_d, dtheta_d, ddtheta_d) -> the NN adaptive sliding-mode law on pitch (eqs. (12)-(19)
     with S_t = de_t + lambda_t e_t, g_hat = k_hat_t v^2, known part explicit)."""
 
-    DEFAULTS = CASCADE_DEFAULTS
+    DEFAULTS = {**CASCADE_DEFAULTS, **ESTIMATOR_DEFAULTS}
 
     def __init__(self, params=None, inputs=None):
         super().__init__(params, inputs)
         p = self.p
+        p["estimator"] = bool(p["estimator"])
+        # the estimator at rest at the measurements, d_hat = 0 (contract)
+        u = self.u
+        self.est = {"y_e": u["y_e"], "theta": u["theta"], "omega_z1": u["omega_z1"], "d": 0.0, "v": u["v"]}
         self.k_hat_t = float(p["k39_prior"])
         self.k_bounds = sorted((0.5 * p["k39_prior"], 2.0 * p["k39_prior"]))
         self.z = 0.0
@@ -326,8 +340,17 @@ class CascadeLaw(_Law):
         # the depth structure's k_hat output holds k_hat_start when inactive
         self.k_hat_start = float(p.get("k_hat_start", K29_DEFAULT))
 
+    def read(self):
+        """The sensors the cascade reads: the estimates (and the measured dy_e), or the raw inputs
+        with estimator = false."""
+        if not self.p["estimator"]:
+            return dict(self.u)
+        x = self.est
+        return {"y_e": x["y_e"], "dy_e": self.u["dy_e"], "theta": x["theta"], "omega_z1": x["omega_z1"],
+                "v": x["v"], "y_cmd": self.u["y_cmd"]}
+
     def evaluate(self):
-        p, u = self.p, self.u
+        p, u = self.p, self.read()
         y_em, dy_em, ddy_em = self.reference()
         v = u["v"]
         e = u["y_e"] - y_em
@@ -367,9 +390,31 @@ class CascadeLaw(_Law):
                 "de_t": de_t, "S_t": S_t, "S_delta": S_delta, "Y_hat_t": Y_hat_t, "u_c_t": u_c_t, "phi": phi,
                 "delta_e": delta_e}
 
+    def step(self, h):
+        """As _Law.step; the estimator's model takes the command applied over the whole step, the
+        output at the step's start (held by the master)."""
+        self.delta_applied = self.evaluate()["delta_e"]
+        super().step(h)
+
+    def _advance_estimator(self, dt, k_hat_t):
+        """One explicit Euler step, every rate from the substep's start, the inputs held."""
+        p, m, x = self.p, self.u, self.est
+        moment = k_hat_t * x["v"] ** 2 * self.delta_applied if x["v"] > 0.0 else 0.0
+        innovation = m["omega_z1"] - x["omega_z1"]
+        self.est = {
+            "y_e": x["y_e"] + dt * (m["dy_e"] + p["l_y_e"] * (m["y_e"] - x["y_e"])),
+            "theta": x["theta"] + dt * (m["omega_z1"] + p["l_theta"] * (m["theta"] - x["theta"])),
+            "omega_z1": x["omega_z1"] + dt * (moment + x["d"] + p["l_omega_z1"] * innovation),
+            "d": x["d"] + dt * p["l_d"] * innovation,
+            "v": x["v"] + dt * p["l_v"] * (m["v"] - x["v"]),
+        }
+
     def _substep(self, dt):
         p = self.p
         ev = self.evaluate()
+        k_hat_t = self.k_hat_t  # the estimator's rates are of the substep's start
+        # the adaptation and the outer integral run while the MEASURED v > 0 (the estimator's v_hat
+        # only enters the law)
         if self.u["v"] > 0.0:
             rates = self.net.rates(ev["f"], ev["S_delta"], p["Gamma_ho_t"], p["Gamma_ih_t"], p["Gamma_w"],
                                    p["sigma"])
@@ -378,6 +423,8 @@ class CascadeLaw(_Law):
             self.net.euler(dt, *rates)
             self.k_hat_t = clamp(self.k_hat_t + dt * dk, *self.k_bounds)
             self.z += dt * ev["dz"]
+        if p["estimator"]:
+            self._advance_estimator(dt, k_hat_t)
         tau_f = p["tau_f"]
         if tau_f > 0.0:
             self.theta_d, self.dtheta_d = critically_damped(self.theta_d, self.dtheta_d, ev["theta_c"], tau_f, dt)
@@ -391,6 +438,9 @@ class CascadeLaw(_Law):
                "ddy_ref": ev["ddy_em"], "theta_c": ev["theta_c"], "theta_d": ev["theta_d"],
                "dtheta_d": ev["dtheta_d"], "ddtheta_d": ev["ddtheta_d"], "z": self.z, "e_t": ev["e_t"],
                "S_t": ev["S_t"], "Y_hat_t": ev["Y_hat_t"], "u_c_t": ev["u_c_t"], "k_hat_t": self.k_hat_t}
+        r = self.read()
+        out.update({"y_e_hat": r["y_e"], "theta_hat": r["theta"], "omega_z1_hat": r["omega_z1"], "v_hat": r["v"],
+                    "d_hat": self.est["d"] if self.p["estimator"] else 0.0})
         out.update(self.net.norm_outputs())
         # the depth structure's diagnostics: 0, k_hat holds k_hat_start (contract)
         out.update({"S": 0.0, "Y_hat": 0.0, "u_c": 0.0, "k_hat": self.k_hat_start})

@@ -5,11 +5,13 @@
 //! FMI layer is `fmi-export`.
 
 pub mod cascade;
+pub mod estimator;
 pub mod law;
 pub mod network;
 pub mod reference;
 
 use cascade::{CascadeGains, CascadeSignals};
+use estimator::{Estimate, EstimatorGains};
 use fmi_export::{
     export_fmu, model_info, DecodeError, EnumerationItem, EnumerationType, Experiment, FmuModel, ModelError,
     ParameterSet, ParameterValue, StateReader, StateWriter, StepOutputs, Table, Variable,
@@ -73,6 +75,9 @@ pub struct NnDepthController {
     pub filter: Reference,
     /// The cascade's signals at the current inputs and states.
     pub signals: CascadeSignals,
+    /// The cascade's measurement estimator: its gains and state (estimator.rs).
+    pub estimator_gains: EstimatorGains,
+    pub estimate: Estimate,
     /// Depth-law gains; gamma_w, sigma and delta_max are shared.
     pub gains: Gains,
     pub hidden: i32,
@@ -138,6 +143,8 @@ impl Default for NnDepthController {
             z: 0.0,
             filter: Reference { y: 0.0, dy: 0.0 },
             signals: CascadeSignals::ZERO,
+            estimator_gains: EstimatorGains::default(),
+            estimate: Estimate::at(&sensors),
             eval: law::evaluate(&gains, &scales, &sensors, &ReferenceSignal { y: 0.0, dy: 0.0, ddy: 0.0 }, &adaptive),
             gains,
             hidden: 10,
@@ -505,6 +512,122 @@ impl NnDepthController {
             |m| m.k_hat_t(),
         )
         .initially(&["k39_prior"]);
+        Self::estimator_table(t);
+    }
+
+    /// The cascade's measurement estimator (estimator.rs): its switch and
+    /// gains (value references 80-85) and its estimates (90-94).
+    fn estimator_table(t: &mut Table<Self>) {
+        t.boolean_parameter(
+            "estimator",
+            80,
+            "Cascade: read the model-based estimates of y_e, theta, omega_z1 and v instead of the raw sensors \
+             (false: the raw sensors, bit for bit the controller without an estimator)",
+            |m| m.estimator_gains.on,
+            |m, v| m.estimator_gains.on = v,
+        );
+        t.parameter(
+            "l_y_e",
+            81,
+            "1/s",
+            "Estimator: depth innovation gain, y_hat' = dy_e + l_y_e (y_e - y_hat)",
+            |m| m.estimator_gains.l_y_e,
+            |m, v| m.estimator_gains.l_y_e = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "l_theta",
+            82,
+            "1/s",
+            "Estimator: pitch innovation gain, theta_hat' = omega_hat + l_theta (theta - theta_hat)",
+            |m| m.estimator_gains.l_theta,
+            |m, v| m.estimator_gains.l_theta = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "l_omega_z1",
+            83,
+            "1/s",
+            "Estimator: pitch-rate innovation gain, omega_hat' = k_hat_t v_hat^2 delta_e + d_hat + l_omega_z1 (omega_z1 - omega_hat)",
+            |m| m.estimator_gains.l_omega_z1,
+            |m, v| m.estimator_gains.l_omega_z1 = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "l_d",
+            84,
+            "1/s2",
+            "Estimator: gain of the pitch equation's unmodelled rest, d_hat' = l_d (omega_z1 - omega_hat)",
+            |m| m.estimator_gains.l_d,
+            |m, v| m.estimator_gains.l_d = v,
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "l_v",
+            85,
+            "1/s",
+            "Estimator: speed low-pass bandwidth, v_hat' = l_v (v - v_hat)",
+            |m| m.estimator_gains.l_v,
+            |m, v| m.estimator_gains.l_v = v,
+        )
+        .range(Some(0.0), None);
+        // What the cascade reads: the estimate, or (estimator = false) the
+        // measurement itself, hence the dependency on that input.
+        t.output(
+            "y_e_hat",
+            90,
+            "m",
+            "Cascade: the depth the cascade reads, the estimate y_hat (the measured y_e with estimator = false; 0 in the depth law)",
+            &["y_e"],
+            |m| m.cascade_only(m.read_sensors().y_e),
+        )
+        .initially(&["structure", "y_e"]);
+        t.output(
+            "theta_hat",
+            91,
+            "rad",
+            "Cascade: the pitch the cascade reads, the estimate theta_hat (the measured theta with estimator = false; 0 in the depth law)",
+            &["theta"],
+            |m| m.cascade_only(m.read_sensors().theta),
+        )
+        .initially(&["structure", "theta"]);
+        t.output(
+            "omega_z1_hat",
+            92,
+            "rad/s",
+            "Cascade: the pitch rate the cascade reads, the estimate omega_hat (the measured omega_z1 with estimator = false; 0 in the depth law)",
+            &["omega_z1"],
+            |m| m.cascade_only(m.read_sensors().omega_z1),
+        )
+        .initially(&["omega_z1", "structure"]);
+        t.output(
+            "d_hat",
+            93,
+            "rad/s2",
+            "Cascade: the estimator's estimate of the pitch equation's rest f_t (0 with estimator = false or in the depth law)",
+            &[],
+            |m| m.cascade_only(if m.estimator_gains.on { m.estimate.d } else { 0.0 }),
+        )
+        .initially(&[]);
+        t.output(
+            "v_hat",
+            94,
+            "m/s",
+            "Cascade: the speed the cascade reads, the estimate v_hat (the measured v with estimator = false; 0 in the depth law)",
+            &["v"],
+            |m| m.cascade_only(m.read_sensors().v),
+        )
+        .initially(&["structure", "v"]);
+    }
+
+    /// The sensors the cascade reads: the estimates, or the raw sensors with
+    /// the estimator off.
+    pub fn read_sensors(&self) -> law::Sensors {
+        if self.estimator_gains.on {
+            self.estimate.sensors(&self.sensors)
+        } else {
+            self.sensors
+        }
     }
 }
 
@@ -514,11 +637,14 @@ impl NnDepthController {
     fn evaluate(&mut self, norms: (f64, f64)) {
         let reference = self.reference_signal();
         if self.cascade_active() {
+            // The estimator off: the raw sensors, the same bits as without it.
+            let estimated = self.estimate.sensors(&self.sensors);
+            let sensors = if self.estimator_gains.on { &estimated } else { &self.sensors };
             cascade::evaluate_with_norms_into(
                 &self.cascade,
                 &self.gains,
                 &self.scales,
-                &self.sensors,
+                sensors,
                 &reference,
                 self.z,
                 &self.filter,
@@ -862,6 +988,7 @@ impl FmuModel for NnDepthController {
         self.adaptive.k_hat = self.k_hat_initial();
         self.z = 0.0;
         self.filter = Reference { y: self.sensors.theta, dy: 0.0 };
+        self.estimate = Estimate::at(&self.sensors);
     }
 
     fn update_outputs(&mut self) {
@@ -888,6 +1015,8 @@ impl FmuModel for NnDepthController {
         self.reference = Reference { y: self.sensors.y_e, dy: 0.0 };
         self.z = 0.0;
         self.filter = Reference { y: self.sensors.theta, dy: 0.0 };
+        // The estimator at rest at the measurements.
+        self.estimate = Estimate::at(&self.sensors);
         Ok(())
     }
 
@@ -927,6 +1056,7 @@ impl FmuModel for NnDepthController {
         out.f64(self.adaptive.k_hat);
         out.f64s(&self.adaptive.b_hat);
         out.f64s(&[self.z, self.filter.y, self.filter.dy]);
+        out.f64s(&self.estimate.to_array());
     }
 
     fn load_state(&mut self, input: &mut StateReader) -> Result<(), DecodeError> {
@@ -945,12 +1075,16 @@ impl FmuModel for NnDepthController {
         self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
         let c = input.f64s_exact(3)?;
         (self.z, self.filter) = (c[0], Reference { y: c[1], dy: c[2] });
+        self.estimate = Estimate::from_array(&input.f64s_exact(5)?);
         // do_step never leaves non-finite estimates, reference or cascade states behind.
         if !(self.adaptive.is_finite() && self.reference.y.is_finite() && self.reference.dy.is_finite()) {
             return Err(DecodeError("non-finite adaptive state or reference".into()));
         }
         if !(self.z.is_finite() && self.filter.y.is_finite() && self.filter.dy.is_finite()) {
             return Err(DecodeError("non-finite outer integral or command filter".into()));
+        }
+        if !self.estimate.is_finite() {
+            return Err(DecodeError("non-finite measurement estimate".into()));
         }
         // (structure, restored by the export layer before this, is one of
         // its items, as update_outputs below requires.)
@@ -1013,7 +1147,14 @@ impl NnDepthController {
             self.scratch.backup.copy_from(&self.adaptive);
         }
         let (reference_at_start, z_at_start, filter_at_start) = (self.reference, self.z, self.filter);
+        let estimate_at_start = self.estimate;
         let cascade = self.cascade_active();
+        let estimating = cascade && self.estimator_gains.on;
+        // The command the master applies over the whole step (held): the
+        // output at its start, which the estimator's model of the plane's
+        // moment takes (not the substeps' evaluations, which only feed the
+        // adaptation).
+        let delta_applied = self.eval.delta_e;
         let (adaptation, (k_lo, k_hi)) = if cascade {
             (self.cascade.adaptation(&self.gains), self.cascade.k_bounds())
         } else {
@@ -1025,6 +1166,8 @@ impl NnDepthController {
                 // current for these inputs and states.
                 self.update_outputs();
             }
+            // k_hat_t at the substep's start, for the estimator (all its rates are of the start).
+            let k_hat_t = self.adaptive.k_hat;
             if adapt {
                 law::adaptation_rates_into(&adaptation, &self.eval, &self.adaptive, &mut self.scratch.rates);
                 let rates = &self.scratch.rates;
@@ -1038,6 +1181,10 @@ impl NnDepthController {
                     self.z += sub * self.signals.outer.z_rate;
                 }
             }
+            if estimating {
+                self.estimate =
+                    self.estimate.euler_step(&self.estimator_gains, &self.sensors, delta_applied, k_hat_t, sub);
+            }
             // (Reference::advance, the decays e^(-sub/tau) kept between steps.)
             if cascade {
                 let tau_f = self.cascade.tau_f;
@@ -1049,11 +1196,17 @@ impl NnDepthController {
             self.reference = self.reference.advance_with_decay(self.y_cmd, tau, sub, decay);
         }
         let finite = |r: &Reference| r.y.is_finite() && r.dy.is_finite();
-        if !(self.adaptive.is_finite() && self.z.is_finite() && finite(&self.filter) && finite(&self.reference)) {
+        if !(self.adaptive.is_finite()
+            && self.z.is_finite()
+            && finite(&self.filter)
+            && finite(&self.reference)
+            && self.estimate.is_finite())
+        {
             // (A huge but finite y_cmd can overflow the prefilter; load_state
             // relies on never seeing a non-finite state.)
             self.adaptive.copy_from(&self.scratch.backup);
             (self.reference, self.z, self.filter) = (reference_at_start, z_at_start, filter_at_start);
+            self.estimate = estimate_at_start;
             self.update_outputs();
             return Err(ModelError("the adaptation diverged (non-finite weights, reference or cascade states)".into()));
         }
