@@ -346,8 +346,10 @@ class CascadeLaw(_Law):
         if not self.p["estimator"]:
             return dict(self.u)
         x = self.est
+        # v_hat only while the measured v > 0 (no forward speed measured: no authority at once)
+        v = x["v"] if self.u["v"] > 0.0 else self.u["v"]
         return {"y_e": x["y_e"], "dy_e": self.u["dy_e"], "theta": x["theta"], "omega_z1": x["omega_z1"],
-                "v": x["v"], "y_cmd": self.u["y_cmd"]}
+                "v": v, "y_cmd": self.u["y_cmd"]}
 
     def evaluate(self):
         p, u = self.p, self.read()

@@ -108,7 +108,8 @@ class Comparison:
         self.names = names
         self.worst = {n: 0.0 for n in names}
         self.count = 0
-        self.saw = {"saturated": 0, "v_nonpositive": 0, "substeps": set(), "windup_high": 0, "windup_low": 0}
+        self.saw = {"saturated": 0, "v_nonpositive": 0, "substeps": set(), "windup_high": 0, "windup_low": 0,
+                    "estimated": 0}
 
     def check(self, where, fmu_out, oracle_out):
         self.count += 1
@@ -155,6 +156,9 @@ def run_against_oracle(make_controller, controller_md, structure, overrides, lab
         cmp.saw["substeps"].add(law_oracle.substeps(h))
         cmp.saw["saturated"] += abs(out["delta_e"]) == pytest.approx(delta_max, abs=1e-12)
         cmp.saw["v_nonpositive"] += u["v"] <= 0.0
+        if structure == PITCH_CASCADE:
+            # the estimator (default on) does read something else than the raw sensors
+            cmp.saw["estimated"] += abs(out["theta_hat"] - u["theta"]) > 1e-3 and abs(out["y_e_hat"] - u["y_e"]) > 1e-2
         if structure == PITCH_CASCADE and u["v"] > 0.0:
             ev = law.evaluate()
             cmp.saw["windup_high"] += ev["windup"] and ev["u_o"] > 0.0
@@ -166,6 +170,10 @@ def run_against_oracle(make_controller, controller_md, structure, overrides, lab
     assert cmp.saw["v_nonpositive"] > 10, "no v <= 0 stretch"
     if structure == PITCH_CASCADE:
         assert cmp.saw["windup_high"] > 10 and cmp.saw["windup_low"] > 10, f"anti-windup not exercised: {cmp.saw}"
+        if params["estimator"]:
+            assert cmp.saw["estimated"] > 100, f"the estimates never left the raw sensors: {cmp.saw}"
+        else:
+            assert cmp.saw["estimated"] == 0, f"estimator = false must read the raw sensors: {cmp.saw}"
     return c, law, cmp
 
 
@@ -182,12 +190,19 @@ DEPTH_SETS = [
                "scale_dy_ref": 4.0, "scale_ddy_ref": 2.0}),
 ]
 
+# The law's own sets run on the raw sensors (estimator = false); the estimator's sets need a depth
+# gain that lets the input sequence's 40 m jump through to the outer loop (both anti-windup sides).
 CASCADE_SETS = [
-    ("defaults", {}),
-    ("sigma, hidden 4, tau_f 0", {"sigma": 0.05, "hidden": 4, "tau_f": 0.0}),
+    ("defaults, estimator off", {"estimator": False}),
+    ("sigma, hidden 4, tau_f 0", {"estimator": False, "sigma": 0.05, "hidden": 4, "tau_f": 0.0}),
     ("tau_ref 0, fast outer loop, negative k39_prior",
-     {"tau_ref": 0.0, "k_p": 0.8, "k_i": 0.16, "theta_max": 0.2, "k39_prior": -0.011, "epsilon_t": 0.02}),
-    ("mixed", {"hidden": 13, "Gamma_ho_t": 50.0, "Gamma_ih_t": 0.7, "Gamma_k_t": 2.0, "Gamma_w": 0.03,
+     {"estimator": False, "tau_ref": 0.0, "k_p": 0.8, "k_i": 0.16, "theta_max": 0.2, "k39_prior": -0.011,
+      "epsilon_t": 0.02}),
+    ("estimator, fast depth gain", {"l_y_e": 8.0}),
+    ("estimator, mixed gains, negative k39_prior, tau_f 0",
+     {"l_y_e": 6.0, "l_theta": 3.0, "l_omega_z1": 12.0, "l_d": 20.0, "l_v": 2.0, "k39_prior": -0.011,
+      "tau_f": 0.0, "hidden": 5, "sigma": 0.02}),
+    ("mixed", {"estimator": False, "hidden": 13, "Gamma_ho_t": 50.0, "Gamma_ih_t": 0.7, "Gamma_k_t": 2.0, "Gamma_w": 0.03,
                "tau_f": 0.5, "lambda_t": 2.0, "Lambda_t": 4.0, "delta_max": 25 * DEG, "scale_e_t": 0.2,
                "scale_de_t": 0.3, "scale_Theta": 0.3, "scale_ddtheta_d": 2.0, "scale_theta": 0.7,
                "scale_omega_z1": 0.25, "scale_v": 20.0, "tau_ref": 2.0}),
@@ -345,7 +360,7 @@ def _cascade_first_step_facts(get, hidden=10):
 
 def test_oracle_first_cascade_step_by_hand():
     def get():
-        law = law_oracle.CascadeLaw({"k39_prior": K39}, CASCADE_INIT)
+        law = law_oracle.CascadeLaw({"k39_prior": K39, "estimator": False}, CASCADE_INIT)
         law.set_inputs(**CASCADE_MOVED)
         o0 = law.outputs()
         law.step(0.01)
@@ -360,6 +375,7 @@ def test_fmu_first_cascade_step_by_hand(make_controller, controller_md):
     def get():
         params = start_values(controller_md)
         params["structure"] = PITCH_CASCADE
+        params["estimator"] = False
         c = make_controller()
         c.init(params, CASCADE_INIT)
         c.set_inputs(CASCADE_MOVED)
@@ -368,6 +384,65 @@ def test_fmu_first_cascade_step_by_hand(make_controller, controller_md):
         return o0, c.outputs()
 
     _cascade_first_step_facts(get)
+
+
+# The estimator's first steps (defaults l_y_e = l_theta = l_v = 0.5, l_omega_z1 = 5, l_d = 36).
+ESTIMATOR_INIT = {"y_e": 0.0, "dy_e": 0.0, "theta": 0.05, "omega_z1": 0.1, "v": 30.0, "y_cmd": 50.0}
+
+
+def _estimator_first_step_facts(get):
+    """Hand-computed from the contract. (a) Initialization at rest at CASCADE_INIT, then the inputs
+    of CASCADE_MOVED: the estimates have not moved (no direct feedthrough), so the law sees the
+    sensors of initialization: e = 0, e_t = 0, de_t = 0, delta_e = 0. One step of 10 ms (Euler, the
+    moment k39 v^2 * 0 = 0):
+      y_hat = 0 + 0.01 (0.5 + 0.5 (1 - 0)) = 0.01, theta_hat = 0.01 (0.1 + 0.5 * 0.05) = 0.00125,
+      omega_hat = 0.01 (5 * 0.1) = 0.005, d_hat = 0.01 * 36 * 0.1 = 0.036, v_hat = 30.
+    (b) Initialization at ESTIMATOR_INIT (theta 0.05, omega_z1 0.1): theta_d = 0.05, theta_c = 0, so
+      theta_d'' = -0.05/0.09, S_t = 0.1, Y_hat_t = 6 * 0.1 + 3 * 0.1 + 0.05/0.09, delta_e = -Y_hat_t/(k39 900);
+      one step of 10 ms with the inputs unchanged: no innovation, omega_hat = 0.1 + 0.01 k39 900 delta_e
+      = 0.1 - 0.01 Y_hat_t (the plane's moment of the applied command), theta_hat = 0.05 + 0.01 * 0.1."""
+    (a0, a1), (b0, b1) = get()
+    for name in ("delta_e", "e_t", "S_t", "theta_c"):
+        assert a0[name] == 0.0, name
+    assert (a0["y_e_hat"], a0["theta_hat"], a0["omega_z1_hat"], a0["d_hat"], a0["v_hat"]) == (0.0, 0.0, 0.0, 0.0, 30.0)
+    assert a1["y_e_hat"] == pytest.approx(0.01, rel=1e-12)
+    assert a1["theta_hat"] == pytest.approx(0.00125, rel=1e-12)
+    assert a1["omega_z1_hat"] == pytest.approx(0.005, rel=1e-12)
+    assert a1["d_hat"] == pytest.approx(0.036, rel=1e-12)
+    assert a1["v_hat"] == 30.0
+    y_hat = 0.9 + 0.05 / 0.09
+    assert b0["Y_hat_t"] == pytest.approx(y_hat, rel=1e-12)
+    assert b0["delta_e"] == pytest.approx(-y_hat / (K39 * 900.0), rel=1e-12)
+    assert b1["omega_z1_hat"] == pytest.approx(0.1 - 0.01 * y_hat, rel=1e-12)
+    assert b1["theta_hat"] == pytest.approx(0.051, rel=1e-12)
+    assert b1["d_hat"] == 0.0
+
+
+def test_oracle_first_estimator_step_by_hand():
+    def run(init, moved):
+        law = law_oracle.CascadeLaw({"k39_prior": K39}, init)
+        law.set_inputs(**moved)
+        o0 = law.outputs()
+        law.step(0.01)
+        return o0, law.outputs()
+
+    _estimator_first_step_facts(lambda: (run(CASCADE_INIT, CASCADE_MOVED), run(ESTIMATOR_INIT, ESTIMATOR_INIT)))
+
+
+def test_fmu_first_estimator_step_by_hand(make_controller, controller_md):
+    _require_structure(controller_md)
+
+    def run(init, moved):
+        params = start_values(controller_md)
+        params["structure"] = PITCH_CASCADE
+        c = make_controller()
+        c.init(params, init)
+        c.set_inputs(moved)
+        o0 = c.outputs()
+        c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+        return o0, c.outputs()
+
+    _estimator_first_step_facts(lambda: (run(CASCADE_INIT, CASCADE_MOVED), run(ESTIMATOR_INIT, ESTIMATOR_INIT)))
 
 
 def test_substep_count_rounds_exact_multiples_down():

@@ -62,8 +62,12 @@ impl Estimate {
 
     /// The sensors the cascade reads: the estimates, and the measured depth
     /// rate (its noise hardly matters, spec section 6; it drives y_hat).
+    /// v_hat only while the measured speed is positive: without forward speed
+    /// measured the plane has no authority at once (delta_e = 0, as without
+    /// the estimator), not after v_hat has decayed.
     pub fn sensors(&self, measured: &Sensors) -> Sensors {
-        Sensors { y_e: self.y_e, dy_e: measured.dy_e, theta: self.theta, omega_z1: self.omega_z1, v: self.v }
+        let v = if measured.v > 0.0 { self.v } else { measured.v };
+        Sensors { y_e: self.y_e, dy_e: measured.dy_e, theta: self.theta, omega_z1: self.omega_z1, v }
     }
 
     pub fn is_finite(&self) -> bool {

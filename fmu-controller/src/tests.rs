@@ -155,6 +155,9 @@ fn load_rejects_a_truncated_or_inconsistent_state() {
 fn one_long_step_stays_finite_and_close_to_many_short_ones() {
     let run = |h: f64, n: usize| {
         let mut c = initialized();
+        // (The estimator's model holds the command over the master's step, so
+        // one long step and many short ones differ by design.)
+        c.estimator_gains.on = false;
         c.sensors.dy_e = 0.5;
         c.update_outputs();
         for i in 0..n {
@@ -300,20 +303,26 @@ fn one_step_is_the_contracts_substeps_in_order() {
     c.do_step(0.3, 0.02).unwrap();
     let (lo, hi) = manual.cascade.k_bounds();
     let adaptation = manual.cascade.adaptation(&manual.gains);
+    // The estimator's model takes the command of the step's start over both substeps.
+    let delta_applied = manual.eval.delta_e;
     for _ in 0..2 {
         manual.update_outputs();
+        let k_hat_t = manual.adaptive.k_hat;
         let r = law::rates(&manual.gains, &manual.eval, &manual.adaptive);
         let mut r2 = r.clone();
         law::adaptation_rates_into(&adaptation, &manual.eval, &manual.adaptive, &mut r2);
         assert_ne!(r, r2, "the cascade adapts with its own gains");
         law::euler_step_projected(&mut manual.adaptive, &r2, 0.01, lo, hi);
         manual.z += 0.01 * manual.signals.outer.z_rate;
+        manual.estimate =
+            manual.estimate.euler_step(&manual.estimator_gains, &manual.sensors, delta_applied, k_hat_t, 0.01);
         manual.filter = manual.filter.advance(manual.signals.outer.theta_c, manual.cascade.tau_f, 0.01);
         manual.reference = manual.reference.advance(manual.y_cmd, manual.tau_ref, 0.01);
     }
     manual.update_outputs();
     assert_eq!(c, manual);
     assert!(c.z != 0.0 && c.filter.dy != 0.0 && c.adaptive.network.norms().1 > 0.0, "the test must move the states");
+    assert!(c.estimate.d != 0.0 && c.estimate.theta != c.sensors.theta, "the test must move the estimator");
 }
 
 #[test]
@@ -408,6 +417,8 @@ fn adaptation_substeps_are_at_most_10_ms() {
     // for bit the same as two 10 ms steps, and not one of 20 ms.
     for structure in [1, DEPTH] {
         let mut start = NnDepthController { structure, ..cascade_flying() };
+        // (The estimator's model holds the command over the master's step: two steps differ from one by design.)
+        start.estimator_gains.on = false;
         start.update_outputs();
         let mut once = start.clone();
         once.do_step(0.0, 0.02).unwrap();
@@ -449,8 +460,13 @@ fn outputs_after_a_set_are_those_of_a_full_update() {
 /// and swapped) and with two (in place, from the copy).
 #[test]
 fn a_diverging_step_leaves_everything_as_it_was() {
-    for h in [0.01, 0.02] {
+    // With the estimator the law reads theta_hat, which the huge pitch moves
+    // only after the first substep: two substeps diverge, and the estimate is
+    // restored too.
+    for (h, estimator) in [(0.01, false), (0.02, false), (0.02, true)] {
         let mut c = cascade_flying();
+        c.estimator_gains.on = estimator;
+        c.update_outputs();
         for i in 0..20 {
             c.do_step(i as f64 * 0.01, 0.01).unwrap();
         }
