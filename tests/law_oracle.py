@@ -88,9 +88,9 @@ CASCADE_DEFAULTS = {
 ESTIMATOR_DEFAULTS = {
     "estimator": True,
     "l_y_e": 0.5,
-    "l_theta": 0.5,
-    "l_omega_z1": 5.0,
-    "l_d": 36.0,
+    "l_theta": 1.0,
+    "l_omega_z1": 3.0,
+    "l_d": 25.0,
     "l_v": 0.5,
 }
 

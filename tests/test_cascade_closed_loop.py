@@ -147,10 +147,20 @@ def test_cascade_signals_are_consistent_with_the_sensors(gs10, controller_md):
     lam_t = start_of(controller_md, "lambda_t")
     theta_max = start_of(controller_md, "theta_max")
     assert lam_t == 3.0 and theta_max == pytest.approx(math.radians(20.0), rel=1e-15)
-    assert np.max(np.abs(r["controller.e"] - (r["plant.y_e"] - r["controller.y_ref"]))) <= 1e-9
-    assert np.max(np.abs(r["controller.e_t"] - (r["plant.theta"] - r["controller.theta_d"]))) <= 1e-12
-    s_t = (r["plant.omega_z1"] - r["controller.dtheta_d"]) + lam_t * r["controller.e_t"]
+    # The cascade reads its measurement estimator's estimates (the default, estimator = true) ...
+    assert np.max(np.abs(r["controller.e"] - (r["controller.y_e_hat"] - r["controller.y_ref"]))) <= 1e-9
+    assert np.max(np.abs(r["controller.e_t"] - (r["controller.theta_hat"] - r["controller.theta_d"]))) <= 1e-12
+    s_t = (r["controller.omega_z1_hat"] - r["controller.dtheta_d"]) + lam_t * r["controller.e_t"]
     assert np.max(np.abs(r["controller.S_t"] - s_t)) <= 1e-12
+    # ... which, with perfect sensors, stay close to them: theta_hat integrates the gyro and y_hat the
+    # depth rate by Euler over the step with the rates of its start (measured: 0.011 deg, 0.012 m, in
+    # the dive); omega_hat lags in the dive where the unmodelled rest of the pitch equation changes
+    # fastest (measured 1.5 deg/s), and settles on the gyro.
+    assert np.max(np.abs(r["controller.theta_hat"] - r["plant.theta"])) <= math.radians(0.02)
+    assert np.max(np.abs(r["controller.y_e_hat"] - r["plant.y_e"])) <= 0.02
+    assert np.max(np.abs(r["controller.omega_z1_hat"] - r["plant.omega_z1"])) <= math.radians(2.0)
+    late = window(r, 50.0, 60.0)
+    assert np.max(np.abs(r["controller.omega_z1_hat"][late] - r["plant.omega_z1"][late])) <= math.radians(0.01)
     assert np.max(np.abs(r["controller.theta_c"])) <= theta_max
     # The filter starts at rest at the measured pitch; the outer integral at 0.
     assert (r["controller.theta_d"][0], r["controller.dtheta_d"][0], r["controller.z"][0]) == (0.0, 0.0, 0.0)

@@ -386,7 +386,7 @@ def test_fmu_first_cascade_step_by_hand(make_controller, controller_md):
     _cascade_first_step_facts(get)
 
 
-# The estimator's first steps (defaults l_y_e = l_theta = l_v = 0.5, l_omega_z1 = 5, l_d = 36).
+# The estimator's first steps (defaults l_y_e = l_v = 0.5, l_theta = 1, l_omega_z1 = 3, l_d = 25).
 ESTIMATOR_INIT = {"y_e": 0.0, "dy_e": 0.0, "theta": 0.05, "omega_z1": 0.1, "v": 30.0, "y_cmd": 50.0}
 
 
@@ -395,8 +395,8 @@ def _estimator_first_step_facts(get):
     of CASCADE_MOVED: the estimates have not moved (no direct feedthrough), so the law sees the
     sensors of initialization: e = 0, e_t = 0, de_t = 0, delta_e = 0. One step of 10 ms (Euler, the
     moment k39 v^2 * 0 = 0):
-      y_hat = 0 + 0.01 (0.5 + 0.5 (1 - 0)) = 0.01, theta_hat = 0.01 (0.1 + 0.5 * 0.05) = 0.00125,
-      omega_hat = 0.01 (5 * 0.1) = 0.005, d_hat = 0.01 * 36 * 0.1 = 0.036, v_hat = 30.
+      y_hat = 0 + 0.01 (0.5 + 0.5 (1 - 0)) = 0.01, theta_hat = 0.01 (0.1 + 1 * 0.05) = 0.0015,
+      omega_hat = 0.01 (3 * 0.1) = 0.003, d_hat = 0.01 * 25 * 0.1 = 0.025, v_hat = 30.
     (b) Initialization at ESTIMATOR_INIT (theta 0.05, omega_z1 0.1): theta_d = 0.05, theta_c = 0, so
       theta_d'' = -0.05/0.09, S_t = 0.1, Y_hat_t = 6 * 0.1 + 3 * 0.1 + 0.05/0.09, delta_e = -Y_hat_t/(k39 900);
       one step of 10 ms with the inputs unchanged: no innovation, omega_hat = 0.1 + 0.01 k39 900 delta_e
@@ -406,9 +406,9 @@ def _estimator_first_step_facts(get):
         assert a0[name] == 0.0, name
     assert (a0["y_e_hat"], a0["theta_hat"], a0["omega_z1_hat"], a0["d_hat"], a0["v_hat"]) == (0.0, 0.0, 0.0, 0.0, 30.0)
     assert a1["y_e_hat"] == pytest.approx(0.01, rel=1e-12)
-    assert a1["theta_hat"] == pytest.approx(0.00125, rel=1e-12)
-    assert a1["omega_z1_hat"] == pytest.approx(0.005, rel=1e-12)
-    assert a1["d_hat"] == pytest.approx(0.036, rel=1e-12)
+    assert a1["theta_hat"] == pytest.approx(0.0015, rel=1e-12)
+    assert a1["omega_z1_hat"] == pytest.approx(0.003, rel=1e-12)
+    assert a1["d_hat"] == pytest.approx(0.025, rel=1e-12)
     assert a1["v_hat"] == 30.0
     y_hat = 0.9 + 0.05 / 0.09
     assert b0["Y_hat_t"] == pytest.approx(y_hat, rel=1e-12)
