@@ -119,10 +119,14 @@ def test_the_estimates_follow_the_truth_closer_than_the_sensors(plant_fmu, contr
 
 @pytest.mark.parametrize("master,h", [("gauss-seidel", 0.01), ("gauss-seidel", 0.05), ("jacobi", 0.01)])
 def test_without_noise_the_estimates_are_the_truth(plant_fmu, controller_fmu, master, h):
-    """Perfect sensors: the estimator adds no error of its own beyond the sensors' sample of delay
-    (theta_hat integrates the measured rate; y_hat the measured depth rate)."""
+    """Perfect sensors: settled (50-60 s) the estimates are the true depth and pitch; in the dive they
+    lag the truth by at most twice what the sensors' own sample of delay does (theta_hat integrates the
+    measured rate, y_hat the measured depth rate, by Euler over the step with the rates of its start)."""
     r = loop(plant_fmu, controller_fmu, None, "forward", master, h, record=("theta_hat", "y_e_hat"))
-    w = r["time"] >= 1.0
-    lag_theta = np.max(np.abs(r["sensors.theta_measured"][w] - r["plant.theta"][w]))
-    assert np.max(np.abs(r["controller.theta_hat"][w] - r["sensors.theta_measured"][w])) <= max(lag_theta, 1e-4)
-    assert np.max(np.abs(r["controller.y_e_hat"][w] - r["sensors.y_e_measured"][w])) <= 0.05
+    late = r["time"] >= 50.0
+    assert np.max(np.abs(r["controller.theta_hat"][late] - r["plant.theta"][late])) <= math.radians(0.005)
+    assert np.max(np.abs(r["controller.y_e_hat"][late] - r["plant.y_e"][late])) <= 0.005
+    for est, meas, truth in [("theta_hat", "theta_measured", "theta"), ("y_e_hat", "y_e_measured", "y_e")]:
+        lag_estimate = np.max(np.abs(r[f"controller.{est}"] - r[f"plant.{truth}"]))
+        lag_sensor = np.max(np.abs(r[f"sensors.{meas}"] - r[f"plant.{truth}"]))
+        assert 0 < lag_estimate <= 2 * lag_sensor, (est, lag_estimate, lag_sensor)
