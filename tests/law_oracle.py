@@ -90,7 +90,7 @@ ESTIMATOR_DEFAULTS = {
     "l_y_e": 0.5,
     "l_theta": 1.0,
     "l_omega_z1": 3.0,
-    "l_d": 25.0,
+    "l_d": 49.0,
     "l_v": 0.5,
 }
 
@@ -401,7 +401,7 @@ class CascadeLaw(_Law):
     def _advance_estimator(self, dt, k_hat_t):
         """One explicit Euler step, every rate from the substep's start, the inputs held."""
         p, m, x = self.p, self.u, self.est
-        moment = k_hat_t * x["v"] ** 2 * self.delta_applied if x["v"] > 0.0 else 0.0
+        moment = k_hat_t * x["v"] * x["v"] * self.delta_applied if x["v"] > 0.0 else 0.0
         innovation = m["omega_z1"] - x["omega_z1"]
         self.est = {
             "y_e": x["y_e"] + dt * (m["dy_e"] + p["l_y_e"] * (m["y_e"] - x["y_e"])),

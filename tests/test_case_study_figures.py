@@ -25,10 +25,10 @@ def load(path):
 # figures: y_e(10 s), y_e(30 s) [m], max |y_e - 50| over 50-60 s [m], max |theta| [deg], max |delta_e| [deg],
 #          sign reversals of delta_e per second over 50-60 s, share at +-delta_max over 50-60 s
 CASES = {
-    "cascade, forward": ([], None, (30.267, 49.049, 0.0488, 8.70, 3.56, 0.0, 0.0)),
-    "cascade, stern": (["stern-plane"], None, (30.322, 49.029, 0.0607, 10.35, 4.65, 0.0, 0.0)),
-    "cascade, forward, fin servo": (["fin-servo"], None, (30.346, 49.047, 0.0491, 8.66, 3.83, 0.0, 0.0)),
-    "cascade, stern, fin servo": (["stern-plane", "fin-servo"], None, (30.374, 49.030, 0.0615, 10.37, 4.94, 0.0, 0.0)),
+    "cascade, forward": ([], None, (30.341, 49.031, 0.0515, 8.30, 3.44, 0.0, 0.0)),
+    "cascade, stern": (["stern-plane"], None, (30.394, 49.020, 0.0576, 9.80, 4.47, 0.0, 0.0)),
+    "cascade, forward, fin servo": (["fin-servo"], None, (30.339, 49.031, 0.0514, 8.17, 3.70, 0.0, 0.0)),
+    "cascade, stern, fin servo": (["stern-plane", "fin-servo"], None, (30.402, 49.022, 0.0574, 9.73, 4.71, 0.0, 0.0)),
     "paper law": ([], "paper-law", (29.696, 49.124, 0.0240, 20.70, 30.0, 64.8, 0.999)),
     "depth law, known terms": ([], "depth-known-terms", (29.625, 49.101, 0.0505, 7.07, 8.66, 0.0, 0.0)),
 }

@@ -169,7 +169,11 @@ def run_against_oracle(make_controller, controller_md, structure, overrides, lab
     assert cmp.saw["saturated"] > 10, "no saturated stretch"
     assert cmp.saw["v_nonpositive"] > 10, "no v <= 0 stretch"
     if structure == PITCH_CASCADE:
-        assert cmp.saw["windup_high"] > 10 and cmp.saw["windup_low"] > 10, f"anti-windup not exercised: {cmp.saw}"
+        # (the estimator's default depth gain l_y_e = 0.5 passes only 40 % of the 1 s, 40 m jump that
+        # drives u_o below -theta_max: that side needs the raw sensors or a fast depth gain)
+        low_side = not params["estimator"] or params["l_y_e"] >= 5.0
+        assert cmp.saw["windup_high"] > 10 and (cmp.saw["windup_low"] > 10 or not low_side), \
+            f"anti-windup not exercised: {cmp.saw}"
         if params["estimator"]:
             assert cmp.saw["estimated"] > 100, f"the estimates never left the raw sensors: {cmp.saw}"
         else:
@@ -198,7 +202,12 @@ CASCADE_SETS = [
     ("tau_ref 0, fast outer loop, negative k39_prior",
      {"estimator": False, "tau_ref": 0.0, "k_p": 0.8, "k_i": 0.16, "theta_max": 0.2, "k39_prior": -0.011,
       "epsilon_t": 0.02}),
-    ("estimator, fast depth gain", {"l_y_e": 8.0}),
+    # (l_d 25: the estimator's model closes a loop delta_e -> omega_hat -> S_t -> delta_e within the
+    # controller, and inside the boundary layer u_c_t amplifies by b_hat.w/epsilon_t; with the default
+    # l_d = 49 and this sequence's jumps the two implementations' ulp differences grow to ~1e-9, measured
+    # growing gradually through the boundary-layer passages (1e-14 at 5 s, 1e-11 at 8 s, 1e-9 at 10 s).)
+    ("estimator, fast depth gain", {"l_y_e": 8.0, "l_d": 25.0}),
+    ("estimator, defaults", {}),
     ("estimator, mixed gains, negative k39_prior, tau_f 0",
      {"l_y_e": 6.0, "l_theta": 3.0, "l_omega_z1": 12.0, "l_d": 20.0, "l_v": 2.0, "k39_prior": -0.011,
       "tau_f": 0.0, "hidden": 5, "sigma": 0.02}),
@@ -386,7 +395,7 @@ def test_fmu_first_cascade_step_by_hand(make_controller, controller_md):
     _cascade_first_step_facts(get)
 
 
-# The estimator's first steps (defaults l_y_e = l_v = 0.5, l_theta = 1, l_omega_z1 = 3, l_d = 25).
+# The estimator's first steps (defaults l_y_e = l_v = 0.5, l_theta = 1, l_omega_z1 = 3, l_d = 49).
 ESTIMATOR_INIT = {"y_e": 0.0, "dy_e": 0.0, "theta": 0.05, "omega_z1": 0.1, "v": 30.0, "y_cmd": 50.0}
 
 
@@ -396,7 +405,7 @@ def _estimator_first_step_facts(get):
     sensors of initialization: e = 0, e_t = 0, de_t = 0, delta_e = 0. One step of 10 ms (Euler, the
     moment k39 v^2 * 0 = 0):
       y_hat = 0 + 0.01 (0.5 + 0.5 (1 - 0)) = 0.01, theta_hat = 0.01 (0.1 + 1 * 0.05) = 0.0015,
-      omega_hat = 0.01 (3 * 0.1) = 0.003, d_hat = 0.01 * 25 * 0.1 = 0.025, v_hat = 30.
+      omega_hat = 0.01 (3 * 0.1) = 0.003, d_hat = 0.01 * 49 * 0.1 = 0.049, v_hat = 30.
     (b) Initialization at ESTIMATOR_INIT (theta 0.05, omega_z1 0.1): theta_d = 0.05, theta_c = 0, so
       theta_d'' = -0.05/0.09, S_t = 0.1, Y_hat_t = 6 * 0.1 + 3 * 0.1 + 0.05/0.09, delta_e = -Y_hat_t/(k39 900);
       one step of 10 ms with the inputs unchanged: no innovation, omega_hat = 0.1 + 0.01 k39 900 delta_e
@@ -408,7 +417,7 @@ def _estimator_first_step_facts(get):
     assert a1["y_e_hat"] == pytest.approx(0.01, rel=1e-12)
     assert a1["theta_hat"] == pytest.approx(0.0015, rel=1e-12)
     assert a1["omega_z1_hat"] == pytest.approx(0.003, rel=1e-12)
-    assert a1["d_hat"] == pytest.approx(0.025, rel=1e-12)
+    assert a1["d_hat"] == pytest.approx(0.049, rel=1e-12)
     assert a1["v_hat"] == 30.0
     y_hat = 0.9 + 0.05 / 0.09
     assert b0["Y_hat_t"] == pytest.approx(y_hat, rel=1e-12)

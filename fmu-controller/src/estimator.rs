@@ -36,11 +36,11 @@ pub struct EstimatorGains {
 
 impl Default for EstimatorGains {
     /// Bandwidths from docs/controller-design.md: the pitch-rate observer's
-    /// poles s^2 + 3 s + 25 (5 rad/s, damping 0.3), the pitch complementary
+    /// poles s^2 + 3 s + 49 (7 rad/s, damping 0.21), the pitch complementary
     /// filter's crossover at 1 rad/s (l_theta = sigma_omega / sigma_theta
     /// for equal per-sample noise), depth and speed at 0.5 rad/s.
     fn default() -> Self {
-        EstimatorGains { on: true, l_y_e: 0.5, l_theta: 1.0, l_omega_z1: 3.0, l_d: 25.0, l_v: 0.5 }
+        EstimatorGains { on: true, l_y_e: 0.5, l_theta: 1.0, l_omega_z1: 3.0, l_d: 49.0, l_v: 0.5 }
     }
 }
 
