@@ -391,10 +391,7 @@ def test_criteria_limits_are_options(plant_fmu, controller_fmu):
     assert proc.returncode == 1, proc.stdout + proc.stderr
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
     assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 8.")
-<<<<<<< HEAD
     assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 8.3, abs_tol=0.1)
-=======
-    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 8.2, abs_tol=0.1)
 
 
 # ---------------------------------------------------------------------------
@@ -442,4 +439,3 @@ def test_check_with_sensors_judges_the_true_depth(plant_fmu, controller_fmu):
 def test_bad_sensors_options_exit_2(plant_fmu, controller_fmu, args, text):
     proc = run_check(plant_fmu, controller_fmu, *args, "--scenario", "gs-10ms")
     assert proc.returncode == 2 and text in proc.stderr, proc.stdout + proc.stderr
->>>>>>> main
