@@ -2,8 +2,9 @@
 (issue 16, item 3): with the noise of ordinary AUV sensors the fin command stays smooth enough for the
 30 deg/s fin servo, and the vehicle still holds depth.
 
-Loop: tests/sensors_loop.py (Gauss-Seidel or Jacobi, fixed step, the sensors' parameter sets as
-shipped: 10 ms sample period, seed 80), 60 s, command 50 m, the plant's fin servo on, both planes.
+Loop: auv_fmu.master.closed_loop(..., sensors=AuvSensors.fmu) (Gauss-Seidel or Jacobi, fixed step; the
+sensors' parameter sets as shipped: 10 ms sample period, seed 80), 60 s, command 50 m, the plant's fin
+servo on, both planes.
 
 Targets (issue 16, "Done when"), on the TRUE depth and the controller's command delta_e:
 - sensors-typical.json: max |y_e - 50| over 50-60 s <= 0.1 m, p99 of |d delta_e/dt| after 10 s
@@ -26,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import sensors_loop
+from auv_fmu import master as cosim
 
 REPO = Path(__file__).resolve().parents[1]
 SETS = REPO / "target" / "fmu" / "parameter-sets"
@@ -62,15 +63,16 @@ def figures(r):
 _runs = {}
 
 
-def loop(plant_fmu, controller_fmu, noise, plane, master, h, controller_start=None, record=()):
-    key = (noise, plane, master, h, tuple(sorted((controller_start or {}).items())), tuple(record))
+def loop(plant_fmu, controller_fmu, noise, plane, how, h, controller_start=None, record=()):
+    key = (noise, plane, how, h, tuple(sorted((controller_start or {}).items())))
     if key not in _runs:
         if not SENSORS_FMU.is_file():
             pytest.fail(f"{SENSORS_FMU} is missing: build it with `cargo run --release -p packaging`", pytrace=False)
         plant = {**load("AuvDepthPlant", f"{plane}-plane.json"), **load("AuvDepthPlant", "fin-servo.json")}
         sensors = load("AuvSensors", f"sensors-{noise}.json") if noise else {}
-        _runs[key] = sensors_loop.run(plant_fmu, str(SENSORS_FMU), controller_fmu, h, master, plant_start=plant,
-                                      sensors_start=sensors, controller_start=controller_start, record=record)
+        _runs[key] = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=60.0, step=h, master=how,
+                                       plant_start=plant, controller_start=controller_start, sensors=str(SENSORS_FMU),
+                                       sensors_start=sensors)
     return _runs[key]
 
 
