@@ -402,8 +402,9 @@ def test_criteria_limits_are_options(plant_fmu, controller_fmu):
 def test_check_with_sensors_judges_the_three_fmu_loop(plant_fmu, controller_fmu, sensors_fmu, sensors_typical,
                                                       tmp_path):
     """--sensors sensors-typical --sensors-seed 5: the figures are those of closed_loop(..., sensors=...)
-    with that seed (the true depth settles; today's controller passes the noise to the fin, so the
-    smoothness criteria fail); the JUnit XML names the set."""
+    with that seed (the true depth settles; the controller's measurement estimator keeps the fin command
+    rate far below 60 deg/s, but the little noise it leaves still reverses the sign of a delta_e trimmed
+    near 0 more than once a second, so that smoothness criterion fails); the JUnit XML names the set."""
     junit = tmp_path / "check.xml"
     proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--sensors-seed", 5,
                      "--scenario", "gs-10ms", junit=junit)
@@ -417,7 +418,7 @@ def test_check_with_sensors_judges_the_three_fmu_loop(plant_fmu, controller_fmu,
     row = next(line for line in proc.stdout.splitlines() if line.startswith("gs-10ms ")).split()
     assert row[1] == f"{np.max(np.abs(y[late] - 50.0)):.4f}"  # max|y_e-50| of the true depth
     assert row[6] == f"{np.max(rates):.1f}" and row[8] == f"{np.percentile(rates, 99.0):.1f}"
-    assert row[-6:] == ["pass", "pass", "pass", "pass", "FAIL", "FAIL"]
+    assert row[-6:] == ["pass", "pass", "pass", "pass", "FAIL", "pass"]
     root = ET.parse(junit).getroot()
     assert root.find(".//property[@name='sensors']").get("value") == "sensors-typical"
 
