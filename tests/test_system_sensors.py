@@ -266,11 +266,13 @@ def test_container_measurements_are_the_masters(container_run, gauss_seidel):
 
 def test_container_is_not_a_jacobi_coupling(container_run, plant_fmu, controller_fmu, sensors_fmu, typical):
     """The comparison tells the schemes apart: a Jacobi master (the sensors' link is the same,
-    delta_e one step late) is 2.8e-3 m away within 5 s (measured)."""
+    delta_e one step late) is 9.6e-8 m away within 5 s (measured; 2.8e-3 m before the controller's
+    measurement estimator, which leaves delta_e a direct function of dy_e and v only, so the two
+    schemes now differ that little), two orders above the container's 1e-9 m tolerance."""
     jac = master(plant_fmu, controller_fmu, sensors_fmu, typical, fm.grid(5.0, H), master="jacobi")
     n = len(jac["time"])
     err = fm.window_max(jac["time"], container_run["y_e"][:n] - jac["plant.y_e"], 0.0, 5.0)
-    assert err > 1e-4, f"the container is within {err:.3e} m of a Jacobi master"
+    assert err > 1e-8, f"the container is within {err:.3e} m of a Jacobi master"
 
 
 def test_container_settles(container_run):
