@@ -25,10 +25,10 @@ def load(path):
 # figures: y_e(10 s), y_e(30 s) [m], max |y_e - 50| over 50-60 s [m], max |theta| [deg], max |delta_e| [deg],
 #          sign reversals of delta_e per second over 50-60 s, share at +-delta_max over 50-60 s
 CASES = {
-    "cascade, forward": ([], None, (30.159, 49.054, 0.0275, 7.53, 3.04, 0.0, 0.0)),
-    "cascade, stern": (["stern-plane"], None, (30.621, 49.030, 0.0302, 8.22, 3.86, 0.0, 0.0)),
-    "cascade, forward, fin servo": (["fin-servo"], None, (30.155, 49.054, 0.0275, 7.52, 3.23, 0.0, 0.0)),
-    "cascade, stern, fin servo": (["stern-plane", "fin-servo"], None, (30.616, 49.030, 0.0302, 8.20, 4.06, 0.0, 0.0)),
+    "cascade, forward": ([], None, (30.159, 49.054, 0.0275, 7.53, 3.32, 0.0, 0.0)),
+    "cascade, stern": (["stern-plane"], None, (30.610, 49.030, 0.0302, 8.31, 4.26, 0.0, 0.0)),
+    "cascade, forward, fin servo": (["fin-servo"], None, (30.155, 49.054, 0.0275, 7.52, 3.73, 0.0, 0.0)),
+    "cascade, stern, fin servo": (["stern-plane", "fin-servo"], None, (30.606, 49.030, 0.0302, 8.20, 4.62, 0.0, 0.0)),
     "paper law": ([], "paper-law", (29.696, 49.124, 0.0240, 20.70, 30.0, 64.8, 0.999)),
     "depth law, known terms": ([], "depth-known-terms", (29.625, 49.101, 0.0505, 7.07, 8.66, 0.0, 0.0)),
 }

@@ -14,10 +14,9 @@ Configurations: Gauss-Seidel 10 and 50 ms, Jacobi 10 ms. Each run once per sessi
 
 Known misses (README "The measurement estimator"), strict xfails, so the day they pass the test says so:
 at 50 ms with sensors-noisy.json the true depth wanders 0.17-0.19 m (the inclinometer's and gyro's noise
-at 20 samples/s, through the pitch estimate, into the path angle); at 50 ms with sensors-typical.json the
-stern vehicle's delta_e std is 0.053 deg (the pitch-rate observer's d_hat gain l_d = 49 1/s^2 that the
-Monte Carlo's slow stern vehicles need passes that much gyro noise; l_d = 25 met 0.046 deg but let one
-of the 8 stern + servo draws of tests/test_monte_carlo.py oscillate by 0.36 m).
+at 20 samples/s, through the pitch estimate, into the path angle). (The stern vehicle's delta_e std at
+50 ms with sensors-typical.json is 0.0498 deg with the retuned outer loop: inside the 0.05 target by a
+hair; it was 0.053 before the retune, a known miss then.)
 """
 
 import json
@@ -39,7 +38,7 @@ CONFIGS = [("gauss-seidel", 0.01), ("gauss-seidel", 0.05), ("jacobi", 0.01)]
 CASES = [(noise, plane, master, h) for noise in TARGETS for plane in ("forward", "stern") for master, h in CONFIGS]
 IDS = [f"{n}-{p}-{m}-{h * 1000:g}ms" for n, p, m, h in CASES]
 KNOWN_MISS = {("noisy", plane, "gauss-seidel", 0.05) for plane in ("forward", "stern")}
-KNOWN_STD_MISS = {("typical", "stern", "gauss-seidel", 0.05)}
+KNOWN_STD_MISS = set()  # (stern at 50 ms: 0.0498 deg since the outer loop's retune; 0.053 before)
 
 
 def load(*parts):
