@@ -206,7 +206,9 @@ CASCADE_SETS = [
     # controller, and inside the boundary layer u_c_t amplifies by b_hat.w/epsilon_t; with the default
     # l_d = 49 and this sequence's jumps the two implementations' ulp differences grow to ~1e-9, measured
     # growing gradually through the boundary-layer passages (1e-14 at 5 s, 1e-11 at 8 s, 1e-9 at 10 s).)
-    ("estimator, fast depth gain", {"l_y_e": 8.0, "l_d": 25.0}),
+    # (and the outer loop of before its retune, k_p 0.6, k_i 0.05, tau_f 0.3 s: the retuned one amplifies them
+    # to 6e-8 over this sequence)
+    ("estimator, fast depth gain", {"l_y_e": 8.0, "l_d": 25.0, "k_p": 0.6, "k_i": 0.05, "tau_f": 0.3}),
     ("estimator, defaults", {}),
     ("estimator, mixed gains, negative k39_prior, tau_f 0",
      {"l_y_e": 6.0, "l_theta": 3.0, "l_omega_z1": 12.0, "l_d": 20.0, "l_v": 2.0, "k39_prior": -0.011,
@@ -429,7 +431,7 @@ def _estimator_first_step_facts(get):
 
 def test_oracle_first_estimator_step_by_hand():
     def run(init, moved):
-        law = law_oracle.CascadeLaw({"k39_prior": K39}, init)
+        law = law_oracle.CascadeLaw({"k39_prior": K39, "tau_f": 0.3}, init)
         law.set_inputs(**moved)
         o0 = law.outputs()
         law.step(0.01)
@@ -444,6 +446,7 @@ def test_fmu_first_estimator_step_by_hand(make_controller, controller_md):
     def run(init, moved):
         params = start_values(controller_md)
         params["structure"] = PITCH_CASCADE
+        params["tau_f"] = 0.3  # (the hand facts' command filter)
         c = make_controller()
         c.init(params, init)
         c.set_inputs(moved)

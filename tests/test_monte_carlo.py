@@ -352,11 +352,11 @@ def test_sensors_sweep_seeds_each_run_and_rows_match_closed_loop_rerun(sensors_s
     assert all(0.3 < x <= 10.0 for x in p99), p99
     assert len({r["delta_e_std_deg"] for r in rows}) == 8
     assert "sensors:        sensors-typical (seed per run: sensors_seed(7, run))" in proc.stdout
-    # ... at a price on run 1, the draw with the slowest theta -> Theta zero (the outer loop's case, issue 16
-    # item 4): under noise it misses 0.1 m (0.17 m; without the estimator it settled with a jittering fin)
+    # (with the retuned outer loop every draw settles; before it, run 1, the slowest theta -> Theta zero,
+    # missed 0.1 m under noise with the estimator)
     within = [r["settled"] == "1" and float(r["rate_p99_deg_s"]) <= 10.0 for r in rows]
-    assert within == [i != 1 for i in range(8)], [(r["max_err_50_60_m"], r["rate_p99_deg_s"]) for r in rows]
-    assert "settled + p99:  7/8 within 0.1 m and p99 <= 10 deg/s" in proc.stdout
+    assert all(within), [(r["max_err_50_60_m"], r["rate_p99_deg_s"]) for r in rows]
+    assert "settled + p99:  8/8 within 0.1 m and p99 <= 10 deg/s" in proc.stdout
 
 
 def test_sensors_sweep_does_not_depend_on_workers_or_batches(sensors_sweep, tmp_path):
