@@ -219,11 +219,6 @@ pub fn documentation_html<M: FmuModel>() -> String {
     )
 }
 
-/// Write the FMI 2.0 modelDescription.xml, documentation and parameter sets into `dir`.
-pub fn write_files<M: FmuModel>(dir: &std::path::Path) -> std::io::Result<()> {
-    crate::files::write_files::<M>(dir, &M::info().xml, &documentation_html::<M>())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,9 +230,9 @@ mod tests {
     /// and a constant.
     fn with_reference_kinds() -> Vec<Variable<Decay>> {
         let mut t = crate::Table::<Decay>::default();
-        t.independent("time", 20, "s", "simulation time", |_| 0.0);
-        t.state_output("z", 21, "m", "a state that is an output", |m| m.x, |m, v| m.x = v);
-        t.integer_output("k", 22, "a discrete Integer output", |m| m.n, |m, v| m.n = v).range(None, Some(100.0));
+        t.independent("time", 20, "s", "simulation time");
+        t.state_output("z", 21, "m", "a state that is an output", crate::field!(x));
+        t.integer_output("k", 22, "a discrete Integer output", crate::field!(n)).range(None, Some(100.0));
         t.constant("c", 23, "m/s", "a constant", |_| 0.5);
         let mut vars = Decay::variable_table();
         vars.extend(t.into_vec());
@@ -247,7 +242,10 @@ mod tests {
     #[test]
     fn independent_state_outputs_integer_outputs_and_constants_are_described() {
         let vars = with_reference_kinds();
-        assert_eq!(validate_table(&vars), Ok(()));
+        // Decay has no continuous states, so the state output has no
+        // derivative row here; the table is otherwise consistent.
+        let e = validate_table(&vars).unwrap_err();
+        assert!(e.starts_with("row 10 ('z'): the continuous state 'z' has no derivative row"), "{e}");
         let md = model_description(&vars, "{x}");
         let by_name = |n: &str| md.model_variables.variables.iter().find(|v| v.name == n).unwrap();
         let index = |n: &str| md.model_variables.variables.iter().position(|v| v.name == n).unwrap() as u32 + 1;
