@@ -267,7 +267,7 @@ mod tests {
         assert_eq!(e, format!("row {a} ('a'): 'a': start value 1 is outside its range [0, 0.5]"));
         let e = with_edit(|v| {
             let mut t = crate::Table::<Decay>::default();
-            t.state_output("s", 99, "m", "a state", |m| m.x, |m, x| m.x = x);
+            t.state_output("s", 99, "m", "a state", crate::field!(x));
             v.extend(t.into_vec());
         })
         .unwrap_err();
