@@ -351,10 +351,7 @@ impl NnDepthController {
             ALL_INPUTS, |m| m.cascade_only(m.eval.u_c)).initially(&[]);
         t.output("k_hat_t", 79, "1/m2",
             "Cascade: estimate k_hat_t of k39 (eq. 18), projected onto [0.5, 2] k39_prior (k39_prior in the depth law)",
-            &[],
-            |m| m.k_hat_t(),
-        )
-        .initially(&["k39_prior"]);
+            &[], |m| m.k_hat_t()).initially(&["k39_prior"]);
         Self::estimator_table(t);
     }
 
