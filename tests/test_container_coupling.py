@@ -74,11 +74,13 @@ def test_container_delta_e_is_the_gauss_seidel_command(container_run, gauss_seid
 
 
 def test_container_is_not_a_jacobi_coupling(container_run, jacobi):
-    """The comparison tells the schemes apart: within 5 s a Jacobi master is 3e-3 m away with the
-    pitch cascade (0.2 m with the paper's chattering law), the Gauss-Seidel one 1e-12 m."""
+    """The comparison tells the schemes apart: within 5 s a Jacobi master is 6.8e-8 m away with the
+    pitch cascade (its measurement estimator passes the sensors to delta_e only through its states:
+    3e-3 m with estimator = false, 0.2 m with the paper's chattering law), the Gauss-Seidel one 1e-12 m
+    (test_container_equals_a_gauss_seidel_master: <= 1e-9 m over 0-10 s)."""
     n = len(jacobi["time"])
     err = fm.window_max(jacobi["time"], container_run["y_e"][:n] - jacobi["plant.y_e"], 0.0, 5.0)
-    assert err > 1e-4, f"the container is within {err:.3e} m of a Jacobi master"
+    assert err > 1e-8, f"the container is within {err:.3e} m of a Jacobi master"
 
 
 def test_container_settles_like_the_gauss_seidel_master(container_run, gauss_seidel):

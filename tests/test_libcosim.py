@@ -298,12 +298,13 @@ def test_osp_loop_settles_like_the_jacobi_master(osp_run, jacobi_nominal):
 
 def test_libcosim_fixed_step_is_a_jacobi_not_a_gauss_seidel_master(osp_run, jacobi_nominal, gauss_seidel_nominal):
     """The comparison tells the coupling schemes apart: within 5 s the Gauss-Seidel master is
-    3e-3 m away from libcosim with the pitch cascade (0.198 m with the paper's chattering law), the
-    Jacobi master 2.5e-14 m."""
+    6.8e-8 m away from libcosim with the pitch cascade (its measurement estimator passes the sensors
+    to delta_e only through its states: 3e-3 m with estimator = false, 0.198 m with the paper's
+    chattering law), the Jacobi master 2.5e-14 m."""
     t, y = osp_run["time"], osp_run["plant.y_e"]
     gs = fm.window_max(t, y - gauss_seidel_nominal["plant.y_e"][1:], 0.0, 5.0)
     jac = fm.window_max(t, y - jacobi_nominal["plant.y_e"][1:], 0.0, 5.0)
-    assert gs > 1e-4, f"libcosim is within {gs:.3e} m of the Gauss-Seidel master"
+    assert gs > 1e-8, f"libcosim is within {gs:.3e} m of the Gauss-Seidel master"
     assert jac <= 1e-9
 
 
