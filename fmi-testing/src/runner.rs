@@ -75,7 +75,8 @@ pub fn warm_up_ops() -> Vec<OpWords> {
 
 /// `cases` random sequences of `len` operations, each run (and checked) by
 /// `run`; the union of their coverage is printed with `report` and judged
-/// by `judge` (which panics if the run was not meaningful). A failing case
+/// by `judge` (which panics if the run was not meaningful; only when the run
+/// has at least `cases` cases: a reduced PROPTEST_CASES is reported). A failing case
 /// is shrunk and reported with its operations.
 /// FMI_HARDENING_COUNT_FAILURES: first run every case without shrinking
 /// and count the failing ones (to measure how quickly a planted bug is
@@ -116,7 +117,18 @@ pub fn random_sequences(
         Ok(()) => {
             let total = total.lock().unwrap();
             eprintln!("{}", report(&total));
-            judge(&total);
+            // The coverage goals are calibrated for the test's own case
+            // count; a reduced run (PROPTEST_CASES=64 under valgrind, where
+            // the point is memory errors) misses one now and then by chance
+            // (measured: Stair ME 2 of 100 runs), so it is reported, not judged.
+            let run_cases = runner.config().cases;
+            if run_cases >= cases {
+                judge(&total);
+            } else {
+                eprintln!(
+                    "{name}: coverage not judged: {run_cases} cases, fewer than the {cases} its goals are set for"
+                );
+            }
         }
         Err(TestError::Fail(why, ops)) => panic!("{name}: {why}\nminimal failing input ({} ops): {ops:?}", ops.len()),
         Err(e) => panic!("{name}: {e}"),
