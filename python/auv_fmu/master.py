@@ -326,31 +326,25 @@ def _run(plant, ctrl, sens, times, master, plant_start, controller_start, sensor
         n_ps_, n_sc_, nmr_ = (ctypes.c_size_t(k) for k in (n_ps, n_sc, nmr))
     t_args, h_args = _time_args(times)
     true_ = ctypes.c_int(1)
-    # the scheduled inputs: one fmi2SetReal of f(t_i) per step, recorded in rec_s
-    nsch = len(s_names)
-    rec_s = np.zeros((n + 1, nsch))
-    sch_vr, sch_buf, nsch_ = ctrl.vrs(s_names), (ctypes.c_double * max(nsch, 1))(), ctypes.c_size_t(nsch)
+    def scheduled_setter(slave, inst, set_real, names, funcs):
+        """(rec, set_at): one fmi2SetReal of f(t_i) per step for the scheduled inputs `names`, each
+        value recorded in rec[i]."""
+        rec = np.zeros((n + 1, len(names)))
+        vr, buf, count = slave.vrs(names), (ctypes.c_double * max(len(names), 1))(), ctypes.c_size_t(len(names))
 
-    def set_scheduled(i):
-        t = times[i]
-        for k, f in enumerate(s_funcs):
-            sch_buf[k] = rec_s[i, k] = float(f(t))
-        s = c_set(cc, sch_vr, nsch_, sch_buf)
-        if s > FMI2_WARNING:
-            raise ctrl.error("fmi2SetReal", s, t)
+        def set_at(i):
+            t = times[i]
+            for k, f in enumerate(funcs):
+                buf[k] = rec[i, k] = float(f(t))
+            s = set_real(inst, vr, count, buf)
+            if s > FMI2_WARNING:
+                raise slave.error("fmi2SetReal", s, t)
+        return rec, set_at
 
-    # the plant's scheduled inputs likewise, in rec_ps
-    npsch = len(ps_names)
-    rec_ps = np.zeros((n + 1, npsch))
-    psch_vr, psch_buf, npsch_ = plant.vrs(ps_names), (ctypes.c_double * max(npsch, 1))(), ctypes.c_size_t(npsch)
-
-    def set_plant_scheduled(i):
-        t = times[i]
-        for k, f in enumerate(ps_funcs):
-            psch_buf[k] = rec_ps[i, k] = float(f(t))
-        s = p_set(pc, psch_vr, npsch_, psch_buf)
-        if s > FMI2_WARNING:
-            raise plant.error("fmi2SetReal", s, t)
+    # the scheduled inputs of the controller (rec_s) and of the plant (rec_ps)
+    nsch, npsch = len(s_names), len(ps_names)
+    rec_s, set_scheduled = scheduled_setter(ctrl, cc, c_set, s_names, s_funcs)
+    rec_ps, set_plant_scheduled = scheduled_setter(plant, pc, p_set, ps_names, ps_funcs)
 
     def check(inst, function, status, t):
         if status > FMI2_WARNING:
