@@ -11,10 +11,11 @@ pub const MAX_STATES: usize = 12;
 pub const MAX_FUNCTIONS: usize = 48;
 
 /// Why a call may return OK or Error (the `why` of an OK-or-Error expectation).
-pub const UNDETERMINED: [&str; 6] = [
+pub const UNDETERMINED: [&str; 7] = [
     "initialization after wild values",
     "a step after wild values",
     "restoring edited model bytes",
+    "restoring a state the model was not in",
     "communication point in the tolerance band",
     "a step beyond any profile's bound",
     "states unknown",

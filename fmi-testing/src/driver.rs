@@ -1522,8 +1522,8 @@ impl<'a> Driver<'a> {
         };
         let original = self.snaps[src].meta.clone();
         // The reference model after restoring the bytes: Some(Some(meta))
-        // accepted, Some(None) rejected, None either (model bytes changed:
-        // the model decides what it can load).
+        // accepted, Some(None) rejected, None either (model bytes changed, or
+        // a state the model was not in: the model decides what it can load).
         let with = |m: SerialMeta, o: &RefMeta| RefMeta {
             state: m.state,
             time: m.time,
@@ -1533,6 +1533,7 @@ impl<'a> Driver<'a> {
         };
         let mut expect: Option<Option<RefMeta>>;
         let name;
+        let mut why = "restoring edited model bytes";
         match corruption {
             0 => {
                 name = "none".to_string();
@@ -1574,8 +1575,17 @@ impl<'a> Driver<'a> {
                 buf[layout.state] = b;
                 layout.fix_checksum(&mut buf);
                 name = format!("state byte = {b}, checksum fixed");
-                // A state the model was not in: its values may not fit it.
-                expect = Some(layout.meta(&buf).map(|m| RefMeta { opaque: true, ..with(m, &original) }));
+                // A state the model was not in: its values may not fit it (the
+                // controller refuses a k_hat outside [k_min, k_max] once it is
+                // said to be initialized), so it may accept or refuse.
+                expect = match layout.meta(&buf) {
+                    None => Some(None),
+                    Some(m) if m.state == original.state => Some(Some(RefMeta { opaque: true, ..with(m, &original) })),
+                    Some(_) => {
+                        why = "restoring a state the model was not in";
+                        None
+                    }
+                };
             }
             5 => {
                 let field = pk.one_of(&[layout.time, layout.start, layout.stop]);
@@ -1621,7 +1631,7 @@ impl<'a> Driver<'a> {
         let exp = match (f.legal_in(self.state()), &expect) {
             (false, _) | (_, Some(None)) => Expect::error(),
             (_, Some(Some(_))) => Expect::Ok,
-            (_, None) => Expect::OkOrError { names: vec![], why: "restoring edited model bytes" },
+            (_, None) => Expect::OkOrError { names: vec![], why },
         };
         let target = (into == 1).then(|| self.snap_index(pk)).flatten();
         let mut out: fmi2FMUstate = target.map_or(ptr::null_mut(), |i| self.snaps[i].ptr);

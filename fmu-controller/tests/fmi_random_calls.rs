@@ -57,3 +57,21 @@ fn hardening_state_round_trips_continue_bit_for_bit() {
 fn hardening_long_mostly_valid_sequences() {
     ts::random_call_sequences("controller (mostly valid)", &api(), &profile(), Mix::MostlyValid, 1024, 20..=200);
 }
+
+/// Found by CI (a random draw): k_max set to 0 in Instantiated, a state
+/// taken there, its state byte changed to one after initialization and the
+/// checksum fixed. The controller refuses it (k_hat = 0.0127 outside
+/// [0, 0], which the projection (18) never leaves after initialization);
+/// the reference model must allow a refusal of a state the model was not in.
+#[test]
+fn hardening_a_state_byte_changed_to_after_initialization_may_be_refused() {
+    let ops = [
+        (65087, 2385302755250916998, 0, 10457488343996005317),
+        (22630, 97777490, 0, 0),
+        (33975, 0, 3225498071667726116, 0),
+        (24889, 379189712469231437, 7802407808594320808, 15711783795556524264),
+    ];
+    if let Err(e) = ts::run_sequence(&api(), &profile(), Mix::All, &ops) {
+        panic!("{e}");
+    }
+}
