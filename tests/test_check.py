@@ -402,41 +402,62 @@ def test_criteria_limits_are_options(plant_fmu, controller_fmu):
 def test_check_with_sensors_judges_the_three_fmu_loop(plant_fmu, controller_fmu, sensors_fmu, sensors_typical,
                                                       tmp_path):
     """--sensors sensors-typical --sensors-seed 5: the figures are those of closed_loop(..., sensors=...)
-    with that seed (the true depth settles; the controller's measurement estimator keeps the fin command
-    rate far below 60 deg/s, but the little noise it leaves still reverses the sign of a delta_e trimmed
-    near 0 more than once a second, so that smoothness criterion fails); the JUnit XML names the set."""
+    with that seed, and the fin is judged as under noise: fin-std and fin-rate-p99 against the set's goals
+    (0.05 deg, 5 deg/s) instead of the sign reversals of perfect sensors (the little noise the estimator
+    leaves still reverses a delta_e trimmed near 0 more than once a second); the JUnit XML names the set."""
     junit = tmp_path / "check.xml"
     proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--sensors-seed", 5,
                      "--scenario", "gs-10ms", junit=junit)
-    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "sensors sensors-typical (seed 5) between plant and controller" in proc.stdout
     ref = closed_loop(plant_fmu, controller_fmu, stop_time=60.0, step=0.01, sensors=sensors_fmu,
                       sensors_start={**sensors_typical, "seed": 5})
     t, y, d = ref["time"], ref["plant.y_e"], ref["controller.delta_e"]
     late, after = t >= 50.0 - 1e-9, t >= 10.0 - 1e-9
     rates = np.abs(np.diff(d[after]) / np.diff(t[after])) * 180.0 / math.pi
+    head = next(line for line in proc.stdout.splitlines() if line.startswith("scenario "))
+    assert head.split()[-6:] == ["settle", "pitch", "fin-bound", "finite", "fin-std", "fin-rate-p99"]
     row = next(line for line in proc.stdout.splitlines() if line.startswith("gs-10ms ")).split()
     assert row[1] == f"{np.max(np.abs(y[late] - 50.0)):.4f}"  # max|y_e-50| of the true depth
     assert row[6] == f"{np.max(rates):.1f}" and row[8] == f"{np.percentile(rates, 99.0):.1f}"
-    assert row[-6:] == ["pass", "pass", "pass", "pass", "FAIL", "pass"]
+    assert row[10] == f"{np.degrees(np.std(d[late])):.3f}"  # the std of delta_e over 50-60 s
+    assert float(row[5]) > 1.0  # reversals/s: shown, not judged
+    assert row[-6:] == ["pass"] * 6
     root = ET.parse(junit).getroot()
     assert root.find(".//property[@name='sensors']").get("value") == "sensors-typical"
+    names = {c.get("name") for c in root.iter("testcase")}
+    assert names == {"settle", "pitch", "fin-bound", "finite", "fin-std", "fin-rate-p99"}, names
+    # Planted: goals the run does not meet fail, each naming its figure and limit.
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--sensors-seed", 5,
+                     "--scenario", "gs-10ms", "--max-fin-std-deg", "0.005", "--max-rate-p99-deg-s", "0.5")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert f"FAIL gs-10ms fin-std: std of delta_e over 50-60 s = {np.degrees(np.std(d[late])):.4f} deg " \
+           "(limit 0.005 deg)" in proc.stdout, proc.stdout
+    assert f"FAIL gs-10ms fin-rate-p99: 99th percentile of |d delta_e/dt| after 10 s = " \
+           f"{np.percentile(rates, 99.0):.2f} deg/s (limit 0.5 deg/s)" in proc.stdout, proc.stdout
 
 
 def test_check_with_sensors_judges_the_true_depth(plant_fmu, controller_fmu):
-    """Without the smoothness criteria sensors-typical passes at GS 50 ms and Jacobi 10 ms; three times
-    the noise (sensors-noisy) at GS 50 ms puts the true depth 0.12 m off over 50-60 s: settle fails."""
-    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--no-smoothness",
-                     "--scenario", "gs-50ms", "jacobi-10ms")
+    """sensors-typical passes at GS 50 ms and Jacobi 10 ms; three times the noise (sensors-noisy) is held
+    to its own goals (0.15 m, p99 15 deg/s, no std goal): at GS 50 ms the true depth is about 0.16 m off
+    over 50-60 s, settle fails (the known miss of issue 16); --settle-tol overrides the set's goal."""
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--scenario", "gs-50ms",
+                     "jacobi-10ms")
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--no-smoothness",
-                     "--scenario", "gs-50ms")
-    assert proc.returncode == 1 and "FAIL gs-50ms settle: max |y_e - 50| over 50-60 s = 0.1" in proc.stdout, \
-        proc.stdout + proc.stderr
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--scenario", "gs-50ms")
+    assert proc.returncode == 1 and "FAIL gs-50ms settle: max |y_e - 50| over 50-60 s = 0.1" in proc.stdout \
+        and "(limit 0.15 m)" in proc.stdout, proc.stdout + proc.stderr
+    row = next(line for line in proc.stdout.splitlines() if line.startswith("gs-50ms ")).split()
+    assert row[-6:] == ["FAIL", "pass", "pass", "pass", "skip", "pass"], row
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--scenario", "gs-50ms",
+                     "--settle-tol", "0.3")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
 @pytest.mark.parametrize("args, text", [(["--sensors", "no-such-set"], "no parameter set 'no-such-set'"),
-                                        (["--sensors-seed", "3"], "--sensors-seed needs --sensors")])
+                                        (["--sensors-seed", "3"], "--sensors-seed needs --sensors"),
+                                        (["--max-fin-std-deg", "0.1"], "--max-fin-std-deg needs --sensors"),
+                                        (["--max-rate-p99-deg-s", "5"], "--max-rate-p99-deg-s needs --sensors")])
 def test_bad_sensors_options_exit_2(plant_fmu, controller_fmu, args, text):
     proc = run_check(plant_fmu, controller_fmu, *args, "--scenario", "gs-10ms")
     assert proc.returncode == 2 and text in proc.stderr, proc.stdout + proc.stderr

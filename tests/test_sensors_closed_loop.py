@@ -27,13 +27,15 @@ import numpy as np
 import pytest
 
 from auv_fmu import master as cosim
+from auv_fmu.defaults import SENSOR_GOALS
 
 REPO = Path(__file__).resolve().parents[1]
 SETS = REPO / "target" / "fmu" / "parameter-sets"
 SENSORS_FMU = REPO / "target" / "fmu" / "AuvSensors.fmu"
 Y_CMD = 50.0
 
-TARGETS = {"typical": {"depth": 0.10, "p99": 5.0, "std": 0.05}, "noisy": {"depth": 0.15, "p99": 15.0}}
+# The goals of issue 16 (the check's, `auv-fmu check --sensors`): settle (true depth), p99, std (None: none).
+TARGETS = {noise: SENSOR_GOALS[f"sensors-{noise}"] for noise in ("typical", "noisy")}
 CONFIGS = [("gauss-seidel", 0.01), ("gauss-seidel", 0.05), ("jacobi", 0.01)]
 CASES = [(noise, plane, master, h) for noise in TARGETS for plane in ("forward", "stern") for master, h in CONFIGS]
 IDS = [f"{n}-{p}-{m}-{h * 1000:g}ms" for n, p, m, h in CASES]
@@ -75,6 +77,12 @@ def loop(plant_fmu, controller_fmu, noise, plane, how, h, controller_start=None,
     return _runs[key]
 
 
+def test_the_goals_are_those_of_issue_16():
+    """The goals live in auv_fmu.defaults (the check reads them too); loosening them must show here."""
+    assert SENSOR_GOALS == {"sensors-typical": {"settle": 0.10, "p99": 5.0, "std": 0.05},
+                            "sensors-noisy": {"settle": 0.15, "p99": 15.0, "std": None}}
+
+
 @pytest.fixture(scope="module", params=CASES, ids=IDS)
 def case(request, plant_fmu, controller_fmu):
     noise, plane, master, h = request.param
@@ -91,7 +99,7 @@ def test_the_fin_command_rate_is_one_the_servo_follows(case):
 
 def test_the_fin_command_is_still_when_settled(case, request):
     (noise, plane, master, h), f = case
-    if "std" not in TARGETS[noise]:
+    if TARGETS[noise]["std"] is None:
         pytest.skip("no std target with sensors-noisy.json")
     if (noise, plane, master, h) in KNOWN_STD_MISS:
         request.applymarker(pytest.mark.xfail(strict=True, reason="known miss: stern at 50 ms, std 0.053 deg (README)"))
@@ -102,7 +110,7 @@ def test_the_true_depth_holds(case, request):
     (noise, plane, master, h), f = case
     if (noise, plane, master, h) in KNOWN_MISS:
         request.applymarker(pytest.mark.xfail(strict=True, reason="known miss: noisy sensors at 50 ms (README)"))
-    assert f["depth"] <= TARGETS[noise]["depth"], f
+    assert f["depth"] <= TARGETS[noise]["settle"], f
     assert f["max_theta"] <= 30.0, f
 
 

@@ -11,8 +11,13 @@ master at h = 1, 10, 50 ms and the Jacobi master at h = 10, 50 ms by default (na
 gs-50ms, jacobi-10ms, jacobi-50ms; any `gs-<h>ms` or `jacobi-<h>ms` is accepted).
 With --sensors SET (a parameter set of the sensors FMU, sensors-typical or sensors-noisy, or a JSON
 file) every scenario runs the three-FMU loop plant -> sensors -> controller -> plant
-(master.closed_loop's sensors: the sensors' x_measured feed the controller's x), judged by the same
-criteria on the true depth and pitch.
+(master.closed_loop's sensors: the sensors' x_measured feed the controller's x), judged on the true
+depth and pitch, and the fin by what a servo must follow under noise instead of the two smoothness
+criteria of perfect sensors (a fin trimmed near 0 changes sign with any noise left):
+  fin-std       std of delta_e over 50-60 s <= the set's goal (sensors-typical 0.05 deg; sensors-noisy: none)
+  fin-rate-p99  99th percentile of |d delta_e/dt| after 10 s <= the set's goal (5 deg/s; 15 deg/s)
+and settle with the set's goal (0.1 m; 0.15 m); a set given as a JSON file is held to sensors-typical's
+goals. Each has an option.
 
 Criteria of each run (the defaults; each has an option):
   settle      max |y_e - y_cmd| over 50-60 s <= 0.1 m
@@ -21,7 +26,8 @@ Criteria of each run (the defaults; each has an option):
   finite      every recorded output finite
   reversals   no sign reversal of delta_e over 50-60 s (samples with |delta_e| <= 1e-6 rad skipped)
   fin-rate    max |d delta_e/dt| after 10 s <= 60 deg/s (finite differences of consecutive samples)
-(reversals and fin-rate are the smoothness criteria; --no-smoothness skips them.)
+(reversals and fin-rate, or with --sensors fin-std and fin-rate-p99, are the smoothness criteria;
+--no-smoothness skips them.)
 
 Variables: the plant's outputs y_e, theta and input delta_e, the controller's output delta_e and its
 command input y_cmd (--command-input); every other controller input must be fed by a plant output of
@@ -51,14 +57,17 @@ from typing import Optional
 import numpy as np
 
 from . import metrics as mt
-from .defaults import (DEFAULT_DELTA_MAX, RATE_AFTER, SETTLE_WINDOW, SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, STOP_TIME,
-                       Y_CMD)
+from .defaults import (DEFAULT_DELTA_MAX, DEFAULT_SENSOR_GOALS, RATE_AFTER, SENSOR_GOALS, SETTLE_WINDOW,
+                       SETTLED_TOLERANCE, SMOOTH_RATE_DEG_S, STOP_TIME, Y_CMD)
 from .fmu import FmuError, MissingVariable, start_value
 from .master import CONTROLLER_PREFIX, PLANT_PREFIX, closed_loop, connections, sensor_connections
 
 DEFAULT_SCENARIOS = ("gs-1ms", "gs-10ms", "gs-50ms", "jacobi-10ms", "jacobi-50ms")
 CRITERIA = ("settle", "pitch", "fin-bound", "finite", "reversals", "fin-rate")
 SMOOTHNESS = ("reversals", "fin-rate")
+# With --sensors the smoothness pair is judged as under noise (module docstring).
+NOISE_SMOOTHNESS = ("fin-std", "fin-rate-p99")
+NOISE_CRITERIA = CRITERIA[:4] + NOISE_SMOOTHNESS
 THETA_MAX_DEG = 30.0  # the pitch criterion
 SUITE = "auv-fmu check"
 EXIT_PASSED, EXIT_FAILED, EXIT_ERROR = 0, 1, 2
@@ -102,6 +111,20 @@ class Limits:
     max_rate_deg_s: float = SMOOTH_RATE_DEG_S
     rate_after: float = RATE_AFTER  # s
     smoothness: bool = True
+    noise: bool = False  # the loop has sensors: NOISE_CRITERIA instead of CRITERIA
+    max_rate_p99_deg_s: float = SENSOR_GOALS[DEFAULT_SENSOR_GOALS]["p99"]
+    max_fin_std_deg: Optional[float] = SENSOR_GOALS[DEFAULT_SENSOR_GOALS]["std"]  # None: not judged
+
+    def criteria(self):
+        return NOISE_CRITERIA if self.noise else CRITERIA
+
+    def smoothness_criteria(self):
+        return NOISE_SMOOTHNESS if self.noise else SMOOTHNESS
+
+
+def sensor_goals(sensors):
+    """The goals {settle, p99, std} of the --sensors argument: a shipped set's, else (a file) sensors-typical's."""
+    return SENSOR_GOALS.get(sensors, SENSOR_GOALS[DEFAULT_SENSOR_GOALS])
 
 
 @dataclass
@@ -258,11 +281,18 @@ def evaluate(result, roles, limits, y_cmd):
         "fin-rate": judge(f.max_rate_deg_s <= limits.max_rate_deg_s,
                           f"max |d delta_e/dt| after {limits.rate_after:g} s = {f.max_rate_deg_s:.1f} deg/s "
                           f"(limit {limits.max_rate_deg_s:g} deg/s)"),
+        "fin-rate-p99": judge(f.rate_p99_deg_s <= limits.max_rate_p99_deg_s,
+                              f"99th percentile of |d delta_e/dt| after {limits.rate_after:g} s = "
+                              f"{f.rate_p99_deg_s:.2f} deg/s (limit {limits.max_rate_p99_deg_s:g} deg/s)"),
     }
+    std_text = f"std of delta_e over {w0:g}-{w1:g} s = {f.delta_e_std_deg:.4f} deg"
+    out["fin-std"] = ("skip", std_text + " (no goal for this sensors set; --max-fin-std-deg sets one)") \
+        if limits.max_fin_std_deg is None else \
+        judge(f.delta_e_std_deg <= limits.max_fin_std_deg, std_text + f" (limit {limits.max_fin_std_deg:g} deg)")
     outcomes = []
-    for criterion in CRITERIA:
+    for criterion in limits.criteria():
         status, text = out[criterion]
-        if criterion in SMOOTHNESS and not limits.smoothness:
+        if criterion in limits.smoothness_criteria() and not limits.smoothness:
             status, text = "skip", "--no-smoothness (" + text + ")"
         outcomes.append(Outcome(criterion, status, text))
     return f, bad, outcomes
@@ -293,19 +323,19 @@ def _num(x, fmt):
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
-def table(results, y_cmd, window=SETTLE_WINDOW):
+def table(results, y_cmd, window=SETTLE_WINDOW, criteria=CRITERIA):
     head = ["scenario", f"max|y_e-{y_cmd:g}| {window[0]:g}-{window[1]:g}s", "max|theta|", "reversals/s",
-            "max fin rate", "p99 fin rate"] + list(CRITERIA)
+            "max fin rate", "p99 fin rate", "fin std"] + list(criteria)
     rows = []
     for r in results:
         if r.error:
-            rows.append([r.scenario.name, "-", "-", "-", "-", "-"] + ["ERROR"] * len(CRITERIA))
+            rows.append([r.scenario.name, "-", "-", "-", "-", "-", "-"] + ["ERROR"] * len(criteria))
             continue
         f = r.figures
         marks = {"pass": "pass", "fail": "FAIL", "skip": "skip"}
         rows.append([r.scenario.name, _num(f.max_err, ".4f") + " m", _num(f.max_abs_theta_deg, ".2f") + " deg",
                      _num(f.reversals_per_s, ".2f"), _num(f.max_rate_deg_s, ".1f") + " deg/s",
-                     _num(f.rate_p99_deg_s, ".1f") + " deg/s"]
+                     _num(f.rate_p99_deg_s, ".1f") + " deg/s", _num(f.delta_e_std_deg, ".3f") + " deg"]
                     + [marks[o.status] for o in r.outcomes])
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
     lines = ["  ".join(str(x).ljust(w) for x, w in zip(row, widths)).rstrip() for row in [head] + rows]
@@ -381,8 +411,8 @@ def parse_args(argv=None, prog=None):
     ap.add_argument("--scenario", action="extend", nargs="+", default=[], metavar="NAME",
                     help=f"scenarios to run (default: {' '.join(DEFAULT_SCENARIOS)})")
     ap.add_argument("--junit", metavar="OUT.xml", help="write JUnit XML here")
-    ap.add_argument("--settle-tol", type=float, default=Limits.settle_tol,
-                    help="settle: max |y_e - y_cmd| over the window [m] (default 0.1)")
+    ap.add_argument("--settle-tol", type=float,
+                    help="settle: max |y_e - y_cmd| over the window [m] (default 0.1; with --sensors the set's goal)")
     ap.add_argument("--window", type=float, nargs=2, default=list(Limits.window), metavar=("T0", "T1"),
                     help="the settling and reversal window [s] (default 50 60)")
     ap.add_argument("--theta-max-deg", type=float, default=Limits.theta_max_deg, help="pitch: max |theta| (default 30)")
@@ -394,7 +424,14 @@ def parse_args(argv=None, prog=None):
                     help="fin-rate: max |d delta_e/dt| [deg/s] (default 60)")
     ap.add_argument("--rate-after", type=float, default=Limits.rate_after,
                     help="fin-rate: from this time on [s] (default 10)")
-    ap.add_argument("--no-smoothness", action="store_true", help="skip the smoothness criteria (reversals, fin-rate)")
+    ap.add_argument("--max-rate-p99-deg-s", type=float,
+                    help="fin-rate-p99 (with --sensors): the 99th percentile of |d delta_e/dt| [deg/s] "
+                         "(default: the set's goal, 5 for sensors-typical and files, 15 for sensors-noisy)")
+    ap.add_argument("--max-fin-std-deg", type=float,
+                    help="fin-std (with --sensors): the std of delta_e over the window [deg] "
+                         "(default: the set's goal, 0.05 for sensors-typical and files, none for sensors-noisy)")
+    ap.add_argument("--no-smoothness", action="store_true",
+                    help="skip the smoothness criteria (reversals, fin-rate; with --sensors fin-std, fin-rate-p99)")
     from .util import add_sensors_options
 
     add_sensors_options(ap)
@@ -441,6 +478,11 @@ def main(argv=None, prog="auv-fmu check"):
                 raise CheckError(f"--sensors {args.sensors}: {exc}") from None
         elif args.sensors_seed is not None:
             raise CheckError("--sensors-seed needs --sensors SET")
+        for option, value in (("--max-rate-p99-deg-s", args.max_rate_p99_deg_s),
+                              ("--max-fin-std-deg", args.max_fin_std_deg)):
+            if value is not None and not args.sensors:
+                raise CheckError(f"{option} needs --sensors SET (without sensors the fin is judged by "
+                                 "--max-reversals-per-s and --max-rate-deg-s)")
         plant_start = _load(args.plant_parameters, "--plant-parameters") if args.plant_parameters else {}
         controller_start = _load(args.controller_parameters, "--controller-parameters") \
             if args.controller_parameters else {}
@@ -453,10 +495,15 @@ def main(argv=None, prog="auv-fmu check"):
             raise CheckError("--window T0 T1: T1 must be greater than T0")
     except (CheckError, FmuError) as exc:
         return fail_setup(exc)
-    limits = Limits(settle_tol=args.settle_tol, window=tuple(args.window), theta_max_deg=args.theta_max_deg,
+    goals = sensor_goals(args.sensors) if sensors_fmu else {"settle": Limits.settle_tol}
+    limits = Limits(settle_tol=goals["settle"] if args.settle_tol is None else args.settle_tol,
+                    window=tuple(args.window), theta_max_deg=args.theta_max_deg,
                     delta_max=delta_max, max_reversals_per_s=args.max_reversals_per_s,
                     max_rate_deg_s=args.max_rate_deg_s, rate_after=args.rate_after,
-                    smoothness=not args.no_smoothness)
+                    smoothness=not args.no_smoothness, noise=sensors_fmu is not None)
+    if sensors_fmu:
+        limits.max_rate_p99_deg_s = goals["p99"] if args.max_rate_p99_deg_s is None else args.max_rate_p99_deg_s
+        limits.max_fin_std_deg = goals["std"] if args.max_fin_std_deg is None else args.max_fin_std_deg
 
     print(f"check: plant {args.plant}, controller {args.controller}"
           + (f", map {' '.join(args.map)}" if args.map else "")
@@ -471,7 +518,7 @@ def main(argv=None, prog="auv-fmu check"):
         results.append(r)
         if r.error:
             print(f"check: {sc.name}: {r.error}", file=sys.stderr)
-    print(table(results, args.command, limits.window))
+    print(table(results, args.command, limits.window, limits.criteria()))
     write_junit(args.junit, junit_xml(results, None, properties))
 
     errors = [r for r in results if r.error]

@@ -35,3 +35,12 @@ SETTLING_BAND = 0.02  # of the command: the band of the settling time
 RATE_AFTER = 10.0  # s: the fin command rate is taken from this time on
 SMOOTH_REVERSALS_PER_S = 1.0  # smooth: at most this many sign reversals of delta_e per second ...
 SMOOTH_RATE_DEG_S = 60.0  # ... and a fin command rate of at most this (deg/s)
+# Under sensor noise the fin is judged by what a servo must follow (issue 16): the true depth within
+# `settle` m over the window, the 99th percentile of the fin command rate after RATE_AFTER at most `p99`
+# deg/s and the std of delta_e over the window at most `std` deg (None: no goal), per sensors set; a set
+# given as a file is held to sensors-typical's goals.
+SENSOR_GOALS = {
+    "sensors-typical": {"settle": 0.10, "p99": 5.0, "std": 0.05},
+    "sensors-noisy": {"settle": 0.15, "p99": 15.0, "std": None},
+}
+DEFAULT_SENSOR_GOALS = "sensors-typical"
