@@ -684,6 +684,18 @@ pub fn expect_rejection(
     }
 }
 
+/// A bad-input case of [`expect_rejection`]: the values set, the call that
+/// must refuse them, the names its message must give (one of).
+pub type Rejection<'a> = (&'a [(&'a str, f64)], RejectedBy, &'a [&'a str]);
+
+/// [`expect_rejection`] for every case; panics listing every case that went
+/// otherwise (not only the first).
+pub fn expect_rejections(api: &Fmi2Api, p: &Profile, cases: &[Rejection]) {
+    let failures: Vec<String> =
+        cases.iter().filter_map(|(values, by, names)| expect_rejection(api, p, values, *by, names).err()).collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// The serialized state of an instance that ran `steps` good steps: every
 /// byte of the settable variables' and the model's parts XOR each of `masks`, the checksum recomputed (as a
 /// master or tool that edits saved states would). Deserializing may fail

@@ -8,14 +8,9 @@ use fmi_testing::harness::{self as ts, Profile, RejectedBy};
 
 const K29: f64 = -0.0147102;
 
-fn check(cases: &[(&[(&str, f64)], RejectedBy, &[&str])]) {
+fn check(cases: &[ts::Rejection]) {
     let api = fmi_testing::fmi2_api!(fmu_controller::__fmi2_exports);
-    let p = Profile::shipped::<fmu_controller::NnDepthController>();
-    let failures: Vec<String> = cases
-        .iter()
-        .filter_map(|(values, by, names)| ts::expect_rejection(&api, &p, values, *by, names).err())
-        .collect();
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    ts::expect_rejections(&api, &Profile::shipped::<fmu_controller::NnDepthController>(), cases);
 }
 
 #[test]
