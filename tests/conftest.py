@@ -6,6 +6,7 @@ into .venv by scripts/venv.sh); pytest puts this directory on sys.path for the t
 (fmu_util, reference_model).
 """
 
+import importlib.util
 import itertools
 import json
 import os
@@ -35,6 +36,15 @@ def _require(path, what):
     if not path.is_file():
         pytest.fail(f"{what} is missing ({path}): {BUILD_HINT}", pytrace=False)
     return path
+
+
+@pytest.fixture(scope="session")
+def bs():
+    """scripts/build_system.py as a module: the builders of the SSP file, the OSP folder and the container FMU."""
+    spec = importlib.util.spec_from_file_location("build_system", SCRIPTS_DIR / "build_system.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="session")

@@ -9,26 +9,18 @@ Measured (h = 10 ms, 60 s, y_e): against the Gauss-Seidel master 7.4e-13 m over 
 1.2e-2 m over 20-60 s); against the Jacobi master 0.198 m within 5 s.
 """
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import fmpy_master as fm  # noqa: E402
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "build_system.py"
 H = 0.01
 STOP = 60.0
 GAUSS_SEIDEL_TOLERANCES = [(0.0, 10.0, 1e-9), (0.0, 20.0, 1e-5), (20.0, 60.0, 0.05)]
 
 
 @pytest.fixture(scope="module")
-def container_fmu(plant_fmu, controller_fmu, tmp_path_factory):
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    bs = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bs)
+def container_fmu(bs, plant_fmu, controller_fmu, tmp_path_factory):
     path = tmp_path_factory.mktemp("container") / f"{bs.SYSTEM_NAME}.fmu"
     assert bs.build_container_fmu(plant_fmu, controller_fmu, path) == []
     return str(path)

@@ -14,7 +14,6 @@ that: measured max |y_e difference| 1.0e-12 m over 0-10 s, 4.9e-12 m over 0-20 s
 over 20-40 s, 5.2e-3 m over 40-60 s.
 """
 
-import importlib.util
 import math
 import subprocess
 import sys
@@ -35,7 +34,6 @@ except (ImportError, OSError) as exc:  # pragma: no cover - depends on the machi
 EcosLib.set_log_level("warn")
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "build_system.py"
 H = 0.01
 STOP = 60.0
 N = int(round(STOP / H))
@@ -118,10 +116,7 @@ def fmpy_doublet(plant_fmu):
 
 
 @pytest.fixture(scope="module")
-def ssp(plant_fmu, controller_fmu, tmp_path_factory):
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    bs = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bs)
+def ssp(bs, plant_fmu, controller_fmu, tmp_path_factory):
     path = tmp_path_factory.mktemp("ecos") / f"{bs.SYSTEM_NAME}.ssp"
     bs.build_ssp(plant_fmu, controller_fmu, path)
     return path

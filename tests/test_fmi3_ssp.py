@@ -14,7 +14,6 @@ target/fmu/AuvDepthLoop-fmi3.ssp, referencing target/fmu/fmi3/*.fmu).
   the FMI 2.0 SSP's results bit for bit (one model core behind both APIs).
 """
 
-import importlib.util
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -30,14 +29,6 @@ from fmpy.ssp.ssd import read_ssd
 REPO_ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = REPO_ROOT / "target" / "fmu"
 FMI3_DIR = FMU_DIR / "fmi3"
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "build_system.py"
-
-
-def _load_build_system():
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    bs = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bs)
-    return bs
 
 
 def _fmu(directory, model):
@@ -45,11 +36,6 @@ def _fmu(directory, model):
     if not p.is_file():
         pytest.fail(f"{p} is missing: build it with `cargo run --release -p packaging`", pytrace=False)
     return p
-
-
-@pytest.fixture(scope="module")
-def bs():
-    return _load_build_system()
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,6 @@ error or warning; copies broken on purpose must not (so the parsing below can fa
 Its output is one message per line, "LEVEL    | text"; the exit code is 0 only without errors.
 """
 
-import importlib.util
 import re
 import shutil
 import subprocess
@@ -17,8 +16,6 @@ from pathlib import Path
 
 import pytest
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "build_system.py"
 LINE = re.compile(r"^(DEBUG|INFO|WARNING|ERROR|CRITICAL)\s*\|\s?(.*)$")
 COMPLIANT = "This FMU seems to be compliant with FMI-2.0."
 NO_SEMANTIC_ERROR = "No semantic error against the FMI-2 standard."
@@ -54,10 +51,7 @@ def problems(messages):
 
 
 @pytest.fixture(scope="module")
-def container_fmu(plant_fmu, controller_fmu, tmp_path_factory):
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    bs = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bs)
+def container_fmu(bs, plant_fmu, controller_fmu, tmp_path_factory):
     path = tmp_path_factory.mktemp("fmutool") / f"{bs.SYSTEM_NAME}.fmu"
     assert bs.build_container_fmu(plant_fmu, controller_fmu, path) == []
     return path

@@ -17,7 +17,6 @@ settled) amplifies those 1e-16 differences: measured max |y_e difference| 3e-13 
 below leave a factor of 5 to 300). A Gauss-Seidel master differs by 0.2 m within 5 s.
 """
 
-import importlib.util
 import math
 import signal
 import subprocess
@@ -41,7 +40,6 @@ from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
 log_output_level(CosimLogLevel.WARNING)
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "build_system.py"
 OSP_NS = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
 H = 0.01
 H_NS = 10_000_000
@@ -55,13 +53,6 @@ NOMINAL_GRID_TOLERANCES = [(0.0, 10.0, 1e-9), (0.0, 20.0, 1e-8), (20.0, 40.0, 1e
 # ---------------------------------------------------------------------------
 # helpers
 # ---------------------------------------------------------------------------
-
-
-def load_build_system():
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def references(ex, slave):
@@ -141,9 +132,8 @@ def plant_doublet_in_libcosim(plant_fmu, stop_time=10.0, initial=None):
 # ---------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def built(plant_fmu, controller_fmu, tmp_path_factory):
+def built(bs, plant_fmu, controller_fmu, tmp_path_factory):
     """The OSP folder and the SSP file, written by scripts/build_system.py into a temporary dir."""
-    bs = load_build_system()
     out = tmp_path_factory.mktemp("importers")
     osp = bs.build_osp(plant_fmu, controller_fmu, out / bs.OSP_DIR)
     ssp = out / f"{bs.SYSTEM_NAME}.ssp"

@@ -16,7 +16,6 @@ The sensors' samples are taken at t0 + k period within 1e-6 period, so round-off
 time moves no sample: the noise each run sees is the same draw (seed, channel, k).
 """
 
-import importlib.util
 import io
 import json
 import math
@@ -41,18 +40,6 @@ SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
 OSP_NS = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
 # the issue's figures of ordinary AUV sensors, per sample (independent of the FMU's set)
 TYPICAL_SIGMAS = {"y_e": 0.05, "dy_e": 0.02, "theta": math.radians(0.1), "omega_z1": math.radians(0.1), "v": 0.02}
-
-
-def load_build_system():
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.fixture(scope="module")
-def bs():
-    return load_build_system()
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,6 @@
 """The closed loop packaged by scripts/build_system.py: the SSP archive (run with fmpy's
 simulate_ssp) and the container FMU (fmpy.container_fmu, run with simulate_fmu)."""
 
-import importlib.util
 import io
 import json
 import math
@@ -21,18 +20,6 @@ SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
 SENSORS = ["y_e", "dy_e", "theta", "omega_z1", "v"]
 TARGET = 50.0
 THETA_LIMIT = math.radians(45.0)
-
-
-def load_build_system():
-    spec = importlib.util.spec_from_file_location("build_system", BUILD_SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.fixture(scope="module")
-def bs():
-    return load_build_system()
 
 
 @pytest.fixture(scope="module")
