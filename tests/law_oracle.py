@@ -92,12 +92,15 @@ ESTIMATOR_DEFAULTS = {
     "l_omega_z1": 3.0,
     "l_d": 49.0,
     "l_v": 0.5,
+    "l_alpha": 1.0,
+    "a_delta": 0.46,
+    "w_delta": 2.0,
 }
 
 DEPTH_OUTPUTS = ("delta_e", "S", "e", "y_ref", "dy_ref", "ddy_ref", "Y_hat", "u_c", "k_hat",
                  "norm_W_ih", "norm_W_ho", "b_hat_1", "b_hat_2", "b_hat_3", "b_hat_4")
 CASCADE_OUTPUTS = ("theta_c", "theta_d", "dtheta_d", "ddtheta_d", "z", "e_t", "S_t", "Y_hat_t", "u_c_t",
-                   "k_hat_t", "y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat")
+                   "k_hat_t", "y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat", "alpha_hat")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -328,9 +331,10 @@ class CascadeLaw(_Law):
         super().__init__(params, inputs)
         p = self.p
         p["estimator"] = bool(p["estimator"])
-        # the estimator at rest at the measurements, d_hat = 0 (contract)
+        # the estimator at rest at the measurements, d_hat = 0, no pitch offset yet (contract)
         u = self.u
-        self.est = {"y_e": u["y_e"], "theta": u["theta"], "omega_z1": u["omega_z1"], "d": 0.0, "v": u["v"]}
+        self.est = {"y_e": u["y_e"], "theta": u["theta"], "omega_z1": u["omega_z1"], "d": 0.0, "v": u["v"],
+                    "alpha": 0.0, "delta_lag": 0.0}
         self.k_hat_t = float(p["k39_prior"])
         self.k_bounds = sorted((0.5 * p["k39_prior"], 2.0 * p["k39_prior"]))
         self.z = 0.0
@@ -358,9 +362,11 @@ class CascadeLaw(_Law):
         e = u["y_e"] - y_em
         u_o = (dy_em - p["k_p"] * e - p["k_i"] * self.z) / v if v > 0.0 else 0.0
         theta_max = p["theta_max"]
-        theta_c = clamp(u_o, -theta_max, theta_max)
-        # anti-windup: freeze z while u_o is beyond the bound and e would push it further
-        windup = (u_o > theta_max and e < 0.0) or (u_o < -theta_max and e > 0.0)
+        # the pitch that flies the path angle u_o: plus the estimator's offset (with forward speed)
+        u_p = u_o + self.est["alpha"] if p["estimator"] and v > 0.0 else u_o
+        theta_c = clamp(u_p, -theta_max, theta_max)
+        # anti-windup: freeze z while the command is beyond the bound and e would push it further
+        windup = (u_p > theta_max and e < 0.0) or (u_p < -theta_max and e > 0.0)
         dz = 0.0 if windup else e
         tau_f = p["tau_f"]
         if tau_f > 0.0:
@@ -409,6 +415,11 @@ class CascadeLaw(_Law):
             "omega_z1": x["omega_z1"] + dt * (moment + x["d"] + p["l_omega_z1"] * innovation),
             "d": x["d"] + dt * p["l_d"] * innovation,
             "v": x["v"] + dt * p["l_v"] * (m["v"] - x["v"]),
+            # the offset between the pitch estimate and the measured path angle that the fin's own
+            # (lagged) share a_delta delta_lag does not explain
+            "alpha": x["alpha"] + dt * p["l_alpha"] * (x["theta"] - path_angle(m["dy_e"], x["v"])
+                                                       - p["a_delta"] * x["delta_lag"] - x["alpha"]),
+            "delta_lag": x["delta_lag"] + dt * p["w_delta"] * (self.delta_applied - x["delta_lag"]),
         }
 
     def _substep(self, dt):
@@ -442,7 +453,8 @@ class CascadeLaw(_Law):
                "S_t": ev["S_t"], "Y_hat_t": ev["Y_hat_t"], "u_c_t": ev["u_c_t"], "k_hat_t": self.k_hat_t}
         r = self.read()
         out.update({"y_e_hat": r["y_e"], "theta_hat": r["theta"], "omega_z1_hat": r["omega_z1"], "v_hat": r["v"],
-                    "d_hat": self.est["d"] if self.p["estimator"] else 0.0})
+                    "d_hat": self.est["d"] if self.p["estimator"] else 0.0,
+                    "alpha_hat": self.est["alpha"] if self.p["estimator"] else 0.0})
         out.update(self.net.norm_outputs())
         # the depth structure's diagnostics: 0, k_hat holds k_hat_start (contract)
         out.update({"S": 0.0, "Y_hat": 0.0, "u_c": 0.0, "k_hat": self.k_hat_start})

@@ -386,12 +386,12 @@ def test_fmu_error_exits_2_naming_the_fmu_and_function(plant_fmu, controller_fmu
 
 def test_criteria_limits_are_options(plant_fmu, controller_fmu):
     """A limit tighter than what the run reaches fails that criterion only: the pitch cascade (the
-    default) at GS 10 ms pitches to about 7.5 deg."""
+    default) at GS 10 ms pitches to about 7.7 deg."""
     proc = run_check(plant_fmu, controller_fmu, "--no-smoothness", "--scenario", "gs-10ms", "--theta-max-deg", "5")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
-    assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 7.5")
-    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 7.53, abs_tol=0.1)
+    assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 7.7")
+    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 7.71, abs_tol=0.1)
 
 
 # ---------------------------------------------------------------------------
@@ -439,19 +439,20 @@ def test_check_with_sensors_judges_the_three_fmu_loop(plant_fmu, controller_fmu,
 
 def test_check_with_sensors_judges_the_true_depth(plant_fmu, controller_fmu):
     """sensors-typical passes at GS 50 ms and Jacobi 10 ms; three times the noise (sensors-noisy) is held
-    to its own goals (0.15 m, p99 15 deg/s, no std goal): at GS 50 ms the true depth is about 0.16 m off
-    over 50-60 s, settle fails (the known miss of issue 16); --settle-tol overrides the set's goal."""
+    to its own goals (0.15 m, p99 15 deg/s, no std goal): at GS 50 ms the true depth is about 0.10 m off
+    over 50-60 s, settle passes against 0.15 m and fails against the 0.1 m of --settle-tol 0.05."""
     proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-typical", "--scenario", "gs-50ms",
                      "jacobi-10ms")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--scenario", "gs-50ms")
-    assert proc.returncode == 1 and "FAIL gs-50ms settle: max |y_e - 50| over 50-60 s = 0.1" in proc.stdout \
-        and "(limit 0.15 m)" in proc.stdout, proc.stdout + proc.stderr
-    row = next(line for line in proc.stdout.splitlines() if line.startswith("gs-50ms ")).split()
-    assert row[-6:] == ["FAIL", "pass", "pass", "pass", "skip", "pass"], row
-    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--scenario", "gs-50ms",
-                     "--settle-tol", "0.3")
     assert proc.returncode == 0, proc.stdout + proc.stderr
+    row = next(line for line in proc.stdout.splitlines() if line.startswith("gs-50ms ")).split()
+    assert row[-6:] == ["pass", "pass", "pass", "pass", "skip", "pass"], row
+    assert 0.05 < float(row[1]) < 0.15, row
+    proc = run_check(plant_fmu, controller_fmu, "--sensors", "sensors-noisy", "--scenario", "gs-50ms",
+                     "--settle-tol", "0.05")
+    assert proc.returncode == 1 and "FAIL gs-50ms settle: max |y_e - 50| over 50-60 s = 0.0" in proc.stdout \
+        and "(limit 0.05 m)" in proc.stdout, proc.stdout + proc.stderr
 
 
 @pytest.mark.parametrize("args, text", [(["--sensors", "no-such-set"], "no parameter set 'no-such-set'"),

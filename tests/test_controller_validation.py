@@ -21,9 +21,9 @@ REAL_PARAMETERS = ["Gamma_ho", "Gamma_ih", "Gamma_k", "Gamma_w", "lambda", "Lamb
                    "k_hat_start", "k_min", "k_max"] + SCALES + ["sigma"]
 REAL_PARAMETERS += CASCADE_PARAMETERS
 # The cascade's measurement estimator (issue 16): its gains, its switch and its estimates.
-ESTIMATOR_PARAMETERS = ["l_y_e", "l_theta", "l_omega_z1", "l_d", "l_v"]
+ESTIMATOR_PARAMETERS = ["l_y_e", "l_theta", "l_omega_z1", "l_d", "l_v", "l_alpha", "a_delta", "w_delta"]
 REAL_PARAMETERS += ESTIMATOR_PARAMETERS
-OUTPUTS += ["y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat"]
+OUTPUTS += ["y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat", "alpha_hat"]
 PARAMETERS = REAL_PARAMETERS + ["hidden", "known_terms", "structure", "estimator"]
 
 EXPECTED_UNITS = {
@@ -37,7 +37,7 @@ ANGLES = {"theta", "delta_e", "delta_max", "scale_theta"}  # rad, displayed in d
 ANGULAR_RATES = {"omega_z1", "scale_omega_z1"}  # rad/s, displayed in deg/s
 ANGLES |= {"theta_max", "scale_e_t", "scale_Theta", "theta_c", "theta_d", "e_t"}  # the cascade's
 ANGULAR_RATES |= {"epsilon_t", "scale_de_t", "dtheta_d", "S_t"}
-ANGLES |= {"theta_hat"}  # the estimator's
+ANGLES |= {"theta_hat", "alpha_hat"}  # the estimator's
 ANGULAR_RATES |= {"omega_z1_hat"}
 DEFAULTS = {"Gamma_ho": 5.0, "Gamma_ih": 0.2, "Gamma_k": 0.05, "Gamma_w": 0.01, "lambda": 4.0, "Lambda": 1.0,
             "epsilon": 0.3, "tau_ref": 5.0, "delta_max": math.radians(30.0), "y_cmd": 50.0, "sigma": 0.0}

@@ -76,8 +76,8 @@ def test_a_downwelling_switched_on_at_60_s_is_held(current_run, plane):
     error, reversals = depth_error_and_reversals(r)
     assert error <= 0.1 and reversals == 0, (error, reversals)  # measured 0.002 / 0.005 m, 0
     # The current really pushed the vehicle off (the test sees a disturbance, not a quiet run) and the
-    # outer integral took it up: after it the pitch is about 1 deg nose-down against the path angle
-    # -asin(0.5/30) the depth asks for.
+    # estimator's pitch offset and the outer integral took it up: after it the pitch is about 1 deg
+    # nose-down against the path angle -asin(0.5/30) the depth asks for.
     t = r["time"]
-    assert np.max(np.abs(r["plant.y_e"][t >= SWITCH_ON] - 50.0)) > 0.5
+    assert np.max(np.abs(r["plant.y_e"][t >= SWITCH_ON] - 50.0)) > 0.3
     assert np.mean(r["plant.theta"][t >= WINDOW[0]]) < np.mean(r["plant.theta"][(t >= 50.0) & (t < SWITCH_ON)]) - np.radians(0.5)

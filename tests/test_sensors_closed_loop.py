@@ -12,11 +12,10 @@ Targets (issue 16, "Done when"), on the TRUE depth and the controller's command 
 - sensors-noisy.json: within 0.15 m, p99 <= 15 deg/s.
 Configurations: Gauss-Seidel 10 and 50 ms, Jacobi 10 ms. Each run once per session.
 
-Known misses (README "The measurement estimator"), strict xfails, so the day they pass the test says so:
-at 50 ms with sensors-noisy.json the true depth wanders 0.17-0.19 m (the inclinometer's and gyro's noise
-at 20 samples/s, through the pitch estimate, into the path angle). (The stern vehicle's delta_e std at
-50 ms with sensors-typical.json is 0.0498 deg with the retuned outer loop: inside the 0.05 target by a
-hair; it was 0.053 before the retune, a known miss then.)
+No known miss since the estimator's pitch offset alpha_hat (docs/controller-design.md): before it, at
+50 ms with sensors-noisy.json the true depth wandered 0.165 / 0.197 m (forward / stern), the
+inclinometer's and gyro's noise at 20 samples/s flown as a path-angle error; KNOWN_MISS and
+KNOWN_STD_MISS stay, empty, for the strict xfails a miss would get.
 """
 
 import json
@@ -39,7 +38,7 @@ TARGETS = {noise: SENSOR_GOALS[f"sensors-{noise}"] for noise in ("typical", "noi
 CONFIGS = [("gauss-seidel", 0.01), ("gauss-seidel", 0.05), ("jacobi", 0.01)]
 CASES = [(noise, plane, master, h) for noise in TARGETS for plane in ("forward", "stern") for master, h in CONFIGS]
 IDS = [f"{n}-{p}-{m}-{h * 1000:g}ms" for n, p, m, h in CASES]
-KNOWN_MISS = {("noisy", plane, "gauss-seidel", 0.05) for plane in ("forward", "stern")}
+KNOWN_MISS = set()  # (noisy at GS 50 ms: 0.165 / 0.197 m before the estimator's pitch offset alpha_hat)
 KNOWN_STD_MISS = set()  # (stern at 50 ms: 0.0498 deg since the outer loop's retune; 0.053 before)
 
 

@@ -109,7 +109,8 @@ impl CascadeGains {
 pub struct Outer {
     /// The unbounded path-angle command (dy_em - k_p e - k_i z)/v, rad.
     pub u_o: f64,
-    /// The pitch command, u_o clamped to +-theta_max.
+    /// The pitch command, u_o (plus the estimator's pitch offset alpha_hat)
+    /// clamped to +-theta_max.
     pub theta_c: f64,
     /// dz/dt of the outer integral (0 while winding up against the bound).
     pub z_rate: f64,
@@ -119,11 +120,23 @@ pub struct Outer {
 /// correction, as a pitch command (theta ~ Theta at small alpha). Without
 /// forward speed there is no path to command: u_o = 0.
 pub fn outer_loop(g: &CascadeGains, e: f64, z: f64, dy_em: f64, v: f64) -> Outer {
+    outer_loop_with_offset(g, e, z, dy_em, v, None)
+}
+
+/// [`outer_loop`] with the estimator's pitch offset: theta_c = clamp(u_o +
+/// alpha_hat), the pitch that flies the path angle u_o (None: theta_c =
+/// clamp(u_o), bit for bit the loop without an estimator).
+pub fn outer_loop_with_offset(g: &CascadeGains, e: f64, z: f64, dy_em: f64, v: f64, alpha_hat: Option<f64>) -> Outer {
     let u_o = if v > 0.0 { (dy_em - g.k_p * e - g.k_i * z) / v } else { 0.0 };
+    // (Without forward speed no offset either: theta_c = 0, no authority.)
+    let u_p = match alpha_hat {
+        Some(a) if v > 0.0 => u_o + a,
+        _ => u_o,
+    };
     // max/min: a bound edited into a saved state must not panic.
-    let theta_c = u_o.min(g.theta_max).max(-g.theta_max);
-    // Anti-windup: z is frozen while u_o is beyond a bound and e would push it further.
-    let winding_up = (u_o > g.theta_max && e < 0.0) || (u_o < -g.theta_max && e > 0.0);
+    let theta_c = u_p.min(g.theta_max).max(-g.theta_max);
+    // Anti-windup: z is frozen while the command is beyond a bound and e would push it further.
+    let winding_up = (u_p > g.theta_max && e < 0.0) || (u_p < -g.theta_max && e > 0.0);
     Outer { u_o, theta_c, z_rate: if winding_up { 0.0 } else { e } }
 }
 
@@ -176,13 +189,15 @@ fn inner_input(
 /// Evaluate the cascade for the held sensors and the current states: the
 /// outer PI on the depth error, the command filter's output, and the inner
 /// NN law on the pitch error, into `signals` and `inner` (no allocation once
-/// `inner` is sized). `adaptive.k_hat` is k_hat_t.
+/// `inner` is sized). `adaptive.k_hat` is k_hat_t; `alpha_hat` the
+/// estimator's pitch offset (None without the estimator).
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_into(
     g: &CascadeGains,
     shared: &Gains,
     shared_scales: &[f64; 7],
     sensors: &Sensors,
+    alpha_hat: Option<f64>,
     reference: &ReferenceSignal,
     z: f64,
     filter: &Reference,
@@ -191,7 +206,20 @@ pub fn evaluate_into(
     inner: &mut Evaluation,
 ) {
     let norms = adaptive.network.norms();
-    evaluate_with_norms_into(g, shared, shared_scales, sensors, reference, z, filter, adaptive, norms, signals, inner);
+    evaluate_with_norms_into(
+        g,
+        shared,
+        shared_scales,
+        sensors,
+        alpha_hat,
+        reference,
+        z,
+        filter,
+        adaptive,
+        norms,
+        signals,
+        inner,
+    );
 }
 
 /// [`evaluate_into`] with the weights' norms given (see
@@ -202,6 +230,7 @@ pub fn evaluate_with_norms_into(
     shared: &Gains,
     shared_scales: &[f64; 7],
     sensors: &Sensors,
+    alpha_hat: Option<f64>,
     reference: &ReferenceSignal,
     z: f64,
     filter: &Reference,
@@ -211,7 +240,7 @@ pub fn evaluate_with_norms_into(
     inner: &mut Evaluation,
 ) {
     let e = sensors.y_e - reference.y;
-    let outer = outer_loop(g, e, z, reference.dy, sensors.v);
+    let outer = outer_loop_with_offset(g, e, z, reference.dy, sensors.v, alpha_hat);
     // The command filter is the reference prefilter's critically damped
     // second-order filter, here on theta_c (tau_f = 0 passes it through).
     let (theta_d, dtheta_d, ddtheta_d) = filter.output(outer.theta_c, g.tau_f);

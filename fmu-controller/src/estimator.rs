@@ -10,12 +10,22 @@
 //! omega_hat' = k_hat_t v_hat^2 delta_e + d_hat + l_omega_z1 (omega_z1 - omega_hat)
 //! d_hat'     = l_d (omega_z1 - omega_hat)                   the rest f_t of the pitch equation
 //! v_hat'     = l_v (v - v_hat)
+//! delta_lag' = w_delta (delta_e - delta_lag)                the command through the heave lag
+//! alpha_hat' = l_alpha (theta_hat - asin(dy_e / v_hat) - a_delta delta_lag - alpha_hat)
 //! ```
 //!
 //! with the sensors and delta_e (the command applied over the step) held.
+//! alpha_hat is the angle between the pitch estimate and the measured path
+//! angle that the fin's own motion does not explain (the vehicle's trim
+//! angle of attack, a current, the slow error of theta_hat): the outer loop
+//! commands theta_c = u_o + alpha_hat, so that the depth rate, which
+//! measures the path itself, corrects the pitch the vehicle flies. The
+//! fin's share a_delta delta_lag is left out because feeding it forward
+//! would close a loop alpha_hat -> theta_c -> delta_e -> alpha
+//! (docs/controller-design.md, "The pitch offset alpha_hat").
 //! Pure functions of the gains, the state and the held inputs.
 
-use crate::law::Sensors;
+use crate::law::{path_angle, Sensors};
 
 /// The estimator's gains (the FMU's parameters; SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,15 +42,33 @@ pub struct EstimatorGains {
     pub l_d: f64,
     /// Speed low-pass bandwidth, 1/s.
     pub l_v: f64,
+    /// Pitch-offset bandwidth, 1/s (0: alpha_hat stays at its start).
+    pub l_alpha: f64,
+    /// The angle of attack the fin's own motion holds per radian of
+    /// command, rad/rad, and the bandwidth of its lag, 1/s.
+    pub a_delta: f64,
+    pub w_delta: f64,
 }
 
 impl Default for EstimatorGains {
     /// Bandwidths from docs/controller-design.md: the pitch-rate observer's
     /// poles s^2 + 3 s + 49 (7 rad/s, damping 0.21), the pitch complementary
     /// filter's crossover at 1 rad/s (l_theta = sigma_omega / sigma_theta
-    /// for equal per-sample noise), depth and speed at 0.5 rad/s.
+    /// for equal per-sample noise), depth and speed at 0.5 rad/s; the pitch
+    /// offset at 1 rad/s, the fin's share of alpha 0.46 rad/rad behind a
+    /// 2 rad/s lag (measured on the stern plane in closed loop).
     fn default() -> Self {
-        EstimatorGains { on: true, l_y_e: 0.5, l_theta: 1.0, l_omega_z1: 3.0, l_d: 49.0, l_v: 0.5 }
+        EstimatorGains {
+            on: true,
+            l_y_e: 0.5,
+            l_theta: 1.0,
+            l_omega_z1: 3.0,
+            l_d: 49.0,
+            l_v: 0.5,
+            l_alpha: 1.0,
+            a_delta: 0.46,
+            w_delta: 2.0,
+        }
     }
 }
 
@@ -53,12 +81,26 @@ pub struct Estimate {
     /// The estimated rest of the pitch equation, rad/s^2.
     pub d: f64,
     pub v: f64,
+    /// The pitch offset alpha_hat, rad, and the lagged command delta_lag, rad.
+    pub alpha: f64,
+    pub delta_lag: f64,
 }
 
 impl Estimate {
-    /// At rest at the measurements (fmi2ExitInitializationMode): d_hat = 0.
+    /// At rest at the measurements (fmi2ExitInitializationMode): d_hat = 0,
+    /// and no offset yet, alpha_hat = delta_lag = 0 (alpha_hat learns the
+    /// offset within about 1/l_alpha; the outputs at initialization then
+    /// depend on no further input).
     pub fn at(sensors: &Sensors) -> Estimate {
-        Estimate { y_e: sensors.y_e, theta: sensors.theta, omega_z1: sensors.omega_z1, d: 0.0, v: sensors.v }
+        Estimate {
+            y_e: sensors.y_e,
+            theta: sensors.theta,
+            omega_z1: sensors.omega_z1,
+            d: 0.0,
+            v: sensors.v,
+            alpha: 0.0,
+            delta_lag: 0.0,
+        }
     }
 
     /// The sensors the cascade reads: the estimates, and the measured depth
@@ -72,15 +114,18 @@ impl Estimate {
     }
 
     pub fn is_finite(&self) -> bool {
-        [self.y_e, self.theta, self.omega_z1, self.d, self.v].iter().all(|x| x.is_finite())
+        self.to_array().iter().all(|x| x.is_finite())
     }
 
-    pub fn to_array(&self) -> [f64; 5] {
-        [self.y_e, self.theta, self.omega_z1, self.d, self.v]
+    /// The saved state's order.
+    pub const LEN: usize = 7;
+
+    pub fn to_array(&self) -> [f64; Self::LEN] {
+        [self.y_e, self.theta, self.omega_z1, self.d, self.v, self.alpha, self.delta_lag]
     }
 
     pub fn from_array(a: &[f64]) -> Estimate {
-        Estimate { y_e: a[0], theta: a[1], omega_z1: a[2], d: a[3], v: a[4] }
+        Estimate { y_e: a[0], theta: a[1], omega_z1: a[2], d: a[3], v: a[4], alpha: a[5], delta_lag: a[6] }
     }
 
     /// One explicit Euler step of length dt, every rate from the state at the
@@ -96,6 +141,10 @@ impl Estimate {
             omega_z1: self.omega_z1 + dt * (moment + self.d + g.l_omega_z1 * innovation_omega),
             d: self.d + dt * g.l_d * innovation_omega,
             v: self.v + dt * g.l_v * (m.v - self.v),
+            alpha: self.alpha
+                + dt * g.l_alpha
+                    * (self.theta - path_angle(&Sensors { v: self.v, ..*m }) - g.a_delta * self.delta_lag - self.alpha),
+            delta_lag: self.delta_lag + dt * g.w_delta * (delta_e - self.delta_lag),
         }
     }
 }
@@ -110,10 +159,46 @@ mod tests {
 
     #[test]
     fn at_rest_at_the_measurements_stays_there() {
-        let m = sensors(50.0, 0.0, 0.01, 0.0, 30.0);
-        let e = Estimate::at(&m);
-        let next = e.euler_step(&EstimatorGains::default(), &m, 0.0, 0.0126885, 0.01);
-        assert_eq!(next, e);
+        // Level flight (pitch and path angle 0) and a pitched one with no offset.
+        let level = sensors(50.0, 0.0, 0.0, 0.0, 30.0);
+        let e = Estimate::at(&level);
+        assert_eq!(e.euler_step(&EstimatorGains::default(), &level, 0.0, 0.0126885, 0.01), e);
+        let pitched = sensors(50.0, 30.0 * 0.25f64.sin(), 0.25, 0.0, 30.0);
+        let e = Estimate::at(&pitched);
+        let next = e.euler_step(&EstimatorGains::default(), &pitched, 0.0, 0.0126885, 0.01);
+        assert!(next.alpha.abs() < 1e-17, "{next:?}");
+        // (y_hat moves with the measured depth rate.)
+        assert_eq!(Estimate { alpha: e.alpha, y_e: e.y_e, ..next }, e);
+    }
+
+    #[test]
+    fn the_pitch_offset_is_what_the_path_angle_and_the_fin_leave() {
+        // Steady flight at pitch 0.02 rad on a path of 0.005 rad (an angle of attack of 0.015),
+        // the fin held at 0.01 rad: alpha_hat -> 0.02 - 0.005 - a_delta 0.01, delta_lag -> 0.01,
+        // with the time constants 1/l_alpha and 1/w_delta (k_hat_t = 0: the fin moves no pitch rate here).
+        let g = EstimatorGains::default();
+        let m = sensors(50.0, 30.0 * 0.005f64.sin(), 0.02, 0.0, 30.0);
+        let mut e = Estimate::at(&m);
+        assert_eq!((e.alpha, e.delta_lag), (0.0, 0.0));
+        let dt = 0.01;
+        let mut at_1s = e;
+        for k in 0..3000 {
+            if k == 100 {
+                at_1s = e;
+            }
+            e = e.euler_step(&g, &m, 0.01, 0.0, dt);
+        }
+        assert!((e.delta_lag - 0.01).abs() < 1e-15, "{e:?}");
+        let want = 0.02 - 0.005 - g.a_delta * 0.01;
+        assert!((e.alpha - want).abs() < 1e-12, "{e:?} want {want}");
+        // After 1 s (100 Euler steps) the lag is 1 - (1 - w_delta dt)^100 of the way, alpha_hat
+        // behind a first-order step of its own (two first-order stages).
+        assert!((at_1s.delta_lag - 0.01 * (1.0 - 0.98f64.powi(100))).abs() < 1e-15, "{at_1s:?}");
+        assert!(at_1s.alpha > 0.0 && at_1s.alpha < 0.015 * (1.0 - (-1.0f64).exp()) + 1e-4, "{at_1s:?}");
+        // Without forward speed the measured path is 0: the offset is the pitch.
+        let still = Estimate { v: 0.0, ..Estimate::at(&m) };
+        let next = still.euler_step(&g, &Sensors { v: 0.0, ..m }, 0.0, 0.0126885, dt);
+        assert!((next.alpha - dt * g.l_alpha * 0.02).abs() < 1e-18, "{next:?}");
     }
 
     #[test]

@@ -316,7 +316,7 @@ impl NnDepthController {
         t.parameter("scale_ddtheta_d", 67, "rad/s2",
             "Cascade: scale of NN input theta_d''", field!(cascade.scale_ddtheta_d)).positive().group(CASCADE);
         t.output("theta_c", 70, "rad",
-            "Cascade: pitch command theta_c of the outer PI (0 in the depth law)",
+            "Cascade: pitch command theta_c = clamp(u_o + alpha_hat) of the outer PI (0 in the depth law)",
             OUTER_INPUTS, |m| m.cascade_only(m.signals.outer.theta_c))
             .initially(&["k_p", "structure", "tau_ref", "theta_max", "v", "y_cmd", "y_e"]);
         t.output("theta_d", 71, "rad",
@@ -356,7 +356,7 @@ impl NnDepthController {
     }
 
     /// The cascade's measurement estimator (estimator.rs): its switch and
-    /// gains (value references 80-85) and its estimates (90-94).
+    /// gains (value references 80-88) and its estimates (90-95).
     fn estimator_table(t: &mut Table<Self>) {
         t.boolean_parameter(
             "estimator",
@@ -403,6 +403,30 @@ impl NnDepthController {
             "1/s",
             "Estimator: speed low-pass bandwidth, v_hat' = l_v (v - v_hat)",
             field!(estimator_gains.l_v),
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "l_alpha",
+            86,
+            "1/s",
+            "Estimator: pitch-offset bandwidth, alpha_hat' = l_alpha (theta_hat - asin(dy_e/v_hat) - a_delta delta_lag - alpha_hat); \
+             the outer loop commands theta_c = u_o + alpha_hat",
+            field!(estimator_gains.l_alpha),
+        )
+        .range(Some(0.0), None);
+        t.parameter(
+            "a_delta",
+            87,
+            "1",
+            "Estimator: the angle of attack the fin's own motion holds per radian of command (left out of alpha_hat)",
+            field!(estimator_gains.a_delta),
+        );
+        t.parameter(
+            "w_delta",
+            88,
+            "1/s",
+            "Estimator: bandwidth of the command's lag, delta_lag' = w_delta (delta_e - delta_lag)",
+            field!(estimator_gains.w_delta),
         )
         .range(Some(0.0), None);
         // What the cascade reads: the estimate, or (estimator = false) the
@@ -452,6 +476,15 @@ impl NnDepthController {
             |m| m.cascade_only(m.read_sensors().v),
         )
         .initially(&["structure", "v"]);
+        t.output(
+            "alpha_hat",
+            95,
+            "rad",
+            "Cascade: the estimator's pitch offset alpha_hat, theta_c = clamp(u_o + alpha_hat) (0 with estimator = false or in the depth law)",
+            &[],
+            |m| m.cascade_only(if m.estimator_gains.on { m.estimate.alpha } else { 0.0 }),
+        )
+        .initially(&[]);
     }
 
     /// The sensors the cascade reads: the estimates, or the raw sensors with
@@ -479,6 +512,7 @@ impl NnDepthController {
                 &self.gains,
                 &self.scales,
                 sensors,
+                self.estimator_gains.on.then_some(self.estimate.alpha),
                 &reference,
                 self.z,
                 &self.filter,
@@ -741,7 +775,7 @@ impl FmuModel for NnDepthController {
         self.adaptive.b_hat = input.f64s_exact(4)?.try_into().unwrap();
         let c = input.f64s_exact(3)?;
         (self.z, self.filter) = (c[0], Reference { y: c[1], dy: c[2] });
-        self.estimate = Estimate::from_array(&input.f64s_exact(5)?);
+        self.estimate = Estimate::from_array(&input.f64s_exact(Estimate::LEN)?);
         // do_step never leaves non-finite estimates, reference or cascade states behind.
         if !(self.adaptive.is_finite() && self.reference.y.is_finite() && self.reference.dy.is_finite()) {
             return Err(DecodeError("non-finite adaptive state or reference".into()));

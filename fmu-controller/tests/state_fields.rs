@@ -37,7 +37,7 @@ struct Fields {
 
 /// Walk save_state's write order: [reference y, dy], p, W_ih (8 p), W_ho
 /// (p), k_hat, b_hat (4), [z, filter y, dy], the estimator's [y_e, theta,
-/// omega_z1, d, v] (arrays with their lengths).
+/// omega_z1, d, v, alpha, delta_lag] (arrays with their lengths).
 fn fields(model: &[u8]) -> Fields {
     let mut r = StateReader::new(model);
     let at = |r: &StateReader| model.len() - r.remaining();
@@ -71,7 +71,7 @@ fn fields(model: &[u8]) -> Fields {
     named(&mut r, "filter y".into());
     named(&mut r, "filter dy".into());
     r.u64().unwrap();
-    for name in ["y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat"] {
+    for name in ["y_e_hat", "theta_hat", "omega_z1_hat", "d_hat", "v_hat", "alpha_hat", "delta_lag"] {
         named(&mut r, name.into());
     }
     r.finish().unwrap();
@@ -115,7 +115,7 @@ fn check_structure(structure: i32) -> Vec<String> {
     let model = &bytes[layout.model.clone()];
     let f = fields(model);
     assert_eq!(f.p, 10);
-    assert_eq!(f.f64s.len(), 2 + 9 * f.p + 1 + 4 + 3 + 5);
+    assert_eq!(f.f64s.len(), 2 + 9 * f.p + 1 + 4 + 3 + 7);
     let value = |name: &str| f64_at(model, f.f64s.iter().find(|(n, _)| n == name).unwrap().1);
     // A real adapted state: it restores, and the weights and b_hat moved.
     let mut d = std::ptr::null_mut();
@@ -192,7 +192,7 @@ fn settable_values_that_fmi2_set_would_reject_are_rejected_on_restore() {
         // Every settable variable of the table is saved, in its order: the
         // inputs, the depth law's parameters, the cascade's.
         let saved: Vec<u32> = layout.saved_variables(&bytes).unwrap().iter().map(|v| v.value_reference).collect();
-        let expected: Vec<u32> = (1..=6).chain(30..=49).chain([51, 50, 52]).chain(53..=67).chain(80..=85).collect();
+        let expected: Vec<u32> = (1..=6).chain(30..=49).chain([51, 50, 52]).chain(53..=67).chain(80..=88).collect();
         assert_eq!(saved, expected);
         let real = |vr, x: f64| with_saved(&bytes, &layout, vr, TAG_REAL, &x.to_bits().to_le_bytes());
         let integer = |vr, k: i32| with_saved(&bytes, &layout, vr, TAG_INTEGER, &k.to_le_bytes());

@@ -31,7 +31,7 @@ fn some_weights() -> Adaptive {
 fn evaluate(g: &CascadeGains, s: &Sensors, z: f64, filter: &Reference, a: &Adaptive) -> (CascadeSignals, Evaluation) {
     let mut signals = CascadeSignals::ZERO;
     let mut inner = Evaluation::new(a.network.hidden());
-    evaluate_into(g, &shared(), &SCALES, s, &REF, z, filter, a, &mut signals, &mut inner);
+    evaluate_into(g, &shared(), &SCALES, s, None, &REF, z, filter, a, &mut signals, &mut inner);
     (signals, inner)
 }
 
