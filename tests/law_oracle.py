@@ -93,7 +93,7 @@ ESTIMATOR_DEFAULTS = {
     "l_d": 49.0,
     "l_v": 0.5,
     "l_alpha": 1.0,
-    "a_delta": 0.46,
+    "a_delta": 0.6,
     "w_delta": 2.0,
 }
 

@@ -55,8 +55,9 @@ impl Default for EstimatorGains {
     /// poles s^2 + 3 s + 49 (7 rad/s, damping 0.21), the pitch complementary
     /// filter's crossover at 1 rad/s (l_theta = sigma_omega / sigma_theta
     /// for equal per-sample noise), depth and speed at 0.5 rad/s; the pitch
-    /// offset at 1 rad/s, the fin's share of alpha 0.46 rad/rad behind a
-    /// 2 rad/s lag (measured on the stern plane in closed loop).
+    /// offset at 1 rad/s, the fin's share of alpha 0.6 rad/rad behind a
+    /// 2 rad/s lag (the stern plane shows 0.46 in closed loop; the Monte
+    /// Carlo's slow-zero stern vehicles need more, docs/controller-design.md).
     fn default() -> Self {
         EstimatorGains {
             on: true,
@@ -66,7 +67,7 @@ impl Default for EstimatorGains {
             l_d: 49.0,
             l_v: 0.5,
             l_alpha: 1.0,
-            a_delta: 0.46,
+            a_delta: 0.6,
             w_delta: 2.0,
         }
     }
