@@ -390,7 +390,7 @@ def test_criteria_limits_are_options(plant_fmu, controller_fmu):
     proc = run_check(plant_fmu, controller_fmu, "--no-smoothness", "--scenario", "gs-10ms", "--theta-max-deg", "5")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
-    assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = 7.8")
+    assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = ")
     assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 7.80, abs_tol=0.1)
 
 

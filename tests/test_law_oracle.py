@@ -207,8 +207,9 @@ CASCADE_SETS = [
     # l_d = 49 and this sequence's jumps the two implementations' ulp differences grow to ~1e-9, measured
     # growing gradually through the boundary-layer passages (1e-14 at 5 s, 1e-11 at 8 s, 1e-9 at 10 s).)
     # (and the outer loop of before its retune, k_p 0.6, k_i 0.05, tau_f 0.3 s: the retuned one amplifies them
-    # to 6e-8 over this sequence)
-    ("estimator, fast depth gain", {"l_y_e": 8.0, "l_d": 25.0, "k_p": 0.6, "k_i": 0.05, "tau_f": 0.3}),
+    # to 6e-8 over this sequence; theta_max 0.3: with the pitch offset alpha_hat in theta_c the sequence's
+    # downward jumps reach the lower bound 8 times at 20 deg, too few to exercise its anti-windup)
+    ("estimator, fast depth gain", {"l_y_e": 8.0, "l_d": 25.0, "k_p": 0.6, "k_i": 0.05, "tau_f": 0.3, "theta_max": 0.3}),
     ("estimator, defaults", {}),
     ("estimator, mixed gains, negative k39_prior, tau_f 0",
      {"l_y_e": 6.0, "l_theta": 3.0, "l_omega_z1": 12.0, "l_d": 20.0, "l_v": 2.0, "k39_prior": -0.011,
