@@ -94,7 +94,7 @@ ESTIMATOR_DEFAULTS = {
     "l_v": 0.5,
     "l_alpha": 1.0,
     "a_delta": 0.6,
-    "w_delta": 2.0,
+    "w_delta": 1.5,
 }
 
 DEPTH_OUTPUTS = ("delta_e", "S", "e", "y_ref", "dy_ref", "ddy_ref", "Y_hat", "u_c", "k_hat",

@@ -25,10 +25,10 @@ def load(path):
 # figures: y_e(10 s), y_e(30 s) [m], max |y_e - 50| over 50-60 s [m], max |theta| [deg], max |delta_e| [deg],
 #          sign reversals of delta_e per second over 50-60 s, share at +-delta_max over 50-60 s
 CASES = {
-    "cascade, forward": ([], None, (30.511, 49.019, 0.0308, 7.80, 2.96, 0.0, 0.0)),
-    "cascade, stern": (["stern-plane"], None, (30.740, 49.018, 0.0311, 8.17, 4.17, 0.0, 0.0)),
-    "cascade, forward, fin servo": (["fin-servo"], None, (30.521, 49.020, 0.0307, 7.81, 3.27, 0.0, 0.0)),
-    "cascade, stern, fin servo": (["stern-plane", "fin-servo"], None, (30.747, 49.019, 0.0310, 8.24, 4.39, 0.0, 0.0)),
+    "cascade, forward": ([], None, (30.480, 49.016, 0.0310, 7.75, 3.03, 0.0, 0.0)),
+    "cascade, stern": (["stern-plane"], None, (30.700, 49.017, 0.0313, 8.05, 4.29, 0.0, 0.0)),
+    "cascade, forward, fin servo": (["fin-servo"], None, (30.492, 49.018, 0.0309, 7.77, 3.35, 0.0, 0.0)),
+    "cascade, stern, fin servo": (["stern-plane", "fin-servo"], None, (30.714, 49.017, 0.0312, 8.05, 4.54, 0.0, 0.0)),
     "paper law": ([], "paper-law", (29.696, 49.124, 0.0240, 20.70, 30.0, 64.8, 0.999)),
     "depth law, known terms": ([], "depth-known-terms", (29.625, 49.101, 0.0505, 7.07, 8.66, 0.0, 0.0)),
 }

@@ -386,12 +386,12 @@ def test_fmu_error_exits_2_naming_the_fmu_and_function(plant_fmu, controller_fmu
 
 def test_criteria_limits_are_options(plant_fmu, controller_fmu):
     """A limit tighter than what the run reaches fails that criterion only: the pitch cascade (the
-    default) at GS 10 ms pitches to about 7.8 deg."""
+    default) at GS 10 ms pitches to about 7.75 deg."""
     proc = run_check(plant_fmu, controller_fmu, "--no-smoothness", "--scenario", "gs-10ms", "--theta-max-deg", "5")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
     assert len(fails) == 1 and fails[0].startswith("FAIL gs-10ms pitch: max |theta| = ")
-    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 7.80, abs_tol=0.1)
+    assert math.isclose(float(re.search(r"= ([0-9.]+) deg", fails[0]).group(1)), 7.75, abs_tol=0.1)
 
 
 # ---------------------------------------------------------------------------

@@ -7,9 +7,9 @@ Measured (both planes; GS 1/10/50 ms, Jacobi 10/50 ms; fin servo): the head curr
 by at most 0.005 m and leaves under 0.001 m over 85-100 s. The downwelling asks a path angle of about
 -1 deg, which the estimator's pitch offset alpha_hat sees at once in the measured depth rate and the
 outer loop's integral finds the rest of (k_p = 0.45 1/s, k_i = 0.07 1/s^2, docs/controller-design.md):
-the depth peaks about 0.51 m (forward) / 0.65 m (stern) off (0.96 / 1.08 m before alpha_hat) and is
+the depth peaks about 0.50 m (forward) / 0.64 m (stern) off (0.96 / 1.08 m before alpha_hat) and is
 back within 0.002 m over 85-100 s; delta_e settles to its new trim (about -1e-3 deg) and its last sign
-change is at about 71 s / 82 s, before the window. With the earlier gains (k_p = 0.6, k_i = 0.05,
+change is at about 72 s / 81 s, before the window. With the earlier gains (k_p = 0.6, k_i = 0.05,
 tau_f = 0.3) the downwelling left 0.098 m / 0.110 m and one reversal in the window (this test failed)."""
 
 import numpy as np
@@ -74,7 +74,7 @@ def test_dy_e_shifts_by_w_current_at_once(current_run, plane):
 def test_a_downwelling_switched_on_at_60_s_is_held(current_run, plane):
     r = current_run(plane, "downwelling")
     error, reversals = depth_error_and_reversals(r)
-    assert error <= 0.1 and reversals == 0, (error, reversals)  # measured 0.0016 / 0.0017 m, 0
+    assert error <= 0.1 and reversals == 0, (error, reversals)  # measured 0.0015 / 0.0012 m, 0
     # The current really pushed the vehicle off (the test sees a disturbance, not a quiet run) and the
     # estimator's pitch offset and the outer integral took it up: after it the pitch is about 1 deg
     # nose-down against the path angle -asin(0.5/30) the depth asks for.

@@ -56,8 +56,9 @@ impl Default for EstimatorGains {
     /// filter's crossover at 1 rad/s (l_theta = sigma_omega / sigma_theta
     /// for equal per-sample noise), depth and speed at 0.5 rad/s; the pitch
     /// offset at 1 rad/s, the fin's share of alpha 0.6 rad/rad behind a
-    /// 2 rad/s lag (the stern plane shows 0.46 in closed loop; the Monte
-    /// Carlo's slow-zero stern vehicles need more, docs/controller-design.md).
+    /// 1.5 rad/s lag (the stern plane shows 0.46 at about 2 rad/s in closed
+    /// loop; the Monte Carlo's slow-zero stern vehicles need more share and
+    /// a slower lag, docs/controller-design.md).
     fn default() -> Self {
         EstimatorGains {
             on: true,
@@ -68,7 +69,7 @@ impl Default for EstimatorGains {
             l_v: 0.5,
             l_alpha: 1.0,
             a_delta: 0.6,
-            w_delta: 2.0,
+            w_delta: 1.5,
         }
     }
 }
