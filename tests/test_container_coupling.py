@@ -4,7 +4,7 @@ description says. Its runtime copies the connections in their listed order (the 
 then delta_e, which depends directly on them) before stepping the components, so the plant is
 given the controller's response to the current sensors.
 
-Measured (h = 10 ms, 60 s, y_e): against the Gauss-Seidel master 7.2e-13 m over 0-10 s (the pitch cascade with its estimator) and
+Measured (h = 10 ms, 60 s, y_e): against the Gauss-Seidel master 7.5e-13 m over 0-10 s (the pitch cascade with its estimator) and
 7.2e-8 m over 0-20 s (afterwards the chattering of the paper's law amplifies round-off:
 1.2e-2 m over 20-60 s); against the Jacobi master 0.198 m within 5 s.
 """
@@ -66,7 +66,7 @@ def test_container_delta_e_is_the_gauss_seidel_command(container_run, gauss_seid
 
 
 def test_container_is_not_a_jacobi_coupling(container_run, jacobi):
-    """The comparison tells the schemes apart: within 5 s a Jacobi master is 1.9e-7 m away with the
+    """The comparison tells the schemes apart: within 5 s a Jacobi master is 1.8e-7 m away with the
     pitch cascade (its measurement estimator passes the sensors to delta_e only through its states:
     3e-3 m with estimator = false, 0.2 m with the paper's chattering law), the Gauss-Seidel one 1e-12 m
     (test_container_equals_a_gauss_seidel_master: <= 1e-9 m over 0-10 s)."""

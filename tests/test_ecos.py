@@ -193,7 +193,7 @@ def jacobi_nominal(plant_fmu, controller_fmu):
 
 
 def test_ecos_is_a_jacobi_not_a_gauss_seidel_master(api_run, plant_fmu, controller_fmu, jacobi_nominal):
-    """Within 5 s a Gauss-Seidel master is 1.9e-7 m away from Ecos with the pitch cascade (its
+    """Within 5 s a Gauss-Seidel master is 1.8e-7 m away from Ecos with the pitch cascade (its
     measurement estimator passes the sensors to delta_e only through its states: 3e-3 m with
     estimator = false, 0.198 m with the paper's chattering law), the Jacobi master 1e-12 m."""
     gs = fm.closed_loop(plant_fmu, controller_fmu, fm.grid(5.0, H), master="gauss-seidel")

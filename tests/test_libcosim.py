@@ -288,7 +288,7 @@ def test_osp_loop_settles_like_the_jacobi_master(osp_run, jacobi_nominal):
 
 def test_libcosim_fixed_step_is_a_jacobi_not_a_gauss_seidel_master(osp_run, jacobi_nominal, gauss_seidel_nominal):
     """The comparison tells the coupling schemes apart: within 5 s the Gauss-Seidel master is
-    1.9e-7 m away from libcosim with the pitch cascade (its measurement estimator passes the sensors
+    1.8e-7 m away from libcosim with the pitch cascade (its measurement estimator passes the sensors
     to delta_e only through its states: 3e-3 m with estimator = false, 0.198 m with the paper's
     chattering law), the Jacobi master 2.5e-14 m."""
     t, y = osp_run["time"], osp_run["plant.y_e"]

@@ -231,7 +231,7 @@ def gauss_seidel(plant_fmu, controller_fmu, sensors_fmu, typical):
 # The container steps on its own grid (its runtime's time, n * fixedStepSize), the master on
 # i * h: the step sizes passed to fmi2DoStep differ in the last bit, and the plant's integration
 # carries that along. The samples do not move (they are taken within 1e-6 period of their
-# instant), and the default pitch cascade does not amplify the difference (measured: 7.1e-13 m
+# instant), and the default pitch cascade does not amplify the difference (measured: 7.0e-13 m
 # over 0-60 s; the two-FMU container's 7.2e-8 m over 0-20 s was measured with the paper's
 # chattering law). A tolerance of 1e-9 m over the whole run, 1e-6 of the noise's sigma.
 CONTAINER_TOLERANCES = [(0.0, 60.0, 1e-9)]
@@ -253,7 +253,7 @@ def test_container_measurements_are_the_masters(container_run, gauss_seidel):
 
 def test_container_is_not_a_jacobi_coupling(container_run, plant_fmu, controller_fmu, sensors_fmu, typical):
     """The comparison tells the schemes apart: a Jacobi master (the sensors' link is the same,
-    delta_e one step late) is 2.0e-7 m away within 5 s (measured; 2.8e-3 m before the controller's
+    delta_e one step late) is 1.8e-7 m away within 5 s (measured; 2.8e-3 m before the controller's
     measurement estimator, which leaves delta_e a direct function of dy_e and v only, so the two
     schemes now differ that little), two orders above the container's 1e-9 m tolerance."""
     jac = master(plant_fmu, controller_fmu, sensors_fmu, typical, fm.grid(5.0, H), master="jacobi")
