@@ -195,7 +195,7 @@ mod tests {
         assert!((e.alpha - want).abs() < 1e-12, "{e:?} want {want}");
         // After 1 s (100 Euler steps) the lag is 1 - (1 - w_delta dt)^100 of the way, alpha_hat
         // behind a first-order step of its own (two first-order stages).
-        assert!((at_1s.delta_lag - 0.01 * (1.0 - 0.98f64.powi(100))).abs() < 1e-15, "{at_1s:?}");
+        assert!((at_1s.delta_lag - 0.01 * (1.0 - (1.0 - g.w_delta * dt).powi(100))).abs() < 1e-15, "{at_1s:?}");
         assert!(at_1s.alpha > 0.0 && at_1s.alpha < 0.015 * (1.0 - (-1.0f64).exp()) + 1e-4, "{at_1s:?}");
         // Without forward speed the measured path is 0: the offset is the pitch.
         let still = Estimate { v: 0.0, ..Estimate::at(&m) };
