@@ -315,17 +315,22 @@ def test_oracle_first_depth_step_by_hand():
     _depth_first_step_facts(get)
 
 
+def _fmu_first_step(make_controller, params, init, moved):
+    """The FMU's outputs after initialization at `init` with `moved` set, and after one 10 ms step."""
+    c = make_controller()
+    c.init(params, init)
+    c.set_inputs(moved)
+    o0 = c.outputs()
+    c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    return o0, c.outputs()
+
+
 def test_fmu_first_depth_step_by_hand(make_controller, controller_md):
     def get():
         params = start_values(controller_md)
         if has_structure(controller_md):
             params["structure"] = DEPTH
-        c = make_controller()
-        c.init(params, DEPTH_INIT)
-        c.set_inputs(DEPTH_MOVED)
-        o0 = c.outputs()
-        c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-        return o0, c.outputs()
+        return _fmu_first_step(make_controller, params, DEPTH_INIT, DEPTH_MOVED)
 
     _depth_first_step_facts(get)
 
@@ -388,12 +393,7 @@ def test_fmu_first_cascade_step_by_hand(make_controller, controller_md):
         params = start_values(controller_md)
         params["structure"] = PITCH_CASCADE
         params["estimator"] = False
-        c = make_controller()
-        c.init(params, CASCADE_INIT)
-        c.set_inputs(CASCADE_MOVED)
-        o0 = c.outputs()
-        c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-        return o0, c.outputs()
+        return _fmu_first_step(make_controller, params, CASCADE_INIT, CASCADE_MOVED)
 
     _cascade_first_step_facts(get)
 
@@ -448,12 +448,7 @@ def test_fmu_first_estimator_step_by_hand(make_controller, controller_md):
         params = start_values(controller_md)
         params["structure"] = PITCH_CASCADE
         params["tau_f"] = 0.3  # (the hand facts' command filter)
-        c = make_controller()
-        c.init(params, init)
-        c.set_inputs(moved)
-        o0 = c.outputs()
-        c.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-        return o0, c.outputs()
+        return _fmu_first_step(make_controller, params, init, moved)
 
     _estimator_first_step_facts(lambda: (run(CASCADE_INIT, CASCADE_MOVED), run(ESTIMATOR_INIT, ESTIMATOR_INIT)))
 
