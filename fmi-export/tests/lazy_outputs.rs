@@ -62,9 +62,11 @@ impl FmuModel for Counted {
     }
 }
 
-fn running() -> Instance<Counted> {
-    let mut inst = Instance::<Counted>::new(
-        CString::new("lazy").unwrap(),
+/// A co-simulation instance of `M` in Step Complete, its input (value
+/// reference 1) set to 2 before initialization.
+fn initialized<M: FmuModel>(name: &str) -> Instance<M> {
+    let mut inst = Instance::<M>::new(
+        CString::new(name).unwrap(),
         Logger::silent(),
         fmi_export::Interface::CoSimulation,
         &fmi_export::fmi2::NAMES,
@@ -74,6 +76,10 @@ fn running() -> Instance<Counted> {
     inst.enter_initialization_mode().unwrap();
     inst.exit_initialization_mode().unwrap();
     inst
+}
+
+fn running() -> Instance<Counted> {
+    initialized("lazy")
 }
 
 fn y(inst: &mut Instance<Counted>) -> f64 {
@@ -194,17 +200,7 @@ impl FmuModel for Deferring {
 }
 
 fn deferring() -> Instance<Deferring> {
-    let mut inst = Instance::<Deferring>::new(
-        CString::new("deferring").unwrap(),
-        Logger::silent(),
-        fmi_export::Interface::CoSimulation,
-        &fmi_export::fmi2::NAMES,
-    );
-    inst.setup_experiment(None, 0.0, None).unwrap();
-    inst.set_real(&[1], &[2.0]).unwrap();
-    inst.enter_initialization_mode().unwrap();
-    inst.exit_initialization_mode().unwrap();
-    inst
+    initialized("deferring")
 }
 
 fn read(inst: &mut Instance<Deferring>, vr: u32) -> f64 {

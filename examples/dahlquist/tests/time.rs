@@ -17,14 +17,13 @@ fn read(inst: &mut Instance<Dahlquist>, vr: u32) -> f64 {
     out[0]
 }
 
+fn instance(interface: fmi_export::Interface) -> Instance<Dahlquist> {
+    Instance::new(CString::new("time").unwrap(), Logger::silent(), interface, &fmi_export::fmi2::NAMES)
+}
+
 #[test]
 fn time_reads_the_start_time_then_the_solvers_grid() {
-    let mut inst = Instance::<Dahlquist>::new(
-        CString::new("time").unwrap(),
-        Logger::silent(),
-        fmi_export::Interface::CoSimulation,
-        &fmi_export::fmi2::NAMES,
-    );
+    let mut inst = instance(fmi_export::Interface::CoSimulation);
     inst.setup_experiment(None, 1.5, None).unwrap();
     inst.enter_initialization_mode().unwrap();
     assert_eq!(read(&mut inst, TIME), 1.5);
@@ -43,12 +42,7 @@ fn time_reads_the_start_time_then_the_solvers_grid() {
 
 #[test]
 fn in_model_exchange_time_reads_what_the_master_set() {
-    let mut inst = Instance::<Dahlquist>::new(
-        CString::new("time").unwrap(),
-        Logger::silent(),
-        fmi_export::Interface::ModelExchange,
-        &fmi_export::fmi2::NAMES,
-    );
+    let mut inst = instance(fmi_export::Interface::ModelExchange);
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();
     inst.exit_initialization_mode().unwrap();
